@@ -1,0 +1,41 @@
+cmake_minimum_required(VERSION 3.25)
+project(coop_dds VERSION 0.1.0 LANGUAGES CXX)
+
+# Three rooms: src/core (the paper's mathematics, no DDS), src/middleware (types, QoS,
+# participants, timing; no control law) and src/programs (wiring only).
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(COOP_WARNINGS_AS_ERRORS "Treat compiler warnings as errors (CI builds)" OFF)
+option(COOP_BUILD_TESTS "Build the GoogleTest suites" ON)
+option(COOP_BUILD_BENCHMARKS "Build the Google Benchmark targets" ON)
+
+# Warnings apply to the project's own targets only, never to generated code.
+add_library(coop_warnings INTERFACE)
+target_compile_options(coop_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow
+                                               -Wnon-virtual-dtor -Wold-style-cast)
+if(COOP_WARNINGS_AS_ERRORS)
+  target_compile_options(coop_warnings INTERFACE -Werror)
+endif()
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(yaml-cpp REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json REQUIRED)
+find_package(fastcdr REQUIRED)
+find_package(fastrtps REQUIRED)
+
+add_subdirectory(idl)
+add_subdirectory(src)
+
+if(COOP_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,118 @@
+#pragma once
+// One agent's full control step (Fig. 1): admittance over the communication graph, load
+// distribution (centralized from the leader, or decentralized by II.H), then NTSM or the
+// impedance baseline in the arm's base frame, mapped to joint torques by tau = J^T u.
+// Inputs are latest values set before step(); step() allocates nothing and never throws.
+
+#include <cstddef>
+#include <vector>
+
+#include "coop/core/control/admittance.hpp"
+#include "coop/core/control/communication_graph.hpp"
+#include "coop/core/control/decentralized_estimates.hpp"
+#include "coop/core/control/impedance.hpp"
+#include "coop/core/control/ntsm.hpp"
+#include "coop/core/math/frames.hpp"
+#include "coop/core/model/grasp.hpp"
+#include "coop/core/model/object.hpp"
+#include "coop/core/model/task_space.hpp"
+
+namespace coop {
+
+enum class ControlLaw { kAdmittanceNtsm, kImpedance };
+
+struct AgentControllerConfig {
+  std::size_t agent_index = 0;
+  ControlLaw law = ControlLaw::kAdmittanceNtsm;
+  AdmittanceGains admittance;
+  NtsmGains ntsm;
+  std::vector<GraspGeometry> grasps;  // every agent's grasp, in agent order
+  FrameTransform base_frame;          // world -> this arm's base frame (II.F)
+  ObjectParameters object;            // for the load-distribution feed-forward (Eq. 3)
+};
+
+enum class AgentStepStatus {
+  kOk,
+  kSingular,  // J is singular: the command is gravity compensation only
+};
+
+template <int Dof>
+struct AgentStepOutput {
+  Eigen::Matrix<double, Dof, 1> joint_torque = Eigen::Matrix<double, Dof, 1>::Zero();  // [N m]
+  TaskVector<Dof> task_input = TaskVector<Dof>::Zero();  // u_i, base frame
+  AgentStepStatus status = AgentStepStatus::kOk;
+};
+
+template <int Dof>
+class AgentController {
+ public:
+  using Arm = ArmModel<Dof, Dof>;
+  using JointVector = typename Arm::JointVector;
+  using Vector = TaskVector<Dof>;
+
+  /// Throws std::invalid_argument when the configuration does not fit the graph (agent index,
+  /// grasp count, impedance without the leader's trajectory) or a gain is invalid.
+  AgentController(const Arm& nominal_arm, const CommunicationGraph& graph,
+                  AgentControllerConfig config);
+
+  /// Starts the reference at the given state (world frame), typically the desired grasp state.
+  void reset(const CartesianState& initial_reference_world) noexcept;
+
+  void setDesiredObject(const CartesianState& object_world) noexcept {
+    desired_object_ = object_world;
+    has_desired_object_ = true;
+  }
+  /// Agent j's reference X_rj (world). Returns false, and ignores it, unless j is a neighbour.
+  bool setNeighbourReference(std::size_t agent, const CartesianState& reference_world) noexcept;
+  /// Agent j's measured grasp-point state X_j (world), for the II.H load estimate.
+  bool setNeighbourMeasured(std::size_t agent, const CartesianState& measured_world) noexcept;
+  /// h_ei in the world frame.
+  void setExternalWrench(const Wrench& wrench_world) noexcept { external_wrench_ = wrench_world; }
+
+  const AgentStepOutput<Dof>& step(const JointVector& q, const JointVector& qdot,
+                                   double dt_s) noexcept;
+
+  const CartesianState& referenceWorld() const noexcept { return reference_world_; }
+  /// x_di: the desired grasp-point state from the leader (world), valid when hearing the leader.
+  const CartesianState& desiredWorld() const noexcept { return desired_world_; }
+  const AdmittanceController& admittance() const noexcept { return admittance_; }
+  const NtsmController<Dof>& ntsm() const noexcept { return ntsm_; }
+  const TaskSpaceDynamics<Dof>& dynamics() const noexcept { return dynamics_; }
+  std::size_t agentIndex() const noexcept { return config_.agent_index; }
+
+ private:
+  struct NeighbourSlot {
+    std::size_t agent = 0;
+    double weight = 0.0;
+    bool has_reference = false;
+    bool has_measured = false;
+    CartesianState reference;  // X_rj, world
+    CartesianState measured;   // X_j, world
+  };
+
+  Vector loadFeedforwardWorld() const noexcept;
+  Vector objectShare(const CartesianState& object_world) const noexcept;
+  NeighbourSlot* slotOf(std::size_t agent) noexcept;
+
+  const Arm& arm_;
+  AgentControllerConfig config_;
+  double leader_weight_;
+  AdmittanceController admittance_;
+  NtsmController<Dof> ntsm_;
+  ImpedanceController<Dof> impedance_;
+  std::vector<NeighbourSlot> neighbours_;
+  std::vector<int> slot_of_agent_;                     // agent index -> slot, -1 if not heard
+  std::vector<NeighbourReference> admittance_inputs_;  // scratch, sized once
+
+  bool has_desired_object_ = false;
+  CartesianState desired_object_;
+  CartesianState desired_world_;
+  CartesianState reference_world_;
+  Wrench external_wrench_ = Wrench::Zero();
+  TaskSpaceDynamics<Dof> dynamics_;
+  AgentStepOutput<Dof> output_;
+};
+
+extern template class AgentController<3>;
+
+}  // namespace coop

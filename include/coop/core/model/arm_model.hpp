@@ -1,0 +1,53 @@
+#pragma once
+// The arm-model interface the controllers and the plant see. An arm provides kinematics and
+// joint-space dynamics (Eq. 1) through fixed-size Eigen types; the task-space form (Eq. 2,
+// Property 1) is derived from it in task_space.hpp. A 6- or 7-DOF arm is a new subclass with
+// its own Dof and TaskDim: no controller changes.
+
+#include <Eigen/Core>
+
+#include "coop/core/math/types.hpp"
+
+namespace coop {
+
+template <int Dof, int TaskDim>
+class ArmModel {
+ public:
+  static constexpr int kDof = Dof;
+  static constexpr int kTaskDim = TaskDim;
+  using JointVector = Eigen::Matrix<double, Dof, 1>;
+  using JointMatrix = Eigen::Matrix<double, Dof, Dof>;
+  using TaskJacobian = Eigen::Matrix<double, TaskDim, Dof>;
+
+  virtual ~ArmModel() = default;
+
+  /// Tip position in the arm's base frame [m].
+  virtual Vec3 tipPosition(const JointVector& q_rad) const noexcept = 0;
+  /// Task Jacobian: task velocity = J(q) qdot. For TaskDim = 3 this is the translational J_p.
+  virtual TaskJacobian jacobian(const JointVector& q_rad) const noexcept = 0;
+  /// Time derivative of the task Jacobian along qdot.
+  virtual TaskJacobian jacobianDot(const JointVector& q_rad,
+                                   const JointVector& qdot_rad_s) const noexcept = 0;
+  /// Joint-space inertia M(q) [kg m^2].
+  virtual JointMatrix inertia(const JointVector& q_rad) const noexcept = 0;
+  /// Coriolis and centripetal matrix C(q, qdot), from M by Christoffel symbols, so that
+  /// Mdot - 2C is skew-symmetric.
+  virtual JointMatrix coriolis(const JointVector& q_rad,
+                               const JointVector& qdot_rad_s) const noexcept = 0;
+  /// Gravity torque G(q) = dV/dq [N m].
+  virtual JointVector gravity(const JointVector& q_rad) const noexcept = 0;
+  /// Gravitational potential energy V(q) [J].
+  virtual double potentialEnergy(const JointVector& q_rad) const noexcept = 0;
+  /// Joint angles that put the tip at position_m; false when it cannot be reached. q_rad is
+  /// left untouched on failure.
+  virtual bool inverseKinematics(const Vec3& position_m, JointVector& q_rad) const noexcept = 0;
+  /// |det J| below which the task-space dynamics are refused as singular.
+  virtual double minJacobianDeterminant() const noexcept = 0;
+
+ protected:
+  ArmModel() = default;
+  ArmModel(const ArmModel&) = default;
+  ArmModel& operator=(const ArmModel&) = default;
+};
+
+}  // namespace coop

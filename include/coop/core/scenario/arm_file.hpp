@@ -1,0 +1,24 @@
+#pragma once
+// The arm parameter file (scenarios/arms/*.yaml): the Phantom Omni's model constants, friction,
+// torque limits and the plant's model-error scale.
+
+#include <string>
+
+#include "coop/core/model/joint_effects.hpp"
+#include "coop/core/model/phantom_omni.hpp"
+
+namespace coop {
+
+struct PhantomOmniArmFile {
+  std::string path;
+  PhantomOmniParameters parameters;
+  JointFriction<3> friction;  // exact Coulomb sign here; a scenario may set a smoothing
+  TorqueLimits<3> torque_limits;
+  double plant_model_error_scale = 1.0;  // the plant uses this times M, C and G
+};
+
+/// Throws ConfigError naming the file, key and value on any missing, mistyped, non-physical or
+/// unknown entry.
+PhantomOmniArmFile loadPhantomOmniArmFile(const std::string& path);
+
+}  // namespace coop

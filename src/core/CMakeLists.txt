@@ -1,0 +1,18 @@
+# The core room: the paper's mathematics. No target here may link Fast DDS.
+
+add_library(coop_math INTERFACE)
+target_include_directories(coop_math INTERFACE ${PROJECT_SOURCE_DIR}/include)
+target_link_libraries(coop_math INTERFACE Eigen3::Eigen)
+
+add_library(coop_model STATIC model/phantom_omni.cpp model/grasp.cpp)
+target_link_libraries(coop_model PUBLIC coop_math PRIVATE coop_warnings)
+
+add_library(coop_control STATIC control/communication_graph.cpp control/admittance.cpp
+                                control/ntsm.cpp control/agent_controller.cpp)
+target_link_libraries(coop_control PUBLIC coop_model PRIVATE coop_warnings)
+
+add_library(coop_sim STATIC sim/trajectory.cpp)
+target_link_libraries(coop_sim PUBLIC coop_model PRIVATE coop_warnings)
+
+add_library(coop_scenario STATIC scenario/yaml_reader.cpp scenario/arm_file.cpp)
+target_link_libraries(coop_scenario PUBLIC coop_model yaml-cpp PRIVATE coop_warnings)

@@ -1,0 +1,189 @@
+#include "coop/core/control/agent_controller.hpp"
+
+#include <sstream>
+#include <stdexcept>
+
+namespace coop {
+
+template <int Dof>
+AgentController<Dof>::AgentController(const Arm& nominal_arm, const CommunicationGraph& graph,
+                                      AgentControllerConfig config)
+    : arm_(nominal_arm),
+      config_(std::move(config)),
+      leader_weight_(0.0),
+      admittance_(config_.admittance),
+      ntsm_(config_.ntsm),
+      impedance_(config_.admittance) {
+  const std::size_t n = graph.agentCount();
+  const std::size_t i = config_.agent_index;
+  if (i >= n) {
+    std::ostringstream m;
+    m << "agent index " << i << " is outside the graph of " << n << " agents";
+    throw std::invalid_argument(m.str());
+  }
+  if (config_.grasps.size() != n) {
+    std::ostringstream m;
+    m << "grasps: " << config_.grasps.size() << " given for " << n << " agents";
+    throw std::invalid_argument(m.str());
+  }
+  leader_weight_ = graph.leader(i);
+  if (config_.law == ControlLaw::kImpedance &&
+      (leader_weight_ <= 0.0 || !graph.neighbours(i).empty())) {
+    std::ostringstream m;
+    m << "agent " << i << ": the impedance baseline tracks the leader's trajectory directly, so "
+      << "it needs b_i > 0 and no neighbours";
+    throw std::invalid_argument(m.str());
+  }
+  slot_of_agent_.assign(n, -1);
+  for (std::size_t j : graph.neighbours(i)) {
+    slot_of_agent_[j] = static_cast<int>(neighbours_.size());
+    NeighbourSlot slot;
+    slot.agent = j;
+    slot.weight = graph.adjacency(i, j);
+    neighbours_.push_back(slot);
+  }
+  admittance_inputs_.resize(neighbours_.size());
+}
+
+template <int Dof>
+void AgentController<Dof>::reset(const CartesianState& initial_reference_world) noexcept {
+  admittance_.reset(initial_reference_world);
+  reference_world_ = initial_reference_world;
+  desired_world_ = initial_reference_world;
+  for (NeighbourSlot& s : neighbours_) {
+    s.has_reference = false;
+    s.has_measured = false;
+  }
+  has_desired_object_ = false;
+  external_wrench_.setZero();
+}
+
+template <int Dof>
+typename AgentController<Dof>::NeighbourSlot* AgentController<Dof>::slotOf(
+    std::size_t agent) noexcept {
+  if (agent >= slot_of_agent_.size() || slot_of_agent_[agent] < 0) {
+    return nullptr;
+  }
+  return &neighbours_[static_cast<std::size_t>(slot_of_agent_[agent])];
+}
+
+template <int Dof>
+bool AgentController<Dof>::setNeighbourReference(std::size_t agent,
+                                                 const CartesianState& reference_world) noexcept {
+  NeighbourSlot* slot = slotOf(agent);
+  if (slot == nullptr) {
+    return false;
+  }
+  slot->reference = reference_world;
+  slot->has_reference = true;
+  return true;
+}
+
+template <int Dof>
+bool AgentController<Dof>::setNeighbourMeasured(std::size_t agent,
+                                                const CartesianState& measured_world) noexcept {
+  NeighbourSlot* slot = slotOf(agent);
+  if (slot == nullptr) {
+    return false;
+  }
+  slot->measured = measured_world;
+  slot->has_measured = true;
+  return true;
+}
+
+template <int Dof>
+typename AgentController<Dof>::Vector AgentController<Dof>::objectShare(
+    const CartesianState& object_world) const noexcept {
+  const Wrench required = requiredObjectWrench(config_.object, object_world);
+  if constexpr (Dof == 3) {
+    // Point contacts pass force only: the translational grasp matrix [I3 ... I3] of II.E.
+    return distributeForce(config_.grasps.size(), required.head<3>());
+  } else {
+    return distributeWrench(object_world.orientation, config_.grasps, required,
+                            config_.agent_index);
+  }
+}
+
+template <int Dof>
+typename AgentController<Dof>::Vector AgentController<Dof>::loadFeedforwardWorld() const noexcept {
+  // Nbar_i^-1 (sum_j a_ij h~_di^j + b_i h_di), over the inputs that have arrived (Eq. 8).
+  Vector sum = Vector::Zero();
+  double weight = 0.0;
+  if (leader_weight_ > 0.0 && has_desired_object_) {
+    sum += leader_weight_ * objectShare(desired_object_);
+    weight += leader_weight_;
+  }
+  for (const NeighbourSlot& s : neighbours_) {
+    if (s.has_measured) {
+      const CartesianState object =
+          estimateObjectFromNeighbour(s.measured, config_.grasps[s.agent]);
+      sum += s.weight * objectShare(object);
+      weight += s.weight;
+    }
+  }
+  return weight > 0.0 ? Vector(sum / weight) : Vector(Vector::Zero());
+}
+
+template <int Dof>
+const AgentStepOutput<Dof>& AgentController<Dof>::step(const JointVector& q,
+                                                       const JointVector& qdot,
+                                                       double dt) noexcept {
+  const GraspGeometry& own_grasp = config_.grasps[config_.agent_index];
+  const bool hears_leader = leader_weight_ > 0.0 && has_desired_object_;
+  if (hears_leader) {
+    desired_world_ = graspPointState(desired_object_, own_grasp);
+  }
+
+  if (config_.law == ControlLaw::kAdmittanceNtsm) {
+    std::size_t count = 0;
+    for (const NeighbourSlot& s : neighbours_) {
+      if (s.has_reference) {
+        admittance_inputs_[count].weight = s.weight;
+        admittance_inputs_[count].estimate =
+            estimateReferenceFromNeighbour(s.reference, config_.grasps[s.agent], own_grasp);
+        ++count;
+      }
+    }
+    AdmittanceInputs in;
+    in.leader_weight = hears_leader ? leader_weight_ : 0.0;
+    in.desired = desired_world_;
+    in.neighbours = admittance_inputs_.data();
+    in.neighbour_count = count;
+    in.external_wrench = external_wrench_;
+    reference_world_ = admittance_.step(in, dt);
+  } else {
+    reference_world_ = desired_world_;
+  }
+
+  if (computeTaskSpaceDynamics<Dof>(arm_, q, qdot, dynamics_) != TaskSpaceStatus::kOk) {
+    // Safe action: hold the arm up against gravity and wait for a regular configuration.
+    output_.joint_torque = arm_.gravity(q);
+    output_.task_input.setZero();
+    output_.status = AgentStepStatus::kSingular;
+    return output_;
+  }
+
+  const FrameTransform& frame = config_.base_frame;
+  CartesianState actual;
+  actual.position = arm_.tipPosition(q);
+  const CartesianState reference = frame.stateToFrame(reference_world_);
+  actual.orientation = reference.orientation;  // unused by a translational task
+  Wrench feedforward_world = Wrench::Zero();
+  feedforward_world.head<Dof>() = loadFeedforwardWorld();
+  const Vector feedforward = taskWrench<Dof>(frame.wrenchToFrame(feedforward_world));
+
+  if (config_.law == ControlLaw::kAdmittanceNtsm) {
+    output_.task_input = ntsm_.computeInput(dynamics_, actual, reference, feedforward);
+  } else {
+    const Vector external = taskWrench<Dof>(frame.wrenchToFrame(external_wrench_));
+    output_.task_input =
+        impedance_.computeInput(dynamics_, actual, reference, external, feedforward);
+  }
+  output_.joint_torque = dynamics_.jacobian.transpose() * output_.task_input;
+  output_.status = AgentStepStatus::kOk;
+  return output_;
+}
+
+template class AgentController<3>;
+
+}  // namespace coop

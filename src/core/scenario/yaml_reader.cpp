@@ -1,0 +1,206 @@
+#include "coop/core/scenario/yaml_reader.hpp"
+
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+namespace coop {
+namespace {
+
+std::string describe(const YAML::Node& value) {
+  if (!value.IsDefined() || value.IsNull()) {
+    return "(empty)";
+  }
+  if (value.IsScalar()) {
+    return "'" + value.Scalar() + "'";
+  }
+  if (value.IsSequence()) {
+    return "a list";
+  }
+  return "a mapping";
+}
+
+}  // namespace
+
+YamlNode YamlNode::loadFile(const std::string& path) {
+  std::ifstream probe(path);
+  if (!probe) {
+    throw ConfigError(path + ": cannot be opened (missing or unreadable)");
+  }
+  try {
+    YAML::Node root = YAML::LoadFile(path);
+    if (!root.IsMap()) {
+      throw ConfigError(path + ": the top level must be a mapping of keys");
+    }
+    return YamlNode(root, path, "");
+  } catch (const YAML::Exception& e) {
+    std::ostringstream m;
+    m << path << ": line " << (e.mark.line + 1) << ", column " << (e.mark.column + 1)
+      << ": not valid YAML: " << e.msg;
+    throw ConfigError(m.str());
+  }
+}
+
+YamlNode::YamlNode(YAML::Node node, std::string file, std::string path)
+    : node_(std::move(node)), file_(std::move(file)), path_(std::move(path)) {}
+
+std::string YamlNode::keyPath(const std::string& key) const {
+  if (path_.empty()) {
+    return key;
+  }
+  if (!key.empty() && key.front() == '[') {
+    return path_ + key;
+  }
+  return key.empty() ? path_ : path_ + "." + key;
+}
+
+void YamlNode::fail(const std::string& key, const std::string& problem) const {
+  throw ConfigError(file_ + ": " + keyPath(key) + ": " + problem);
+}
+
+bool YamlNode::has(const std::string& key) const {
+  return node_.IsMap() && node_[key].IsDefined() && !node_[key].IsNull();
+}
+
+YamlNode YamlNode::child(const std::string& key) const {
+  if (!node_.IsMap()) {
+    fail("", "expected a mapping, found " + describe(node_));
+  }
+  const YAML::Node value = node_[key];
+  if (!value.IsDefined() || value.IsNull()) {
+    fail(key, "missing (required)");
+  }
+  return YamlNode(value, file_, keyPath(key));
+}
+
+YamlNode YamlNode::element(std::size_t index) const {
+  if (!node_.IsSequence() || index >= node_.size()) {
+    fail("[" + std::to_string(index) + "]", "missing list element");
+  }
+  return YamlNode(node_[index], file_, keyPath("[" + std::to_string(index) + "]"));
+}
+
+std::size_t YamlNode::sequenceSize() const {
+  if (!node_.IsSequence()) {
+    fail("", "expected a list, found " + describe(node_));
+  }
+  return node_.size();
+}
+
+double YamlNode::numberAt(const YAML::Node& value, const std::string& key) const {
+  if (!value.IsDefined() || value.IsNull()) {
+    fail(key, "missing (required)");
+  }
+  if (!value.IsScalar()) {
+    fail(key, "expected a number, found " + describe(value));
+  }
+  double result = 0.0;
+  if (!YAML::convert<double>::decode(value, result) || !std::isfinite(result)) {
+    fail(key, "expected a finite number, found " + describe(value));
+  }
+  return result;
+}
+
+double YamlNode::number(const std::string& key) const {
+  if (!node_.IsMap()) {
+    fail("", "expected a mapping, found " + describe(node_));
+  }
+  return numberAt(node_[key], key);
+}
+
+double YamlNode::positive(const std::string& key) const {
+  const double v = number(key);
+  if (!(v > 0.0)) {
+    fail(key, "must be positive, found " + describe(node_[key]));
+  }
+  return v;
+}
+
+double YamlNode::nonNegative(const std::string& key) const {
+  const double v = number(key);
+  if (!(v >= 0.0)) {
+    fail(key, "must not be negative, found " + describe(node_[key]));
+  }
+  return v;
+}
+
+double YamlNode::numberOr(const std::string& key, double fallback) const {
+  return has(key) ? number(key) : fallback;
+}
+
+int YamlNode::integer(const std::string& key) const {
+  const YAML::Node value = node_.IsMap() ? node_[key] : YAML::Node();
+  const double v = numberAt(value, key);
+  if (std::floor(v) != v || std::abs(v) > 1e9) {
+    fail(key, "expected a whole number, found " + describe(value));
+  }
+  return static_cast<int>(v);
+}
+
+bool YamlNode::boolean(const std::string& key) const {
+  const YAML::Node value = node_.IsMap() ? node_[key] : YAML::Node();
+  if (!value.IsDefined() || value.IsNull()) {
+    fail(key, "missing (required)");
+  }
+  bool result = false;
+  if (!value.IsScalar() || !YAML::convert<bool>::decode(value, result)) {
+    fail(key, "expected true or false, found " + describe(value));
+  }
+  return result;
+}
+
+std::string YamlNode::text(const std::string& key) const {
+  const YAML::Node value = node_.IsMap() ? node_[key] : YAML::Node();
+  if (!value.IsDefined() || value.IsNull()) {
+    fail(key, "missing (required)");
+  }
+  if (!value.IsScalar()) {
+    fail(key, "expected text, found " + describe(value));
+  }
+  return value.Scalar();
+}
+
+std::vector<double> YamlNode::numbers(const std::string& key) const {
+  const YAML::Node value = node_.IsMap() ? node_[key] : YAML::Node();
+  if (!value.IsDefined() || value.IsNull()) {
+    fail(key, "missing (required)");
+  }
+  if (!value.IsSequence()) {
+    fail(key, "expected a list of numbers, found " + describe(value));
+  }
+  std::vector<double> result;
+  for (std::size_t k = 0; k < value.size(); ++k) {
+    result.push_back(numberAt(value[k], key + "[" + std::to_string(k) + "]"));
+  }
+  return result;
+}
+
+Vec3 YamlNode::vec3(const std::string& key) const {
+  const std::vector<double> v = numbers(key);
+  if (v.size() != 3) {
+    fail(key, "expected 3 numbers [x, y, z], found " + std::to_string(v.size()));
+  }
+  return {v[0], v[1], v[2]};
+}
+
+void YamlNode::allowOnly(std::initializer_list<const char*> known) const {
+  if (!node_.IsMap()) {
+    fail("", "expected a mapping, found " + describe(node_));
+  }
+  for (const auto& entry : node_) {
+    const std::string key = entry.first.as<std::string>();
+    bool found = false;
+    for (const char* k : known) {
+      found = found || key == k;
+    }
+    if (!found) {
+      std::string list;
+      for (const char* k : known) {
+        list += list.empty() ? k : std::string(", ") + k;
+      }
+      fail(key, "unknown key (expected one of: " + list + ")");
+    }
+  }
+}
+
+}  // namespace coop

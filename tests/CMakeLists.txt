@@ -1,0 +1,6 @@
+include(GoogleTest)
+add_subdirectory(core)
+add_subdirectory(middleware)
+if(COOP_BUILD_BENCHMARKS)
+  add_subdirectory(bench)
+endif()
