@@ -7,3 +7,5 @@ function(coop_core_test name)
 endfunction()
 
 coop_core_test(test_phantom_omni SOURCES test_phantom_omni.cpp LIBRARIES coop_model coop_scenario)
+coop_core_test(test_quaternion_frames SOURCES test_quaternion_frames.cpp LIBRARIES coop_model coop_scenario)
+coop_core_test(test_grasp_object SOURCES test_grasp_object.cpp LIBRARIES coop_control coop_scenario)

@@ -1,0 +1,55 @@
+# coop::msg data model: IDL -> C++ with fastddsgen 2.3 at build time, wrapped in the static
+# library `coop_idl`.
+#
+# Generated files go to the build tree only, under gen/coop/msg, so consumers write
+#   #include "coop/msg/agent.h"              // types
+#   #include "coop/msg/agentPubSubTypes.h"   // TopicDataType implementations
+# The generated files include each other by bare name ("header.h"); that resolves because they
+# all sit in the same directory. Only gen/ is put on the include path, never gen/coop/msg, so
+# names such as header.h cannot shadow anything else.
+
+find_program(FASTDDSGEN_EXECUTABLE fastddsgen REQUIRED)
+
+set(COOP_IDL_GEN_ROOT ${CMAKE_CURRENT_BINARY_DIR}/gen)
+set(COOP_IDL_GEN_DIR ${COOP_IDL_GEN_ROOT}/coop/msg)
+# fastddsgen writes preprocessed temporaries to /tmp unless told otherwise (-t); keep them in
+# the build tree so builds by different users do not collide.
+set(COOP_IDL_TMP_DIR ${CMAKE_CURRENT_BINARY_DIR}/tmp)
+file(MAKE_DIRECTORY ${COOP_IDL_GEN_DIR} ${COOP_IDL_TMP_DIR})
+
+# Every IDL file in dependency order. Each command depends on all of them, because a change in
+# an included file (geometry.idl) changes the generated code of its includers.
+set(COOP_IDL_NAMES geometry header bounds agent object)
+# Files that declare only constants: fastddsgen 2.3 writes no PubSubTypes for them.
+set(COOP_IDL_CONSTANTS_ONLY bounds)
+
+set(COOP_IDL_FILES)
+foreach(name IN LISTS COOP_IDL_NAMES)
+  list(APPEND COOP_IDL_FILES ${CMAKE_CURRENT_SOURCE_DIR}/${name}.idl)
+endforeach()
+
+set(COOP_IDL_SOURCES)
+foreach(name IN LISTS COOP_IDL_NAMES)
+  set(outputs ${COOP_IDL_GEN_DIR}/${name}.h ${COOP_IDL_GEN_DIR}/${name}.cxx)
+  if(NOT name IN_LIST COOP_IDL_CONSTANTS_ONLY)
+    list(APPEND outputs ${COOP_IDL_GEN_DIR}/${name}PubSubTypes.h
+         ${COOP_IDL_GEN_DIR}/${name}PubSubTypes.cxx)
+  endif()
+  add_custom_command(
+    OUTPUT ${outputs}
+    COMMAND ${FASTDDSGEN_EXECUTABLE} -replace -d ${COOP_IDL_GEN_DIR} -t ${COOP_IDL_TMP_DIR}
+            -I ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/${name}.idl
+    DEPENDS ${COOP_IDL_FILES}
+    WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}
+    COMMENT "fastddsgen ${name}.idl"
+    VERBATIM)
+  list(APPEND COOP_IDL_SOURCES ${outputs})
+endforeach()
+
+add_library(coop_idl STATIC ${COOP_IDL_SOURCES})
+# Generated code is not ours to fix: no coop_warnings here, and SYSTEM so that consumers
+# building with -Werror are not failed by warnings inside generated headers.
+target_include_directories(coop_idl SYSTEM PUBLIC ${COOP_IDL_GEN_ROOT})
+target_link_libraries(coop_idl PUBLIC fastcdr fastrtps)
+target_compile_features(coop_idl PUBLIC cxx_std_17)
+set_target_properties(coop_idl PROPERTIES POSITION_INDEPENDENT_CODE ON)

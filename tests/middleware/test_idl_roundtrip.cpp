@@ -1,0 +1,286 @@
+// Round-trip and boundedness checks for every type of the coop::msg data model (idl/*.idl).
+//
+// Each type is filled with distinct non-zero values, serialized through its generated
+// PubSubType, deserialized into a fresh object and compared. A separate check proves the fill
+// functions themselves are complete, because a field left at its default would round-trip
+// trivially and hide a serialization bug.
+//
+// To add a type: write a fill() overload and add its PubSubType to AllTypes.
+
+#include <gtest/gtest.h>
+
+#include <cstdint>
+#include <cstring>
+
+#include "coop/msg/agent.h"
+#include "coop/msg/agentPubSubTypes.h"
+#include "coop/msg/bounds.h"
+#include "coop/msg/geometry.h"
+#include "coop/msg/geometryPubSubTypes.h"
+#include "coop/msg/header.h"
+#include "coop/msg/headerPubSubTypes.h"
+#include "coop/msg/object.h"
+#include "coop/msg/objectPubSubTypes.h"
+
+// Without this the generated is_bounded() override is compiled out and the base class answers
+// false, which would silently disable data-sharing.
+#ifndef TOPIC_DATA_TYPE_API_HAS_IS_BOUNDED
+#error "Fast DDS TopicDataType has no is_bounded(); data-sharing checks need Fast DDS >= 2.1"
+#endif
+
+namespace {
+
+namespace msg = coop::msg;
+using eprosima::fastrtps::rtps::SerializedPayload_t;
+
+// CDR encapsulation header that precedes the body in every payload.
+constexpr uint32_t kEncapsulationSize = 4;
+
+// Hands out values that differ from each other and from zero in every 32-bit word of their
+// encoding, so that a field that is not set, not transferred, or swapped with another field
+// shows up both in operator== and in the word-by-word payload check below.
+class ValueSource {
+ public:
+  double real() {
+    for (;;) {
+      const uint32_t n = next();
+      const double sign = (n % 2 == 0) ? 1.0 : -1.0;
+      const double v = sign * (n * 1.1 + 1.0 / 3.0);
+      uint64_t bits = 0;
+      std::memcpy(&bits, &v, sizeof bits);
+      if ((bits & 0xFFFFFFFFu) != 0 && (bits >> 32) != 0) {
+        return v;
+      }
+    }
+  }
+  uint32_t u32() { return 0x00A50000u + next(); }
+  int32_t i32() { return -static_cast<int32_t>(0x005A0000 + next()); }
+  uint64_t u64() { return 0x0123456700000000ull + 0x10000u + next(); }
+
+ private:
+  uint32_t next() { return ++count_; }
+  uint32_t count_ = 0;
+};
+
+// ---- fill functions, one per type ---------------------------------------------------------
+
+void fill(msg::Vector3& v, ValueSource& s) {
+  v.x(s.real());
+  v.y(s.real());
+  v.z(s.real());
+}
+
+void fill(msg::Point& p, ValueSource& s) {
+  p.x(s.real());
+  p.y(s.real());
+  p.z(s.real());
+}
+
+// Not normalised on purpose: the transport must not care, and distinct values catch a
+// component order mix-up (x, y, z, w versus w, x, y, z).
+void fill(msg::Quaternion& q, ValueSource& s) {
+  q.x(s.real());
+  q.y(s.real());
+  q.z(s.real());
+  q.w(s.real());
+}
+
+void fill(msg::Pose& p, ValueSource& s) {
+  fill(p.position(), s);
+  fill(p.orientation(), s);
+}
+
+void fill(msg::Twist& t, ValueSource& s) {
+  fill(t.linear(), s);
+  fill(t.angular(), s);
+}
+
+void fill(msg::Accel& a, ValueSource& s) {
+  fill(a.linear(), s);
+  fill(a.angular(), s);
+}
+
+void fill(msg::Wrench& w, ValueSource& s) {
+  fill(w.force(), s);
+  fill(w.torque(), s);
+}
+
+void fill(msg::CartesianState& c, ValueSource& s) {
+  fill(c.pose(), s);
+  fill(c.twist(), s);
+  fill(c.accel(), s);
+}
+
+void fill(msg::Time& t, ValueSource& s) {
+  t.sec(s.i32());
+  t.nanosec(s.u32());
+}
+
+void fill(msg::Header& h, ValueSource& s) {
+  h.agent_id(s.u32());
+  h.sequence(s.u64());
+  fill(h.sim_stamp(), s);
+  fill(h.wall_stamp(), s);
+  h.frame(msg::FRAME_AGENT_BASE);  // not FRAME_WORLD, which equals the default 0
+  h.frame_agent_id(s.u32());
+}
+
+// Every array slot is filled, including those past joint_count: they are on the wire too.
+void fill(msg::JointState& j, ValueSource& s) {
+  j.joint_count(msg::MAX_JOINTS - 1);
+  for (double& q : j.position()) {
+    q = s.real();
+  }
+  for (double& qd : j.velocity()) {
+    qd = s.real();
+  }
+  for (double& tau : j.effort()) {
+    tau = s.real();
+  }
+}
+
+void fill(msg::AgentStateMsg& m, ValueSource& s) {
+  fill(m.header(), s);
+  fill(m.tip(), s);
+  fill(m.joints(), s);
+}
+
+void fill(msg::ExternalWrenchMsg& m, ValueSource& s) {
+  fill(m.header(), s);
+  fill(m.wrench(), s);
+}
+
+void fill(msg::ReferenceStateMsg& m, ValueSource& s) {
+  fill(m.header(), s);
+  fill(m.reference(), s);
+}
+
+void fill(msg::JointTorqueCommandMsg& m, ValueSource& s) {
+  fill(m.header(), s);
+  m.joint_count(msg::MAX_JOINTS);
+  for (double& tau : m.torque()) {
+    tau = s.real();
+  }
+  m.for_sequence(s.u64());
+}
+
+void fill(msg::ObjectStateMsg& m, ValueSource& s) {
+  fill(m.header(), s);
+  m.kind(msg::OBJECT_MEASURED);  // not OBJECT_DESIRED, which equals the default 0
+  fill(m.object(), s);
+  m.agent_count(msg::MAX_AGENTS - 5);
+  for (msg::Wrench& w : m.grasp_wrench()) {
+    fill(w, s);
+  }
+  fill(m.internal_force(), s);
+  fill(m.external_wrench(), s);
+}
+
+// ---- the typed suite ----------------------------------------------------------------------
+
+// Parameterised by the generated PubSubType; its `type` typedef names the message.
+using AllTypes =
+    ::testing::Types<msg::Vector3PubSubType, msg::PointPubSubType, msg::QuaternionPubSubType,
+                     msg::PosePubSubType, msg::TwistPubSubType, msg::AccelPubSubType,
+                     msg::WrenchPubSubType, msg::CartesianStatePubSubType, msg::TimePubSubType,
+                     msg::HeaderPubSubType, msg::JointStatePubSubType, msg::AgentStateMsgPubSubType,
+                     msg::ExternalWrenchMsgPubSubType, msg::ReferenceStateMsgPubSubType,
+                     msg::JointTorqueCommandMsgPubSubType, msg::ObjectStateMsgPubSubType>;
+
+template <typename PubSub>
+class IdlRoundTrip : public ::testing::Test {
+ protected:
+  static typename PubSub::type filled() {
+    typename PubSub::type m;
+    ValueSource source;
+    fill(m, source);
+    return m;
+  }
+
+  // Serialized size of `m` according to the generated code, encapsulation included.
+  uint32_t size_of(typename PubSub::type& m) { return pub_sub_.getSerializedSizeProvider(&m)(); }
+
+  PubSub pub_sub_;
+};
+
+TYPED_TEST_SUITE(IdlRoundTrip, AllTypes);
+
+TYPED_TEST(IdlRoundTrip, RoundTripPreservesEveryField) {
+  using Msg = typename TypeParam::type;
+  Msg sent = TestFixture::filled();
+  ASSERT_NE(sent, Msg{}) << "fill() left the sample at its default value";
+
+  const uint32_t size = this->size_of(sent);
+  SerializedPayload_t payload(size);
+  ASSERT_TRUE(this->pub_sub_.serialize(&sent, &payload));
+  EXPECT_EQ(payload.length, size);
+
+  Msg received;
+  ASSERT_TRUE(this->pub_sub_.deserialize(&payload, &received));
+  EXPECT_EQ(received, sent);
+}
+
+// The size provider must be exact (a smaller payload must be refused, not overrun) and within
+// the maximum the type advertises, which is what fixed-size data-sharing buffers are cut to.
+TYPED_TEST(IdlRoundTrip, SerializedSizeIsExactAndWithinMaximum) {
+  using Msg = typename TypeParam::type;
+  Msg sent = TestFixture::filled();
+  const uint32_t size = this->size_of(sent);
+  ASSERT_GT(size, kEncapsulationSize);
+  EXPECT_LE(size, this->pub_sub_.m_typeSize);
+
+  SerializedPayload_t too_small(size - 1);
+  EXPECT_FALSE(this->pub_sub_.serialize(&sent, &too_small));
+}
+
+// Data-sharing delivery in Fast DDS 2.9 requires a bounded type without key. fastddsgen 2.3
+// reports any struct with an enum member as unbounded, hence the integer fields for FrameKind
+// and ObjectStateKind in the IDL; this test fails if such a member comes back.
+TYPED_TEST(IdlRoundTrip, IsBoundedAndUnkeyed) {
+  EXPECT_TRUE(this->pub_sub_.is_bounded());
+  EXPECT_FALSE(this->pub_sub_.m_isGetKeyDefined);
+  EXPECT_GT(this->pub_sub_.m_typeSize, kEncapsulationSize);
+}
+
+// Guards the fill functions: every 32-bit word of the payload that belongs to a field must be
+// non-zero after fill(). Which words belong to fields is learnt from the generated code, not
+// from the fill: decode a body of 0xAB bytes and encode it again into a zeroed buffer; field
+// bytes come back as 0xAB, alignment padding stays zero.
+TYPED_TEST(IdlRoundTrip, FillSetsEveryField) {
+  using Msg = typename TypeParam::type;
+
+  Msg blank;
+  const uint32_t size = this->size_of(blank);
+  SerializedPayload_t pattern_in(size);
+  ASSERT_TRUE(this->pub_sub_.serialize(&blank, &pattern_in));
+  ASSERT_EQ(pattern_in.length, size);
+  std::memset(pattern_in.data + kEncapsulationSize, 0xAB, size - kEncapsulationSize);
+  Msg pattern;
+  ASSERT_TRUE(this->pub_sub_.deserialize(&pattern_in, &pattern));
+  SerializedPayload_t field_mask(size);
+  ASSERT_TRUE(this->pub_sub_.serialize(&pattern, &field_mask));
+  ASSERT_EQ(field_mask.length, size);
+
+  Msg sent = TestFixture::filled();
+  SerializedPayload_t payload(size);
+  ASSERT_TRUE(this->pub_sub_.serialize(&sent, &payload));
+  ASSERT_EQ(payload.length, size);
+
+  uint32_t field_words = 0;
+  for (uint32_t offset = kEncapsulationSize; offset + 4 <= size; offset += 4) {
+    uint32_t mask_word = 0;
+    std::memcpy(&mask_word, field_mask.data + offset, sizeof mask_word);
+    if (mask_word == 0) {
+      continue;  // alignment padding
+    }
+    ++field_words;
+    uint32_t word = 0;
+    std::memcpy(&word, payload.data + offset, sizeof word);
+    EXPECT_NE(word, 0u) << "CDR body offset " << offset - kEncapsulationSize
+                        << ": fill() leaves this field at zero";
+  }
+  // Sanity of the mask itself: the fields cover most of the body.
+  EXPECT_GE(field_words * 4 * 4, (size - kEncapsulationSize) * 3);
+}
+
+}  // namespace
