@@ -1,0 +1,5 @@
+find_package(benchmark REQUIRED)
+add_executable(coop_bench_core bench_core.cpp)
+target_link_libraries(coop_bench_core PRIVATE coop_control coop_scenario benchmark::benchmark
+                                              coop_warnings)
+target_compile_definitions(coop_bench_core PRIVATE COOP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
