@@ -11,7 +11,7 @@ add_library(coop_control STATIC control/communication_graph.cpp control/admittan
                                 control/ntsm.cpp control/agent_controller.cpp)
 target_link_libraries(coop_control PUBLIC coop_model PRIVATE coop_warnings)
 
-add_library(coop_sim STATIC sim/trajectory.cpp)
+add_library(coop_sim STATIC sim/trajectory.cpp sim/cooperative_plant.cpp)
 target_link_libraries(coop_sim PUBLIC coop_model PRIVATE coop_warnings)
 
 add_library(coop_scenario STATIC scenario/yaml_reader.cpp scenario/arm_file.cpp)

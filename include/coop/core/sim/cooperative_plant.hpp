@@ -1,0 +1,133 @@
+#pragma once
+// The cooperative plant: N arms whose tips are rigidly attached to one rigid object by point
+// contacts that pass force, not torque (Assumption 1 and section IV: the tips rotate freely about
+// the grasp points), so three constraint equations per arm,
+//   phi_i = p_tip,i(q_i) - (p_o + R_o r_i) = 0.
+// Joint accelerations, object acceleration and the grasp forces are solved together (Lagrange
+// multipliers, by the Schur complement of the KKT system), integrated by RK4 under a zero-order
+// hold of the torques, and projected back onto the constraint manifold after every substep so
+// that drift never accumulates.
+
+#include <Eigen/Cholesky>
+#include <Eigen/Core>
+#include <cstddef>
+#include <vector>
+
+#include "coop/core/math/frames.hpp"
+#include "coop/core/model/arm_model.hpp"
+#include "coop/core/model/grasp.hpp"
+#include "coop/core/model/joint_effects.hpp"
+#include "coop/core/model/object.hpp"
+
+namespace coop {
+
+struct PlantAgent {
+  FrameTransform base_frame;  // world -> arm base (II.F)
+  GraspGeometry grasp;        // r_i, delta_xi_i
+};
+
+struct CooperativePlantConfig {
+  std::vector<PlantAgent> agents;
+  ObjectParameters object;
+  bool friction_enabled = true;
+  JointFriction<3> friction;      // section IV.A, with the scenario's Coulomb smoothing
+  TorqueLimits<3> torque_limits;  // applied to the commanded torques
+  int substeps = 1;               // physics steps per control period
+};
+
+/// What agent i's sensors report, world frame (the tip is the grasp point).
+struct AgentMeasurement {
+  Vec3 q_rad = Vec3::Zero();
+  Vec3 qdot_rad_s = Vec3::Zero();
+  Vec3 qddot_rad_s2 = Vec3::Zero();
+  CartesianState tip;  // position, velocity, acceleration; orientation = grasp frame xi_o * delta_i
+};
+
+class CooperativePlant {
+ public:
+  /// `arm` is the plant's own (model-error-scaled) arm model; it must outlive the plant.
+  CooperativePlant(const ArmModel<3, 3>& arm, CooperativePlantConfig config);
+
+  /// Places the object at `object` (at rest) and every arm at the joint angles that put its tip
+  /// on its grasp point. Returns the index of an agent that cannot reach its grasp, or -1.
+  int initialize(const CartesianState& object);
+
+  /// Advances one control period dt with the commanded torques held (saturated to the limits)
+  /// and the external wrench on the object's centre of mass (world frame).
+  void step(const std::vector<Vec3>& commanded_torque_n_m, const Wrench& external_wrench,
+            double dt_s) noexcept;
+
+  std::size_t agentCount() const noexcept { return agents_.size(); }
+  const AgentMeasurement& measurement(std::size_t i) const noexcept { return sensed_[i]; }
+  const CartesianState& object() const noexcept { return object_; }
+  /// Torque after saturation in the last step, and how many joints were at their limit.
+  const Vec3& appliedTorque(std::size_t i) const noexcept { return agents_[i].applied_torque; }
+  int saturatedJoints(std::size_t i) const noexcept { return agents_[i].saturated_joints; }
+  /// The force arm i's tip applies to the object [N], world frame.
+  Vec3 graspForce(std::size_t i) const noexcept { return -agents_[i].lambda; }
+  /// The part of the grasp forces that does not move the object: the null-space component of
+  /// the point-contact grasp map G = [I ... I; S(R_o r_1) ... S(R_o r_N)] [N], per agent.
+  Vec3 internalForce(std::size_t i) const noexcept { return internal_force_[i]; }
+  /// Largest |phi_i| [m] at the present state.
+  double constraintViolation() const noexcept;
+  /// Kinetic plus potential energy of arms and object [J].
+  double totalEnergy() const noexcept;
+
+  const CooperativePlantConfig& config() const noexcept { return config_; }
+
+ private:
+  struct ArmState {
+    Vec3 q = Vec3::Zero();
+    Vec3 qdot = Vec3::Zero();
+  };
+  struct State {
+    std::vector<ArmState> arms;
+    Vec3 object_position = Vec3::Zero();
+    Quat object_orientation = Quat::Identity();
+    Vec3 object_velocity = Vec3::Zero();
+    Vec3 object_angular_velocity = Vec3::Zero();
+  };
+  struct Derivative {
+    std::vector<ArmState> arms;  // (qdot, qddot)
+    Vec3 object_velocity = Vec3::Zero();
+    Eigen::Vector4d orientation_rate = Eigen::Vector4d::Zero();  // (w, x, y, z)
+    Vec3 object_acceleration = Vec3::Zero();
+    Vec3 object_angular_acceleration = Vec3::Zero();
+  };
+  struct AgentWork {
+    Mat3 world_jacobian;         // R_base^T J(q)
+    Mat3 inverse_inertia;        // M(q)^-1
+    Mat3 mobility;               // Jw M^-1 Jw^T
+    Vec3 free_acceleration;      // M^-1 (tau + tau_f - C qdot - G)
+    Vec3 offset_world;           // R_o r_i
+    Vec3 constraint_bias;        // gamma_i
+    Vec3 lambda = Vec3::Zero();  // constraint force on the tip [N], world
+    Vec3 applied_torque = Vec3::Zero();
+    int saturated_joints = 0;
+  };
+
+  // Solves the constrained dynamics at `s`, writing accelerations into `d` and forces into work.
+  void evaluate(const State& s, const Wrench& external_wrench, Derivative& d) noexcept;
+  void buildMobility(const State& s) noexcept;              // world jacobians, M^-1, W
+  void project(State& s) noexcept;                          // back onto phi = 0 and phidot = 0
+  void applyCorrection(State& s, bool positions) noexcept;  // uses rhs_ / multipliers_
+  void combine(const State& base, const Derivative& d, double h, State& out) const noexcept;
+  void sense(const Wrench& external_wrench) noexcept;
+
+  const ArmModel<3, 3>& arm_;
+  CooperativePlantConfig config_;
+  std::vector<AgentWork> agents_;
+  std::vector<AgentMeasurement> sensed_;
+  std::vector<Vec3> internal_force_;
+  State state_;
+  CartesianState object_;
+  // Scratch, sized once: the 3N x 3N constraint-space mass matrix and its factorization.
+  Eigen::MatrixXd mobility_;
+  Eigen::LDLT<Eigen::MatrixXd> factorization_;
+  Eigen::VectorXd rhs_;
+  Eigen::VectorXd multipliers_;
+  State stage_;
+  Derivative k1_, k2_, k3_, k4_;
+};
+
+}  // namespace coop
