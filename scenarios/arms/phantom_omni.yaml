@@ -59,3 +59,7 @@ plant_model_error_scale: 0.8
 # and the controller falls back to gravity compensation. Chosen three orders of magnitude below
 # the task's minimum: a numerical guard, not a tuning knob.
 min_jacobian_determinant_m3: 1.0e-6
+
+# The device's mechanical stops on the relative elbow angle q3 - q2 (NOTES.md section 3: about
+# [-0.81, 1.25] rad). A waypoint whose grasp needs an elbow outside is outside the workspace.
+elbow_relative_range_rad: [-0.81, 1.25]

@@ -11,8 +11,14 @@ add_library(coop_control STATIC control/communication_graph.cpp control/admittan
                                 control/ntsm.cpp control/agent_controller.cpp)
 target_link_libraries(coop_control PUBLIC coop_model PRIVATE coop_warnings)
 
-add_library(coop_sim STATIC sim/trajectory.cpp sim/cooperative_plant.cpp)
+add_library(coop_sim STATIC sim/trajectory.cpp sim/cooperative_plant.cpp sim/force_profile.cpp)
 target_link_libraries(coop_sim PUBLIC coop_model PRIVATE coop_warnings)
 
-add_library(coop_scenario STATIC scenario/yaml_reader.cpp scenario/arm_file.cpp)
-target_link_libraries(coop_scenario PUBLIC coop_model yaml-cpp PRIVATE coop_warnings)
+add_library(coop_scenario STATIC scenario/yaml_reader.cpp scenario/arm_file.cpp
+                                 scenario/scenario.cpp)
+target_link_libraries(coop_scenario PUBLIC coop_control coop_sim yaml-cpp PRIVATE coop_warnings)
+
+# The in-process runner and its run folder.
+add_library(coop_run STATIC run/closed_loop.cpp run/run_recorder.cpp)
+target_link_libraries(coop_run PUBLIC coop_scenario coop_control coop_sim nlohmann_json::nlohmann_json
+                               PRIVATE coop_warnings)

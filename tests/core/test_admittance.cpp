@@ -64,10 +64,10 @@ TEST(Admittance, FollowsTheDesiredTrajectoryWithoutAWrench) {
   double worst = 0.0;
   const double dt = 1e-3;
   for (int k = 0; k * dt <= trajectory.duration(); ++k) {
-    in.desired = trajectory.sample(k * dt);  // the controller at t sees x_d(t) ...
-    const CartesianState& r = admittance.step(in, dt);
-    worst = std::max(worst, (r.position - trajectory.sample((k + 1) * dt).position).norm());
-  }  // ... and moves the reference to t + dt
+    in.desired = trajectory.sample(k * dt);
+    const CartesianState& r = admittance.step(in, dt);  // X_r(t) beside x_d(t)
+    worst = std::max(worst, (r.position - in.desired.position).norm());
+  }
   // Eq. (6) feeds the desired acceleration forward, so only the time discretization separates
   // the reference from the trajectory.
   EXPECT_LT(worst, 2e-6);

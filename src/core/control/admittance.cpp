@@ -40,7 +40,8 @@ AdmittanceController::AdmittanceController(const AdmittanceGains& gains) : gains
 }
 
 void AdmittanceController::reset(const CartesianState& initial_reference) noexcept {
-  reference_ = initial_reference;
+  state_ = initial_reference;
+  output_ = initial_reference;
   error_.setZero();
 }
 
@@ -50,12 +51,12 @@ const CartesianState& AdmittanceController::step(const AdmittanceInputs& in, dou
   Vec6 acceleration_sum = Vec6::Zero();
   double normaliser = 0.0;
   if (in.leader_weight > 0.0) {
-    accumulate(in.leader_weight, reference_, in.desired, error, error_rate, acceleration_sum);
+    accumulate(in.leader_weight, state_, in.desired, error, error_rate, acceleration_sum);
     normaliser += in.leader_weight;
   }
   for (std::size_t k = 0; k < in.neighbour_count; ++k) {
     const NeighbourReference& n = in.neighbours[k];
-    accumulate(n.weight, reference_, n.estimate, error, error_rate, acceleration_sum);
+    accumulate(n.weight, state_, n.estimate, error, error_rate, acceleration_sum);
     normaliser += n.weight;
   }
   error_ = error;
@@ -68,19 +69,20 @@ const CartesianState& AdmittanceController::step(const AdmittanceInputs& in, dou
                         gains_.damping.cwiseProduct(error_rate) -
                         gains_.stiffness.cwiseProduct(error);
     acceleration = (inverse_inertia_.cwiseProduct(target) + acceleration_sum) / normaliser;
-    reference_.linear_velocity += dt * acceleration.head<3>();
-    reference_.angular_velocity += dt * acceleration.tail<3>();
   } else {
-    reference_.linear_velocity.setZero();
-    reference_.angular_velocity.setZero();
+    state_.linear_velocity.setZero();
+    state_.angular_velocity.setZero();
   }
-  reference_.linear_acceleration = acceleration.head<3>();
-  reference_.angular_acceleration = acceleration.tail<3>();
-  // Semi-implicit Euler: the velocity just updated drives the pose.
-  reference_.position += dt * reference_.linear_velocity;
-  reference_.orientation =
-      integrateOrientation(reference_.orientation, reference_.angular_velocity, dt);
-  return reference_;
+  state_.linear_acceleration = acceleration.head<3>();
+  state_.angular_acceleration = acceleration.tail<3>();
+  output_ = state_;
+
+  // Semi-implicit Euler to t + dt: the velocity just updated drives the pose.
+  state_.linear_velocity += dt * acceleration.head<3>();
+  state_.angular_velocity += dt * acceleration.tail<3>();
+  state_.position += dt * state_.linear_velocity;
+  state_.orientation = integrateOrientation(state_.orientation, state_.angular_velocity, dt);
+  return output_;
 }
 
 }  // namespace coop

@@ -22,7 +22,8 @@ Eigen::Vector3d positiveTriple(const YamlNode& node, const std::string& key, boo
 PhantomOmniArmFile loadPhantomOmniArmFile(const std::string& path) {
   const YamlNode root = YamlNode::loadFile(path);
   root.allowOnly({"kinematics", "dynamics", "friction", "torque_limits_n_m",
-                  "plant_model_error_scale", "min_jacobian_determinant_m3"});
+                  "plant_model_error_scale", "min_jacobian_determinant_m3",
+                  "elbow_relative_range_rad"});
   PhantomOmniArmFile file;
   file.path = path;
   PhantomOmniParameters& p = file.parameters;
@@ -67,6 +68,12 @@ PhantomOmniArmFile loadPhantomOmniArmFile(const std::string& path) {
   file.torque_limits.max_abs_n_m = positiveTriple(root, "torque_limits_n_m", false);
   file.plant_model_error_scale = root.positive("plant_model_error_scale");
   p.min_jacobian_determinant_m3 = root.positive("min_jacobian_determinant_m3");
+  const std::vector<double> elbow = root.numbers("elbow_relative_range_rad");
+  if (elbow.size() != 2 || !(elbow[0] < elbow[1])) {
+    root.fail("elbow_relative_range_rad", "expected [min, max] with min < max");
+  }
+  file.elbow_relative_min_rad = elbow[0];
+  file.elbow_relative_max_rad = elbow[1];
   return file;
 }
 

@@ -42,18 +42,22 @@ class AdmittanceController {
 
   void reset(const CartesianState& initial_reference) noexcept;
 
-  /// Advances the reference by dt. With no input at all (no leader, no neighbour heard yet) the
-  /// reference holds still: there is nothing to be compliant about.
+  /// Evaluates Eq. (6) at the present time t and returns the full reference X_r(t), its
+  /// acceleration included; then integrates the internal state to t + dt for the next call.
+  /// With no input at all (no leader, no neighbour heard yet) the reference holds still: there
+  /// is nothing to be compliant about.
   const CartesianState& step(const AdmittanceInputs& inputs, double dt_s) noexcept;
 
-  const CartesianState& reference() const noexcept { return reference_; }
+  /// X_r(t) of the last step (before that, the initial reference).
+  const CartesianState& reference() const noexcept { return output_; }
   /// e_a of Eq. (5) at the last step, for logging and the settling check.
   const Vec6& error() const noexcept { return error_; }
 
  private:
   AdmittanceGains gains_;
   Vec6 inverse_inertia_;
-  CartesianState reference_;
+  CartesianState state_;   // pose and velocity at the time of the next step
+  CartesianState output_;  // X_r at the last step
   Vec6 error_ = Vec6::Zero();
 };
 

@@ -15,6 +15,9 @@ struct PhantomOmniArmFile {
   JointFriction<3> friction;  // exact Coulomb sign here; a scenario may set a smoothing
   TorqueLimits<3> torque_limits;
   double plant_model_error_scale = 1.0;  // the plant uses this times M, C and G
+  /// The device's elbow stops on q3 - q2 [rad]: a pose outside is outside the workspace.
+  double elbow_relative_min_rad = 0.0;
+  double elbow_relative_max_rad = 0.0;
 };
 
 /// Throws ConfigError naming the file, key and value on any missing, mistyped, non-physical or

@@ -1,0 +1,69 @@
+#pragma once
+// The run folder of one closed-loop run: timeseries.csv (every control step), scenario.yaml
+// (the effective configuration) and summary.json (the numbers a person checks).
+
+#include <cstdio>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "coop/core/run/closed_loop.hpp"
+
+namespace coop {
+
+class RunRecorder {
+ public:
+  /// Creates the folder (and parents) and writes scenario.yaml and the CSV header. Throws
+  /// std::runtime_error naming the path when it cannot.
+  RunRecorder(const ClosedLoop& loop, const std::string& out_dir);
+  ~RunRecorder();
+  RunRecorder(const RunRecorder&) = delete;
+  RunRecorder& operator=(const RunRecorder&) = delete;
+
+  /// Appends the loop's last step to the CSV and the statistics.
+  void record();
+  /// Closes the CSV, writes summary.json and returns it.
+  nlohmann::json finish(double wall_time_s);
+
+ private:
+  struct Accumulator {
+    double sum_sq = 0.0;
+    double max = 0.0;
+    std::size_t count = 0;
+    void add(double v) noexcept {
+      sum_sq += v * v;
+      max = v > max ? v : max;
+      ++count;
+    }
+    double rms() const noexcept;
+  };
+  struct AgentStats {
+    Accumulator vs_reference, vs_desired, vs_reference_free, vs_desired_free;
+    std::size_t saturated_steps = 0;
+    std::size_t singular_steps = 0;
+  };
+  struct PulseWindow {
+    double from_s = 0.0;
+    double to_s = 0.0;
+    std::vector<Vec3> reference_deflection_sum;  // per agent, sum of x_r - x_d
+    Vec3 object_deflection_sum = Vec3::Zero();
+    std::size_t samples = 0;
+    std::vector<Vec3> predicted_reference_deflection;  // per agent, (L + B) delta = B h_e / K
+  };
+
+  void writeHeader();
+  void writeRow();
+  void append(double value);
+
+  const ClosedLoop& loop_;
+  std::string out_dir_;
+  std::FILE* csv_ = nullptr;
+  std::string line_;
+  std::vector<AgentStats> agents_;
+  Accumulator internal_force_;
+  Accumulator object_vs_desired_;
+  double max_constraint_violation_m_ = 0.0;
+  std::vector<PulseWindow> pulses_;
+};
+
+}  // namespace coop

@@ -1,0 +1,89 @@
+#pragma once
+// A scenario file (scenarios/*.yaml): everything one run of the paper's section IV needs. The
+// loader fills the parameter structs each room declares, so there is one definition of every
+// parameter set and no mirror structs to keep in sync.
+
+#include <string>
+#include <vector>
+
+#include "coop/core/control/admittance.hpp"
+#include "coop/core/control/agent_controller.hpp"
+#include "coop/core/control/ntsm.hpp"
+#include "coop/core/math/frames.hpp"
+#include "coop/core/model/grasp.hpp"
+#include "coop/core/model/object.hpp"
+#include "coop/core/scenario/arm_file.hpp"
+#include "coop/core/sim/delay_line.hpp"
+#include "coop/core/sim/force_profile.hpp"
+#include "coop/core/sim/trajectory.hpp"
+
+namespace coop {
+
+struct ScenarioAgent {
+  Vec3 base_position_m = Vec3::Zero();         // wDelta^i
+  Vec3 base_rotation_xyz_rad = Vec3::Zero();   // wR^i = Rz Ry Rx, angles about x, y, z
+  Vec3 grasp_offset_m = Vec3::Zero();          // r_i, object frame
+  Vec3 grasp_rotation_xyz_rad = Vec3::Zero();  // delta_xi_i as angles about x, y, z
+  FrameTransform base_frame;                   // derived
+  GraspGeometry grasp;                         // derived
+};
+
+enum class WrenchSensing {
+  kGraspShare,  // h_ei = agent i's block of G^+ h_e (NOTES.md section 4)
+};
+
+struct Scenario {
+  std::string path;  // the file it came from
+  std::string name;
+  std::string description;
+  ControlLaw law = ControlLaw::kAdmittanceNtsm;
+
+  std::string arm_file_path;  // as resolved (relative to the scenario file)
+  PhantomOmniArmFile arm;
+
+  double control_rate_hz = 0.0;
+  int physics_substeps = 0;
+  double duration_s = 0.0;
+
+  bool plant_friction = true;
+  bool plant_model_error = true;  // scale the plant's M, C, G by arm.plant_model_error_scale
+  double coulomb_smoothing_rad_s = 0.0;
+
+  ObjectParameters object;
+  Vec3 object_rotation_xyz_deg = Vec3::Zero();
+
+  std::vector<ScenarioAgent> agents;
+  std::vector<std::vector<double>> adjacency;
+  std::vector<double> leader;
+
+  AdmittanceGains admittance;
+  NtsmGains ntsm;
+  TrajectorySpec trajectory;
+  std::vector<ForcePulse> pulses;
+  WrenchSensing wrench_sensing = WrenchSensing::kGraspShare;
+
+  bool delay_enabled = false;
+  DelaySpec delay;
+
+  /// Seconds at the end of each force plateau over which the settled deflection is averaged.
+  double settle_window_s = 0.0;
+
+  double controlPeriod() const noexcept { return 1.0 / control_rate_hz; }
+  std::size_t agentCount() const noexcept { return agents.size(); }
+  const char* controllerName() const noexcept {
+    return law == ControlLaw::kImpedance ? "impedance" : "admittance_ntsm";
+  }
+};
+
+/// Loads and validates a scenario; throws ConfigError "<file>: <key>: <problem>" on missing keys,
+/// wrong types, non-positive gains, alpha not a ratio of adjacent odd numbers in (1, 2), a graph
+/// in which some agent is not reached from the leader, and waypoints outside the workspace.
+Scenario loadScenario(const std::string& path);
+
+/// Writes the effective configuration, the arm file's values included, as YAML.
+std::string effectiveScenarioYaml(const Scenario& scenario);
+
+/// Controller configuration of agent i, built from the scenario.
+AgentControllerConfig agentControllerConfig(const Scenario& scenario, std::size_t agent);
+
+}  // namespace coop

@@ -1,0 +1,287 @@
+#include "coop/core/run/run_recorder.hpp"
+
+#include <Eigen/LU>
+#include <charconv>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <stdexcept>
+
+namespace coop {
+namespace {
+
+constexpr const char* kAxes[3] = {"x", "y", "z"};
+
+void writeText(const std::string& path, const std::string& text) {
+  std::ofstream out(path);
+  out << text;
+  if (!out) {
+    throw std::runtime_error(path + ": cannot be written");
+  }
+}
+
+}  // namespace
+
+double RunRecorder::Accumulator::rms() const noexcept {
+  return count == 0 ? 0.0 : std::sqrt(sum_sq / static_cast<double>(count));
+}
+
+RunRecorder::RunRecorder(const ClosedLoop& loop, const std::string& out_dir)
+    : loop_(loop), out_dir_(out_dir) {
+  std::error_code ec;
+  std::filesystem::create_directories(out_dir_, ec);
+  if (ec) {
+    throw std::runtime_error(out_dir_ + ": cannot create the run folder: " + ec.message());
+  }
+  const Scenario& s = loop_.scenario();
+  writeText(out_dir_ + "/scenario.yaml", effectiveScenarioYaml(s));
+  const std::string csv_path = out_dir_ + "/timeseries.csv";
+  csv_ = std::fopen(csv_path.c_str(), "w");
+  if (csv_ == nullptr) {
+    throw std::runtime_error(csv_path + ": cannot be written");
+  }
+  agents_.resize(loop_.agentCount());
+  writeHeader();
+
+  // The admittance's static prediction per pulse: at rest Eq. (5) gives, over the graph,
+  // K ((L + B) delta) = B h_e,i, one linear system per axis.
+  const std::size_t n = loop_.agentCount();
+  Eigen::MatrixXd laplacian =
+      Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(n), static_cast<Eigen::Index>(n));
+  for (std::size_t i = 0; i < n; ++i) {
+    const auto ii = static_cast<Eigen::Index>(i);
+    laplacian(ii, ii) += s.leader[i];
+    for (std::size_t j = 0; j < n; ++j) {
+      laplacian(ii, ii) += s.adjacency[i][j];
+      laplacian(ii, static_cast<Eigen::Index>(j)) -= s.adjacency[i][j];
+    }
+  }
+  std::vector<GraspGeometry> grasps;
+  for (const ScenarioAgent& a : s.agents) {
+    grasps.push_back(a.grasp);
+  }
+  for (const ForcePulse& p : s.pulses) {
+    PulseWindow w;
+    w.to_s = p.start_s + p.duration_s - p.ramp_s;
+    w.from_s = w.to_s - s.settle_window_s;
+    w.reference_deflection_sum.assign(n, Vec3::Zero());
+    Wrench h = Wrench::Zero();
+    h.head<3>() = p.force_n;
+    Eigen::MatrixXd rhs = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(n), 3);
+    for (std::size_t i = 0; i < n; ++i) {
+      const Wrench share = distributeWrench(s.trajectory.orientation, grasps, h, i);
+      for (int c = 0; c < 3; ++c) {
+        rhs(static_cast<Eigen::Index>(i), c) = s.leader[i] * share(c) / s.admittance.stiffness(c);
+      }
+    }
+    const Eigen::MatrixXd delta = laplacian.partialPivLu().solve(rhs);
+    for (std::size_t i = 0; i < n; ++i) {
+      w.predicted_reference_deflection.push_back(
+          delta.row(static_cast<Eigen::Index>(i)).transpose());
+    }
+    pulses_.push_back(w);
+  }
+}
+
+RunRecorder::~RunRecorder() {
+  if (csv_ != nullptr) {
+    std::fclose(csv_);
+  }
+}
+
+void RunRecorder::writeHeader() {
+  std::string h = "time_s";
+  for (const char* what : {"desired", "actual"}) {
+    for (const char* axis : kAxes) {
+      h += std::string(",object_") + what + "_" + axis + "_m";
+    }
+  }
+  for (const char* axis : kAxes) {
+    h += std::string(",external_force_") + axis + "_n";
+  }
+  for (std::size_t i = 0; i < loop_.agentCount(); ++i) {
+    const std::string a = ",a" + std::to_string(i + 1) + "_";
+    for (const char* frame : {"local", "world"}) {
+      for (const char* what : {"desired", "reference", "actual"}) {
+        for (const char* axis : kAxes) {
+          h += a + what + "_" + frame + "_" + axis + "_m";
+        }
+      }
+    }
+    for (const char* what : {"tau_cmd", "tau_applied"}) {
+      for (int j = 1; j <= 3; ++j) {
+        h += a + what + "_" + std::to_string(j) + "_n_m";
+      }
+    }
+    for (const char* what : {"grasp_force", "internal_force"}) {
+      for (const char* axis : kAxes) {
+        h += a + what + "_" + axis + "_n";
+      }
+    }
+  }
+  h += "\n";
+  std::fputs(h.c_str(), csv_);
+}
+
+void RunRecorder::append(double value) {
+  // Shortest representation that reads back to the same double: exact and compact.
+  char buffer[32];
+  const auto result = std::to_chars(buffer, buffer + sizeof(buffer), value);
+  line_.push_back(',');
+  line_.append(buffer, result.ptr);
+}
+
+void RunRecorder::writeRow() {
+  line_.clear();
+  char buffer[32];
+  const auto result = std::to_chars(buffer, buffer + sizeof(buffer), loop_.recordTime());
+  line_.append(buffer, result.ptr);
+  for (int c = 0; c < 3; ++c)
+    append(loop_.objectDesired().position(c));
+  for (int c = 0; c < 3; ++c)
+    append(loop_.objectActual().position(c));
+  for (int c = 0; c < 3; ++c)
+    append(loop_.externalForce()(c));
+  const Scenario& s = loop_.scenario();
+  for (std::size_t i = 0; i < loop_.agentCount(); ++i) {
+    const AgentRecord& r = loop_.agent(i);
+    const FrameTransform& base = s.agents[i].base_frame;
+    const Vec3 world[3] = {r.desired.position, r.reference.position, r.actual};
+    for (const Vec3& p : world) {
+      const Vec3 local = base.pointToFrame(p);
+      for (int c = 0; c < 3; ++c)
+        append(local(c));
+    }
+    for (const Vec3& p : world) {
+      for (int c = 0; c < 3; ++c)
+        append(p(c));
+    }
+    for (int c = 0; c < 3; ++c)
+      append(r.torque_commanded(c));
+    for (int c = 0; c < 3; ++c)
+      append(r.torque_applied(c));
+    for (int c = 0; c < 3; ++c)
+      append(r.grasp_force(c));
+    for (int c = 0; c < 3; ++c)
+      append(r.internal_force(c));
+  }
+  line_.push_back('\n');
+  std::fwrite(line_.data(), 1, line_.size(), csv_);
+}
+
+void RunRecorder::record() {
+  writeRow();
+  const bool free = !loop_.forceActive();
+  const double t = loop_.recordTime();
+  double internal_sq = 0.0;
+  for (std::size_t i = 0; i < loop_.agentCount(); ++i) {
+    const AgentRecord& r = loop_.agent(i);
+    AgentStats& a = agents_[i];
+    const double vs_reference = (r.actual - r.reference.position).norm();
+    const double vs_desired = (r.actual - r.desired.position).norm();
+    a.vs_reference.add(vs_reference);
+    a.vs_desired.add(vs_desired);
+    if (free) {
+      a.vs_reference_free.add(vs_reference);
+      a.vs_desired_free.add(vs_desired);
+    }
+    a.saturated_steps += r.saturated_joints > 0 ? 1 : 0;
+    a.singular_steps += r.status == AgentStepStatus::kSingular ? 1 : 0;
+    internal_sq += r.internal_force.squaredNorm();
+  }
+  internal_force_.add(std::sqrt(internal_sq));
+  object_vs_desired_.add((loop_.objectActual().position - loop_.objectDesired().position).norm());
+  max_constraint_violation_m_ =
+      std::max(max_constraint_violation_m_, loop_.plant().constraintViolation());
+  for (PulseWindow& w : pulses_) {
+    if (t >= w.from_s && t < w.to_s) {
+      for (std::size_t i = 0; i < loop_.agentCount(); ++i) {
+        w.reference_deflection_sum[i] +=
+            loop_.agent(i).reference.position - loop_.agent(i).desired.position;
+      }
+      w.object_deflection_sum += loop_.objectActual().position - loop_.objectDesired().position;
+      ++w.samples;
+    }
+  }
+}
+
+nlohmann::json RunRecorder::finish(double wall_time_s) {
+  if (csv_ != nullptr) {
+    const bool ok = std::fflush(csv_) == 0;
+    std::fclose(csv_);
+    csv_ = nullptr;
+    if (!ok) {
+      throw std::runtime_error(out_dir_ + "/timeseries.csv: write failed (disk full?)");
+    }
+  }
+  const Scenario& s = loop_.scenario();
+  const double duration = loop_.time();
+  nlohmann::json j;
+  j["scenario"] = s.name;
+  j["scenario_file"] = s.path;
+  j["controller"] = s.controllerName();
+  j["duration_s"] = duration;
+  j["steps"] = loop_.steps();
+  j["wall_time_s"] = wall_time_s;
+  j["real_time_factor"] = wall_time_s > 0.0 ? duration / wall_time_s : 0.0;
+  j["max_constraint_violation_m"] = max_constraint_violation_m_;
+  j["dropped_delay_samples"] = loop_.droppedSamples();
+  auto vec = [](const Vec3& v) { return nlohmann::json::array({v.x(), v.y(), v.z()}); };
+  for (std::size_t i = 0; i < agents_.size(); ++i) {
+    const AgentStats& a = agents_[i];
+    nlohmann::json agent;
+    agent["agent"] = i + 1;
+    agent["rms_actual_vs_reference_m"] = a.vs_reference.rms();
+    agent["max_actual_vs_reference_m"] = a.vs_reference.max;
+    agent["rms_actual_vs_desired_m"] = a.vs_desired.rms();
+    agent["max_actual_vs_desired_m"] = a.vs_desired.max;
+    agent["rms_actual_vs_reference_free_m"] = a.vs_reference_free.rms();
+    agent["max_actual_vs_reference_free_m"] = a.vs_reference_free.max;
+    agent["rms_actual_vs_desired_free_m"] = a.vs_desired_free.rms();
+    agent["max_actual_vs_desired_free_m"] = a.vs_desired_free.max;
+    agent["saturation_fraction"] = static_cast<double>(a.saturated_steps) /
+                                   static_cast<double>(std::max<std::size_t>(1, loop_.steps()));
+    agent["singular_steps"] = a.singular_steps;
+    j["agents"].push_back(agent);
+  }
+  j["object"]["internal_force_rms_n"] = internal_force_.rms();
+  j["object"]["internal_force_max_n"] = internal_force_.max;
+  j["object"]["object_rms_vs_desired_m"] = object_vs_desired_.rms();
+  j["object"]["object_max_vs_desired_m"] = object_vs_desired_.max;
+  j["pulses"] = nlohmann::json::array();
+  for (std::size_t k = 0; k < pulses_.size(); ++k) {
+    const PulseWindow& w = pulses_[k];
+    nlohmann::json p;
+    p["force_n"] = vec(s.pulses[k].force_n);
+    p["settle_window_s"] = nlohmann::json::array({w.from_s, w.to_s});
+    const double samples = static_cast<double>(std::max<std::size_t>(1, w.samples));
+    Vec3 predicted_object = Vec3::Zero();
+    double worst_relative = 0.0;
+    for (std::size_t i = 0; i < agents_.size(); ++i) {
+      const Vec3 measured = w.reference_deflection_sum[i] / samples;
+      const Vec3& predicted = w.predicted_reference_deflection[i];
+      const double relative =
+          predicted.norm() > 0.0 ? (measured - predicted).norm() / predicted.norm() : 0.0;
+      worst_relative = std::max(worst_relative, relative);
+      predicted_object += predicted / static_cast<double>(agents_.size());
+      nlohmann::json r;
+      r["agent"] = i + 1;
+      r["reference_deflection_m"] = vec(measured);
+      r["predicted_deflection_m"] = vec(predicted);
+      r["relative_error"] = relative;
+      p["references"].push_back(r);
+    }
+    const Vec3 object = w.object_deflection_sum / samples;
+    p["object_deflection_m"] = vec(object);
+    p["object_predicted_deflection_m"] = vec(predicted_object);
+    p["object_relative_error"] = predicted_object.norm() > 0.0
+                                     ? (object - predicted_object).norm() / predicted_object.norm()
+                                     : 0.0;
+    p["worst_reference_relative_error"] = worst_relative;
+    j["pulses"].push_back(p);
+  }
+  writeText(out_dir_ + "/summary.json", j.dump(2) + "\n");
+  return j;
+}
+
+}  // namespace coop
