@@ -11,8 +11,7 @@
 #include <string>
 #include <vector>
 
-#include "coop/core/run/closed_loop.hpp"
-#include "coop/core/run/run_recorder.hpp"
+#include "coop/core/run/run_scenario.hpp"
 #include "coop/core/scenario/scenario.hpp"
 #include "coop/core/scenario/yaml_reader.hpp"
 
@@ -70,20 +69,12 @@ struct RunResult {
   nlohmann::json summary;
 };
 
-RunResult runOne(const std::string& scenario_path, const std::string& folder, bool quiet) {
-  const coop::Scenario scenario = coop::loadScenario(scenario_path);
-  coop::ClosedLoop loop(scenario);
-  coop::RunRecorder recorder(loop, folder);
+RunResult runOne(const coop::Scenario& scenario, const std::string& folder, bool quiet) {
   Progress progress(scenario.name, scenario.duration_s, quiet);
-  const auto start = Clock::now();
-  while (!loop.done()) {
-    loop.step();
-    recorder.record();
-    progress.update(loop.time());
-  }
-  const double wall = std::chrono::duration<double>(Clock::now() - start).count();
+  nlohmann::json summary =
+      coop::runScenario(scenario, folder, [&progress](double t) { progress.update(t); });
   progress.done();
-  return {scenario.name, folder, recorder.finish(wall)};
+  return {scenario.name, folder, std::move(summary)};
 }
 
 double worstOver(const nlohmann::json& summary, const char* key) {
@@ -122,6 +113,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
 
   std::vector<std::string> scenarios;
+  std::vector<std::string> overrides;
   std::string out;
   bool quiet = false;
   CLI::App* run = app.add_subcommand(
@@ -134,21 +126,30 @@ int main(int argc, char** argv) {
   run->add_option("--out", out,
                   "Run folder for one scenario (default results/<name>); with several scenarios, "
                   "the folder that holds results/<name> for each (default results)");
+  run->add_option(
+         "--set", overrides,
+         "Override a scenario value, e.g. --set plant.coulomb_smoothing_rad_s=0.001 "
+         "(dotted key path, list elements by index; repeatable; recorded in scenario.yaml)")
+      ->allow_extra_args(false);
   run->add_flag("--quiet", quiet, "No progress line");
 
   CLI11_PARSE(app, argc, argv);
 
   try {
     std::vector<RunResult> results;
-    for (const std::string& path : scenarios) {
-      const std::string name = coop::loadScenario(path).name;
+    std::vector<coop::Scenario> loaded;
+    for (const std::string& path : scenarios) {  // all validated before any run starts
+      loaded.push_back(coop::loadScenario(path, overrides));
+    }
+    for (const coop::Scenario& scenario : loaded) {
+      const std::string& name = scenario.name;
       std::string folder;
       if (scenarios.size() == 1) {
         folder = out.empty() ? "results/" + name : out;
       } else {
         folder = (out.empty() ? std::string("results") : out) + "/" + name;
       }
-      results.push_back(runOne(path, folder, quiet));
+      results.push_back(runOne(scenario, folder, quiet));
     }
     printTable(results);
   } catch (const coop::ConfigError& e) {

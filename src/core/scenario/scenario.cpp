@@ -213,13 +213,21 @@ void checkWorkspace(const YamlNode& root, const Scenario& s) {
 
 }  // namespace
 
-Scenario loadScenario(const std::string& path) {
-  const YamlNode root = YamlNode::loadFile(path);
+Scenario loadScenario(const std::string& path, const std::vector<std::string>& overrides) {
+  YamlNode root = YamlNode::loadFile(path);
+  for (const std::string& o : overrides) {
+    const std::size_t equals = o.find('=');
+    if (equals == std::string::npos || equals == 0) {
+      throw ConfigError(path + ": override '" + o + "': expected key.path=value");
+    }
+    root.override(o.substr(0, equals), o.substr(equals + 1));
+  }
   root.allowOnly({"name", "description", "controller", "arm_file", "timing", "plant", "object",
                   "agents", "graph", "admittance", "ntsm", "trajectory", "external_force",
                   "communication_delay"});
   Scenario s;
   s.path = path;
+  s.overrides = overrides;
   s.name = root.text("name");
   s.description = root.has("description") ? root.text("description") : "";
   const std::string controller = root.text("controller");
@@ -343,6 +351,7 @@ std::string effectiveScenarioYaml(const Scenario& s) {
   out << YAML::Key << "name" << YAML::Value << s.name;
   out << YAML::Key << "description" << YAML::Value << s.description;
   out << YAML::Key << "controller" << YAML::Value << s.controllerName();
+  out << YAML::Key << "overrides" << YAML::Value << YAML::Flow << s.overrides;
   out << YAML::Key << "arm_file" << YAML::Value << s.arm_file_path;
   out << YAML::Key << "arm" << YAML::Value << YAML::BeginMap;
   const PhantomOmniParameters& p = s.arm.parameters;

@@ -41,6 +41,49 @@ YamlNode YamlNode::loadFile(const std::string& path) {
   }
 }
 
+void YamlNode::override(const std::string& dotted_key, const std::string& value) {
+  const std::string where = file_ + ": override " + dotted_key + "=" + value + ": ";
+  YAML::Node parsed;
+  try {
+    parsed = YAML::Load(value);
+  } catch (const YAML::Exception& e) {
+    throw ConfigError(where + "the value is not valid YAML: " + e.msg);
+  }
+  std::vector<std::string> parts;
+  std::size_t start = 0;
+  while (start <= dotted_key.size()) {
+    const std::size_t dot = dotted_key.find('.', start);
+    parts.push_back(
+        dotted_key.substr(start, dot == std::string::npos ? std::string::npos : dot - start));
+    if (dot == std::string::npos) {
+      break;
+    }
+    start = dot + 1;
+  }
+  // yaml-cpp nodes share their data, so walking copies of handles edits the tree itself.
+  YAML::Node current = node_;
+  for (std::size_t k = 0; k < parts.size(); ++k) {
+    const std::string& part = parts[k];
+    const bool is_index = !part.empty() && part.size() < 6 &&
+                          part.find_first_not_of("0123456789") == std::string::npos;
+    bool found = false;
+    if (current.IsMap()) {
+      found = current[part].IsDefined();
+    } else if (current.IsSequence() && is_index) {
+      found = std::stoul(part) < current.size();
+    }
+    if (!found) {
+      throw ConfigError(where + "no such key '" + part + "' in the file");
+    }
+    // Copy-construction shares the tree's node, so assigning to it edits the tree.
+    YAML::Node next = current.IsMap() ? current[part] : current[std::stoul(part)];
+    if (k + 1 == parts.size()) {
+      next = parsed;
+    }
+    current.reset(next);
+  }
+}
+
 YamlNode::YamlNode(YAML::Node node, std::string file, std::string path)
     : node_(std::move(node)), file_(std::move(file)), path_(std::move(path)) {}
 

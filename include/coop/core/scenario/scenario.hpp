@@ -33,7 +33,8 @@ enum class WrenchSensing {
 };
 
 struct Scenario {
-  std::string path;  // the file it came from
+  std::string path;                    // the file it came from
+  std::vector<std::string> overrides;  // command-line edits applied to it
   std::string name;
   std::string description;
   ControlLaw law = ControlLaw::kAdmittanceNtsm;
@@ -78,7 +79,9 @@ struct Scenario {
 /// Loads and validates a scenario; throws ConfigError "<file>: <key>: <problem>" on missing keys,
 /// wrong types, non-positive gains, alpha not a ratio of adjacent odd numbers in (1, 2), a graph
 /// in which some agent is not reached from the leader, and waypoints outside the workspace.
-Scenario loadScenario(const std::string& path);
+/// `overrides` are "dotted.key=value" edits applied to the file before it is read (see
+/// YamlNode::override), for parameter studies from the command line.
+Scenario loadScenario(const std::string& path, const std::vector<std::string>& overrides = {});
 
 /// Writes the effective configuration, the arm file's values included, as YAML.
 std::string effectiveScenarioYaml(const Scenario& scenario);

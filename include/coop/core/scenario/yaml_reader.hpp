@@ -24,6 +24,10 @@ class YamlNode {
  public:
   /// Loads a file; throws ConfigError when it is missing or not valid YAML.
   static YamlNode loadFile(const std::string& path);
+  /// Replaces the value at a dotted key path ("plant.coulomb_smoothing_rad_s", list elements as
+  /// "agents.0.grasp_offset_m") with `value` parsed as YAML. The key must already exist, so a
+  /// misspelt override is an error. Throws ConfigError naming the override.
+  void override(const std::string& dotted_key, const std::string& value);
   YamlNode(YAML::Node node, std::string file, std::string path);
 
   const std::string& file() const noexcept { return file_; }

@@ -1,0 +1,27 @@
+#include "coop/core/run/run_scenario.hpp"
+
+#include <chrono>
+
+#include "coop/core/run/closed_loop.hpp"
+#include "coop/core/run/run_recorder.hpp"
+
+namespace coop {
+
+nlohmann::json runScenario(const Scenario& scenario, const std::string& folder,
+                           const std::function<void(double)>& progress) {
+  ClosedLoop loop(scenario);
+  RunRecorder recorder(loop, folder);
+  const auto start = std::chrono::steady_clock::now();
+  while (!loop.done()) {
+    loop.step();
+    recorder.record();
+    if (progress) {
+      progress(loop.time());
+    }
+  }
+  const double wall =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return recorder.finish(wall);
+}
+
+}  // namespace coop

@@ -1,0 +1,174 @@
+// Scenario files: the shipped ones load; every kind of bad input is refused naming the file,
+// the key and the value.
+
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <sstream>
+
+#include "coop/core/scenario/scenario.hpp"
+#include "coop/core/scenario/yaml_reader.hpp"
+#include "test_support.hpp"
+
+namespace coop {
+namespace {
+
+std::string scenarioPath(const std::string& name) {
+  return test::sourcePath("scenarios/" + name);
+}
+
+std::string readFile(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// Writes an edited copy of centralized.yaml beside the shipped files (so arm_file resolves) and
+// returns the error loading it gives.
+std::string errorOfEdit(const std::string& name, const std::string& from, const std::string& to) {
+  std::string text = readFile(scenarioPath("centralized.yaml"));
+  const auto at = text.find(from);
+  if (at == std::string::npos) {
+    return "(test bug: '" + from + "' not in centralized.yaml)";
+  }
+  text.replace(at, from.size(), to);
+  const std::string path = std::string(COOP_TEST_TMP_DIR) + "/" + name;
+  std::ofstream(path) << text;
+  // The arm file is found relative to the scenario: point it at the shipped one.
+  try {
+    loadScenario(path, {"arm_file=" + test::sourcePath("scenarios/arms/phantom_omni.yaml")});
+  } catch (const ConfigError& e) {
+    return e.what();
+  }
+  return "(loaded without error)";
+}
+
+void expectError(const std::string& name, const std::string& from, const std::string& to,
+                 const std::string& expected) {
+  const std::string error = errorOfEdit(name, from, to);
+  EXPECT_NE(error.find(expected), std::string::npos)
+      << "expected: " << expected << "\n     got: " << error;
+  EXPECT_NE(error.find(name), std::string::npos) << "the file is not named: " << error;
+}
+
+TEST(Scenario, ShippedFilesLoadWithThePapersParameters) {
+  const Scenario c = loadScenario(scenarioPath("centralized.yaml"));
+  EXPECT_EQ(c.name, "centralized");
+  EXPECT_EQ(c.law, ControlLaw::kAdmittanceNtsm);
+  EXPECT_EQ(c.agentCount(), 3u);
+  EXPECT_EQ(c.admittance.stiffness, Vec6::Constant(60.0));
+  EXPECT_NEAR(c.admittance.damping(0), 2 * std::sqrt(60.0), 1e-12);
+  EXPECT_EQ(c.ntsm.alpha(), 5.0 / 3.0);
+  EXPECT_EQ(c.ntsm.kappa, 10.0);
+  EXPECT_EQ(c.ntsm.switching_sharpness, 200.0);
+  EXPECT_EQ(c.arm.plant_model_error_scale, 0.8);
+  EXPECT_EQ(c.trajectory.waypoints_m.size(), 4u);
+
+  const Scenario i = loadScenario(scenarioPath("impedance.yaml"));
+  EXPECT_EQ(i.law, ControlLaw::kImpedance);
+  EXPECT_EQ(i.admittance.stiffness, c.admittance.stiffness);  // same gains as the admittance
+
+  const Scenario d = loadScenario(scenarioPath("decentralized.yaml"));
+  EXPECT_TRUE(d.delay_enabled);
+  EXPECT_EQ(d.delay.mean_s, 0.1);
+  EXPECT_EQ(d.delay.amplitude_s, 0.025);
+  EXPECT_EQ(d.leader, (std::vector<double>{1, 0, 0}));
+  EXPECT_NEAR(d.trajectory.orientation.w(), 0.96, 0.005);
+
+  EXPECT_EQ(loadScenario(scenarioPath("four_arms.yaml")).agentCount(), 4u);
+}
+
+TEST(Scenario, OverridesEditTheFileBeforeItIsRead) {
+  const Scenario s = loadScenario(
+      scenarioPath("centralized.yaml"),
+      {"plant.coulomb_smoothing_rad_s=0.001", "agents.1.grasp_offset_m=[0.04, 0.03, 0]"});
+  EXPECT_EQ(s.coulomb_smoothing_rad_s, 0.001);
+  EXPECT_EQ(s.agents[1].grasp_offset_m, Vec3(0.04, 0.03, 0.0));
+  EXPECT_THROW(loadScenario(scenarioPath("centralized.yaml"), {"plant.no_such_key=1"}),
+               ConfigError);
+  EXPECT_THROW(loadScenario(scenarioPath("centralized.yaml"), {"no_equals_sign"}), ConfigError);
+}
+
+TEST(Scenario, RefusesMissingKeysAndWrongTypes) {
+  expectError("missing_key.yaml", "  k_s: 200.0\n", "", "ntsm.k_s: missing (required)");
+  expectError("wrong_type.yaml", "  kappa: 10.0", "  kappa: [10.0]",
+              "ntsm.kappa: expected a number, found a list");
+  expectError("text_number.yaml", "mass_kg: 0.1 ", "mass_kg: heavy ",
+              "object.mass_kg: expected a finite number, found 'heavy'");
+  expectError("bad_bool.yaml", "  friction: true", "  friction: maybe",
+              "plant.friction: expected true or false, found 'maybe'");
+  expectError("typo.yaml", "  duration_s: 35.0", "  duraton_s: 35.0",
+              "timing.duraton_s: unknown key");
+  expectError("controller.yaml", "controller: admittance_ntsm", "controller: pid",
+              "controller: 'pid' is not one of: admittance_ntsm, impedance");
+}
+
+TEST(Scenario, RefusesNonPositiveGains) {
+  expectError("stiffness.yaml", "stiffness: [60.0, 60.0, 60.0,", "stiffness: [60.0, -60.0, 60.0,",
+              "admittance.stiffness[1]: must be positive, found -60");
+  expectError("kappa.yaml", "  kappa: 10.0", "  kappa: 0.0",
+              "ntsm: kappa: 0 must be finite and positive");
+  expectError("beta.yaml", "  beta: 1.0", "  beta: -1.0",
+              "ntsm: beta: -1 must be finite and positive");
+  expectError("mass.yaml", "mass_kg: 0.1 ", "mass_kg: 0 ",
+              "object.mass_kg: must be positive, found '0'");
+}
+
+TEST(Scenario, RefusesAnAlphaThatIsNotARatioOfAdjacentOddNumbersInOneTwo) {
+  expectError("alpha_even.yaml", "alpha_numerator_p: 5", "alpha_numerator_p: 4",
+              "ntsm: alpha: 4/3 is not");
+  expectError("alpha_gap.yaml", "alpha_numerator_p: 5", "alpha_numerator_p: 7",
+              "ntsm: alpha: 7/3 is not");
+  expectError("alpha_fraction.yaml", "alpha_numerator_p: 5", "alpha_numerator_p: 5.5",
+              "ntsm.alpha_numerator_p: expected a whole number");
+}
+
+TEST(Scenario, RefusesAGraphWithAnAgentNotReachedFromTheLeader) {
+  expectError("unreached.yaml", "leader: [1, 1, 1]", "leader: [1, 1, 0]",
+              "graph: agent 2 is not reached from the leader");
+  expectError("short_leader.yaml", "leader: [1, 1, 1]", "leader: [1, 1]",
+              "graph.leader: has 2 entries for 3 agents");
+}
+
+TEST(Scenario, RefusesWaypointsOutsideTheWorkspace) {
+  expectError("far.yaml", "    - [0.02, 0.0, 0.06]", "    - [0.02, 0.0, 0.6]",
+              "trajectory.waypoints_m[1]: outside the workspace: agent 0");
+  // Within reach of agent 0, but only with its elbow folded past the device's stop.
+  expectError(
+      "elbow.yaml", "    - [0.02, 0.0, 0.06]", "    - [0.0, -0.15, 0.1]",
+      "trajectory.waypoints_m[1]: outside the workspace: agent 0 would hold its grasp at (0, "
+      "-0.1, 0.1) m in its frame, needing an elbow angle q3 - q2 = -1.2");
+}
+
+TEST(Scenario, RefusesAMissingFileAndAMissingArmFile) {
+  try {
+    loadScenario("/nonexistent/case.yaml");
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("/nonexistent/case.yaml: cannot be opened"),
+              std::string::npos);
+  }
+  try {
+    loadScenario(scenarioPath("centralized.yaml"), {"arm_file=arms/missing.yaml"});
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("arm_file: "), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("missing.yaml: cannot be opened"), std::string::npos)
+        << e.what();
+  }
+}
+
+TEST(Scenario, EffectiveConfigurationRecordsTheResolvedValues) {
+  const Scenario s = loadScenario(scenarioPath("decentralized.yaml"), {"timing.duration_s=5"});
+  const std::string yaml = effectiveScenarioYaml(s);
+  const YAML::Node node = YAML::Load(yaml);
+  EXPECT_EQ(node["timing"]["duration_s"].as<double>(), 5.0);
+  EXPECT_EQ(node["arm"]["mass_be_kg"].as<double>(), 0.2359);
+  EXPECT_EQ(node["communication_delay"]["mean_s"].as<double>(), 0.1);
+  EXPECT_EQ(node["overrides"][0].as<std::string>(), "timing.duration_s=5");
+  EXPECT_EQ(node["graph"]["adjacency"][2][1].as<double>(), 1.0);
+}
+
+}  // namespace
+}  // namespace coop
