@@ -262,21 +262,22 @@ def plot_run(out_dir, dpi, run):
 
 
 def plot_comparison(runs, labels, out_dir, dpi):
-    """Agent 1 world-frame tip position of every run against desired.
+    """Agent 1's world-frame tracking error, actual minus desired, of every run.
 
-    The desired trajectory and the shading come from the first run.
+    Errors rather than positions: runs may differ in their desired trajectories (case 3 rotates
+    the object, which moves the grasp points). The shading comes from the first run.
     """
-    fig, axs = new_figure(1, 3, "Comparison: agent 1 tip position, "
+    fig, axs = new_figure(1, 3, "Comparison: agent 1 tip minus desired, "
                           "world frame", width=12.0, row_h=3.2)
     first = runs[0][0]
     for i, a in enumerate(AXES):
         ax = axs[0, i]
-        trace(ax, first["time_s"], first[f"a1_desired_world_{a}_m"] * 1e3,
-              color="k", ls="--", lw=1.2, label="desired", zorder=4)
+        ax.axhline(0.0, color="k", ls="--", lw=1.0, zorder=4)
         for r, ((cols, _, _), label) in enumerate(zip(runs, labels)):
-            trace(ax, cols["time_s"], cols[f"a1_actual_world_{a}_m"] * 1e3,
-                  color=f"C{r % 10}", lw=1.0, label=label)
-        ax.set_ylabel(f"${a}$ (mm)")
+            error = cols[f"a1_actual_world_{a}_m"] - cols[f"a1_desired_world_{a}_m"]
+            trace(ax, cols["time_s"], error * 1e3, color=f"C{r % 10}", lw=1.0,
+                  label=label)
+        ax.set_ylabel(f"$\\Delta {a}$ (mm)")
         ax.set_title(a, fontsize=10)
     finish(fig, axs, force_intervals(first),
            os.path.join(out_dir, "comparison_world.png"), dpi)
@@ -298,14 +299,15 @@ def parse_args(argv):
         "Plot cooperative-manipulator simulation runs. Reads "
         "RUN_DIR/timeseries.csv (required) and RUN_DIR/summary.json "
         "(optional: scenario and controller names for titles). Writes "
-        + ", ".join(f"{f}.png" for f in FIGURES) + " into RUN_DIR, or into "
-        "--out (into --out/<run folder name>/ when several runs are given). "
-        "With two or more runs also writes --out/comparison_world.png. "
+        + ", ".join(f"{f}.png" for f in FIGURES) + " into each RUN_DIR "
+        "(into --out instead when a single run is given). With two or more "
+        "runs also writes --out/comparison_world.png. "
         "Shaded time intervals mark where the external force is non-zero."))
     p.add_argument("runs", nargs="+", metavar="RUN_DIR",
                    help="simulation output folder")
     p.add_argument("--out", metavar="DIR",
-                   help="output folder (required with several RUN_DIRs)")
+                   help="one run: folder for its figures; several runs: folder "
+                        "for the comparison figure (required then)")
     p.add_argument("--dpi", type=int, default=150,
                    help="PNG resolution (default: %(default)s)")
     args = p.parse_args(argv)
@@ -324,13 +326,9 @@ def main(argv=None):
             raise RunError(f"{IMPORT_ERROR}; needs numpy and matplotlib "
                            "(Debian: python3-matplotlib)")
         runs = [load_run(d) for d in args.runs]
-        names = [os.path.basename(os.path.abspath(d)) for d in args.runs]
         for i, run in enumerate(runs):
-            out = args.out or args.runs[i]
-            if len(runs) > 1:  # one subfolder per run; suffix repeated names
-                dup = names[:i].count(names[i])
-                out = os.path.join(out, names[i] + f"_{dup + 1}" * bool(dup))
-            plot_run(out, args.dpi, run)
+            single = len(runs) == 1 and args.out
+            plot_run(args.out if single else args.runs[i], args.dpi, run)
         if len(runs) > 1:
             plot_comparison(runs, unique_labels(runs, args.runs), args.out,
                             args.dpi)

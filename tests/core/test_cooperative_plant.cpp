@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <sstream>
+
 #include "agent_fixture.hpp"
 #include "coop/core/model/task_space.hpp"
 #include "coop/core/sim/cooperative_plant.hpp"
@@ -51,6 +53,9 @@ TEST(CooperativePlant, PassiveChainConservesEnergyAndKeepsItsGrasps) {
   EXPECT_GT(travelled, 0.005);  // it really moved, so the energy check means something
   EXPECT_LT(worst_drift, 1e-6);
   EXPECT_LT(worst_constraint, 1e-9);
+  std::ostringstream record;
+  record << std::scientific << worst_drift << " over " << travelled << " m of travel";
+  RecordProperty("relative_energy_drift", record.str());
 }
 
 TEST(CooperativePlant, PureLoadDistributionOnTheNominalModelHoldsWithoutInternalForce) {
