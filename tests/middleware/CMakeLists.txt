@@ -7,3 +7,15 @@ include(GoogleTest)
 add_executable(test_idl_roundtrip test_idl_roundtrip.cpp)
 target_link_libraries(test_idl_roundtrip PRIVATE coop_idl GTest::gtest_main coop_warnings)
 gtest_discover_tests(test_idl_roundtrip)
+
+# Writer to reader in one process over each transport, and QoS behaviour.
+function(coop_middleware_test name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE coop_middleware GTest::gtest_main coop_warnings)
+  target_compile_definitions(${name} PRIVATE COOP_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                                             COOP_TEST_TMP_DIR="${CMAKE_CURRENT_BINARY_DIR}")
+  gtest_discover_tests(${name} PROPERTIES LABELS middleware DISCOVERY_TIMEOUT 30)
+endfunction()
+
+coop_middleware_test(test_loopback test_loopback.cpp)
+coop_middleware_test(test_qos_profiles test_qos_profiles.cpp)

@@ -1,0 +1,164 @@
+#pragma once
+// A DDS participant with its publisher, subscriber and topics, and typed writer/reader handles
+// that count deadline misses and matches. The participant owns every entity it creates: handles
+// are valid while it lives.
+
+#include <atomic>
+#include <cstdint>
+#include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
+#include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/publisher/DataWriterListener.hpp>
+#include <fastdds/dds/publisher/Publisher.hpp>
+#include <fastdds/dds/publisher/qos/DataWriterQos.hpp>
+#include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/DataReaderListener.hpp>
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
+#include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
+#include <fastdds/dds/topic/Topic.hpp>
+#include <fastdds/dds/topic/TypeSupport.hpp>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "coop/middleware/profiles.hpp"
+
+namespace coop::dds {
+
+namespace fdds = eprosima::fastdds::dds;
+
+/// Counts what Fast DDS reports about a writer, from its own threads.
+class WriterStatus final : public fdds::DataWriterListener {
+ public:
+  void on_publication_matched(fdds::DataWriter*, const fdds::PublicationMatchedStatus& s) override {
+    matched.store(s.current_count);
+  }
+  void on_offered_deadline_missed(fdds::DataWriter*,
+                                  const fdds::OfferedDeadlineMissedStatus& s) override {
+    deadline_missed.store(static_cast<std::uint64_t>(s.total_count));
+  }
+  std::atomic<int> matched{0};
+  std::atomic<std::uint64_t> deadline_missed{0};
+};
+
+class ReaderStatus final : public fdds::DataReaderListener {
+ public:
+  void on_subscription_matched(fdds::DataReader*,
+                               const fdds::SubscriptionMatchedStatus& s) override {
+    matched.store(s.current_count);
+  }
+  void on_requested_deadline_missed(fdds::DataReader*,
+                                    const fdds::RequestedDeadlineMissedStatus& s) override {
+    deadline_missed.store(static_cast<std::uint64_t>(s.total_count));
+  }
+  std::atomic<int> matched{0};
+  std::atomic<std::uint64_t> deadline_missed{0};
+};
+
+template <typename PubSub>
+class Writer {
+ public:
+  using Message = typename PubSub::type;
+  Writer(fdds::DataWriter* writer, const WriterStatus* status) : writer_(writer), status_(status) {}
+  bool write(Message& sample) noexcept { return writer_->write(&sample); }
+  int matched() const noexcept { return status_->matched.load(); }
+  std::uint64_t deadlineMissed() const noexcept { return status_->deadline_missed.load(); }
+  fdds::DataWriter* raw() const noexcept { return writer_; }
+
+ private:
+  fdds::DataWriter* writer_;
+  const WriterStatus* status_;
+};
+
+template <typename PubSub>
+class Reader {
+ public:
+  using Message = typename PubSub::type;
+  Reader(fdds::DataReader* reader, const ReaderStatus* status) : reader_(reader), status_(status) {}
+
+  /// Takes the oldest unread sample; false when there is none.
+  bool take(Message& sample) noexcept {
+    fdds::SampleInfo info;
+    while (reader_->take_next_sample(&sample, &info) == ReturnCode_t::RETCODE_OK) {
+      if (info.valid_data) {
+        return true;
+      }
+    }
+    return false;
+  }
+  /// Blocks up to timeout_s for an unread sample.
+  bool waitForData(double timeout_s) noexcept {
+    return reader_->wait_for_unread_message(eprosima::fastrtps::Duration_t(timeout_s));
+  }
+  int matched() const noexcept { return status_->matched.load(); }
+  std::uint64_t deadlineMissed() const noexcept { return status_->deadline_missed.load(); }
+  fdds::DataReader* raw() const noexcept { return reader_; }
+
+ private:
+  using ReturnCode_t = eprosima::fastrtps::types::ReturnCode_t;
+  fdds::DataReader* reader_;
+  const ReaderStatus* status_;
+};
+
+class Participant {
+ public:
+  /// From a profile set already loaded with loadProfileSet. Throws ProfileError naming the set
+  /// when Fast DDS cannot create it.
+  Participant(int domain_id, const ProfileSelection& profiles);
+  /// From explicit QoS (tests, the raw ping-pong baseline).
+  Participant(int domain_id, const fdds::DomainParticipantQos& participant_qos,
+              const fdds::DataWriterQos& writer_qos, const fdds::DataReaderQos& reader_qos);
+  ~Participant();
+  Participant(const Participant&) = delete;
+  Participant& operator=(const Participant&) = delete;
+
+  template <typename PubSub>
+  Writer<PubSub> writer(const std::string& topic_name) {
+    fdds::Topic* topic = topicFor(topic_name, fdds::TypeSupport(new PubSub()));
+    auto status = std::make_unique<WriterStatus>();
+    fdds::DataWriter* w = profile_name_.empty()
+                              ? publisher_->create_datawriter(topic, writer_qos_, status.get())
+                              : publisher_->create_datawriter_with_profile(
+                                    topic, profile_name_ + ".writer", status.get());
+    check(w != nullptr, "data writer", topic_name);
+    const WriterStatus* handle = status.get();
+    writer_statuses_.push_back(std::move(status));
+    return Writer<PubSub>(w, handle);
+  }
+
+  template <typename PubSub>
+  Reader<PubSub> reader(const std::string& topic_name) {
+    fdds::Topic* topic = topicFor(topic_name, fdds::TypeSupport(new PubSub()));
+    auto status = std::make_unique<ReaderStatus>();
+    fdds::DataReader* r = profile_name_.empty()
+                              ? subscriber_->create_datareader(topic, reader_qos_, status.get())
+                              : subscriber_->create_datareader_with_profile(
+                                    topic, profile_name_ + ".reader", status.get());
+    check(r != nullptr, "data reader", topic_name);
+    const ReaderStatus* handle = status.get();
+    reader_statuses_.push_back(std::move(status));
+    return Reader<PubSub>(r, handle);
+  }
+
+  fdds::DomainParticipant* raw() const noexcept { return participant_; }
+
+ private:
+  void createPublisherAndSubscriber();
+  fdds::Topic* topicFor(const std::string& name, fdds::TypeSupport type);
+  void check(bool ok, const char* what, const std::string& topic) const;
+
+  std::string profile_name_;  // empty: explicit QoS
+  std::string profile_file_;
+  fdds::DataWriterQos writer_qos_;
+  fdds::DataReaderQos reader_qos_;
+  fdds::DomainParticipant* participant_ = nullptr;
+  fdds::Publisher* publisher_ = nullptr;
+  fdds::Subscriber* subscriber_ = nullptr;
+  std::map<std::string, fdds::Topic*> topics_;
+  std::vector<std::unique_ptr<WriterStatus>> writer_statuses_;
+  std::vector<std::unique_ptr<ReaderStatus>> reader_statuses_;
+};
+
+}  // namespace coop::dds

@@ -1,0 +1,38 @@
+#pragma once
+// Fast DDS XML profiles (profiles/*.xml). A profile set NAME is three XML profiles: the
+// participant profile NAME, the data-writer profile NAME.writer and the data-reader profile
+// NAME.reader. Every participant of a run uses one set.
+
+#include <stdexcept>
+#include <string>
+
+namespace coop::dds {
+
+class ProfileError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+struct ProfileSelection {
+  std::string file;  // the XML file
+  std::string name;  // the profile set
+};
+
+/// The file to use: `cli_file` if given, else FASTRTPS_DEFAULT_PROFILES_FILE if set, else
+/// `fallback`.
+std::string resolveProfileFile(const std::string& cli_file, const std::string& fallback);
+
+/// Loads the file into Fast DDS and checks that the set's three profiles exist. Throws
+/// ProfileError naming the file (missing, not XML, not a Fast DDS profile file) or the profile
+/// (unknown name, listing the sets the file has).
+void loadProfileSet(const ProfileSelection& selection);
+
+/// What the set's writer profile says, for the checks a mode needs (lockstep needs reliability).
+struct ProfileSummary {
+  bool reliable = false;
+  double deadline_s = 0.0;  // infinite: 0
+  int history_depth = 0;
+};
+ProfileSummary summarizeProfileSet(const ProfileSelection& selection);
+
+}  // namespace coop::dds

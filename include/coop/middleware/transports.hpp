@@ -1,0 +1,27 @@
+#pragma once
+// QoS built in code for one transport, for tests and the raw ping-pong baseline; programs use
+// the XML profiles instead. Every choice keeps traffic on this machine.
+
+#include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
+#include <fastdds/dds/publisher/qos/DataWriterQos.hpp>
+#include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
+
+namespace coop::dds {
+
+enum class Transport {
+  kIntraprocess,  // same process, delivered without a transport (library setting)
+  kDataSharing,   // same host, writer history shared with the reader
+  kSharedMemory,  // same host, the shared-memory transport
+  kUdpLoopback,   // UDPv4 bound to 127.0.0.1, unicast discovery, no multicast
+};
+
+const char* transportName(Transport t) noexcept;
+
+/// Sets the process-wide intraprocess delivery (on only for kIntraprocess) and returns the
+/// participant QoS; adjusts the writer and reader QoS (data sharing on only for kDataSharing).
+/// Call before creating the participants of a run.
+eprosima::fastdds::dds::DomainParticipantQos configureTransport(
+    Transport transport, eprosima::fastdds::dds::DataWriterQos& writer,
+    eprosima::fastdds::dds::DataReaderQos& reader);
+
+}  // namespace coop::dds

@@ -1,0 +1,183 @@
+<?xml version="1.0" encoding="UTF-8"?>
+<!--
+  Fast DDS 2.9 profiles of coop-dds. A profile set NAME is three profiles: the participant NAME,
+  the data writer NAME.writer and the data reader NAME.reader; every participant of a run uses
+  one set, chosen by name on the command line (the file itself by the profiles option or the
+  FASTRTPS_DEFAULT_PROFILES_FILE variable).
+
+  Sets:
+    shm_best_effort  shared memory only, best effort, newest sample only: lowest latency. The
+                     default for real-time runs.
+    reliable         shared memory only, reliable, a short history: nothing is lost. The default
+                     for lockstep runs, which must see every sample.
+    strict_deadline  shm_best_effort with a deadline of 1.5 control periods, so one late sample
+                     counts as a missed deadline.
+    udp_loopback     UDPv4 only, bound to 127.0.0.1 with unicast discovery (no multicast): for
+                     participants that share no memory on this machine (network namespaces use
+                     docker/ profiles with their own addresses).
+
+  Deadlines are for the 1 kHz control topics: writers offer no more than readers request.
+  Discovery of all sets stays on this machine: shared memory, or loopback unicast.
+-->
+<profiles xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
+  <transport_descriptors>
+    <transport_descriptor>
+      <transport_id>coop_shm</transport_id>
+      <type>SHM</type>
+      <!-- 1 MiB segments: a few hundred samples of the largest message (about 1 kB). -->
+      <segment_size>1048576</segment_size>
+    </transport_descriptor>
+    <transport_descriptor>
+      <transport_id>coop_udp_loopback</transport_id>
+      <type>UDPv4</type>
+      <!-- Unicast discovery probes participant ids 0 .. 31 on 127.0.0.1: room for every
+           participant of a run, also when several share one process. -->
+      <maxInitialPeersRange>32</maxInitialPeersRange>
+      <interfaceWhiteList>
+        <address>127.0.0.1</address>
+      </interfaceWhiteList>
+    </transport_descriptor>
+  </transport_descriptors>
+
+  <!-- shm_best_effort ====================================================================== -->
+  <participant profile_name="shm_best_effort">
+    <rtps>
+      <userTransports>
+        <transport_id>coop_shm</transport_id>
+      </userTransports>
+      <useBuiltinTransports>false</useBuiltinTransports>
+    </rtps>
+  </participant>
+  <data_writer profile_name="shm_best_effort.writer">
+    <topic>
+      <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
+    </topic>
+    <qos>
+      <reliability><kind>BEST_EFFORT</kind></reliability>
+      <durability><kind>VOLATILE</kind></durability>
+      <!-- 5 control periods without a sample: the publisher has stalled. -->
+      <deadline><period><sec>0</sec><nanosec>5000000</nanosec></period></deadline>
+      <data_sharing><kind>AUTOMATIC</kind></data_sharing>
+    </qos>
+  </data_writer>
+  <data_reader profile_name="shm_best_effort.reader">
+    <topic>
+      <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
+    </topic>
+    <qos>
+      <reliability><kind>BEST_EFFORT</kind></reliability>
+      <durability><kind>VOLATILE</kind></durability>
+      <deadline><period><sec>0</sec><nanosec>5000000</nanosec></period></deadline>
+      <data_sharing><kind>AUTOMATIC</kind></data_sharing>
+    </qos>
+  </data_reader>
+
+  <!-- reliable ============================================================================= -->
+  <participant profile_name="reliable">
+    <rtps>
+      <userTransports>
+        <transport_id>coop_shm</transport_id>
+      </userTransports>
+      <useBuiltinTransports>false</useBuiltinTransports>
+    </rtps>
+  </participant>
+  <data_writer profile_name="reliable.writer">
+    <topic>
+      <!-- Lockstep never has more than a few samples in flight per topic. -->
+      <historyQos><kind>KEEP_LAST</kind><depth>32</depth></historyQos>
+    </topic>
+    <qos>
+      <reliability><kind>RELIABLE</kind></reliability>
+      <durability><kind>VOLATILE</kind></durability>
+      <deadline><period><sec>0</sec><nanosec>5000000</nanosec></period></deadline>
+      <data_sharing><kind>AUTOMATIC</kind></data_sharing>
+    </qos>
+  </data_writer>
+  <data_reader profile_name="reliable.reader">
+    <topic>
+      <historyQos><kind>KEEP_LAST</kind><depth>32</depth></historyQos>
+    </topic>
+    <qos>
+      <reliability><kind>RELIABLE</kind></reliability>
+      <durability><kind>VOLATILE</kind></durability>
+      <deadline><period><sec>0</sec><nanosec>5000000</nanosec></period></deadline>
+      <data_sharing><kind>AUTOMATIC</kind></data_sharing>
+    </qos>
+  </data_reader>
+
+  <!-- strict_deadline ====================================================================== -->
+  <participant profile_name="strict_deadline">
+    <rtps>
+      <userTransports>
+        <transport_id>coop_shm</transport_id>
+      </userTransports>
+      <useBuiltinTransports>false</useBuiltinTransports>
+    </rtps>
+  </participant>
+  <data_writer profile_name="strict_deadline.writer">
+    <topic>
+      <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
+    </topic>
+    <qos>
+      <reliability><kind>BEST_EFFORT</kind></reliability>
+      <durability><kind>VOLATILE</kind></durability>
+      <!-- 1.5 control periods: a single late or lost sample is a missed deadline. -->
+      <deadline><period><sec>0</sec><nanosec>1500000</nanosec></period></deadline>
+      <data_sharing><kind>AUTOMATIC</kind></data_sharing>
+    </qos>
+  </data_writer>
+  <data_reader profile_name="strict_deadline.reader">
+    <topic>
+      <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
+    </topic>
+    <qos>
+      <reliability><kind>BEST_EFFORT</kind></reliability>
+      <durability><kind>VOLATILE</kind></durability>
+      <deadline><period><sec>0</sec><nanosec>1500000</nanosec></period></deadline>
+      <data_sharing><kind>AUTOMATIC</kind></data_sharing>
+    </qos>
+  </data_reader>
+
+  <!-- udp_loopback ========================================================================= -->
+  <participant profile_name="udp_loopback">
+    <rtps>
+      <builtin>
+        <metatrafficUnicastLocatorList>
+          <locator><udpv4><address>127.0.0.1</address></udpv4></locator>
+        </metatrafficUnicastLocatorList>
+        <initialPeersList>
+          <locator><udpv4><address>127.0.0.1</address></udpv4></locator>
+        </initialPeersList>
+      </builtin>
+      <defaultUnicastLocatorList>
+        <locator><udpv4><address>127.0.0.1</address></udpv4></locator>
+      </defaultUnicastLocatorList>
+      <userTransports>
+        <transport_id>coop_udp_loopback</transport_id>
+      </userTransports>
+      <useBuiltinTransports>false</useBuiltinTransports>
+    </rtps>
+  </participant>
+  <data_writer profile_name="udp_loopback.writer">
+    <topic>
+      <historyQos><kind>KEEP_LAST</kind><depth>32</depth></historyQos>
+    </topic>
+    <qos>
+      <reliability><kind>RELIABLE</kind></reliability>
+      <durability><kind>VOLATILE</kind></durability>
+      <deadline><period><sec>0</sec><nanosec>5000000</nanosec></period></deadline>
+      <data_sharing><kind>OFF</kind></data_sharing>
+    </qos>
+  </data_writer>
+  <data_reader profile_name="udp_loopback.reader">
+    <topic>
+      <historyQos><kind>KEEP_LAST</kind><depth>32</depth></historyQos>
+    </topic>
+    <qos>
+      <reliability><kind>RELIABLE</kind></reliability>
+      <durability><kind>VOLATILE</kind></durability>
+      <deadline><period><sec>0</sec><nanosec>5000000</nanosec></period></deadline>
+      <data_sharing><kind>OFF</kind></data_sharing>
+    </qos>
+  </data_reader>
+</profiles>

@@ -1,0 +1,101 @@
+#include "coop/middleware/profiles.hpp"
+
+#include <fastrtps/xmlparser/XMLProfileManager.h>
+
+#include <cstdlib>
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
+#include <fstream>
+#include <regex>
+#include <set>
+#include <sstream>
+
+namespace coop::dds {
+namespace {
+
+using eprosima::fastdds::dds::DomainParticipantFactory;
+using eprosima::fastrtps::types::ReturnCode_t;
+
+// The profile_name attributes of a file, for the error that lists what is there.
+std::set<std::string> profileNames(const std::string& text) {
+  std::set<std::string> names;
+  const std::regex attribute("profile_name\\s*=\\s*\"([^\"]+)\"");
+  for (std::sregex_iterator it(text.begin(), text.end(), attribute), end; it != end; ++it) {
+    names.insert((*it)[1].str());
+  }
+  return names;
+}
+
+}  // namespace
+
+std::string resolveProfileFile(const std::string& cli_file, const std::string& fallback) {
+  if (!cli_file.empty()) {
+    return cli_file;
+  }
+  if (const char* env = std::getenv("FASTRTPS_DEFAULT_PROFILES_FILE");
+      env != nullptr && *env != '\0') {
+    return env;
+  }
+  return fallback;
+}
+
+void loadProfileSet(const ProfileSelection& s) {
+  std::ifstream in(s.file);
+  if (!in) {
+    throw ProfileError(s.file + ": cannot be opened (missing or unreadable profile file)");
+  }
+  std::stringstream text;
+  text << in.rdbuf();
+  auto* factory = DomainParticipantFactory::get_instance();
+  if (factory->load_XML_profiles_file(s.file) != ReturnCode_t::RETCODE_OK) {
+    throw ProfileError(s.file +
+                       ": Fast DDS rejected the file (not well-formed XML, or not a profiles file; "
+                       "Fast DDS logged the reason above)");
+  }
+  const std::set<std::string> names = profileNames(text.str());
+  using eprosima::fastrtps::xmlparser::XMLP_ret;
+  using eprosima::fastrtps::xmlparser::XMLProfileManager;
+  eprosima::fastdds::dds::DomainParticipantQos participant;
+  eprosima::fastrtps::PublisherAttributes writer;
+  eprosima::fastrtps::SubscriberAttributes reader;
+  // Fast DDS answers for every file loaded so far; the set must be in this file's own names.
+  const bool found =
+      names.count(s.name) != 0 && names.count(s.name + ".writer") != 0 &&
+      names.count(s.name + ".reader") != 0 &&
+      factory->get_participant_qos_from_profile(s.name, participant) == ReturnCode_t::RETCODE_OK &&
+      XMLProfileManager::fillPublisherAttributes(s.name + ".writer", writer, false) ==
+          XMLP_ret::XML_OK &&
+      XMLProfileManager::fillSubscriberAttributes(s.name + ".reader", reader, false) ==
+          XMLP_ret::XML_OK;
+  if (!found) {
+    std::string sets;
+    for (const std::string& n : names) {
+      if (names.count(n + ".writer") != 0 && names.count(n + ".reader") != 0) {
+        sets += (sets.empty() ? "" : ", ") + n;
+      }
+    }
+    throw ProfileError(s.file + ": profile '" + s.name +
+                       "' is not defined (a set needs <participant profile_name=\"" + s.name +
+                       "\">, <data_writer profile_name=\"" + s.name +
+                       ".writer\"> and <data_reader profile_name=\"" + s.name +
+                       ".reader\">); this file defines: " + (sets.empty() ? "none" : sets));
+  }
+}
+
+ProfileSummary summarizeProfileSet(const ProfileSelection& s) {
+  eprosima::fastrtps::PublisherAttributes attributes;
+  ProfileSummary summary;
+  if (eprosima::fastrtps::xmlparser::XMLProfileManager::fillPublisherAttributes(
+          s.name + ".writer", attributes, false) !=
+      eprosima::fastrtps::xmlparser::XMLP_ret::XML_OK) {
+    throw ProfileError(s.file + ": profile '" + s.name + ".writer' is not loaded");
+  }
+  summary.reliable =
+      attributes.qos.m_reliability.kind == eprosima::fastrtps::RELIABLE_RELIABILITY_QOS;
+  const auto& period = attributes.qos.m_deadline.period;
+  summary.deadline_s = period == eprosima::fastrtps::c_TimeInfinite ? 0.0 : period.to_ns() * 1e-9;
+  summary.history_depth = attributes.topic.historyQos.depth;
+  return summary;
+}
+
+}  // namespace coop::dds

@@ -1,0 +1,145 @@
+// Deadline QoS per agent, and the shipped XML profiles: each loads and works; broken ones are
+// refused naming the file and the profile.
+
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <fstream>
+#include <thread>
+
+#include "coop/middleware/participant.hpp"
+#include "coop/middleware/profiles.hpp"
+#include "coop/middleware/transports.hpp"
+#include "coop/msg/agentPubSubTypes.h"
+#include "loopback_support.hpp"
+
+namespace coop::dds {
+namespace {
+
+const std::string kProfiles = std::string(COOP_SOURCE_DIR) + "/profiles/coop.xml";
+
+TEST(Deadline, AMissedDeadlineIsRaisedForTheAgentWhoseWriterStopped) {
+  // One topic per agent, as the runtime uses: agent 1's publisher stops, agent 0's goes on.
+  fdds::DataWriterQos writer_qos = fdds::DATAWRITER_QOS_DEFAULT;
+  fdds::DataReaderQos reader_qos = fdds::DATAREADER_QOS_DEFAULT;
+  writer_qos.deadline().period = eprosima::fastrtps::Duration_t(0.02);
+  reader_qos.deadline().period = eprosima::fastrtps::Duration_t(0.02);
+  const fdds::DomainParticipantQos qos =
+      configureTransport(Transport::kSharedMemory, writer_qos, reader_qos);
+  Participant simulator(test::testDomain(), qos, writer_qos, reader_qos);
+  Participant controller(test::testDomain(), qos, writer_qos, reader_qos);
+  std::vector<Writer<msg::AgentStateMsgPubSubType>> writers;
+  std::vector<Reader<msg::AgentStateMsgPubSubType>> readers;
+  for (int agent = 0; agent < 2; ++agent) {
+    const std::string topic = test::testTopic("/agent_" + std::to_string(agent));
+    writers.push_back(simulator.writer<msg::AgentStateMsgPubSubType>(topic));
+    readers.push_back(controller.reader<msg::AgentStateMsgPubSubType>(topic));
+  }
+  ASSERT_TRUE(
+      test::waitUntil([&] { return readers[0].matched() == 1 && readers[1].matched() == 1; }, 10));
+  msg::AgentStateMsg sample;
+  msg::AgentStateMsg sink;
+  auto publish = [&](int agents, int periods) {
+    for (int k = 0; k < periods; ++k) {
+      for (int agent = 0; agent < agents; ++agent) {
+        writers[static_cast<std::size_t>(agent)].write(sample);
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(4));
+      for (auto& r : readers) {
+        while (r.take(sink)) {
+        }
+      }
+    }
+  };
+  publish(2, 25);  // 100 ms, both alive: 4 ms between samples, deadline 20 ms
+  const std::uint64_t before0 = readers[0].deadlineMissed();
+  const std::uint64_t before1 = readers[1].deadlineMissed();
+  publish(1, 50);  // 200 ms, agent 1 silent
+  EXPECT_GE(readers[1].deadlineMissed() - before1, 1u)
+      << "agent 1 stopped and no deadline was missed";
+  EXPECT_EQ(readers[0].deadlineMissed() - before0, 0u) << "agent 0 kept publishing";
+  EXPECT_GE(writers[1].deadlineMissed(), 1u);  // its writer offered and did not keep up
+}
+
+class ShippedProfile : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(ShippedProfile, LoadsAndCarriesASample) {
+  const ProfileSelection selection{kProfiles, GetParam()};
+  ASSERT_NO_THROW(loadProfileSet(selection));
+  Participant a(test::testDomain(), selection);
+  Participant b(test::testDomain(), selection);
+  auto writer = a.writer<msg::ReferenceStateMsgPubSubType>(test::testTopic());
+  auto reader = b.reader<msg::ReferenceStateMsgPubSubType>(test::testTopic());
+  ASSERT_TRUE(test::waitUntil([&] { return writer.matched() == 1 && reader.matched() == 1; }, 10));
+  msg::ReferenceStateMsg sent;
+  sent.header().sequence(42);
+  msg::ReferenceStateMsg received;
+  // Best-effort sets may drop the very first sample while the match settles: retry a little.
+  ASSERT_TRUE(test::waitUntil(
+      [&] {
+        writer.write(sent);
+        return reader.waitForData(0.05) && reader.take(received);
+      },
+      5));
+  EXPECT_EQ(received.header().sequence(), 42u);
+}
+
+INSTANTIATE_TEST_SUITE_P(All, ShippedProfile,
+                         ::testing::Values("shm_best_effort", "reliable", "strict_deadline",
+                                           "udp_loopback"));
+
+TEST(Profiles, SummariesMatchTheirIntent) {
+  loadProfileSet({kProfiles, "shm_best_effort"});
+  EXPECT_FALSE(summarizeProfileSet({kProfiles, "shm_best_effort"}).reliable);
+  EXPECT_TRUE(summarizeProfileSet({kProfiles, "reliable"}).reliable);
+  EXPECT_NEAR(summarizeProfileSet({kProfiles, "strict_deadline"}).deadline_s, 0.0015, 1e-12);
+  EXPECT_NEAR(summarizeProfileSet({kProfiles, "shm_best_effort"}).deadline_s, 0.005, 1e-12);
+}
+
+std::string errorOf(const ProfileSelection& s) {
+  try {
+    loadProfileSet(s);
+  } catch (const ProfileError& e) {
+    return e.what();
+  }
+  return "(accepted)";
+}
+
+TEST(Profiles, AnUnknownProfileNameIsRefusedNamingItAndTheSetsThere) {
+  const std::string error = errorOf({kProfiles, "fastest"});
+  EXPECT_NE(error.find("coop.xml: profile 'fastest' is not defined"), std::string::npos) << error;
+  EXPECT_NE(error.find("reliable"), std::string::npos) << error;  // lists what exists
+}
+
+TEST(Profiles, AMissingOrBrokenFileIsRefusedNamingIt) {
+  EXPECT_NE(errorOf({"/nonexistent/profiles.xml", "reliable"})
+                .find("/nonexistent/profiles.xml: cannot be opened"),
+            std::string::npos);
+  const std::string broken = std::string(COOP_TEST_TMP_DIR) + "/broken_profiles.xml";
+  std::ofstream(broken)
+      << "<profiles xmlns=\"http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles\">\n"
+         "  <participant profile_name=\"half\">\n";
+  const std::string error = errorOf({broken, "half"});
+  EXPECT_NE(error.find("broken_profiles.xml: Fast DDS rejected the file"), std::string::npos)
+      << error;
+  // A well-formed file that lacks the writer and reader profiles of the set.
+  const std::string partial = std::string(COOP_TEST_TMP_DIR) + "/partial_profiles.xml";
+  std::ofstream(partial)
+      << "<profiles xmlns=\"http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles\">\n"
+         "  <participant profile_name=\"lonely\"><rtps/></participant>\n</profiles>\n";
+  const std::string missing = errorOf({partial, "lonely"});
+  EXPECT_NE(missing.find("partial_profiles.xml: profile 'lonely' is not defined"),
+            std::string::npos)
+      << missing;
+}
+
+TEST(Profiles, TheEnvironmentVariableChoosesTheFileUnlessTheCommandLineDoes) {
+  ::setenv("FASTRTPS_DEFAULT_PROFILES_FILE", "/from/env.xml", 1);
+  EXPECT_EQ(resolveProfileFile("", "fallback.xml"), "/from/env.xml");
+  EXPECT_EQ(resolveProfileFile("/from/cli.xml", "fallback.xml"), "/from/cli.xml");
+  ::unsetenv("FASTRTPS_DEFAULT_PROFILES_FILE");
+  EXPECT_EQ(resolveProfileFile("", "fallback.xml"), "fallback.xml");
+}
+
+}  // namespace
+}  // namespace coop::dds
