@@ -67,18 +67,20 @@ ClosedLoop::ClosedLoop(const Scenario& scenario)
     }
   }
   torques_.assign(n, Vec3::Zero());
-  records_.resize(n);
+  record_.agents.resize(n);
 }
 
 void ClosedLoop::step() noexcept {
   const double t = time();
-  record_time_ = t;
-  object_desired_ = trajectory_.sample(t);
-  object_actual_ = plant_.object();
-  external_force_ = force_profile_.force(t);
-  force_active_ = force_profile_.active(t);
+  record_.step = steps_;
+  record_.time_s = t;
+  record_.object_desired = trajectory_.sample(t);
+  record_.object_actual = plant_.object();
+  record_.external_force = force_profile_.force(t);
+  record_.force_active = force_profile_.active(t);
+  record_.constraint_violation_m = plant_.constraintViolation();
   Wrench external = Wrench::Zero();
-  external.head<3>() = external_force_;
+  external.head<3>() = record_.external_force;
 
   for (Channel& c : channels_) {
     if (const NeighbourSample* sample = c.line.receive(t)) {
@@ -90,14 +92,13 @@ void ClosedLoop::step() noexcept {
   for (std::size_t i = 0; i < n; ++i) {
     AgentController<3>& controller = *controllers_[i];
     const AgentMeasurement& m = plant_.measurement(i);
-    controller.setDesiredObject(object_desired_);
+    controller.setDesiredObject(record_.object_desired);
     // h_ei: agent i's block of G^+ h_e, as a force sensor at the handle would split it.
-    controller.setExternalWrench(
-        distributeWrench(object_actual_.orientation, grasps_, external, i));
+    controller.setExternalWrench(externalWrenchShare(record_.object_actual, grasps_, external, i));
     const AgentStepOutput<3>& out = controller.step(m.q_rad, m.qdot_rad_s, dt_);
     torques_[i] = out.joint_torque;
-    AgentRecord& r = records_[i];
-    r.desired = graspPointState(object_desired_, grasps_[i]);
+    AgentRecord& r = record_.agents[i];
+    r.desired = graspPointState(record_.object_desired, grasps_[i]);
     r.reference = controller.referenceWorld();
     r.actual = m.tip.position;
     r.torque_commanded = out.joint_torque;
@@ -106,16 +107,15 @@ void ClosedLoop::step() noexcept {
     r.internal_force = plant_.internalForce(i);
   }
   for (Channel& c : channels_) {
-    const NeighbourSample sample{controllers_[c.from]->referenceWorld(),
-                                 plant_.measurement(c.from).tip};
+    const NeighbourSample sample{controllers_[c.from]->referenceWorld(), plant_.measurement(c.from).tip};
     if (!c.line.send(t, sample)) {
       ++dropped_samples_;
     }
   }
   plant_.step(torques_, external, dt_);
   for (std::size_t i = 0; i < n; ++i) {
-    records_[i].torque_applied = plant_.appliedTorque(i);
-    records_[i].saturated_joints = plant_.saturatedJoints(i);
+    record_.agents[i].torque_applied = plant_.appliedTorque(i);
+    record_.agents[i].saturated_joints = plant_.saturatedJoints(i);
   }
   ++steps_;
 }

@@ -26,26 +26,26 @@ double RunRecorder::Accumulator::rms() const noexcept {
   return count == 0 ? 0.0 : std::sqrt(sum_sq / static_cast<double>(count));
 }
 
-RunRecorder::RunRecorder(const ClosedLoop& loop, const std::string& out_dir)
-    : loop_(loop), out_dir_(out_dir) {
+RunRecorder::RunRecorder(const Scenario& scenario, const std::string& out_dir)
+    : scenario_(scenario), out_dir_(out_dir) {
   std::error_code ec;
   std::filesystem::create_directories(out_dir_, ec);
   if (ec) {
     throw std::runtime_error(out_dir_ + ": cannot create the run folder: " + ec.message());
   }
-  const Scenario& s = loop_.scenario();
+  const Scenario& s = scenario_;
   writeText(out_dir_ + "/scenario.yaml", effectiveScenarioYaml(s));
   const std::string csv_path = out_dir_ + "/timeseries.csv";
   csv_ = std::fopen(csv_path.c_str(), "w");
   if (csv_ == nullptr) {
     throw std::runtime_error(csv_path + ": cannot be written");
   }
-  agents_.resize(loop_.agentCount());
+  agents_.resize(s.agentCount());
   writeHeader();
 
   // The admittance's static prediction per pulse: at rest Eq. (5) gives, over the graph,
   // K ((L + B) delta) = B h_e,i, one linear system per axis.
-  const std::size_t n = loop_.agentCount();
+  const std::size_t n = s.agentCount();
   Eigen::MatrixXd laplacian =
       Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(n), static_cast<Eigen::Index>(n));
   for (std::size_t i = 0; i < n; ++i) {
@@ -99,7 +99,7 @@ void RunRecorder::writeHeader() {
   for (const char* axis : kAxes) {
     h += std::string(",external_force_") + axis + "_n";
   }
-  for (std::size_t i = 0; i < loop_.agentCount(); ++i) {
+  for (std::size_t i = 0; i < scenario_.agentCount(); ++i) {
     const std::string a = ",a" + std::to_string(i + 1) + "_";
     for (const char* frame : {"local", "world"}) {
       for (const char* what : {"desired", "reference", "actual"}) {
@@ -131,51 +131,47 @@ void RunRecorder::append(double value) {
   line_.append(buffer, result.ptr);
 }
 
-void RunRecorder::writeRow() {
+void RunRecorder::writeRow(const StepRecord& step) {
   line_.clear();
   char buffer[32];
-  const auto result = std::to_chars(buffer, buffer + sizeof(buffer), loop_.recordTime());
+  const auto result = std::to_chars(buffer, buffer + sizeof(buffer), step.time_s);
   line_.append(buffer, result.ptr);
-  for (int c = 0; c < 3; ++c)
-    append(loop_.objectDesired().position(c));
-  for (int c = 0; c < 3; ++c)
-    append(loop_.objectActual().position(c));
-  for (int c = 0; c < 3; ++c)
-    append(loop_.externalForce()(c));
-  const Scenario& s = loop_.scenario();
-  for (std::size_t i = 0; i < loop_.agentCount(); ++i) {
-    const AgentRecord& r = loop_.agent(i);
-    const FrameTransform& base = s.agents[i].base_frame;
+  auto append3 = [this](const Vec3& v) {
+    for (int c = 0; c < 3; ++c) {
+      append(v(c));
+    }
+  };
+  append3(step.object_desired.position);
+  append3(step.object_actual.position);
+  append3(step.external_force);
+  for (std::size_t i = 0; i < step.agents.size(); ++i) {
+    const AgentRecord& r = step.agents[i];
+    const FrameTransform& base = scenario_.agents[i].base_frame;
     const Vec3 world[3] = {r.desired.position, r.reference.position, r.actual};
     for (const Vec3& p : world) {
-      const Vec3 local = base.pointToFrame(p);
-      for (int c = 0; c < 3; ++c)
-        append(local(c));
+      append3(base.pointToFrame(p));
     }
     for (const Vec3& p : world) {
-      for (int c = 0; c < 3; ++c)
-        append(p(c));
+      append3(p);
     }
-    for (int c = 0; c < 3; ++c)
-      append(r.torque_commanded(c));
-    for (int c = 0; c < 3; ++c)
-      append(r.torque_applied(c));
-    for (int c = 0; c < 3; ++c)
-      append(r.grasp_force(c));
-    for (int c = 0; c < 3; ++c)
-      append(r.internal_force(c));
+    append3(r.torque_commanded);
+    append3(r.torque_applied);
+    append3(r.grasp_force);
+    append3(r.internal_force);
   }
   line_.push_back('\n');
   std::fwrite(line_.data(), 1, line_.size(), csv_);
 }
 
-void RunRecorder::record() {
-  writeRow();
-  const bool free = !loop_.forceActive();
-  const double t = loop_.recordTime();
+void RunRecorder::record(const StepRecord& step) {
+  writeRow(step);
+  ++steps_;
+  last_time_s_ = step.time_s;
+  const bool free = !step.force_active;
+  const double t = step.time_s;
   double internal_sq = 0.0;
-  for (std::size_t i = 0; i < loop_.agentCount(); ++i) {
-    const AgentRecord& r = loop_.agent(i);
+  for (std::size_t i = 0; i < step.agents.size(); ++i) {
+    const AgentRecord& r = step.agents[i];
     AgentStats& a = agents_[i];
     const double vs_reference = (r.actual - r.reference.position).norm();
     const double vs_desired = (r.actual - r.desired.position).norm();
@@ -190,22 +186,21 @@ void RunRecorder::record() {
     internal_sq += r.internal_force.squaredNorm();
   }
   internal_force_.add(std::sqrt(internal_sq));
-  object_vs_desired_.add((loop_.objectActual().position - loop_.objectDesired().position).norm());
-  max_constraint_violation_m_ =
-      std::max(max_constraint_violation_m_, loop_.plant().constraintViolation());
+  object_vs_desired_.add((step.object_actual.position - step.object_desired.position).norm());
+  max_constraint_violation_m_ = std::max(max_constraint_violation_m_, step.constraint_violation_m);
   for (PulseWindow& w : pulses_) {
     if (t >= w.from_s && t < w.to_s) {
-      for (std::size_t i = 0; i < loop_.agentCount(); ++i) {
+      for (std::size_t i = 0; i < step.agents.size(); ++i) {
         w.reference_deflection_sum[i] +=
-            loop_.agent(i).reference.position - loop_.agent(i).desired.position;
+            step.agents[i].reference.position - step.agents[i].desired.position;
       }
-      w.object_deflection_sum += loop_.objectActual().position - loop_.objectDesired().position;
+      w.object_deflection_sum += step.object_actual.position - step.object_desired.position;
       ++w.samples;
     }
   }
 }
 
-nlohmann::json RunRecorder::finish(double wall_time_s) {
+nlohmann::json RunRecorder::finish(double wall_time_s, const nlohmann::json& extra) {
   if (csv_ != nullptr) {
     const bool ok = std::fflush(csv_) == 0;
     std::fclose(csv_);
@@ -214,18 +209,17 @@ nlohmann::json RunRecorder::finish(double wall_time_s) {
       throw std::runtime_error(out_dir_ + "/timeseries.csv: write failed (disk full?)");
     }
   }
-  const Scenario& s = loop_.scenario();
-  const double duration = loop_.time();
+  const Scenario& s = scenario_;
+  const double duration = static_cast<double>(steps_) * s.controlPeriod();
   nlohmann::json j;
   j["scenario"] = s.name;
   j["scenario_file"] = s.path;
   j["controller"] = s.controllerName();
   j["duration_s"] = duration;
-  j["steps"] = loop_.steps();
+  j["steps"] = steps_;
   j["wall_time_s"] = wall_time_s;
   j["real_time_factor"] = wall_time_s > 0.0 ? duration / wall_time_s : 0.0;
   j["max_constraint_violation_m"] = max_constraint_violation_m_;
-  j["dropped_delay_samples"] = loop_.droppedSamples();
   auto vec = [](const Vec3& v) { return nlohmann::json::array({v.x(), v.y(), v.z()}); };
   for (std::size_t i = 0; i < agents_.size(); ++i) {
     const AgentStats& a = agents_[i];
@@ -240,7 +234,7 @@ nlohmann::json RunRecorder::finish(double wall_time_s) {
     agent["rms_actual_vs_desired_free_m"] = a.vs_desired_free.rms();
     agent["max_actual_vs_desired_free_m"] = a.vs_desired_free.max;
     agent["saturation_fraction"] = static_cast<double>(a.saturated_steps) /
-                                   static_cast<double>(std::max<std::size_t>(1, loop_.steps()));
+                                   static_cast<double>(std::max<std::size_t>(1, steps_));
     agent["singular_steps"] = a.singular_steps;
     j["agents"].push_back(agent);
   }
@@ -279,6 +273,9 @@ nlohmann::json RunRecorder::finish(double wall_time_s) {
                                      : 0.0;
     p["worst_reference_relative_error"] = worst_relative;
     j["pulses"].push_back(p);
+  }
+  for (const auto& [key, value] : extra.items()) {
+    j[key] = value;
   }
   writeText(out_dir_ + "/summary.json", j.dump(2) + "\n");
   return j;

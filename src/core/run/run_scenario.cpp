@@ -10,18 +10,19 @@ namespace coop {
 nlohmann::json runScenario(const Scenario& scenario, const std::string& folder,
                            const std::function<void(double)>& progress) {
   ClosedLoop loop(scenario);
-  RunRecorder recorder(loop, folder);
+  RunRecorder recorder(scenario, folder);
   const auto start = std::chrono::steady_clock::now();
   while (!loop.done()) {
     loop.step();
-    recorder.record();
+    recorder.record(loop.record());
     if (progress) {
       progress(loop.time());
     }
   }
   const double wall =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  return recorder.finish(wall);
+  return recorder.finish(wall, {{"dropped_delay_samples", loop.droppedSamples()},
+                                {"mode", "in_process"}});
 }
 
 }  // namespace coop

@@ -32,6 +32,19 @@ struct AgentRecord {
   Vec3 internal_force = Vec3::Zero();  // its null-space part [N]
 };
 
+/// Everything one control step produced, as a run folder records it. The in-process loop fills
+/// it directly; a distributed run assembles it from the topics of one step.
+struct StepRecord {
+  std::size_t step = 0;
+  double time_s = 0.0;
+  CartesianState object_desired;
+  CartesianState object_actual;
+  Vec3 external_force = Vec3::Zero();
+  bool force_active = false;
+  double constraint_violation_m = 0.0;
+  std::vector<AgentRecord> agents;
+};
+
 class ClosedLoop {
  public:
   /// Throws ConfigError when the initial object pose cannot be grasped by some agent.
@@ -46,13 +59,11 @@ class ClosedLoop {
   std::size_t totalSteps() const noexcept { return total_steps_; }
   bool done() const noexcept { return steps_ >= total_steps_; }
 
-  const AgentRecord& agent(std::size_t i) const noexcept { return records_[i]; }
-  std::size_t agentCount() const noexcept { return records_.size(); }
-  const CartesianState& objectDesired() const noexcept { return object_desired_; }
-  const CartesianState& objectActual() const noexcept { return object_actual_; }
-  const Vec3& externalForce() const noexcept { return external_force_; }
-  bool forceActive() const noexcept { return force_active_; }
-  double recordTime() const noexcept { return record_time_; }
+  /// The last step, for the run folder.
+  const StepRecord& record() const noexcept { return record_; }
+  const AgentRecord& agent(std::size_t i) const noexcept { return record_.agents[i]; }
+  std::size_t agentCount() const noexcept { return record_.agents.size(); }
+  const CartesianState& objectActual() const noexcept { return record_.object_actual; }
   const Scenario& scenario() const noexcept { return scenario_; }
   const CooperativePlant& plant() const noexcept { return plant_; }
   /// Samples that did not fit in a delay line (its capacity was too small); 0 in a sound run.
@@ -83,12 +94,7 @@ class ClosedLoop {
   std::vector<Channel> channels_;
   std::vector<GraspGeometry> grasps_;
   std::vector<Vec3> torques_;
-  std::vector<AgentRecord> records_;
-  CartesianState object_desired_;
-  CartesianState object_actual_;
-  Vec3 external_force_ = Vec3::Zero();
-  bool force_active_ = false;
-  double record_time_ = 0.0;
+  StepRecord record_;
   std::size_t dropped_samples_ = 0;
 };
 

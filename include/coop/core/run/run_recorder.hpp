@@ -15,15 +15,15 @@ class RunRecorder {
  public:
   /// Creates the folder (and parents) and writes scenario.yaml and the CSV header. Throws
   /// std::runtime_error naming the path when it cannot.
-  RunRecorder(const ClosedLoop& loop, const std::string& out_dir);
+  RunRecorder(const Scenario& scenario, const std::string& out_dir);
   ~RunRecorder();
   RunRecorder(const RunRecorder&) = delete;
   RunRecorder& operator=(const RunRecorder&) = delete;
 
-  /// Appends the loop's last step to the CSV and the statistics.
-  void record();
-  /// Closes the CSV, writes summary.json and returns it.
-  nlohmann::json finish(double wall_time_s);
+  /// Appends one step to the CSV and the statistics.
+  void record(const StepRecord& step);
+  /// Closes the CSV, writes summary.json (with the keys of `extra` added) and returns it.
+  nlohmann::json finish(double wall_time_s, const nlohmann::json& extra = nlohmann::json::object());
 
  private:
   struct Accumulator {
@@ -52,10 +52,12 @@ class RunRecorder {
   };
 
   void writeHeader();
-  void writeRow();
+  void writeRow(const StepRecord& step);
   void append(double value);
 
-  const ClosedLoop& loop_;
+  const Scenario& scenario_;
+  std::size_t steps_ = 0;
+  double last_time_s_ = 0.0;
   std::string out_dir_;
   std::FILE* csv_ = nullptr;
   std::string line_;
