@@ -19,6 +19,7 @@ add_library(coop_scenario STATIC scenario/yaml_reader.cpp scenario/arm_file.cpp
 target_link_libraries(coop_scenario PUBLIC coop_control coop_sim yaml-cpp PRIVATE coop_warnings)
 
 # The in-process runner and its run folder.
-add_library(coop_run STATIC run/closed_loop.cpp run/run_recorder.cpp run/run_scenario.cpp)
+add_library(coop_run STATIC run/loop_sides.cpp run/closed_loop.cpp run/run_recorder.cpp
+                            run/run_scenario.cpp)
 target_link_libraries(coop_run PUBLIC coop_scenario coop_control coop_sim nlohmann_json::nlohmann_json
                                PRIVATE coop_warnings)

@@ -21,8 +21,8 @@ nlohmann::json runScenario(const Scenario& scenario, const std::string& folder,
   }
   const double wall =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  return recorder.finish(wall, {{"dropped_delay_samples", loop.droppedSamples()},
-                                {"mode", "in_process"}});
+  return recorder.finish(
+      wall, {{"dropped_delay_samples", loop.droppedSamples()}, {"mode", "in_process"}});
 }
 
 }  // namespace coop

@@ -1,0 +1,133 @@
+#pragma once
+// The two sides of the closed loop, shared by the in-process loop and the distributed runtime,
+// so both compute the same numbers in the same order:
+//   PlantSide: the leader's trajectory, the external force and the plant (the simulator's part);
+//   AgentSide: one agent's controller and the delay lines of the channels it hears.
+// A step is: plant.beginStep(k); each agent's step with what it received; plant.endStep.
+
+#include <cstddef>
+#include <memory>
+#include <vector>
+
+#include "coop/core/control/agent_controller.hpp"
+#include "coop/core/control/communication_graph.hpp"
+#include "coop/core/model/phantom_omni.hpp"
+#include "coop/core/scenario/scenario.hpp"
+#include "coop/core/sim/cooperative_plant.hpp"
+#include "coop/core/sim/delay_line.hpp"
+#include "coop/core/sim/force_profile.hpp"
+#include "coop/core/sim/trajectory.hpp"
+
+namespace coop {
+
+/// What one agent did in a control period (world frame unless named otherwise).
+struct AgentRecord {
+  CartesianState desired;                // x_di(t) from the leader's object trajectory (II.D)
+  CartesianState reference;              // X_ri(t)
+  Vec3 actual = Vec3::Zero();            // tip position at t
+  Vec3 torque_commanded = Vec3::Zero();  // tau_i = J^T u_i [N m]
+  Vec3 torque_applied = Vec3::Zero();    // after saturation
+  int saturated_joints = 0;
+  AgentStepStatus status = AgentStepStatus::kOk;
+  Vec3 grasp_force = Vec3::Zero();     // force the tip applies to the object at t [N]
+  Vec3 internal_force = Vec3::Zero();  // its null-space part [N]
+};
+
+/// Everything one control step produced, as a run folder records it.
+struct StepRecord {
+  std::size_t step = 0;
+  double time_s = 0.0;
+  CartesianState object_desired;
+  CartesianState object_actual;
+  Vec3 external_force = Vec3::Zero();
+  bool force_active = false;
+  double constraint_violation_m = 0.0;
+  std::vector<AgentRecord> agents;
+};
+
+/// What agent j sends its neighbours each step: its reference X_rj and measured state X_j.
+struct NeighbourSample {
+  CartesianState reference;
+  CartesianState measured;
+};
+
+/// Time of step k [s]: k dt, computed one way everywhere so all sides agree to the bit.
+inline double stepTime(const Scenario& s, std::size_t k) noexcept {
+  return static_cast<double>(k) * s.controlPeriod();
+}
+std::size_t totalSteps(const Scenario& s) noexcept;
+
+class PlantSide {
+ public:
+  /// Throws ConfigError when some agent cannot grasp the object at the first waypoint.
+  explicit PlantSide(const Scenario& scenario);
+
+  /// Step k begins: the leader's desired object, the external force and every sensor at t_k.
+  void beginStep(std::size_t k) noexcept;
+  const CartesianState& desiredObject() const noexcept { return record_.object_desired; }
+  const AgentMeasurement& measurement(std::size_t i) const noexcept {
+    return plant_.measurement(i);
+  }
+  /// h_ei at t_k (world frame).
+  const Wrench& externalWrench(std::size_t i) const noexcept { return wrench_shares_[i]; }
+
+  /// Step k ends: integrate over one period with the agents' torques (saturated here).
+  void endStep(const std::vector<Vec3>& commanded_torque) noexcept;
+
+  /// The plant's part of step k's record (the agents' desired, reference, commanded torque and
+  /// status are the agents' to fill); complete after endStep.
+  StepRecord& record() noexcept { return record_; }
+  const StepRecord& record() const noexcept { return record_; }
+  const CooperativePlant& plant() const noexcept { return plant_; }
+  /// The safe action when an agent's command is missing: gravity compensation of the nominal
+  /// model at the present joint angles [N m].
+  Vec3 safeTorque(std::size_t i) const noexcept;
+  const Vec3& appliedTorque(std::size_t i) const noexcept { return plant_.appliedTorque(i); }
+
+ private:
+  const Scenario& scenario_;
+  PhantomOmni plant_arm_;
+  PhantomOmni nominal_arm_;
+  WaypointTrajectory trajectory_;
+  ForceProfile force_profile_;
+  CooperativePlant plant_;
+  std::vector<GraspGeometry> grasps_;
+  std::vector<Wrench> wrench_shares_;
+  Wrench external_ = Wrench::Zero();
+  StepRecord record_;
+};
+
+class AgentSide {
+ public:
+  AgentSide(const Scenario& scenario, const PhantomOmni& nominal_arm,
+            const CommunicationGraph& graph, std::size_t agent);
+
+  /// A sample agent `from` sent at its step time `send_time_s`; it is delivered through the
+  /// channel's delay line. Returns false when it is not a neighbour or the line is full.
+  bool receive(std::size_t from, double send_time_s, const NeighbourSample& sample) noexcept;
+
+  /// Step at t: drains the delay lines, sets the inputs (desired object only when this agent
+  /// hears the leader) and runs the controller. Fills the agent's part of `record`.
+  const AgentStepOutput<3>& step(double t_s, const AgentMeasurement& measurement,
+                                 const CartesianState& desired_object,
+                                 const Wrench& external_wrench, AgentRecord& record) noexcept;
+
+  /// What this agent sends its neighbours after a step.
+  NeighbourSample outgoing(const AgentMeasurement& measurement) const noexcept {
+    return {controller_.referenceWorld(), measurement.tip};
+  }
+  bool hearsLeader() const noexcept { return hears_leader_; }
+  const std::vector<std::size_t>& neighbours() const noexcept { return neighbours_; }
+  std::size_t agent() const noexcept { return agent_; }
+
+ private:
+  std::size_t agent_;
+  double dt_;
+  bool hears_leader_;
+  std::vector<std::size_t> neighbours_;
+  GraspGeometry grasp_;
+  AgentController<3> controller_;
+  std::vector<DelayLine<NeighbourSample>> lines_;  // one per neighbour, in neighbours_ order
+};
+
+}  // namespace coop
