@@ -1,6 +1,7 @@
 include(GoogleTest)
 add_subdirectory(core)
 add_subdirectory(middleware)
+add_subdirectory(programs)
 if(COOP_BUILD_BENCHMARKS)
   add_subdirectory(bench)
 endif()

@@ -1,2 +1,7 @@
+# The programs room: wiring only. The runtime nodes join core sides to middleware topics.
+add_library(coop_runtime STATIC runtime/runtime.cpp)
+target_include_directories(coop_runtime PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/runtime)
+target_link_libraries(coop_runtime PUBLIC coop_run coop_middleware PRIVATE coop_warnings)
+
 add_executable(coop coop.cpp)
-target_link_libraries(coop PRIVATE coop_run CLI11::CLI11 coop_warnings)
+target_link_libraries(coop PRIVATE coop_run coop_runtime CLI11::CLI11 coop_warnings)

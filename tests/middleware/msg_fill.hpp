@@ -179,4 +179,8 @@ inline void fill(msg::PlantStatusMsg& m, ValueSource& s) {
   }
 }
 
+inline void fill(msg::RecorderProgressMsg& m, ValueSource& s) {
+  fill(m.header(), s);
+}
+
 }  // namespace coop::msg::test

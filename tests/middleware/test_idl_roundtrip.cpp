@@ -50,7 +50,8 @@ using AllTypes =
                      msg::HeaderPubSubType, msg::JointStatePubSubType, msg::AgentStateMsgPubSubType,
                      msg::ExternalWrenchMsgPubSubType, msg::ReferenceStateMsgPubSubType,
                      msg::JointTorqueCommandMsgPubSubType, msg::ObjectStateMsgPubSubType,
-                     msg::AgentPlantStatusPubSubType, msg::PlantStatusMsgPubSubType>;
+                     msg::AgentPlantStatusPubSubType, msg::PlantStatusMsgPubSubType,
+                     msg::RecorderProgressMsgPubSubType>;
 
 template <typename PubSub>
 class IdlRoundTrip : public ::testing::Test {

@@ -78,6 +78,7 @@ const std::vector<TypeCase>& typeCases() {
       {"ObjectStateMsg", roundTrip<msg::ObjectStateMsgPubSubType>},
       {"AgentPlantStatus", roundTrip<msg::AgentPlantStatusPubSubType>},
       {"PlantStatusMsg", roundTrip<msg::PlantStatusMsgPubSubType>},
+      {"RecorderProgressMsg", roundTrip<msg::RecorderProgressMsgPubSubType>},
   };
   return cases;
 }
@@ -91,7 +92,7 @@ TEST_P(Loopback, SampleArrivesUnchanged) {
 
 INSTANTIATE_TEST_SUITE_P(
     AllTypesAndTransports, Loopback,
-    ::testing::Combine(::testing::Range<std::size_t>(0, 18),
+    ::testing::Combine(::testing::Range<std::size_t>(0, 19),
                        ::testing::Values(Transport::kIntraprocess, Transport::kDataSharing,
                                          Transport::kSharedMemory, Transport::kUdpLoopback)),
     [](const ::testing::TestParamInfo<Loopback::ParamType>& param_info) {
@@ -100,7 +101,7 @@ INSTANTIATE_TEST_SUITE_P(
     });
 
 TEST(LoopbackCases, CoverEveryGeneratedType) {
-  EXPECT_EQ(typeCases().size(), 18u);  // add new IDL types to typeCases() and to the Range above
+  EXPECT_EQ(typeCases().size(), 19u);  // add new IDL types to typeCases() and to the Range above
 }
 
 }  // namespace
