@@ -5,3 +5,9 @@ target_link_libraries(coop_runtime PUBLIC coop_run coop_middleware PRIVATE coop_
 
 add_executable(coop coop.cpp)
 target_link_libraries(coop PRIVATE coop_run coop_runtime CLI11::CLI11 coop_warnings)
+target_compile_definitions(coop_runtime PUBLIC COOP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_link_libraries(coop_runtime PUBLIC CLI11::CLI11)
+foreach(program coop_simulator coop_agent coop_recorder)
+  add_executable(${program} ${program}.cpp)
+  target_link_libraries(${program} PRIVATE coop_runtime coop_warnings)
+endforeach()

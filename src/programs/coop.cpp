@@ -1,19 +1,26 @@
 // coop: the project's command line. `coop run` runs scenarios in one process and writes a run
 // folder per scenario. Wiring only: the work is in the core room.
 
+#include <signal.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <iostream>
+#include <set>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "coop/core/run/run_scenario.hpp"
 #include "coop/core/scenario/scenario.hpp"
 #include "coop/core/scenario/yaml_reader.hpp"
+#include "node_cli.hpp"
+#include "runtime.hpp"
 
 namespace {
 
@@ -106,6 +113,171 @@ void printTable(const std::vector<RunResult>& runs) {
   }
 }
 
+// ---- coop launch -------------------------------------------------------------------------
+
+std::set<std::string> sharedMemorySegments() {
+  std::set<std::string> names;
+  std::error_code ec;
+  for (const auto& entry : std::filesystem::directory_iterator("/dev/shm", ec)) {
+    const std::string name = entry.path().filename().string();
+    if (name.rfind("fastrtps_", 0) == 0 || name.rfind("sem.fastrtps_", 0) == 0) {
+      names.insert(name);
+    }
+  }
+  return names;
+}
+
+struct Child {
+  std::string name;
+  pid_t pid = -1;
+  bool running = true;
+};
+
+pid_t spawn(const std::string& program, const std::vector<std::string>& args) {
+  std::vector<char*> argv;
+  argv.push_back(const_cast<char*>(program.c_str()));
+  for (const std::string& a : args) {
+    argv.push_back(const_cast<char*>(a.c_str()));
+  }
+  argv.push_back(nullptr);
+  const pid_t pid = fork();
+  if (pid == 0) {
+    execv(program.c_str(), argv.data());
+    std::perror(("coop: cannot start " + program).c_str());
+    _exit(127);
+  }
+  if (pid < 0) {
+    throw std::runtime_error("cannot fork to start " + program);
+  }
+  return pid;
+}
+
+std::string describeExit(int status) {
+  if (WIFEXITED(status)) {
+    return "exited with status " + std::to_string(WEXITSTATUS(status));
+  }
+  if (WIFSIGNALED(status)) {
+    return std::string("was killed by signal ") + strsignal(WTERMSIG(status));
+  }
+  return "stopped";
+}
+
+// Starts the recorder, the agents and the simulator as processes; stops all of them when one
+// fails or on Ctrl-C. Returns 0 when every one finished cleanly.
+int launchProcesses(const coop::Scenario& scenario, const coop::runtime::NodeCli& cli,
+                    const std::string& out) {
+  const std::filesystem::path here = std::filesystem::read_symlink("/proc/self/exe").parent_path();
+  const std::vector<std::string> common = cli.arguments();
+  std::vector<Child> children;
+  auto start = [&](const std::string& name, const std::string& program,
+                   std::vector<std::string> extra) {
+    std::vector<std::string> args = common;
+    args.insert(args.end(), extra.begin(), extra.end());
+    children.push_back({name, spawn((here / program).string(), args), true});
+  };
+  start("recorder", "coop_recorder", {"--out", out});
+  for (std::size_t i = 0; i < scenario.agentCount(); ++i) {
+    start("agent " + std::to_string(i + 1), "coop_agent", {"--agent", std::to_string(i + 1)});
+  }
+  start("simulator", "coop_simulator", {});
+  std::fprintf(stderr, "coop launch: started %zu processes (%s, profile %s, domain %d)\n",
+               children.size(), cli.mode.c_str(),
+               cli.profile.empty() ? "default" : cli.profile.c_str(), cli.domain);
+
+  int failures = 0;
+  bool stopping = false;
+  auto stopAll = [&](int signal_number) {
+    for (Child& c : children) {
+      if (c.running) {
+        kill(c.pid, signal_number);
+      }
+    }
+  };
+  auto stop_deadline = std::chrono::steady_clock::time_point::max();
+  for (;;) {
+    bool any_running = false;
+    for (Child& c : children) {
+      if (!c.running) {
+        continue;
+      }
+      int status = 0;
+      const pid_t done = waitpid(c.pid, &status, WNOHANG);
+      if (done == c.pid) {
+        c.running = false;
+        const bool ok = WIFEXITED(status) && WEXITSTATUS(status) == 0;
+        if (!ok && !stopping) {
+          std::fprintf(stderr, "coop launch: %s (pid %d) %s; stopping the others\n", c.name.c_str(),
+                       c.pid, describeExit(status).c_str());
+        }
+        if (!ok) {
+          ++failures;
+          if (!stopping) {
+            stopping = true;
+            stopAll(SIGTERM);
+            stop_deadline = std::chrono::steady_clock::now() + std::chrono::seconds(5);
+          }
+        }
+      } else {
+        any_running = true;
+      }
+    }
+    if (!any_running) {
+      break;
+    }
+    if (!stopping && coop::runtime::stopFlag().load()) {
+      std::fprintf(stderr, "coop launch: interrupted; stopping every participant\n");
+      stopping = true;
+      ++failures;
+      stopAll(SIGTERM);
+      stop_deadline = std::chrono::steady_clock::now() + std::chrono::seconds(5);
+    }
+    if (stopping && std::chrono::steady_clock::now() > stop_deadline) {
+      stopAll(SIGKILL);
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  return failures == 0 ? 0 : 1;
+}
+
+int launch(const coop::runtime::NodeCli& cli, std::string out, bool in_process) {
+  const coop::Scenario scenario = coop::loadScenario(cli.scenario, cli.overrides);
+  if (out.empty()) {
+    out = "results/" + scenario.name + "_dds";
+  }
+  coop::runtime::Options options = cli.options(coop::runtime::defaultProfilesFile());
+  options.out_dir = out;
+  options.stop = &coop::runtime::stopFlag();
+  const std::set<std::string> segments_before = sharedMemorySegments();
+  int rc = 0;
+  if (in_process) {
+    coop::runtime::runInOneProcess(scenario, options);
+  } else {
+    rc = launchProcesses(scenario, cli, out);
+  }
+  // Segments of participants that did not close (a crash, a SIGKILL) are what remains new.
+  std::set<std::string> stale;
+  for (const std::string& s : sharedMemorySegments()) {
+    if (segments_before.count(s) == 0) {
+      stale.insert(s);
+    }
+  }
+  if (!stale.empty()) {
+    std::fprintf(stderr, "coop launch: removing %zu stale shared-memory segments\n", stale.size());
+    if (std::system("fastdds shm clean >/dev/null 2>&1") != 0) {
+      for (const std::string& s : stale) {
+        std::filesystem::remove("/dev/shm/" + s);
+      }
+    }
+  }
+  if (rc != 0) {
+    return rc;
+  }
+  std::ifstream in(out + "/summary.json");
+  RunResult result{scenario.name, out, nlohmann::json::parse(in)};
+  printTable({result});
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -116,25 +288,48 @@ int main(int argc, char** argv) {
   std::vector<std::string> overrides;
   std::string out;
   bool quiet = false;
-  CLI::App* run = app.add_subcommand(
+  CLI::App* run_cmd = app.add_subcommand(
       "run",
       "Run scenarios in one process (1 kHz control, deterministic, as fast as the machine allows) "
       "and write a run folder per scenario: timeseries.csv, scenario.yaml, summary.json.");
-  run->add_option("scenario", scenarios, "Scenario YAML files (see scenarios/)")
+  run_cmd->add_option("scenario", scenarios, "Scenario YAML files (see scenarios/)")
       ->required()
       ->check(CLI::ExistingFile);
-  run->add_option("--out", out,
-                  "Run folder for one scenario (default results/<name>); with several scenarios, "
-                  "the folder that holds results/<name> for each (default results)");
-  run->add_option(
-         "--set", overrides,
-         "Override a scenario value, e.g. --set plant.coulomb_smoothing_rad_s=0.001 "
-         "(dotted key path, list elements by index; repeatable; recorded in scenario.yaml)")
+  run_cmd->add_option(
+      "--out", out,
+      "Run folder for one scenario (default results/<name>); with several scenarios, "
+      "the folder that holds results/<name> for each (default results)");
+  run_cmd
+      ->add_option(
+          "--set", overrides,
+          "Override a scenario value, e.g. --set plant.coulomb_smoothing_rad_s=0.001 "
+          "(dotted key path, list elements by index; repeatable; recorded in scenario.yaml)")
       ->allow_extra_args(false);
-  run->add_flag("--quiet", quiet, "No progress line");
+  run_cmd->add_flag("--quiet", quiet, "No progress line");
+
+  coop::runtime::NodeCli node;
+  std::string launch_out;
+  bool in_process = false;
+  CLI::App* launch_cmd = app.add_subcommand(
+      "launch",
+      "Run a scenario distributed over Fast DDS: the simulator, one controller per agent and the "
+      "recorder as separate processes on this machine (or as threads of this one with "
+      "--in-process); stops them all on Ctrl-C or when one fails.");
+  node.add(*launch_cmd);
+  launch_cmd->add_option("--out", launch_out, "Run folder (default results/<name>_dds)");
+  launch_cmd->add_flag("--in-process", in_process,
+                       "Every participant as a thread of this process (intraprocess delivery)");
 
   CLI11_PARSE(app, argc, argv);
 
+  if (launch_cmd->parsed()) {
+    coop::runtime::installStopHandlers();
+    return coop::runtime::reportErrors("coop", [&] {
+      if (launch(node, launch_out, in_process) != 0) {
+        throw std::runtime_error("the distributed run did not complete");
+      }
+    });
+  }
   try {
     std::vector<RunResult> results;
     std::vector<coop::Scenario> loaded;

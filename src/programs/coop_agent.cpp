@@ -1,0 +1,21 @@
+// coop_agent: one arm's controller (admittance + NTSM + load distribution) as a DDS participant.
+#include "node_cli.hpp"
+
+int main(int argc, char** argv) {
+  using namespace coop::runtime;
+  CLI::App app{
+      "coop_agent: one agent's controller; hears its neighbours' references over the "
+      "scenario's graph and publishes its reference and joint-torque command."};
+  NodeCli cli;
+  cli.add(app);
+  int agent = 0;
+  app.add_option("--agent", agent, "Agent number, 1 .. N")->required()->check(CLI::PositiveNumber);
+  CLI11_PARSE(app, argc, argv);
+  installStopHandlers();
+  return reportErrors("coop_agent", [&] {
+    Options o = cli.options(defaultProfilesFile());
+    o.stop = &stopFlag();
+    const coop::Scenario s = coop::loadScenario(o.scenario_path, o.overrides);
+    runAgent(s, o, static_cast<std::size_t>(agent - 1));
+  });
+}

@@ -1,0 +1,20 @@
+// coop_simulator: the plant, the leader's trajectory and the external force as a DDS participant.
+#include "node_cli.hpp"
+
+int main(int argc, char** argv) {
+  using namespace coop::runtime;
+  CLI::App app{
+      "coop_simulator: steps the cooperative plant and publishes every agent's state, "
+      "external wrench and the desired object; applies the agents' torque commands."};
+  NodeCli cli;
+  cli.add(app);
+  CLI11_PARSE(app, argc, argv);
+  installStopHandlers();
+  return reportErrors("coop_simulator", [&] {
+    Options o = cli.options(defaultProfilesFile());
+    o.stop = &stopFlag();
+    const coop::Scenario s = coop::loadScenario(o.scenario_path, o.overrides);
+    const nlohmann::json stats = runSimulator(s, o);
+    std::cerr << "coop_simulator: done, " << stats.dump() << "\n";
+  });
+}

@@ -1,0 +1,122 @@
+#pragma once
+// The command-line options every runtime program shares (simulator, agent, recorder, launcher),
+// so the launcher can hand its own down unchanged.
+
+#include <CLI/CLI.hpp>
+#include <atomic>
+#include <csignal>
+#include <iostream>
+#include <string>
+#include <vector>
+
+#include "coop/core/scenario/scenario.hpp"
+#include "coop/core/scenario/yaml_reader.hpp"
+#include "coop/middleware/profiles.hpp"
+#include "runtime.hpp"
+
+namespace coop::runtime {
+
+struct NodeCli {
+  std::string scenario;
+  std::vector<std::string> overrides;
+  std::string profiles_file;
+  std::string profile;  // empty: the mode's default
+  int domain = 0;
+  std::string topic_prefix = "coop";
+  std::string mode = "lockstep";
+  double discovery_timeout_s = 20.0;
+  double step_timeout_s = 5.0;
+
+  void add(CLI::App& app) {
+    app.add_option("scenario", scenario, "Scenario YAML file (see scenarios/)")
+        ->required()
+        ->check(CLI::ExistingFile);
+    app.add_option("--set", overrides, "Override a scenario value (dotted.key=value; repeatable)")
+        ->allow_extra_args(false);
+    app.add_option("--profiles", profiles_file,
+                   "Fast DDS profile file (default: $FASTRTPS_DEFAULT_PROFILES_FILE, else "
+                   "profiles/coop.xml)");
+    app.add_option("--profile", profile,
+                   "Profile set in that file (default: reliable in lockstep, shm_best_effort in "
+                   "real time)");
+    app.add_option("--domain", domain, "DDS domain id")->check(CLI::Range(0, 232));
+    app.add_option("--topic-prefix", topic_prefix, "Prefix of every topic name (keeps runs apart)");
+    app.add_option("--mode", mode, "lockstep (deterministic, as fast as possible) or realtime")
+        ->check(CLI::IsMember({"lockstep", "realtime"}));
+    app.add_option("--discovery-timeout", discovery_timeout_s, "Seconds to wait for the peers")
+        ->check(CLI::PositiveNumber);
+    app.add_option("--step-timeout", step_timeout_s,
+                   "Lockstep: seconds to wait for one step's inputs before giving up")
+        ->check(CLI::PositiveNumber);
+  }
+
+  /// Arguments that reproduce these options, for a child program.
+  std::vector<std::string> arguments() const {
+    std::vector<std::string> a{scenario};
+    for (const std::string& o : overrides) {
+      a.insert(a.end(), {"--set", o});
+    }
+    if (!profiles_file.empty()) {
+      a.insert(a.end(), {"--profiles", profiles_file});
+    }
+    if (!profile.empty()) {
+      a.insert(a.end(), {"--profile", profile});
+    }
+    a.insert(a.end(), {"--domain", std::to_string(domain), "--topic-prefix", topic_prefix, "--mode",
+                       mode, "--discovery-timeout", std::to_string(discovery_timeout_s),
+                       "--step-timeout", std::to_string(step_timeout_s)});
+    return a;
+  }
+
+  /// Loads the scenario and the profile set; throws ConfigError / ProfileError naming the file.
+  Options options(const std::string& default_profiles_file) const {
+    Options o;
+    o.scenario_path = scenario;
+    o.overrides = overrides;
+    o.profiles.file = dds::resolveProfileFile(profiles_file, default_profiles_file);
+    o.profiles.name =
+        !profile.empty() ? profile : (mode == "lockstep" ? "reliable" : "shm_best_effort");
+    o.domain = domain;
+    o.topic_prefix = topic_prefix;
+    o.mode = mode == "lockstep" ? Mode::kLockstep : Mode::kRealTime;
+    o.discovery_timeout_s = discovery_timeout_s;
+    o.step_timeout_s = step_timeout_s;
+    dds::loadProfileSet(o.profiles);
+    return o;
+  }
+};
+
+/// The stop flag a SIGINT or SIGTERM sets, so a node ends its loop and leaves DDS cleanly.
+inline std::atomic<bool>& stopFlag() {
+  static std::atomic<bool> flag{false};
+  return flag;
+}
+inline void installStopHandlers() {
+  std::signal(SIGINT, [](int) { stopFlag().store(true); });
+  std::signal(SIGTERM, [](int) { stopFlag().store(true); });
+}
+
+/// profiles/coop.xml beside the source tree this binary was built from.
+inline std::string defaultProfilesFile() {
+  return std::string(COOP_SOURCE_DIR) + "/profiles/coop.xml";
+}
+
+/// Runs `body`, turning the project's errors into a message and an exit code.
+template <typename F>
+int reportErrors(const char* program, F&& body) {
+  try {
+    body();
+    return 0;
+  } catch (const ConfigError& e) {
+    std::cerr << program << ": error: " << e.what() << "\n";
+    return 2;
+  } catch (const dds::ProfileError& e) {
+    std::cerr << program << ": error: " << e.what() << "\n";
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << program << ": error: " << e.what() << "\n";
+    return 1;
+  }
+}
+
+}  // namespace coop::runtime
