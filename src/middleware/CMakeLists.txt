@@ -1,4 +1,5 @@
 # The middleware room: IDL types, QoS, participants, timing. No control law here.
-add_library(coop_middleware STATIC profiles.cpp participant.cpp transports.cpp)
+add_library(coop_middleware STATIC profiles.cpp participant.cpp transports.cpp timing.cpp)
 target_include_directories(coop_middleware PUBLIC ${PROJECT_SOURCE_DIR}/include)
-target_link_libraries(coop_middleware PUBLIC coop_idl coop_math fastrtps fastcdr PRIVATE coop_warnings)
+target_link_libraries(coop_middleware PUBLIC coop_idl coop_math fastrtps fastcdr
+                                             nlohmann_json::nlohmann_json PRIVATE coop_warnings)

@@ -175,11 +175,15 @@ int launchProcesses(const coop::Scenario& scenario, const coop::runtime::NodeCli
     args.insert(args.end(), extra.begin(), extra.end());
     children.push_back({name, spawn((here / program).string(), args), true});
   };
+  const std::string stats_dir = out + "/runtime";
+  std::filesystem::create_directories(stats_dir);
   start("recorder", "coop_recorder", {"--out", out});
   for (std::size_t i = 0; i < scenario.agentCount(); ++i) {
-    start("agent " + std::to_string(i + 1), "coop_agent", {"--agent", std::to_string(i + 1)});
+    start("agent " + std::to_string(i + 1), "coop_agent",
+          {"--agent", std::to_string(i + 1), "--stats-out",
+           stats_dir + "/agent_" + std::to_string(i + 1) + ".json"});
   }
-  start("simulator", "coop_simulator", {});
+  start("simulator", "coop_simulator", {"--stats-out", stats_dir + "/simulator.json"});
   std::fprintf(stderr, "coop launch: started %zu processes (%s, profile %s, domain %d)\n",
                children.size(), cli.mode.c_str(),
                cli.profile.empty() ? "default" : cli.profile.c_str(), cli.domain);
@@ -236,7 +240,21 @@ int launchProcesses(const coop::Scenario& scenario, const coop::runtime::NodeCli
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
-  return failures == 0 ? 0 : 1;
+  if (failures != 0) {
+    return 1;
+  }
+  auto read = [](const std::string& path) {
+    std::ifstream in(path);
+    return in ? nlohmann::json::parse(in) : nlohmann::json();
+  };
+  nlohmann::json agents = nlohmann::json::array();
+  for (std::size_t i = 0; i < scenario.agentCount(); ++i) {
+    agents.push_back(read(stats_dir + "/agent_" + std::to_string(i + 1) + ".json"));
+  }
+  coop::runtime::mergeRuntimeStats(out, {{"processes", "one per participant"},
+                                         {"simulator", read(stats_dir + "/simulator.json")},
+                                         {"agents", agents}});
+  return 0;
 }
 
 int launch(const coop::runtime::NodeCli& cli, std::string out, bool in_process) {

@@ -16,6 +16,6 @@ int main(int argc, char** argv) {
     Options o = cli.options(defaultProfilesFile());
     o.stop = &stopFlag();
     const coop::Scenario s = coop::loadScenario(o.scenario_path, o.overrides);
-    runAgent(s, o, static_cast<std::size_t>(agent - 1));
+    writeStats(o, runAgent(s, o, static_cast<std::size_t>(agent - 1)));
   });
 }

@@ -15,6 +15,7 @@ int main(int argc, char** argv) {
     o.stop = &stopFlag();
     const coop::Scenario s = coop::loadScenario(o.scenario_path, o.overrides);
     const nlohmann::json stats = runSimulator(s, o);
+    writeStats(o, stats);
     std::cerr << "coop_simulator: done, " << stats.dump() << "\n";
   });
 }

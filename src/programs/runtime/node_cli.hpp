@@ -26,6 +26,7 @@ struct NodeCli {
   std::string mode = "lockstep";
   double discovery_timeout_s = 20.0;
   double step_timeout_s = 5.0;
+  std::string stats_out;
 
   void add(CLI::App& app) {
     app.add_option("scenario", scenario, "Scenario YAML file (see scenarios/)")
@@ -48,6 +49,7 @@ struct NodeCli {
     app.add_option("--step-timeout", step_timeout_s,
                    "Lockstep: seconds to wait for one step's inputs before giving up")
         ->check(CLI::PositiveNumber);
+    app.add_option("--stats-out", stats_out, "Write this node's timing statistics (JSON) here");
   }
 
   /// Arguments that reproduce these options, for a child program.
@@ -81,6 +83,7 @@ struct NodeCli {
     o.mode = mode == "lockstep" ? Mode::kLockstep : Mode::kRealTime;
     o.discovery_timeout_s = discovery_timeout_s;
     o.step_timeout_s = step_timeout_s;
+    o.stats_file = stats_out;
     dds::loadProfileSet(o.profiles);
     return o;
   }

@@ -3,6 +3,7 @@
 #include <chrono>
 #include <ctime>
 #include <exception>
+#include <fstream>
 #include <mutex>
 #include <sstream>
 #include <thread>
@@ -12,6 +13,7 @@
 #include "coop/core/run/run_recorder.hpp"
 #include "coop/middleware/conversions.hpp"
 #include "coop/middleware/participant.hpp"
+#include "coop/middleware/timing.hpp"
 #include "coop/msg/agentPubSubTypes.h"
 #include "coop/msg/objectPubSubTypes.h"
 #include "coop/msg/plantPubSubTypes.h"
@@ -119,9 +121,9 @@ std::size_t leaderCount(const Scenario& s) {
   return count;
 }
 
-void requireLockstep(const Options& o) {
+void checkMode(const Options& o) {
   if (o.mode != Mode::kLockstep) {
-    throw RuntimeError("real-time mode is not implemented yet: use lockstep");
+    return;
   }
   if (!dds::summarizeProfileSet(o.profiles).reliable) {
     throw RuntimeError(o.profiles.file + ": profile '" + o.profiles.name +
@@ -133,7 +135,7 @@ void requireLockstep(const Options& o) {
 }  // namespace
 
 nlohmann::json runSimulator(const Scenario& s, const Options& o) {
-  requireLockstep(o);
+  checkMode(o);
   const std::size_t n = s.agentCount();
   const Topics topics{o.topic_prefix};
   Participant participant(o.domain, o.profiles);
@@ -179,26 +181,17 @@ nlohmann::json runSimulator(const Scenario& s, const Options& o) {
   PlantSide plant(s);
   const std::size_t total = totalSteps(s);
   std::vector<Vec3> torques(n, Vec3::Zero());
+  std::vector<std::uint32_t> stale(n, 0);
   msg::AgentStateMsg state_msg;
   msg::ExternalWrenchMsg wrench_msg;
   msg::JointTorqueCommandMsg command_msg;
   msg::ObjectStateMsg object_msg;
   msg::PlantStatusMsg status_msg;
   msg::RecorderProgressMsg progress_msg;
-  std::uint64_t recorded = 0;  // steps the recorder has written
-  const auto start = Clock::now();
-  auto awaitRecorder = [&](std::uint64_t upto) {
-    while (recorded < upto) {
-      takeStep(progress, progress_msg, recorded, "recorder progress", o);
-      recorded = progress_msg.header().sequence() + 1;
-    }
-  };
-  for (std::size_t k = 0; k < total; ++k) {
-    if (o.stop != nullptr && o.stop->load()) {
-      throw RuntimeError("simulator: stopped at step " + std::to_string(k));
-    }
+
+  // Step k's inputs for the agents: the desired object, each h_ei and each state at t_k.
+  auto publishInputs = [&](std::size_t k) {
     const double t = stepTime(s, k);
-    plant.beginStep(k);
     if (leaders > 0) {
       stamp(object_msg.header(), 0, k, t, msg::FRAME_WORLD);
       object_msg.kind(msg::OBJECT_DESIRED);
@@ -220,20 +213,23 @@ nlohmann::json runSimulator(const Scenario& s, const Options& o) {
       }
       state[i].write(state_msg);
     }
-    for (std::size_t i = 0; i < n; ++i) {
-      const std::string what = "simulator: command of agent " + std::to_string(i + 1);
-      takeStep(command[i], command_msg, k, what, o);
-      requireFinite(
-          command_msg.joint_count() == 3,
-          what + " (joint_count " + std::to_string(command_msg.joint_count()) + ", expected 3)", k);
-      for (int j = 0; j < 3; ++j) {
-        torques[i](j) = command_msg.torque()[static_cast<std::size_t>(j)];
-      }
-      requireFinite(torques[i].allFinite(), what, k);
+  };
+  auto readTorque = [&](std::size_t i, std::uint64_t k) {
+    const std::string what = "simulator: command of agent " + std::to_string(i + 1);
+    requireFinite(
+        command_msg.joint_count() == 3,
+        what + " (joint_count " + std::to_string(command_msg.joint_count()) + ", expected 3)", k);
+    Vec3 tau;
+    for (int j = 0; j < 3; ++j) {
+      tau(j) = command_msg.torque()[static_cast<std::size_t>(j)];
     }
-    plant.endStep(torques);
-
+    requireFinite(tau.allFinite(), what, k);
+    return tau;
+  };
+  // Step k's record for the recorder, once integrated.
+  auto publishStatus = [&](std::size_t k) {
     const StepRecord& r = plant.record();
+    const double t = stepTime(s, k);
     stamp(status_msg.header(), 0, k, t, msg::FRAME_WORLD);
     toMsg(r.object_desired, status_msg.object_desired());
     toMsg(r.object_actual, status_msg.object_actual());
@@ -247,7 +243,7 @@ nlohmann::json runSimulator(const Scenario& s, const Options& o) {
         a.applied_torque()[j] = r.agents[i].torque_applied(static_cast<int>(j));
       }
       a.saturated_joints(static_cast<uint32_t>(r.agents[i].saturated_joints));
-      a.command_stale(0);
+      a.command_stale(stale[i]);
       toMsg(r.agents[i].grasp_force, a.grasp_force());
       toMsg(r.agents[i].internal_force, a.internal_force());
     }
@@ -256,17 +252,108 @@ nlohmann::json runSimulator(const Scenario& s, const Options& o) {
     object_msg.kind(msg::OBJECT_MEASURED);
     toMsg(r.object_actual, object_msg.object());
     object.write(object_msg);
-    if (k + 1 >= kRecorderWindow) {
-      awaitRecorder(k + 1 - kRecorderWindow);
+  };
+
+  nlohmann::json stats{{"steps", total}};
+  const auto start = Clock::now();
+  if (o.mode == Mode::kLockstep) {
+    std::uint64_t recorded = 0;  // steps the recorder has written
+    auto awaitRecorder = [&](std::uint64_t upto) {
+      while (recorded < upto) {
+        takeStep(progress, progress_msg, recorded, "recorder progress", o);
+        recorded = progress_msg.header().sequence() + 1;
+      }
+    };
+    for (std::size_t k = 0; k < total; ++k) {
+      if (o.stop != nullptr && o.stop->load()) {
+        throw RuntimeError("simulator: stopped at step " + std::to_string(k));
+      }
+      plant.beginStep(k);
+      publishInputs(k);
+      for (std::size_t i = 0; i < n; ++i) {
+        takeStep(command[i], command_msg, k, "simulator: command of agent " + std::to_string(i + 1),
+                 o);
+        torques[i] = readTorque(i, k);
+      }
+      plant.endStep(torques);
+      publishStatus(k);
+      if (k + 1 >= kRecorderWindow) {
+        awaitRecorder(k + 1 - kRecorderWindow);
+      }
     }
+    awaitRecorder(total);
+  } else {
+    // Real time: step k starts at t0 + k dt on the wall clock. The torques held over step k
+    // are the newest commands at its end; a command older than the stale limit is replaced by
+    // the safe torque (gravity compensation), and counted.
+    const dds::RealTimeSetup rt = dds::enterRealTime(80);
+    for (const std::string& w : rt.warnings) {
+      std::fprintf(stderr, "coop_simulator: warning: %s\n", w.c_str());
+    }
+    constexpr std::uint64_t kStaleSteps = 3;
+    dds::SampleStats jitter(total), compute(total);
+    std::vector<std::uint64_t> safe_steps(n, 0);
+    std::vector<std::int64_t> newest(n, -1);
+    std::uint64_t overruns = 0;
+    dds::PeriodicTimer timer(s.controlPeriod(), dds::monotonicIn(0.1));
+    for (std::size_t k = 0; k < total; ++k) {
+      if (o.stop != nullptr && o.stop->load()) {
+        throw RuntimeError("simulator: stopped at step " + std::to_string(k));
+      }
+      jitter.add(1e6 * timer.waitNext());
+      const double woke = dds::monotonicSeconds();
+      plant.beginStep(k);
+      publishInputs(k);
+      // The period is the agents' time to answer; take what has arrived by its end.
+      const double answer_by = timer.currentDeadline() + 0.8 * s.controlPeriod();
+      const double wait_from = dds::monotonicSeconds();
+      while (dds::monotonicSeconds() < answer_by) {
+        bool all = true;
+        for (std::size_t i = 0; i < n; ++i) {
+          while (command[i].take(command_msg)) {
+            torques[i] = readTorque(i, k);
+            newest[i] = static_cast<std::int64_t>(command_msg.for_sequence());
+          }
+          all = all && newest[i] == static_cast<std::int64_t>(k);
+        }
+        if (all) {
+          break;
+        }
+        std::this_thread::sleep_for(std::chrono::microseconds(20));
+      }
+      const double waited = dds::monotonicSeconds() - wait_from;
+      for (std::size_t i = 0; i < n; ++i) {
+        stale[i] = newest[i] < 0 || static_cast<std::uint64_t>(newest[i]) + kStaleSteps < k ? 1 : 0;
+        if (stale[i] != 0) {
+          torques[i] = plant.safeTorque(i);
+          ++safe_steps[i];
+        }
+      }
+      plant.endStep(torques);
+      publishStatus(k);
+      // Compute time excludes the wait for the agents' answers, which is the agents' time.
+      const double elapsed = dds::monotonicSeconds() - woke;
+      compute.add(1e6 * (elapsed - waited));
+      overruns += elapsed > s.controlPeriod() ? 1 : 0;
+    }
+    nlohmann::json deadline_missed = nlohmann::json::array();
+    for (std::size_t i = 0; i < n; ++i) {
+      deadline_missed.push_back(command[i].deadlineMissed());
+    }
+    stats["wake_up_jitter_us"] = jitter.summary();
+    stats["compute_us"] = compute.summary();
+    stats["overruns"] = overruns;
+    stats["safe_torque_steps"] = safe_steps;
+    stats["command_deadline_missed"] = deadline_missed;
+    stats["sched_fifo"] = rt.fifo_scheduling;
+    stats["mlockall"] = rt.memory_locked;
   }
-  awaitRecorder(total);
-  const double wall = seconds(Clock::now() - start);
-  return {{"steps", total}, {"wall_time_s", wall}};
+  stats["wall_time_s"] = seconds(Clock::now() - start);
+  return stats;
 }
 
 nlohmann::json runAgent(const Scenario& s, const Options& o, std::size_t i) {
-  requireLockstep(o);
+  checkMode(o);
   const std::size_t n = s.agentCount();
   if (i >= n) {
     throw RuntimeError("agent " + std::to_string(i + 1) + " is not in the scenario (it has " +
@@ -321,37 +408,11 @@ nlohmann::json runAgent(const Scenario& s, const Options& o, std::size_t i) {
   CartesianState desired_object;
   const std::size_t total = totalSteps(s);
   std::size_t safe_steps = 0;
-  for (std::size_t k = 0; k < total; ++k) {
-    const double t = stepTime(s, k);
-    takeStep(state, state_msg, k, me + ": state", o);
-    takeStep(wrench, wrench_msg, k, me + ": external wrench", o);
-    if (!desired.empty()) {
-      takeStep(desired[0], desired_msg, k, me + ": desired object", o);
-      desired_object = fromMsg(desired_msg.object());
-      requireFinite(dds::isFinite(desired_object), me + ": desired object", k);
-    }
-    // Everything the neighbours sent up to step k - 1, as the in-process loop delivers it.
-    for (std::size_t c = 0; c < neighbours.size(); ++c) {
-      const std::size_t j = side.neighbours()[c];
-      while (k > 0 && newest[c] < static_cast<std::int64_t>(k) - 1) {
-        takeStep(neighbours[c], neighbour_msg, static_cast<std::uint64_t>(newest[c] + 1),
-                 me + ": reference of agent " + std::to_string(j + 1), o);
-        const NeighbourSample sample{fromMsg(neighbour_msg.reference()),
-                                     fromMsg(neighbour_msg.measured())};
-        requireFinite(dds::isFinite(sample.reference) && dds::isFinite(sample.measured),
-                      me + ": reference of agent " + std::to_string(j + 1), k);
-        newest[c] = static_cast<std::int64_t>(neighbour_msg.header().sequence());
-        side.receive(j, stepTime(s, static_cast<std::size_t>(newest[c])), sample);
-      }
-    }
-    const AgentMeasurement m = measurementOf(state_msg);
-    requireFinite(dds::isFinite(m.tip) && m.q_rad.allFinite() && m.qdot_rad_s.allFinite(),
-                  me + ": state", k);
-    const Wrench h = fromMsg(wrench_msg.wrench());
-    requireFinite(h.allFinite(), me + ": external wrench", k);
-
-    const AgentStepOutput<3>& out = side.step(t, m, desired_object, h, record);
-    safe_steps += out.status == AgentStepStatus::kOk ? 0 : 1;
+  // Step k's outputs: the reference (with the measured state) for the neighbours and the
+  // recorder, and the joint torques for the simulator.
+  auto publish = [&](std::uint64_t k, const AgentMeasurement& m, const Vec3& torque,
+                     std::uint32_t status) {
+    const double t = stepTime(s, static_cast<std::size_t>(k));
     const NeighbourSample sent = side.outgoing(m);
     stamp(reference_msg.header(), i, k, t, msg::FRAME_WORLD);
     toMsg(sent.reference, reference_msg.reference());
@@ -361,22 +422,144 @@ nlohmann::json runAgent(const Scenario& s, const Options& o, std::size_t i) {
     command_msg.header().frame_agent_id(static_cast<uint32_t>(i));
     command_msg.joint_count(3);
     for (std::size_t j = 0; j < 3; ++j) {
-      command_msg.torque()[j] = out.joint_torque(static_cast<int>(j));
+      command_msg.torque()[j] = torque(static_cast<int>(j));
     }
     command_msg.for_sequence(k);
-    command_msg.status(out.status == AgentStepStatus::kOk ? 0 : 1);
+    command_msg.status(status);
     command.write(command_msg);
+  };
+  nlohmann::json stats{{"agent", i + 1}};
+  if (o.mode == Mode::kLockstep) {
+    for (std::size_t k = 0; k < total; ++k) {
+      const double t = stepTime(s, k);
+      takeStep(state, state_msg, k, me + ": state", o);
+      takeStep(wrench, wrench_msg, k, me + ": external wrench", o);
+      if (!desired.empty()) {
+        takeStep(desired[0], desired_msg, k, me + ": desired object", o);
+        desired_object = fromMsg(desired_msg.object());
+        requireFinite(dds::isFinite(desired_object), me + ": desired object", k);
+      }
+      // Everything the neighbours sent up to step k - 1, as the in-process loop delivers it.
+      for (std::size_t c = 0; c < neighbours.size(); ++c) {
+        const std::size_t j = side.neighbours()[c];
+        while (k > 0 && newest[c] < static_cast<std::int64_t>(k) - 1) {
+          takeStep(neighbours[c], neighbour_msg, static_cast<std::uint64_t>(newest[c] + 1),
+                   me + ": reference of agent " + std::to_string(j + 1), o);
+          const NeighbourSample sample{fromMsg(neighbour_msg.reference()),
+                                       fromMsg(neighbour_msg.measured())};
+          requireFinite(dds::isFinite(sample.reference) && dds::isFinite(sample.measured),
+                        me + ": reference of agent " + std::to_string(j + 1), k);
+          newest[c] = static_cast<std::int64_t>(neighbour_msg.header().sequence());
+          side.receive(j, stepTime(s, static_cast<std::size_t>(newest[c])), sample);
+        }
+      }
+      const AgentMeasurement m = measurementOf(state_msg);
+      requireFinite(dds::isFinite(m.tip) && m.q_rad.allFinite() && m.qdot_rad_s.allFinite(),
+                    me + ": state", k);
+      const Wrench h = fromMsg(wrench_msg.wrench());
+      requireFinite(h.allFinite(), me + ": external wrench", k);
+
+      const AgentStepOutput<3>& out = side.step(t, m, desired_object, h, record);
+      safe_steps += out.status == AgentStepStatus::kOk ? 0 : 1;
+      publish(k, m, out.joint_torque, out.status == AgentStepStatus::kOk ? 0u : 1u);
+    }
+  } else {
+    // Real time: a periodic thread, phase-locked a little after the simulator's publication.
+    // Each period takes the newest samples; with no new state for kStaleSteps periods it holds
+    // its reference and sends gravity compensation (the safe action), and counts it.
+    const dds::RealTimeSetup rt = dds::enterRealTime(70);
+    for (const std::string& w : rt.warnings) {
+      std::fprintf(stderr, "coop_agent %zu: warning: %s\n", i + 1, w.c_str());
+    }
+    constexpr std::uint64_t kStaleSteps = 3;
+    const PhantomOmni& arm = nominal;
+    dds::SampleStats jitter(total), compute(total);
+    std::uint64_t overruns = 0;
+    std::uint64_t safe_periods = 0;
+    std::int64_t last_state = -1;
+    std::int64_t handled = -1;
+    std::uint64_t since_state = 0;
+    AgentMeasurement m;
+    // Wait for the first state, then run periods 0.2 control periods after its arrival.
+    while (!state.take(state_msg)) {
+      if (!state.waitForData(o.discovery_timeout_s) || (o.stop != nullptr && o.stop->load())) {
+        throw RuntimeError(me + ": no state from the simulator");
+      }
+    }
+    last_state = static_cast<std::int64_t>(state_msg.header().sequence());
+    dds::PeriodicTimer timer(s.controlPeriod(), dds::monotonicIn(0.2 * s.controlPeriod()));
+    while (handled + 1 < static_cast<std::int64_t>(total)) {
+      if (o.stop != nullptr && o.stop->load()) {
+        throw RuntimeError(me + ": stopped");
+      }
+      jitter.add(1e6 * timer.waitNext());
+      const double woke = dds::monotonicSeconds();
+      bool fresh = false;
+      while (state.take(state_msg)) {
+        fresh = true;
+        last_state = static_cast<std::int64_t>(state_msg.header().sequence());
+      }
+      if (last_state > handled) {
+        fresh = true;
+      }
+      while (wrench.take(wrench_msg)) {
+      }
+      if (!desired.empty()) {
+        while (desired[0].take(desired_msg)) {
+        }
+        desired_object = fromMsg(desired_msg.object());
+      }
+      for (std::size_t c = 0; c < neighbours.size(); ++c) {
+        while (neighbours[c].take(neighbour_msg)) {
+          const NeighbourSample sample{fromMsg(neighbour_msg.reference()),
+                                       fromMsg(neighbour_msg.measured())};
+          if (dds::isFinite(sample.reference) && dds::isFinite(sample.measured)) {
+            side.receive(side.neighbours()[c], stepTime(s, neighbour_msg.header().sequence()),
+                         sample);
+          }
+        }
+      }
+      if (fresh && last_state > handled) {
+        since_state = 0;
+        m = measurementOf(state_msg);
+        const Wrench h = fromMsg(wrench_msg.wrench());
+        if (dds::isFinite(m.tip) && h.allFinite() && dds::isFinite(desired_object)) {
+          const std::uint64_t k = static_cast<std::uint64_t>(last_state);
+          const AgentStepOutput<3>& out = side.step(stepTime(s, k), m, desired_object, h, record);
+          publish(k, m, out.joint_torque, out.status == AgentStepStatus::kOk ? 0u : 1u);
+        }
+        handled = last_state;
+      } else if (++since_state > kStaleSteps && handled >= 0) {
+        ++safe_periods;
+        publish(static_cast<std::uint64_t>(handled), m, arm.gravity(m.q_rad), 1u);
+        if (since_state > static_cast<std::uint64_t>(o.step_timeout_s * s.control_rate_hz)) {
+          throw RuntimeError(me + ": no state from the simulator for " +
+                             std::to_string(o.step_timeout_s) + " s");
+        }
+      }
+      const double busy = dds::monotonicSeconds() - woke;
+      compute.add(1e6 * busy);
+      overruns += busy > s.controlPeriod() ? 1 : 0;
+    }
+    stats["wake_up_jitter_us"] = jitter.summary();
+    stats["compute_us"] = compute.summary();
+    stats["overruns"] = overruns;
+    stats["safe_action_periods"] = safe_periods;
+    stats["state_deadline_missed"] = state.deadlineMissed();
+    stats["sched_fifo"] = rt.fifo_scheduling;
+    stats["mlockall"] = rt.memory_locked;
   }
   // Stay until the simulator and the recorder have taken the last samples.
   const auto linger = Clock::now() + std::chrono::duration<double>(o.step_timeout_s);
   while (command.matched() > 0 && Clock::now() < linger && !(o.stop != nullptr && o.stop->load())) {
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
   }
-  return {{"agent", i + 1}, {"safe_action_steps", safe_steps}};
+  stats["safe_action_steps"] = safe_steps;
+  return stats;
 }
 
 nlohmann::json runRecorder(const Scenario& s, const Options& o) {
-  requireLockstep(o);
+  checkMode(o);
   const std::size_t n = s.agentCount();
   const Topics topics{o.topic_prefix};
   Participant participant(o.domain, o.profiles);
@@ -410,14 +593,29 @@ nlohmann::json runRecorder(const Scenario& s, const Options& o) {
   StepRecord record;
   record.agents.resize(n);
   msg::PlantStatusMsg status_msg;
-  msg::AgentStateMsg state_msg;
-  msg::ReferenceStateMsg reference_msg;
-  msg::JointTorqueCommandMsg command_msg;
   msg::RecorderProgressMsg progress_msg;
   const std::size_t total = totalSteps(s);
   const auto start = Clock::now();
-  for (std::size_t k = 0; k < total; ++k) {
-    takeStep(status, status_msg, k, "recorder: plant status", o);
+  std::vector<msg::AgentStateMsg> state_msgs(n);
+  std::vector<msg::ReferenceStateMsg> reference_msgs(n);
+  std::vector<msg::JointTorqueCommandMsg> command_msgs(n);
+  // Step k's record from the plant status and the newest agent samples taken for it.
+  auto assemble = [&](std::size_t i) {
+    AgentRecord& a = record.agents[i];
+    const msg::AgentPlantStatus& p = status_msg.agents()[i];
+    a.desired = graspPointState(record.object_desired, grasps[i]);
+    a.reference = fromMsg(reference_msgs[i].reference());
+    a.actual = fromMsg(state_msgs[i].tip()).position;
+    for (std::size_t j = 0; j < 3; ++j) {
+      a.torque_commanded(static_cast<int>(j)) = command_msgs[i].torque()[j];
+      a.torque_applied(static_cast<int>(j)) = p.applied_torque()[j];
+    }
+    a.status = command_msgs[i].status() == 0 ? AgentStepStatus::kOk : AgentStepStatus::kSingular;
+    a.saturated_joints = static_cast<int>(p.saturated_joints());
+    a.grasp_force = fromMsg(p.grasp_force());
+    a.internal_force = fromMsg(p.internal_force());
+  };
+  auto assemblePlant = [&](std::size_t k) {
     record.step = k;
     record.time_s = stepTime(s, k);
     record.object_desired = fromMsg(status_msg.object_desired());
@@ -425,31 +623,98 @@ nlohmann::json runRecorder(const Scenario& s, const Options& o) {
     record.external_force = fromMsg(status_msg.external_force());
     record.force_active = status_msg.force_active() != 0;
     record.constraint_violation_m = status_msg.constraint_violation_m();
-    for (std::size_t i = 0; i < n; ++i) {
-      const std::string who = "recorder: agent " + std::to_string(i + 1);
-      takeStep(state[i], state_msg, k, who + " state", o);
-      takeStep(reference[i], reference_msg, k, who + " reference", o);
-      takeStep(command[i], command_msg, k, who + " command", o);
-      AgentRecord& a = record.agents[i];
-      const msg::AgentPlantStatus& p = status_msg.agents()[i];
-      a.desired = graspPointState(record.object_desired, grasps[i]);
-      a.reference = fromMsg(reference_msg.reference());
-      a.actual = fromMsg(state_msg.tip()).position;
-      for (std::size_t j = 0; j < 3; ++j) {
-        a.torque_commanded(static_cast<int>(j)) = command_msg.torque()[j];
-        a.torque_applied(static_cast<int>(j)) = p.applied_torque()[j];
+  };
+  std::size_t written = 0;
+  std::uint64_t stale_commands = 0;
+  if (o.mode == Mode::kLockstep) {
+    for (std::size_t k = 0; k < total; ++k) {
+      takeStep(status, status_msg, k, "recorder: plant status", o);
+      assemblePlant(k);
+      for (std::size_t i = 0; i < n; ++i) {
+        const std::string who = "recorder: agent " + std::to_string(i + 1);
+        takeStep(state[i], state_msgs[i], k, who + " state", o);
+        takeStep(reference[i], reference_msgs[i], k, who + " reference", o);
+        takeStep(command[i], command_msgs[i], k, who + " command", o);
+        assemble(i);
       }
-      a.status = command_msg.status() == 0 ? AgentStepStatus::kOk : AgentStepStatus::kSingular;
-      a.saturated_joints = static_cast<int>(p.saturated_joints());
-      a.grasp_force = fromMsg(p.grasp_force());
-      a.internal_force = fromMsg(p.internal_force());
+      recorder.record(record);
+      ++written;
+      stamp(progress_msg.header(), 0, k, record.time_s, msg::FRAME_WORLD);
+      progress.write(progress_msg);
     }
-    recorder.record(record);
-    stamp(progress_msg.header(), 0, k, record.time_s, msg::FRAME_WORLD);
-    progress.write(progress_msg);
+  } else {
+    // Real time: a row per plant status that arrives, with the newest agent samples; samples
+    // a best-effort profile lost are simply absent.
+    auto last_status = Clock::now();
+    for (;;) {
+      if (o.stop != nullptr && o.stop->load()) {
+        throw RuntimeError("recorder: stopped");
+      }
+      if (!status.take(status_msg)) {
+        if (seconds(Clock::now() - last_status) > o.step_timeout_s) {
+          break;  // the simulator has finished (or died: the launcher reports that)
+        }
+        status.waitForData(0.01);
+        continue;
+      }
+      last_status = Clock::now();
+      const std::size_t k = static_cast<std::size_t>(status_msg.header().sequence());
+      assemblePlant(k);
+      for (std::size_t i = 0; i < n; ++i) {
+        msg::AgentStateMsg st;
+        while (state[i].take(st)) {
+          state_msgs[i] = st;
+        }
+        msg::ReferenceStateMsg rf;
+        while (reference[i].take(rf)) {
+          reference_msgs[i] = rf;
+        }
+        msg::JointTorqueCommandMsg cm;
+        while (command[i].take(cm)) {
+          command_msgs[i] = cm;
+        }
+        stale_commands += status_msg.agents()[i].command_stale();
+        assemble(i);
+      }
+      recorder.record(record);
+      ++written;
+      if (k + 1 >= total) {
+        break;
+      }
+    }
   }
   const double wall = seconds(Clock::now() - start);
-  return recorder.finish(wall, {{"mode", "lockstep_dds"}, {"profile", o.profiles.name}});
+  return recorder.finish(wall,
+                         {{"mode", o.mode == Mode::kLockstep ? "lockstep_dds" : "realtime_dds"},
+                          {"profile", o.profiles.name},
+                          {"steps_recorded", written},
+                          {"steps_expected", total},
+                          {"stale_command_steps", stale_commands}});
+}
+
+nlohmann::json mergeRuntimeStats(const std::string& out_dir, const nlohmann::json& runtime_stats) {
+  const std::string path = out_dir + "/summary.json";
+  nlohmann::json summary;
+  {
+    std::ifstream in(path);
+    if (!in) {
+      throw RuntimeError(path + ": missing; the recorder did not finish");
+    }
+    summary = nlohmann::json::parse(in);
+  }
+  summary["runtime"] = runtime_stats;
+  std::ofstream(path) << summary.dump(2) << "\n";
+  return summary;
+}
+
+void writeStats(const Options& o, const nlohmann::json& stats) {
+  if (!o.stats_file.empty()) {
+    std::ofstream out(o.stats_file);
+    out << stats.dump(2) << "\n";
+    if (!out) {
+      throw RuntimeError(o.stats_file + ": cannot be written");
+    }
+  }
 }
 
 nlohmann::json runInOneProcess(const Scenario& s, const Options& o) {
@@ -469,18 +734,23 @@ nlohmann::json runInOneProcess(const Scenario& s, const Options& o) {
     };
   };
   std::vector<std::thread> threads;
+  nlohmann::json simulator_stats;
+  std::vector<nlohmann::json> agent_stats(s.agentCount());
   threads.emplace_back(guarded([&] { summary = runRecorder(s, o); }));
   for (std::size_t i = 0; i < s.agentCount(); ++i) {
-    threads.emplace_back(guarded([&s, &o, i] { runAgent(s, o, i); }));
+    threads.emplace_back(
+        guarded([&s, &o, &agent_stats, i] { agent_stats[i] = runAgent(s, o, i); }));
   }
-  threads.emplace_back(guarded([&] { runSimulator(s, o); }));
+  threads.emplace_back(guarded([&] { simulator_stats = runSimulator(s, o); }));
   for (std::thread& t : threads) {
     t.join();
   }
   if (!failure.empty()) {
     throw RuntimeError(failure);
   }
-  return summary;
+  return mergeRuntimeStats(
+      o.out_dir,
+      {{"processes", "one (threads)"}, {"simulator", simulator_stats}, {"agents", agent_stats}});
 }
 
 }  // namespace coop::runtime

@@ -29,8 +29,9 @@ struct Options {
   std::string topic_prefix = "coop";  // distinct prefixes keep runs on one domain apart
   Mode mode = Mode::kLockstep;
   double discovery_timeout_s = 20.0;
-  double step_timeout_s = 5.0;              // lockstep: longest wait for one step's inputs
-  std::string out_dir;                      // recorder: the run folder
+  double step_timeout_s = 5.0;  // lockstep: longest wait for one step's inputs
+  std::string out_dir;          // recorder: the run folder
+  std::string stats_file;       // if set, the node writes its timing statistics there (JSON)
   const std::atomic<bool>* stop = nullptr;  // set by a signal handler: end cleanly
 };
 
@@ -66,6 +67,12 @@ nlohmann::json runSimulator(const Scenario& scenario, const Options& options);
 nlohmann::json runAgent(const Scenario& scenario, const Options& options, std::size_t agent);
 /// Writes the run folder; returns the summary.
 nlohmann::json runRecorder(const Scenario& scenario, const Options& options);
+
+/// Writes a node's statistics to options.stats_file, if set.
+void writeStats(const Options& options, const nlohmann::json& stats);
+
+/// Adds the nodes' statistics to out_dir/summary.json under "runtime"; returns the result.
+nlohmann::json mergeRuntimeStats(const std::string& out_dir, const nlohmann::json& runtime_stats);
 
 /// All nodes as threads of this process (intraprocess delivery); returns the summary.
 nlohmann::json runInOneProcess(const Scenario& scenario, const Options& options);

@@ -1,0 +1,68 @@
+#pragma once
+// Bounded-time execution: a periodic timer on absolute CLOCK_MONOTONIC deadlines, the process's
+// real-time setup (SCHED_FIFO, mlockall) and sample statistics that allocate only up front.
+
+#include <time.h>
+
+#include <algorithm>
+#include <cstdint>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+namespace coop::dds {
+
+/// Samples of one quantity (e.g. wake-up jitter in microseconds); capacity reserved once, so
+/// add() never allocates in the loop. Past capacity it keeps counting but stops storing.
+class SampleStats {
+ public:
+  explicit SampleStats(std::size_t capacity) { samples_.reserve(capacity); }
+  void add(double value) noexcept {
+    ++count_;
+    max_ = std::max(max_, value);
+    if (samples_.size() < samples_.capacity()) {
+      samples_.push_back(value);
+    }
+  }
+  std::size_t count() const noexcept { return count_; }
+  /// {"p50", "p99", "max", "count"} (after the run: sorts a copy).
+  nlohmann::json summary() const;
+
+ private:
+  std::vector<double> samples_;
+  std::size_t count_ = 0;
+  double max_ = 0.0;
+};
+
+/// What the process could get for real-time work; warnings say what it could not.
+struct RealTimeSetup {
+  bool memory_locked = false;
+  bool fifo_scheduling = false;
+  std::vector<std::string> warnings;
+};
+/// Locks memory (mlockall) and switches the calling thread to SCHED_FIFO at `priority` when
+/// allowed; never fails, but reports.
+RealTimeSetup enterRealTime(int priority);
+
+/// Wakes at t0 + k period on CLOCK_MONOTONIC (absolute, so errors do not accumulate).
+class PeriodicTimer {
+ public:
+  PeriodicTimer(double period_s, const timespec& start) noexcept;
+  /// Sleeps until the next deadline; returns the wake-up lateness [s] (>= 0 normally).
+  double waitNext() noexcept;
+  /// The deadline of the current period [s on CLOCK_MONOTONIC].
+  double currentDeadline() const noexcept;
+  std::uint64_t index() const noexcept { return index_; }
+
+ private:
+  std::int64_t period_ns_;
+  std::int64_t start_ns_;
+  std::uint64_t index_ = 0;
+};
+
+/// Seconds on CLOCK_MONOTONIC.
+double monotonicSeconds() noexcept;
+/// A start time `delay_s` from now on CLOCK_MONOTONIC.
+timespec monotonicIn(double delay_s) noexcept;
+
+}  // namespace coop::dds

@@ -1,0 +1,94 @@
+#include "coop/middleware/timing.hpp"
+
+#include <pthread.h>
+#include <sched.h>
+#include <sys/mman.h>
+
+#include <cerrno>
+#include <cmath>
+#include <cstring>
+
+namespace coop::dds {
+namespace {
+
+std::int64_t toNs(const timespec& t) noexcept {
+  return static_cast<std::int64_t>(t.tv_sec) * 1000000000LL + t.tv_nsec;
+}
+timespec fromNs(std::int64_t ns) noexcept {
+  timespec t{};
+  t.tv_sec = static_cast<time_t>(ns / 1000000000LL);
+  t.tv_nsec = static_cast<long>(ns % 1000000000LL);
+  return t;
+}
+
+}  // namespace
+
+nlohmann::json SampleStats::summary() const {
+  std::vector<double> sorted = samples_;
+  std::sort(sorted.begin(), sorted.end());
+  auto at = [&](double q) {
+    if (sorted.empty()) {
+      return 0.0;
+    }
+    const auto index =
+        static_cast<std::size_t>(std::floor(q * static_cast<double>(sorted.size() - 1)));
+    return sorted[index];
+  };
+  return {{"p50", at(0.50)}, {"p99", at(0.99)}, {"max", max_}, {"count", count_}};
+}
+
+RealTimeSetup enterRealTime(int priority) {
+  RealTimeSetup setup;
+  if (mlockall(MCL_CURRENT | MCL_FUTURE) == 0) {
+    setup.memory_locked = true;
+  } else {
+    setup.warnings.push_back(
+        std::string("mlockall failed (") + std::strerror(errno) +
+        "): page faults may stall the loop; run as root or raise RLIMIT_MEMLOCK");
+  }
+  sched_param param{};
+  param.sched_priority = priority;
+  const int rc = pthread_setschedparam(pthread_self(), SCHED_FIFO, &param);
+  if (rc == 0) {
+    setup.fifo_scheduling = true;
+  } else {
+    setup.warnings.push_back(std::string("SCHED_FIFO refused (") + std::strerror(rc) +
+                             "): the loop runs at normal priority and its jitter will be larger; "
+                             "run as root or grant CAP_SYS_NICE");
+  }
+  return setup;
+}
+
+PeriodicTimer::PeriodicTimer(double period_s, const timespec& start) noexcept
+    : period_ns_(static_cast<std::int64_t>(std::llround(period_s * 1e9))), start_ns_(toNs(start)) {}
+
+double PeriodicTimer::waitNext() noexcept {
+  const std::int64_t deadline = start_ns_ + static_cast<std::int64_t>(index_) * period_ns_;
+  const timespec target = fromNs(deadline);
+  while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &target, nullptr) == EINTR) {
+  }
+  timespec now{};
+  clock_gettime(CLOCK_MONOTONIC, &now);
+  ++index_;
+  return static_cast<double>(toNs(now) - deadline) * 1e-9;
+}
+
+double PeriodicTimer::currentDeadline() const noexcept {
+  return static_cast<double>(start_ns_ +
+                             static_cast<std::int64_t>(index_ == 0 ? 0 : index_ - 1) * period_ns_) *
+         1e-9;
+}
+
+double monotonicSeconds() noexcept {
+  timespec now{};
+  clock_gettime(CLOCK_MONOTONIC, &now);
+  return static_cast<double>(toNs(now)) * 1e-9;
+}
+
+timespec monotonicIn(double delay_s) noexcept {
+  timespec now{};
+  clock_gettime(CLOCK_MONOTONIC, &now);
+  return fromNs(toNs(now) + static_cast<std::int64_t>(std::llround(delay_s * 1e9)));
+}
+
+}  // namespace coop::dds
