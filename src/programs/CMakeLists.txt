@@ -11,3 +11,7 @@ foreach(program coop_simulator coop_agent coop_recorder)
   add_executable(${program} ${program}.cpp)
   target_link_libraries(${program} PRIVATE coop_runtime coop_warnings)
 endforeach()
+
+add_executable(coop_bench_pingpong bench/coop_bench_pingpong.cpp)
+target_link_libraries(coop_bench_pingpong PRIVATE coop_middleware CLI11::CLI11 coop_warnings)
+target_compile_definitions(coop_bench_pingpong PRIVATE COOP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -47,6 +47,15 @@ void stamp(msg::Header& h, std::size_t agent_id, std::uint64_t sequence, double 
   h.frame_agent_id(0);
 }
 
+/// Age of a sample [us]: now minus its wall stamp (CLOCK_REALTIME is one clock per host).
+double ageUs(const msg::Header& h) {
+  timespec now{};
+  clock_gettime(CLOCK_REALTIME, &now);
+  return 1e6 * (static_cast<double>(now.tv_sec - h.wall_stamp().sec()) +
+                1e-9 * (static_cast<double>(now.tv_nsec) -
+                        static_cast<double>(h.wall_stamp().nanosec())));
+}
+
 /// Waits until `ready` holds, or fails naming what `missing` reports.
 void waitForDiscovery(const char* node, const Options& o, const std::function<bool()>& ready,
                       const std::function<std::string()>& missing) {
@@ -61,6 +70,28 @@ void waitForDiscovery(const char* node, const Options& o, const std::function<bo
       throw RuntimeError(m.str());
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+}
+
+/// Announces on the ready topic, every few milliseconds, that this node has completed its own
+/// discovery, until `started()` (its first input has arrived). A sample written before both
+/// sides of a match exist can be lost; the simulator starts only when every node has said
+/// ready, so no step-0 sample is.
+template <typename PubSub>
+void announceReady(Writer<msg::RecorderProgressMsgPubSubType>& ready, std::size_t node_id,
+                   Reader<PubSub>& first_input, const std::string& who, const Options& o) {
+  msg::RecorderProgressMsg m;
+  const auto deadline = Clock::now() + std::chrono::duration<double>(o.discovery_timeout_s);
+  for (;;) {
+    stamp(m.header(), node_id, 0, 0.0, msg::FRAME_WORLD);
+    ready.write(m);
+    if (first_input.waitForData(0.005)) {
+      return;
+    }
+    if ((o.stop != nullptr && o.stop->load()) || Clock::now() > deadline) {
+      throw RuntimeError(who + ": the simulator did not start within " +
+                         std::to_string(o.discovery_timeout_s) + " s of discovery");
+    }
   }
 }
 
@@ -152,6 +183,7 @@ nlohmann::json runSimulator(const Scenario& s, const Options& o) {
   auto object = participant.writer<msg::ObjectStateMsgPubSubType>(topics.objectState());
   auto status = participant.writer<msg::PlantStatusMsgPubSubType>(topics.plantStatus());
   auto progress = participant.reader<msg::RecorderProgressMsgPubSubType>(topics.recorderProgress());
+  auto ready = participant.reader<msg::RecorderProgressMsgPubSubType>(topics.ready());
   const int leaders = static_cast<int>(leaderCount(s));
 
   waitForDiscovery(
@@ -163,7 +195,8 @@ nlohmann::json runSimulator(const Scenario& s, const Options& o) {
             return false;
           }
         }
-        return desired.matched() >= leaders && status.matched() >= 1 && progress.matched() >= 1;
+        return desired.matched() >= leaders && status.matched() >= 1 && progress.matched() >= 1 &&
+               ready.matched() >= static_cast<int>(n) + 1;
       },
       [&] {
         std::string m;
@@ -178,6 +211,26 @@ nlohmann::json runSimulator(const Scenario& s, const Options& o) {
         return m.empty() ? std::string("some readers of the simulator's topics") : m;
       });
 
+  {
+    // Every agent (ids 1 .. N) and the recorder (id 0) must have said ready.
+    std::vector<bool> heard(n + 1, false);
+    std::size_t count = 0;
+    msg::RecorderProgressMsg m;
+    const auto deadline = Clock::now() + std::chrono::duration<double>(o.discovery_timeout_s);
+    while (count < n + 1) {
+      while (ready.take(m)) {
+        const std::size_t id = m.header().agent_id();
+        if (id <= n && !heard[id]) {
+          heard[id] = true;
+          ++count;
+        }
+      }
+      if (Clock::now() > deadline || (o.stop != nullptr && o.stop->load())) {
+        throw RuntimeError("simulator: not every node announced itself ready");
+      }
+      ready.waitForData(0.005);
+    }
+  }
   PlantSide plant(s);
   const std::size_t total = totalSteps(s);
   std::vector<Vec3> torques(n, Vec3::Zero());
@@ -256,6 +309,14 @@ nlohmann::json runSimulator(const Scenario& s, const Options& o) {
 
   nlohmann::json stats{{"steps", total}};
   const auto start = Clock::now();
+  // State published -> that agent's command taken: the project's round trip through DDS, the
+  // agent's compute included [us].
+  std::vector<dds::SampleStats> round_trip;
+  std::vector<dds::SampleStats> command_latency;  // command written -> taken here [us]
+  for (std::size_t i = 0; i < n; ++i) {
+    round_trip.emplace_back(total);
+    command_latency.emplace_back(total);
+  }
   if (o.mode == Mode::kLockstep) {
     std::uint64_t recorded = 0;  // steps the recorder has written
     auto awaitRecorder = [&](std::uint64_t upto) {
@@ -270,9 +331,12 @@ nlohmann::json runSimulator(const Scenario& s, const Options& o) {
       }
       plant.beginStep(k);
       publishInputs(k);
+      const double published = dds::monotonicSeconds();
       for (std::size_t i = 0; i < n; ++i) {
         takeStep(command[i], command_msg, k, "simulator: command of agent " + std::to_string(i + 1),
                  o);
+        round_trip[i].add(1e6 * (dds::monotonicSeconds() - published));
+        command_latency[i].add(ageUs(command_msg.header()));
         torques[i] = readTorque(i, k);
       }
       plant.endStep(torques);
@@ -313,6 +377,10 @@ nlohmann::json runSimulator(const Scenario& s, const Options& o) {
           while (command[i].take(command_msg)) {
             torques[i] = readTorque(i, k);
             newest[i] = static_cast<std::int64_t>(command_msg.for_sequence());
+            if (newest[i] == static_cast<std::int64_t>(k)) {
+              round_trip[i].add(1e6 * (dds::monotonicSeconds() - wait_from));
+              command_latency[i].add(ageUs(command_msg.header()));
+            }
           }
           all = all && newest[i] == static_cast<std::int64_t>(k);
         }
@@ -349,6 +417,18 @@ nlohmann::json runSimulator(const Scenario& s, const Options& o) {
     stats["mlockall"] = rt.memory_locked;
   }
   stats["wall_time_s"] = seconds(Clock::now() - start);
+  stats["real_time_factor"] =
+      static_cast<double>(total) * s.controlPeriod() / stats["wall_time_s"].get<double>();
+  nlohmann::json trips = nlohmann::json::array();
+  for (const dds::SampleStats& r : round_trip) {
+    trips.push_back(r.summary());
+  }
+  stats["state_to_command_round_trip_us"] = trips;
+  nlohmann::json latencies = nlohmann::json::array();
+  for (const dds::SampleStats& c : command_latency) {
+    latencies.push_back(c.summary());
+  }
+  stats["command_one_way_us"] = latencies;
   return stats;
 }
 
@@ -381,6 +461,7 @@ nlohmann::json runAgent(const Scenario& s, const Options& o, std::size_t i) {
   }
   auto reference = participant.writer<msg::ReferenceStateMsgPubSubType>(topics.reference(i));
   auto command = participant.writer<msg::JointTorqueCommandMsgPubSubType>(topics.command(i));
+  auto ready = participant.writer<msg::RecorderProgressMsgPubSubType>(topics.ready());
   const std::string me = "agent " + std::to_string(i + 1);
 
   waitForDiscovery(
@@ -393,9 +474,11 @@ nlohmann::json runAgent(const Scenario& s, const Options& o, std::size_t i) {
         }
         return state.matched() >= 1 && wrench.matched() >= 1 &&
                (desired.empty() || desired[0].matched() >= 1) &&
-               reference.matched() >= static_cast<int>(hearers) + 1 && command.matched() >= 2;
+               reference.matched() >= static_cast<int>(hearers) + 1 && command.matched() >= 2 &&
+               ready.matched() >= 1;
       },
       [&] { return std::string("the simulator, the recorder or a neighbour"); });
+  announceReady(ready, i + 1, state, me, o);
 
   msg::AgentStateMsg state_msg;
   msg::ExternalWrenchMsg wrench_msg;
@@ -429,10 +512,12 @@ nlohmann::json runAgent(const Scenario& s, const Options& o, std::size_t i) {
     command.write(command_msg);
   };
   nlohmann::json stats{{"agent", i + 1}};
+  dds::SampleStats state_latency(total);  // state written by the simulator -> taken here [us]
   if (o.mode == Mode::kLockstep) {
     for (std::size_t k = 0; k < total; ++k) {
       const double t = stepTime(s, k);
       takeStep(state, state_msg, k, me + ": state", o);
+      state_latency.add(ageUs(state_msg.header()));
       takeStep(wrench, wrench_msg, k, me + ": external wrench", o);
       if (!desired.empty()) {
         takeStep(desired[0], desired_msg, k, me + ": desired object", o);
@@ -498,6 +583,7 @@ nlohmann::json runAgent(const Scenario& s, const Options& o, std::size_t i) {
       while (state.take(state_msg)) {
         fresh = true;
         last_state = static_cast<std::int64_t>(state_msg.header().sequence());
+        state_latency.add(ageUs(state_msg.header()));
       }
       if (last_state > handled) {
         fresh = true;
@@ -555,6 +641,7 @@ nlohmann::json runAgent(const Scenario& s, const Options& o, std::size_t i) {
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
   }
   stats["safe_action_steps"] = safe_steps;
+  stats["state_one_way_us"] = state_latency.summary();
   return stats;
 }
 
@@ -573,6 +660,7 @@ nlohmann::json runRecorder(const Scenario& s, const Options& o) {
     command.push_back(participant.reader<msg::JointTorqueCommandMsgPubSubType>(topics.command(i)));
   }
   auto progress = participant.writer<msg::RecorderProgressMsgPubSubType>(topics.recorderProgress());
+  auto ready = participant.writer<msg::RecorderProgressMsgPubSubType>(topics.ready());
   waitForDiscovery(
       "recorder", o,
       [&] {
@@ -581,9 +669,10 @@ nlohmann::json runRecorder(const Scenario& s, const Options& o) {
             return false;
           }
         }
-        return status.matched() >= 1 && progress.matched() >= 1;
+        return status.matched() >= 1 && progress.matched() >= 1 && ready.matched() >= 1;
       },
       [&] { return std::string("the simulator or an agent"); });
+  announceReady(ready, 0, status, "recorder", o);
 
   std::vector<GraspGeometry> grasps;
   for (const ScenarioAgent& a : s.agents) {

@@ -60,6 +60,7 @@ struct Topics {
   std::string objectState() const { return prefix + "/object/state"; }
   std::string plantStatus() const { return prefix + "/plant/status"; }
   std::string recorderProgress() const { return prefix + "/recorder/progress"; }
+  std::string ready() const { return prefix + "/ready"; }
 };
 
 /// Each returns its statistics as JSON (merged into summary.json by the recorder's run).

@@ -1,0 +1,125 @@
+// coop_bench_pingpong: the raw Fast DDS baseline of the bench. A ping participant writes an
+// AgentStateMsg (the size of the project's state sample) at a fixed rate, a pong participant
+// echoes it on a second topic; the ping side times the round trip. Same profile file and set as
+// the project's run, so the comparison is transport for transport.
+
+#include <CLI/CLI.hpp>
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <nlohmann/json.hpp>
+#include <thread>
+#include <vector>
+
+#include "coop/middleware/participant.hpp"
+#include "coop/middleware/profiles.hpp"
+#include "coop/middleware/timing.hpp"
+#include "coop/msg/agentPubSubTypes.h"
+
+namespace {
+
+namespace dds = coop::dds;
+namespace msg = coop::msg;
+using Msg = msg::AgentStateMsg;
+using PubSub = msg::AgentStateMsgPubSubType;
+
+bool waitMatched(const std::function<bool()>& ready, double timeout_s) {
+  const double until = dds::monotonicSeconds() + timeout_s;
+  while (!ready()) {
+    if (dds::monotonicSeconds() > until) {
+      return false;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+  return true;
+}
+
+void pong(dds::Participant& p, const std::string& prefix, int samples) {
+  auto in = p.reader<PubSub>(prefix + "/ping");
+  auto out = p.writer<PubSub>(prefix + "/pong");
+  if (!waitMatched([&] { return in.matched() >= 1 && out.matched() >= 1; }, 20)) {
+    throw std::runtime_error("pong: no ping participant");
+  }
+  Msg m;
+  for (int k = 0; k < samples; ++k) {
+    while (!in.take(m)) {
+      if (!in.waitForData(5.0)) {
+        throw std::runtime_error("pong: ping went silent");
+      }
+    }
+    out.write(m);
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));  // let the last reply leave
+}
+
+nlohmann::json ping(dds::Participant& p, const std::string& prefix, int samples, double rate_hz) {
+  auto out = p.writer<PubSub>(prefix + "/ping");
+  auto in = p.reader<PubSub>(prefix + "/pong");
+  if (!waitMatched([&] { return in.matched() >= 1 && out.matched() >= 1; }, 20)) {
+    throw std::runtime_error("ping: no pong participant");
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  dds::SampleStats one_way(static_cast<std::size_t>(samples));
+  dds::PeriodicTimer timer(1.0 / rate_hz, dds::monotonicIn(0.01));
+  Msg m, r;
+  for (int k = 0; k < samples; ++k) {
+    timer.waitNext();
+    m.header().sequence(static_cast<std::uint64_t>(k));
+    const double sent = dds::monotonicSeconds();
+    out.write(m);
+    while (!in.take(r)) {
+      if (!in.waitForData(5.0)) {
+        throw std::runtime_error("ping: no reply to sample " + std::to_string(k));
+      }
+    }
+    one_way.add(1e6 * (dds::monotonicSeconds() - sent) / 2.0);
+  }
+  return {{"one_way_us", one_way.summary()}, {"samples", samples}, {"rate_hz", rate_hz}};
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{
+      "coop_bench_pingpong: raw Fast DDS ping-pong of an AgentStateMsg, the baseline of "
+      "the project's latency; prints the one-way latency (round trip / 2) as JSON."};
+  std::string role = "both";
+  std::string profiles = std::string(COOP_SOURCE_DIR) + "/profiles/coop.xml";
+  std::string profile = "reliable";
+  std::string prefix = "coop_bench";
+  int domain = 0;
+  int samples = 3000;
+  double rate_hz = 1000.0;
+  app.add_option("--role", role,
+                 "ping, pong (separate processes) or both (two participants, one process)")
+      ->check(CLI::IsMember({"ping", "pong", "both"}));
+  app.add_option("--profiles", profiles, "Fast DDS profile file");
+  app.add_option("--profile", profile, "Profile set");
+  app.add_option("--domain", domain, "DDS domain id")->check(CLI::Range(0, 232));
+  app.add_option("--topic-prefix", prefix, "Topic name prefix");
+  app.add_option("--samples", samples, "Round trips")->check(CLI::PositiveNumber);
+  app.add_option("--rate", rate_hz, "Round trips per second")->check(CLI::PositiveNumber);
+  CLI11_PARSE(app, argc, argv);
+  try {
+    coop::dds::loadProfileSet({profiles, profile});
+    if (role == "pong") {
+      coop::dds::Participant p(domain, {profiles, profile});
+      pong(p, prefix, samples);
+      return 0;
+    }
+    coop::dds::Participant a(domain, {profiles, profile});
+    if (role == "ping") {
+      std::printf("%s\n", ping(a, prefix, samples, rate_hz).dump().c_str());
+      return 0;
+    }
+    coop::dds::Participant b(domain, {profiles, profile});
+    std::thread echo([&] { pong(b, prefix, samples); });
+    const nlohmann::json result = ping(a, prefix, samples, rate_hz);
+    echo.join();
+    std::printf("%s\n", result.dump().c_str());
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "coop_bench_pingpong: error: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}
