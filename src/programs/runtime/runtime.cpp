@@ -749,6 +749,7 @@ nlohmann::json runRecorder(const Scenario& s, const Options& o) {
       last_status = Clock::now();
       const std::size_t k = static_cast<std::size_t>(status_msg.header().sequence());
       assemblePlant(k);
+      bool complete = true;
       for (std::size_t i = 0; i < n; ++i) {
         msg::AgentStateMsg st;
         while (state[i].take(st)) {
@@ -764,9 +765,14 @@ nlohmann::json runRecorder(const Scenario& s, const Options& o) {
         }
         stale_commands += status_msg.agents()[i].command_stale();
         assemble(i);
+        // Until an agent's first reference and command arrive there is nothing to record.
+        complete = complete && reference_msgs[i].header().wall_stamp().sec() != 0 &&
+                   command_msgs[i].header().wall_stamp().sec() != 0;
       }
-      recorder.record(record);
-      ++written;
+      if (complete) {
+        recorder.record(record);
+        ++written;
+      }
       if (k + 1 >= total) {
         break;
       }

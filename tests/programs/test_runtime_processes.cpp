@@ -1,0 +1,137 @@
+// The distributed runtime as a user runs it: real-time statistics in summary.json, the launcher
+// with one process per participant, and its clean stop when a participant dies.
+
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <set>
+#include <thread>
+
+#include "../middleware/loopback_support.hpp"
+#include "coop/middleware/profiles.hpp"
+#include "runtime.hpp"
+
+namespace coop {
+namespace {
+
+const std::string kScenario = std::string(COOP_SOURCE_DIR) + "/scenarios/centralized.yaml";
+
+std::set<std::string> segments() {
+  std::set<std::string> names;
+  for (const auto& e : std::filesystem::directory_iterator("/dev/shm")) {
+    const std::string n = e.path().filename().string();
+    if (n.find("fastrtps") != std::string::npos) {
+      names.insert(n);
+    }
+  }
+  return names;
+}
+
+struct Outcome {
+  int exit_code = -1;
+  std::string output;
+};
+
+// Runs `coop launch` with the arguments; `during` runs once the launcher has started.
+Outcome launch(const std::vector<std::string>& args, const std::function<void()>& during = {}) {
+  std::string name = dds::test::testTopic();
+  std::replace(name.begin(), name.end(), '/', '_');
+  const std::string log = std::string(COOP_TEST_TMP_DIR) + "/" + name + ".log";
+  std::string command = std::string(COOP_BINARY) + " launch";
+  for (const std::string& a : args) {
+    command += " '" + a + "'";
+  }
+  command += " > '" + log + "' 2>&1";
+  std::thread runner;
+  Outcome outcome;
+  int status = 0;
+  runner = std::thread([&] { status = std::system(command.c_str()); });
+  if (during) {
+    during();
+  }
+  runner.join();
+  outcome.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  std::ifstream in(log);
+  outcome.output.assign(std::istreambuf_iterator<char>(in), {});
+  return outcome;
+}
+
+TEST(RealTimeRuntime, AShortRunReportsItsTimingStatistics) {
+  runtime::Options o;
+  o.profiles = {std::string(COOP_SOURCE_DIR) + "/profiles/coop.xml", "shm_best_effort"};
+  dds::loadProfileSet(o.profiles);
+  o.mode = runtime::Mode::kRealTime;
+  o.domain = dds::test::testDomain();
+  o.topic_prefix = dds::test::testTopic();
+  o.out_dir = std::string(COOP_TEST_TMP_DIR) + "/" + o.topic_prefix;
+  const Scenario s = loadScenario(kScenario, {"timing.duration_s=1.5"});
+  const nlohmann::json summary = runtime::runInOneProcess(s, o);
+  EXPECT_EQ(summary["mode"], "realtime_dds");
+  EXPECT_GT(summary["steps_recorded"].get<int>(), 1000);  // most of the 1500 steps
+  const nlohmann::json& sim = summary["runtime"]["simulator"];
+  for (const char* key : {"wake_up_jitter_us", "compute_us"}) {
+    EXPECT_EQ(sim[key]["count"].get<int>(), 1500) << key;
+    EXPECT_LE(sim[key]["p50"].get<double>(), sim[key]["p99"].get<double>()) << key;
+    EXPECT_LE(sim[key]["p99"].get<double>(), sim[key]["max"].get<double>()) << key;
+  }
+  EXPECT_TRUE(sim.contains("overruns"));
+  EXPECT_EQ(sim["command_deadline_missed"].size(), 3u);
+  ASSERT_EQ(summary["runtime"]["agents"].size(), 3u);
+  for (const auto& agent : summary["runtime"]["agents"]) {
+    EXPECT_GT(agent["wake_up_jitter_us"]["count"].get<int>(), 1000);
+    EXPECT_TRUE(agent.contains("state_deadline_missed"));
+    EXPECT_GT(agent["state_one_way_us"]["count"].get<int>(), 0);
+  }
+  // The loop really closed: the object followed the desired trajectory within millimetres.
+  EXPECT_LT(summary["object"]["object_rms_vs_desired_m"].get<double>(), 0.01);
+}
+
+TEST(Launcher, RunsEveryParticipantAsAProcessAndLeavesNoSegments) {
+  const std::set<std::string> before = segments();
+  const std::string out = std::string(COOP_TEST_TMP_DIR) + "/" + dds::test::testTopic();
+  const Outcome o =
+      launch({kScenario, "--set", "timing.duration_s=1", "--out", out, "--domain",
+              std::to_string(dds::test::testDomain()), "--topic-prefix", dds::test::testTopic()});
+  ASSERT_EQ(o.exit_code, 0) << o.output;
+  std::ifstream in(out + "/summary.json");
+  const nlohmann::json summary = nlohmann::json::parse(in);
+  EXPECT_EQ(summary["steps"].get<int>(), 1000);
+  EXPECT_EQ(summary["runtime"]["processes"], "one per participant");
+  std::set<std::string> added;
+  for (const std::string& s : segments()) {
+    if (before.count(s) == 0) {
+      added.insert(s);
+    }
+  }
+  EXPECT_TRUE(added.empty()) << "stale shared-memory segments: " << *added.begin();
+}
+
+TEST(Launcher, StopsEverythingWithAClearMessageWhenAParticipantDies) {
+  const std::string prefix = dds::test::testTopic();
+  const std::string out = std::string(COOP_TEST_TMP_DIR) + "/" + prefix;
+  const Outcome o = launch({kScenario, "--out", out, "--domain",
+                            std::to_string(dds::test::testDomain()), "--topic-prefix", prefix},
+                           [&] {
+                             // Once the run is going, kill agent 2 without warning.
+                             std::this_thread::sleep_for(std::chrono::seconds(3));
+                             const std::string kill =
+                                 "pkill -KILL -f '[c]oop_agent.*" + prefix + ".*--agent 2'";
+                             EXPECT_EQ(std::system(kill.c_str()), 0) << "agent 2 was not running";
+                           });
+  EXPECT_NE(o.exit_code, 0);
+  EXPECT_NE(o.output.find("agent 2"), std::string::npos) << o.output;
+  EXPECT_NE(o.output.find("killed by signal"), std::string::npos) << o.output;
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  const std::string left = "pgrep -f '[c]oop_.*" + prefix + "' > /dev/null";
+  EXPECT_NE(std::system(left.c_str()), 0) << "participants are still running";
+}
+
+}  // namespace
+}  // namespace coop
