@@ -1,0 +1,159 @@
+#!/usr/bin/python3
+"""The DDS runtime's bench, in one run: latency of the project's path beside a raw Fast DDS
+ping-pong of the same sample and profile, real-time wake-up jitter beside cyclictest's floor,
+and the lockstep real-time factor with the participants as threads of one process and as
+separate processes. Prints a table and writes results/bench/bench.json.
+
+Run after scripts/build.sh, as root (cyclictest and SCHED_FIFO need it)."""
+
+import argparse
+import json
+import os
+import re
+import subprocess
+import sys
+import time
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+BIN = os.path.join(ROOT, "build", "src", "programs")
+SCENARIO = os.path.join(ROOT, "scenarios", "centralized.yaml")
+
+
+def run(cmd, **kw):
+    """Runs a command, failing loudly with its output."""
+    done = subprocess.run(cmd, capture_output=True, text=True, **kw)
+    if done.returncode != 0:
+        sys.exit(f"bench_dds: {' '.join(cmd)} failed ({done.returncode}):\n{done.stderr[-2000:]}")
+    return done.stdout
+
+
+def pingpong(profile, processes, domain, samples):
+    """Raw ping-pong one-way latency (us) of an AgentStateMsg."""
+    exe = os.path.join(BIN, "coop_bench_pingpong")
+    common = ["--profile", profile, "--domain", str(domain), "--samples", str(samples),
+              "--topic-prefix", f"bench_{domain}"]
+    if not processes:
+        return json.loads(run([exe, "--role", "both"] + common))["one_way_us"]
+    pong = subprocess.Popen([exe, "--role", "pong"] + common, stdout=subprocess.DEVNULL,
+                            stderr=subprocess.PIPE, text=True)
+    try:
+        return json.loads(run([exe, "--role", "ping"] + common))["one_way_us"]
+    finally:
+        pong.wait(timeout=30)
+
+
+def launch(out, domain, duration, mode="lockstep", in_process=False):
+    """One `coop launch` run; returns its summary.json."""
+    cmd = [os.path.join(BIN, "coop"), "launch", SCENARIO, "--set", f"timing.duration_s={duration}",
+           "--out", out, "--domain", str(domain), "--topic-prefix", f"bench_{domain}",
+           "--mode", mode]
+    if in_process:
+        cmd.append("--in-process")
+    run(cmd)
+    with open(os.path.join(out, "summary.json")) as f:
+        return json.load(f)
+
+
+def cyclictest(seconds):
+    """The machine's timer floor: cyclictest at 1 kHz, SCHED_FIFO 80; p50, p99, max (us)."""
+    loops = int(seconds * 1000)
+    text = run(["cyclictest", "-m", "-p", "80", "-i", "1000", "-l", str(loops), "-h", "5000",
+                "-q"])
+    counts = {}
+    for line in text.splitlines():
+        m = re.match(r"^(\d+)\s+(\d+)", line)
+        if m:
+            counts[int(m.group(1))] = int(m.group(2))
+    maximum = re.search(r"# Max Latencies:\s+(\d+)", text)
+    total = sum(counts.values())
+
+    def quantile(q):
+        seen = 0
+        for us in sorted(counts):
+            seen += counts[us]
+            if seen >= q * total:
+                return float(us)
+        return float("nan")
+
+    return {"p50": quantile(0.5), "p99": quantile(0.99),
+            "max": float(maximum.group(1)) if maximum else float("nan"), "count": total}
+
+
+def pooled(summaries, key):
+    """Worst agent's p50/p99/max of a per-agent statistic."""
+    return {q: max(s[key][q] for s in summaries) for q in ("p50", "p99", "max")}
+
+
+def main():
+    p = argparse.ArgumentParser(description=__doc__,
+                                formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--seconds", type=float, default=10.0,
+                   help="simulated seconds per run (default %(default)s)")
+    p.add_argument("--out", default=os.path.join(ROOT, "results", "bench"),
+                   help="folder for bench.json and the runs (default %(default)s)")
+    args = p.parse_args()
+    if args.seconds <= 0:
+        p.error("--seconds must be positive")
+    os.makedirs(args.out, exist_ok=True)
+    samples = int(args.seconds * 1000)
+    r = {"date": time.strftime("%Y-%m-%d %H:%M:%S"), "seconds": args.seconds}
+
+    print("bench_dds: raw ping-pong (reliable, one process / two processes) ...", flush=True)
+    r["raw_one_process"] = pingpong("reliable", False, 101, samples)
+    r["raw_two_processes"] = pingpong("reliable", True, 102, samples)
+    print("bench_dds: lockstep, threads of one process ...", flush=True)
+    one = launch(os.path.join(args.out, "lockstep_threads"), 103, args.seconds, in_process=True)
+    print("bench_dds: lockstep, a process per participant ...", flush=True)
+    many = launch(os.path.join(args.out, "lockstep_processes"), 104, args.seconds)
+    print("bench_dds: real time, a process per participant ...", flush=True)
+    rt = launch(os.path.join(args.out, "realtime_processes"), 105, args.seconds, mode="realtime")
+    print("bench_dds: cyclictest ...", flush=True)
+    r["cyclictest_us"] = cyclictest(args.seconds)
+
+    for name, s in (("lockstep_threads", one), ("lockstep_processes", many)):
+        runtime = s["runtime"]
+        r[name] = {
+            "real_time_factor": runtime["simulator"]["real_time_factor"],
+            "state_one_way_us": pooled(runtime["agents"], "state_one_way_us"),
+            "command_one_way_us": {q: max(c[q] for c in runtime["simulator"]["command_one_way_us"])
+                                   for q in ("p50", "p99", "max")},
+        }
+    r["realtime_processes"] = {
+        "simulator_jitter_us": rt["runtime"]["simulator"]["wake_up_jitter_us"],
+        "agent_jitter_us": pooled(rt["runtime"]["agents"], "wake_up_jitter_us"),
+        "safe_torque_steps": rt["runtime"]["simulator"]["safe_torque_steps"],
+        "sched_fifo": rt["runtime"]["simulator"]["sched_fifo"],
+    }
+    with open(os.path.join(args.out, "bench.json"), "w") as f:
+        json.dump(r, f, indent=2)
+
+    def row(label, value, baseline, target):
+        ratio = value / baseline if baseline else float("nan")
+        print(f"| {label} | {value:.1f} | {baseline:.1f} | {ratio:.2f} | {target} |")
+
+    print(f"\nmeasured {r['date']}, {args.seconds:g} s per run\n")
+    print("| quantity (p50 unless noted) | project | baseline | ratio | target |")
+    print("| --- | --- | --- | --- | --- |")
+    for name, raw in (("lockstep_threads", "raw_one_process"),
+                      ("lockstep_processes", "raw_two_processes")):
+        for q in ("p50", "p99"):
+            row(f"{name}: state one-way us ({q})", r[name]["state_one_way_us"][q], r[raw][q],
+                "<= 1.2x raw ping-pong")
+            row(f"{name}: command one-way us ({q})", r[name]["command_one_way_us"][q], r[raw][q],
+                "<= 1.2x raw ping-pong")
+    for q in ("p50", "p99"):
+        row(f"real time: simulator wake-up jitter us ({q})",
+            r["realtime_processes"]["simulator_jitter_us"][q], r["cyclictest_us"][q],
+            "p99 <= 1.5x cyclictest")
+        row(f"real time: agent wake-up jitter us ({q}, worst agent)",
+            r["realtime_processes"]["agent_jitter_us"][q], r["cyclictest_us"][q],
+            "p99 <= 1.5x cyclictest")
+    print(f"| lockstep real-time factor, threads | {r['lockstep_threads']['real_time_factor']:.2f}"
+          " | | | >= 30 |")
+    print(f"| lockstep real-time factor, processes | "
+          f"{r['lockstep_processes']['real_time_factor']:.2f} | | | >= 10 |")
+    print(f"\nbench_dds: wrote {os.path.join(args.out, 'bench.json')}")
+
+
+if __name__ == "__main__":
+    main()
