@@ -8,8 +8,9 @@
   Sets:
     shm_best_effort  shared memory only, best effort, newest sample only: lowest latency. The
                      default for real-time runs.
-    reliable         shared memory only, reliable, a short history: nothing is lost. The default
-                     for lockstep runs, which must see every sample.
+    reliable         shared memory only, reliable, a short history, no deadline: nothing is lost.
+                     The default for lockstep runs, which must see every sample; there the step
+                     timeout, not a deadline, notices a silent publisher.
     strict_deadline  shm_best_effort with a deadline of 1.5 control periods, so one late sample
                      counts as a missed deadline.
     udp_loopback     UDPv4 only, bound to 127.0.0.1 with unicast discovery (no multicast): for
@@ -87,10 +88,15 @@
       <historyQos><kind>KEEP_LAST</kind><depth>32</depth></historyQos>
     </topic>
     <qos>
+      <!-- No deadline QoS: lockstep runs faster than real time, so a deadline in seconds means
+           nothing there, and re-arming its timer on every sample costs about 47 us per hop on
+           this VM (README, Benchmarks). A silent publisher is named by the lockstep step
+           timeout instead, per agent and step. Data sharing off: with a process per participant
+           the lockstep ran at 0.8x real time with it and 1.3x over the shared-memory transport
+           (scripts/bench_dds.py, README). -->
       <reliability><kind>RELIABLE</kind></reliability>
       <durability><kind>VOLATILE</kind></durability>
-      <deadline><period><sec>0</sec><nanosec>5000000</nanosec></period></deadline>
-      <data_sharing><kind>AUTOMATIC</kind></data_sharing>
+      <data_sharing><kind>OFF</kind></data_sharing>
     </qos>
   </data_writer>
   <data_reader profile_name="reliable.reader">
@@ -100,8 +106,7 @@
     <qos>
       <reliability><kind>RELIABLE</kind></reliability>
       <durability><kind>VOLATILE</kind></durability>
-      <deadline><period><sec>0</sec><nanosec>5000000</nanosec></period></deadline>
-      <data_sharing><kind>AUTOMATIC</kind></data_sharing>
+      <data_sharing><kind>OFF</kind></data_sharing>
     </qos>
   </data_reader>
 

@@ -11,7 +11,7 @@ arm_file: arms/phantom_omni.yaml     # relative to this file
 
 timing:
   control_rate_hz: 1000     # NOTES 4: the Omni's servo rate
-  physics_substeps: 4       # plant RK4 steps per control period (0.25 ms); see README for the
+  physics_substeps: 2       # plant RK4 steps per control period (0.5 ms); see README for the
                             # step-halving accuracy check
   duration_s: 35.0          # trajectory (about 21 s) plus the last force pulse and a rest
 

@@ -101,7 +101,7 @@ double largestDifference(const Scenario& a, const Scenario& b) {
 
 TEST(PaperCases, HalvingThePhysicsStepChangesTheResultByLessThanAMicrometre) {
   const double change = largestDifference(scenario("centralized"),
-                                          scenario("centralized", {"timing.physics_substeps=8"}));
+                                          scenario("centralized", {"timing.physics_substeps=4"}));
   EXPECT_LT(change, 1e-6);
   RecordProperty("largest_change_m", std::to_string(change));
 }

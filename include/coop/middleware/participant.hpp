@@ -18,6 +18,7 @@
 #include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
+#include <functional>
 #include <map>
 #include <memory>
 #include <string>
@@ -45,6 +46,11 @@ class WriterStatus final : public fdds::DataWriterListener {
 
 class ReaderStatus final : public fdds::DataReaderListener {
  public:
+  void on_data_available(fdds::DataReader*) override {
+    if (on_data) {
+      on_data();
+    }
+  }
   void on_subscription_matched(fdds::DataReader*,
                                const fdds::SubscriptionMatchedStatus& s) override {
     matched.store(s.current_count);
@@ -55,6 +61,9 @@ class ReaderStatus final : public fdds::DataReaderListener {
   }
   std::atomic<int> matched{0};
   std::atomic<std::uint64_t> deadline_missed{0};
+  /// Called from Fast DDS's delivering thread (the writer's own, for intraprocess delivery)
+  /// when a sample arrives. Set it before any sample can flow; it must not block.
+  std::function<void()> on_data;
 };
 
 template <typename PubSub>
@@ -76,7 +85,7 @@ template <typename PubSub>
 class Reader {
  public:
   using Message = typename PubSub::type;
-  Reader(fdds::DataReader* reader, const ReaderStatus* status) : reader_(reader), status_(status) {}
+  Reader(fdds::DataReader* reader, ReaderStatus* status) : reader_(reader), status_(status) {}
 
   /// Takes the oldest unread sample; false when there is none.
   bool take(Message& sample) noexcept {
@@ -94,12 +103,14 @@ class Reader {
   }
   int matched() const noexcept { return status_->matched.load(); }
   std::uint64_t deadlineMissed() const noexcept { return status_->deadline_missed.load(); }
+  /// See ReaderStatus::on_data.
+  void onData(std::function<void()> callback) { status_->on_data = std::move(callback); }
   fdds::DataReader* raw() const noexcept { return reader_; }
 
  private:
   using ReturnCode_t = eprosima::fastrtps::types::ReturnCode_t;
   fdds::DataReader* reader_;
-  const ReaderStatus* status_;
+  ReaderStatus* status_;
 };
 
 class Participant {
@@ -137,7 +148,7 @@ class Participant {
                               : subscriber_->create_datareader_with_profile(
                                     topic, profile_name_ + ".reader", status.get());
     check(r != nullptr, "data reader", topic_name);
-    const ReaderStatus* handle = status.get();
+    ReaderStatus* handle = status.get();
     reader_statuses_.push_back(std::move(status));
     return Reader<PubSub>(r, handle);
   }

@@ -1,10 +1,12 @@
 #include "runtime.hpp"
 
 #include <chrono>
+#include <condition_variable>
 #include <ctime>
 #include <exception>
 #include <fstream>
 #include <mutex>
+#include <shared_mutex>
 #include <sstream>
 #include <thread>
 
@@ -125,6 +127,110 @@ void takeStep(Reader<PubSub>& reader, typename PubSub::type& sample, std::uint64
     reader.waitForData(0.05);
   }
 }
+
+/// Runs a node's lockstep steps in whichever thread delivers their last input (with
+/// intraprocess delivery, the writer's own, so a step passes without a context switch). One
+/// pump at a time; a delivery that finds it busy leaves a note to look again, so no input is
+/// missed and the pump never re-enters itself. The readers' callbacks outlive the pump: they
+/// reach it through a gate that close() shuts, waiting for a running pump.
+class EventPump {
+ public:
+  /// `advance` computes the next step if its inputs are there, returning false otherwise.
+  explicit EventPump(std::function<bool()> advance) : gate_(std::make_shared<Gate>()) {
+    gate_->target = [this, advance = std::move(advance)] { pump(advance); };
+  }
+  ~EventPump() { close(); }
+  EventPump(const EventPump&) = delete;
+  EventPump& operator=(const EventPump&) = delete;
+
+  template <typename PubSub>
+  void listenTo(Reader<PubSub>& reader) {
+    reader.onData([gate = gate_] {
+      if (gate->lock.try_lock_shared()) {
+        if (gate->target) {
+          gate->target();
+        }
+        gate->lock.unlock_shared();
+      }
+    });
+  }
+
+  /// Pumps from the calling thread as well, every millisecond without progress (a safety net
+  /// for a coalesced notification), until `done()`, a failure, a stop or `timeout_s` without
+  /// progress. Throws RuntimeError with the failure.
+  void runUntil(const std::function<bool()>& done, const std::function<std::uint64_t()>& progress,
+                const std::string& who, const Options& o) {
+    std::uint64_t seen = progress();
+    auto last = Clock::now();
+    for (;;) {
+      {
+        std::shared_lock<std::shared_mutex> open(gate_->lock);
+        if (gate_->target) {
+          gate_->target();
+        }
+      }
+      {
+        std::unique_lock<std::mutex> lock(done_lock_);
+        if (!failure_.empty()) {
+          throw RuntimeError(failure_);
+        }
+        if (done()) {
+          return;
+        }
+        done_cv_.wait_for(lock, std::chrono::milliseconds(1));
+      }
+      const std::uint64_t now = progress();
+      if (now != seen) {
+        seen = now;
+        last = Clock::now();
+      } else if (seconds(Clock::now() - last) > o.step_timeout_s) {
+        throw RuntimeError(who + ": no input for step " + std::to_string(now) + " within " +
+                           std::to_string(o.step_timeout_s) + " s (is its peer still running?)");
+      }
+      if (o.stop != nullptr && o.stop->load()) {
+        throw RuntimeError(who + ": stopped");
+      }
+    }
+  }
+
+  void close() {
+    std::unique_lock<std::shared_mutex> shut(gate_->lock);
+    gate_->target = nullptr;
+  }
+
+ private:
+  struct Gate {
+    std::shared_mutex lock;
+    std::function<void()> target;
+  };
+
+  void pump(const std::function<bool()>& advance) {
+    again_.store(true);
+    while (again_.exchange(false)) {
+      std::unique_lock<std::mutex> lock(pump_lock_, std::try_to_lock);
+      if (!lock.owns_lock()) {
+        return;  // the holder will see again_
+      }
+      try {
+        while (advance()) {
+        }
+      } catch (const std::exception& e) {
+        std::lock_guard<std::mutex> done(done_lock_);
+        if (failure_.empty()) {
+          failure_ = e.what();
+        }
+      }
+      done_cv_.notify_all();
+    }
+  }
+
+  std::shared_ptr<Gate> gate_;
+  std::mutex pump_lock_;
+  std::atomic<bool> again_{false};
+  std::mutex done_lock_;
+  std::condition_variable done_cv_;
+  std::string failure_;
+};
 
 AgentMeasurement measurementOf(const msg::AgentStateMsg& m) {
   AgentMeasurement out;
@@ -514,40 +620,81 @@ nlohmann::json runAgent(const Scenario& s, const Options& o, std::size_t i) {
   nlohmann::json stats{{"agent", i + 1}};
   dds::SampleStats state_latency(total);  // state written by the simulator -> taken here [us]
   if (o.mode == Mode::kLockstep) {
-    for (std::size_t k = 0; k < total; ++k) {
-      const double t = stepTime(s, k);
-      takeStep(state, state_msg, k, me + ": state", o);
-      state_latency.add(ageUs(state_msg.header()));
-      takeStep(wrench, wrench_msg, k, me + ": external wrench", o);
-      if (!desired.empty()) {
-        takeStep(desired[0], desired_msg, k, me + ": desired object", o);
-        desired_object = fromMsg(desired_msg.object());
-        requireFinite(dds::isFinite(desired_object), me + ": desired object", k);
+    std::atomic<std::size_t> next{0};  // the step to compute
+    bool have_state = false, have_wrench = false, have_desired = desired.empty();
+    auto takeFor = [&](auto& reader, auto& sample, std::size_t k, const std::string& what) {
+      while (reader.take(sample)) {
+        const std::uint64_t seq = sample.header().sequence();
+        if (seq == k) {
+          return true;
+        }
+        if (seq > k) {
+          throw RuntimeError(what + ": received step " + std::to_string(seq) +
+                             " while waiting for step " + std::to_string(k));
+        }
+      }
+      return false;
+    };
+    // Computes step `next` if all its inputs are there; false when something is missing.
+    auto advance = [&]() {
+      const std::size_t k = next;
+      if (k >= total) {
+        return false;
+      }
+      have_state = have_state || takeFor(state, state_msg, k, me + ": state");
+      have_wrench = have_wrench || takeFor(wrench, wrench_msg, k, me + ": external wrench");
+      if (!desired.empty() && !have_desired) {
+        have_desired = takeFor(desired[0], desired_msg, k, me + ": desired object");
+      }
+      if (!have_state || !have_wrench || !have_desired) {
+        return false;
       }
       // Everything the neighbours sent up to step k - 1, as the in-process loop delivers it.
       for (std::size_t c = 0; c < neighbours.size(); ++c) {
         const std::size_t j = side.neighbours()[c];
         while (k > 0 && newest[c] < static_cast<std::int64_t>(k) - 1) {
-          takeStep(neighbours[c], neighbour_msg, static_cast<std::uint64_t>(newest[c] + 1),
-                   me + ": reference of agent " + std::to_string(j + 1), o);
+          const std::string what = me + ": reference of agent " + std::to_string(j + 1);
+          if (!takeFor(neighbours[c], neighbour_msg, static_cast<std::size_t>(newest[c] + 1),
+                       what)) {
+            return false;
+          }
           const NeighbourSample sample{fromMsg(neighbour_msg.reference()),
                                        fromMsg(neighbour_msg.measured())};
-          requireFinite(dds::isFinite(sample.reference) && dds::isFinite(sample.measured),
-                        me + ": reference of agent " + std::to_string(j + 1), k);
+          requireFinite(dds::isFinite(sample.reference) && dds::isFinite(sample.measured), what, k);
           newest[c] = static_cast<std::int64_t>(neighbour_msg.header().sequence());
           side.receive(j, stepTime(s, static_cast<std::size_t>(newest[c])), sample);
         }
+      }
+      state_latency.add(ageUs(state_msg.header()));
+      if (!desired.empty()) {
+        desired_object = fromMsg(desired_msg.object());
+        requireFinite(dds::isFinite(desired_object), me + ": desired object", k);
       }
       const AgentMeasurement m = measurementOf(state_msg);
       requireFinite(dds::isFinite(m.tip) && m.q_rad.allFinite() && m.qdot_rad_s.allFinite(),
                     me + ": state", k);
       const Wrench h = fromMsg(wrench_msg.wrench());
       requireFinite(h.allFinite(), me + ": external wrench", k);
-
-      const AgentStepOutput<3>& out = side.step(t, m, desired_object, h, record);
+      const AgentStepOutput<3>& out = side.step(stepTime(s, k), m, desired_object, h, record);
       safe_steps += out.status == AgentStepStatus::kOk ? 0 : 1;
+      have_state = have_wrench = false;
+      have_desired = desired.empty();
+      next = k + 1;
       publish(k, m, out.joint_torque, out.status == AgentStepStatus::kOk ? 0u : 1u);
+      return true;
+    };
+    EventPump pump(advance);
+    pump.listenTo(state);
+    pump.listenTo(wrench);
+    if (!desired.empty()) {
+      pump.listenTo(desired[0]);
     }
+    for (auto& r : neighbours) {
+      pump.listenTo(r);
+    }
+    pump.runUntil([&] { return next >= total; }, [&] { return static_cast<std::uint64_t>(next); },
+                  me, o);
+    pump.close();
   } else {
     // Real time: a periodic thread, phase-locked a little after the simulator's publication.
     // Each period takes the newest samples; with no new state for kStaleSteps periods it holds
@@ -716,21 +863,69 @@ nlohmann::json runRecorder(const Scenario& s, const Options& o) {
   std::size_t written = 0;
   std::uint64_t stale_commands = 0;
   if (o.mode == Mode::kLockstep) {
-    for (std::size_t k = 0; k < total; ++k) {
-      takeStep(status, status_msg, k, "recorder: plant status", o);
-      assemblePlant(k);
+    // Event driven, as the agents: a row as soon as its last sample arrives.
+    std::atomic<std::size_t> next{0};
+    bool have_status = false;
+    std::vector<bool> have_state(n, false), have_reference(n, false), have_command(n, false);
+    auto takeFor = [&](auto& reader, auto& sample, std::size_t k, const std::string& what) {
+      while (reader.take(sample)) {
+        const std::uint64_t seq = sample.header().sequence();
+        if (seq == k) {
+          return true;
+        }
+        if (seq > k) {
+          throw RuntimeError(what + ": received step " + std::to_string(seq) +
+                             " while waiting for step " + std::to_string(k));
+        }
+      }
+      return false;
+    };
+    auto advance = [&]() {
+      const std::size_t k = next;
+      if (k >= total) {
+        return false;
+      }
+      have_status = have_status || takeFor(status, status_msg, k, "recorder: plant status");
+      bool complete = have_status;
       for (std::size_t i = 0; i < n; ++i) {
         const std::string who = "recorder: agent " + std::to_string(i + 1);
-        takeStep(state[i], state_msgs[i], k, who + " state", o);
-        takeStep(reference[i], reference_msgs[i], k, who + " reference", o);
-        takeStep(command[i], command_msgs[i], k, who + " command", o);
-        assemble(i);
+        if (!have_state[i]) {
+          have_state[i] = takeFor(state[i], state_msgs[i], k, who + " state");
+        }
+        if (!have_reference[i]) {
+          have_reference[i] = takeFor(reference[i], reference_msgs[i], k, who + " reference");
+        }
+        if (!have_command[i]) {
+          have_command[i] = takeFor(command[i], command_msgs[i], k, who + " command");
+        }
+        complete = complete && have_state[i] && have_reference[i] && have_command[i];
       }
+      if (!complete) {
+        return false;
+      }
+      assemblePlant(k);
+      for (std::size_t i = 0; i < n; ++i) {
+        assemble(i);
+        have_state[i] = have_reference[i] = have_command[i] = false;
+      }
+      have_status = false;
       recorder.record(record);
       ++written;
+      next = k + 1;
       stamp(progress_msg.header(), 0, k, record.time_s, msg::FRAME_WORLD);
       progress.write(progress_msg);
+      return true;
+    };
+    EventPump pump(advance);
+    pump.listenTo(status);
+    for (std::size_t i = 0; i < n; ++i) {
+      pump.listenTo(state[i]);
+      pump.listenTo(reference[i]);
+      pump.listenTo(command[i]);
     }
+    pump.runUntil([&] { return next >= total; }, [&] { return static_cast<std::uint64_t>(next); },
+                  "recorder", o);
+    pump.close();
   } else {
     // Real time: a row per plant status that arrives, with the newest agent samples; samples
     // a best-effort profile lost are simply absent.
