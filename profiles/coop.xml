@@ -11,6 +11,8 @@
     reliable         shared memory only, reliable, a short history, no deadline: nothing is lost.
                      The default for lockstep runs, which must see every sample; there the step
                      timeout, not a deadline, notices a silent publisher.
+    lockstep_best_effort  reliable without acknowledgements: the fastest lockstep; a lost sample
+                     stops the run with an error instead of being resent.
     strict_deadline  shm_best_effort with a deadline of 1.5 control periods, so one late sample
                      counts as a missed deadline.
     udp_loopback     UDPv4 only, bound to 127.0.0.1 with unicast discovery (no multicast): for
@@ -105,6 +107,40 @@
     </topic>
     <qos>
       <reliability><kind>RELIABLE</kind></reliability>
+      <durability><kind>VOLATILE</kind></durability>
+      <data_sharing><kind>OFF</kind></data_sharing>
+    </qos>
+  </data_reader>
+
+  <!-- lockstep_best_effort ============================================================================ -->
+  <participant profile_name="lockstep_best_effort">
+    <rtps>
+      <userTransports>
+        <transport_id>coop_shm</transport_id>
+      </userTransports>
+      <useBuiltinTransports>false</useBuiltinTransports>
+    </rtps>
+  </participant>
+  <data_writer profile_name="lockstep_best_effort.writer">
+    <topic>
+      <!-- Lockstep never has more than a few samples in flight per topic. -->
+      <historyQos><kind>KEEP_LAST</kind><depth>32</depth></historyQos>
+    </topic>
+    <qos>
+      <!-- As reliable, without the acknowledgements: the fastest lockstep. Every lockstep read
+           checks the step number, so a lost sample stops the run with an error naming the
+           topic and step; it never changes a number silently. -->
+      <reliability><kind>BEST_EFFORT</kind></reliability>
+      <durability><kind>VOLATILE</kind></durability>
+      <data_sharing><kind>OFF</kind></data_sharing>
+    </qos>
+  </data_writer>
+  <data_reader profile_name="lockstep_best_effort.reader">
+    <topic>
+      <historyQos><kind>KEEP_LAST</kind><depth>32</depth></historyQos>
+    </topic>
+    <qos>
+      <reliability><kind>BEST_EFFORT</kind></reliability>
       <durability><kind>VOLATILE</kind></durability>
       <data_sharing><kind>OFF</kind></data_sharing>
     </qos>

@@ -42,11 +42,13 @@ def pingpong(profile, processes, domain, samples):
         pong.wait(timeout=30)
 
 
-def launch(out, domain, duration, mode="lockstep", in_process=False):
+def launch(out, domain, duration, mode="lockstep", in_process=False, profile=None):
     """One `coop launch` run; returns its summary.json."""
     cmd = [os.path.join(BIN, "coop"), "launch", SCENARIO, "--set", f"timing.duration_s={duration}",
            "--out", out, "--domain", str(domain), "--topic-prefix", f"bench_{domain}",
            "--mode", mode]
+    if profile:
+        cmd += ["--profile", profile]
     if in_process:
         cmd.append("--in-process")
     run(cmd)
@@ -105,6 +107,14 @@ def main():
     one = launch(os.path.join(args.out, "lockstep_threads"), 103, args.seconds, in_process=True)
     print("bench_dds: lockstep, a process per participant ...", flush=True)
     many = launch(os.path.join(args.out, "lockstep_processes"), 104, args.seconds)
+    print("bench_dds: best-effort lockstep, threads and processes ...", flush=True)
+    fast_one = launch(os.path.join(args.out, "lockstep_be_threads"), 106, args.seconds,
+                      in_process=True, profile="lockstep_best_effort")
+    fast_many = launch(os.path.join(args.out, "lockstep_be_processes"), 107, args.seconds,
+                       profile="lockstep_best_effort")
+    r["lockstep_best_effort_rtf"] = {
+        "threads": fast_one["runtime"]["simulator"]["real_time_factor"],
+        "processes": fast_many["runtime"]["simulator"]["real_time_factor"]}
     print("bench_dds: real time, a process per participant ...", flush=True)
     rt = launch(os.path.join(args.out, "realtime_processes"), 105, args.seconds, mode="realtime")
     print("bench_dds: cyclictest ...", flush=True)
@@ -152,6 +162,10 @@ def main():
           " | | | >= 30 |")
     print(f"| lockstep real-time factor, processes | "
           f"{r['lockstep_processes']['real_time_factor']:.2f} | | | >= 10 |")
+    print(f"| lockstep real-time factor, threads, lockstep_best_effort | "
+          f"{r['lockstep_best_effort_rtf']['threads']:.2f} | | | >= 30 |")
+    print(f"| lockstep real-time factor, processes, lockstep_best_effort | "
+          f"{r['lockstep_best_effort_rtf']['processes']:.2f} | | | >= 10 |")
     print(f"\nbench_dds: wrote {os.path.join(args.out, 'bench.json')}")
 
 

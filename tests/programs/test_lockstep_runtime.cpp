@@ -21,9 +21,9 @@ std::string readFile(const std::string& path) {
   return s.str();
 }
 
-runtime::Options lockstepOptions(const std::string& out) {
+runtime::Options lockstepOptions(const std::string& out, const std::string& profile) {
   runtime::Options o;
-  o.profiles = {std::string(COOP_SOURCE_DIR) + "/profiles/coop.xml", "reliable"};
+  o.profiles = {std::string(COOP_SOURCE_DIR) + "/profiles/coop.xml", profile};
   dds::loadProfileSet(o.profiles);
   o.domain = dds::test::testDomain();
   o.topic_prefix = dds::test::testTopic();
@@ -31,12 +31,14 @@ runtime::Options lockstepOptions(const std::string& out) {
   return o;
 }
 
-void expectIdentical(const std::string& name, const std::vector<std::string>& overrides) {
+void expectIdentical(const std::string& name, const std::vector<std::string>& overrides,
+                     const std::string& profile = "reliable") {
   const Scenario s =
       loadScenario(std::string(COOP_SOURCE_DIR) + "/scenarios/" + name + ".yaml", overrides);
   const std::string base = std::string(COOP_TEST_TMP_DIR) + "/" + dds::test::testTopic();
   runScenario(s, base + "/in_process");
-  const nlohmann::json summary = runtime::runInOneProcess(s, lockstepOptions(base + "/dds"));
+  const nlohmann::json summary =
+      runtime::runInOneProcess(s, lockstepOptions(base + "/dds", profile));
   const std::string expected = readFile(base + "/in_process/timeseries.csv");
   const std::string actual = readFile(base + "/dds/timeseries.csv");
   ASSERT_GT(expected.size(), 10000u);
@@ -52,6 +54,11 @@ TEST(LockstepRuntime, CentralizedRunIsBitIdenticalToTheInProcessRun) {
 TEST(LockstepRuntime, DelayedChainIsBitIdenticalToTheInProcessRun) {
   // The delay lines, the II.G and II.H estimates and the ordering of neighbour samples.
   expectIdentical("decentralized", {"timing.duration_s=6"});
+}
+
+TEST(LockstepRuntime, BestEffortLockstepIsBitIdenticalToo) {
+  // Without acknowledgements; a lost sample would stop the run with an error, not change it.
+  expectIdentical("decentralized", {"timing.duration_s=6"}, "lockstep_best_effort");
 }
 
 }  // namespace

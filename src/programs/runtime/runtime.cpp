@@ -258,21 +258,23 @@ std::size_t leaderCount(const Scenario& s) {
   return count;
 }
 
-void checkMode(const Options& o) {
-  if (o.mode != Mode::kLockstep) {
-    return;
-  }
-  if (!dds::summarizeProfileSet(o.profiles).reliable) {
-    throw RuntimeError(o.profiles.file + ": profile '" + o.profiles.name +
-                       "' is best effort; lockstep must see every sample: use a reliable profile "
-                       "(e.g. reliable)");
+void checkMode(const Options& o, bool announce = false) {
+  if (announce && o.mode == Mode::kLockstep && !dds::summarizeProfileSet(o.profiles).reliable) {
+    // Every lockstep read checks the step number, so a loss cannot go unnoticed.
+    static std::once_flag once;
+    std::call_once(once, [&] {
+      std::fprintf(stderr,
+                   "coop: note: profile '%s' is best effort: a lost sample stops the lockstep run "
+                   "with an error (use 'reliable' to have it resent)\n",
+                   o.profiles.name.c_str());
+    });
   }
 }
 
 }  // namespace
 
 nlohmann::json runSimulator(const Scenario& s, const Options& o) {
-  checkMode(o);
+  checkMode(o, true);
   const std::size_t n = s.agentCount();
   const Topics topics{o.topic_prefix};
   Participant participant(o.domain, o.profiles);
