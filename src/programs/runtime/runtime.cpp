@@ -97,24 +97,30 @@ void announceReady(Writer<msg::RecorderProgressMsgPubSubType>& ready, std::size_
   }
 }
 
-/// Takes samples until the one with header.sequence == k (lockstep): older ones are skipped,
-/// a newer one is a protocol error, and a silent writer is a timeout.
+/// Takes samples until the one with header.sequence == k, if it has arrived (lockstep): older
+/// ones are skipped, a newer one is a protocol error. False when step k is not there yet.
+template <typename PubSub>
+bool tryTakeStep(Reader<PubSub>& reader, typename PubSub::type& sample, std::uint64_t k,
+                 const std::string& what) {
+  while (reader.take(sample)) {
+    const std::uint64_t seq = sample.header().sequence();
+    if (seq == k) {
+      return true;
+    }
+    if (seq > k) {
+      throw RuntimeError(what + ": received step " + std::to_string(seq) +
+                         " while waiting for step " + std::to_string(k));
+    }
+  }
+  return false;
+}
+
+/// tryTakeStep, waiting: a silent writer is a timeout.
 template <typename PubSub>
 void takeStep(Reader<PubSub>& reader, typename PubSub::type& sample, std::uint64_t k,
               const std::string& what, const Options& o) {
   const auto deadline = Clock::now() + std::chrono::duration<double>(o.step_timeout_s);
-  for (;;) {
-    while (reader.take(sample)) {
-      const std::uint64_t seq = sample.header().sequence();
-      if (seq == k) {
-        return;
-      }
-      if (seq > k) {
-        std::ostringstream m;
-        m << what << ": received step " << seq << " while waiting for step " << k;
-        throw RuntimeError(m.str());
-      }
-    }
+  while (!tryTakeStep(reader, sample, k, what)) {
     if (o.stop != nullptr && o.stop->load()) {
       throw RuntimeError(what + ": stopped");
     }
@@ -624,29 +630,16 @@ nlohmann::json runAgent(const Scenario& s, const Options& o, std::size_t i) {
   if (o.mode == Mode::kLockstep) {
     std::atomic<std::size_t> next{0};  // the step to compute
     bool have_state = false, have_wrench = false, have_desired = desired.empty();
-    auto takeFor = [&](auto& reader, auto& sample, std::size_t k, const std::string& what) {
-      while (reader.take(sample)) {
-        const std::uint64_t seq = sample.header().sequence();
-        if (seq == k) {
-          return true;
-        }
-        if (seq > k) {
-          throw RuntimeError(what + ": received step " + std::to_string(seq) +
-                             " while waiting for step " + std::to_string(k));
-        }
-      }
-      return false;
-    };
     // Computes step `next` if all its inputs are there; false when something is missing.
     auto advance = [&]() {
       const std::size_t k = next;
       if (k >= total) {
         return false;
       }
-      have_state = have_state || takeFor(state, state_msg, k, me + ": state");
-      have_wrench = have_wrench || takeFor(wrench, wrench_msg, k, me + ": external wrench");
+      have_state = have_state || tryTakeStep(state, state_msg, k, me + ": state");
+      have_wrench = have_wrench || tryTakeStep(wrench, wrench_msg, k, me + ": external wrench");
       if (!desired.empty() && !have_desired) {
-        have_desired = takeFor(desired[0], desired_msg, k, me + ": desired object");
+        have_desired = tryTakeStep(desired[0], desired_msg, k, me + ": desired object");
       }
       if (!have_state || !have_wrench || !have_desired) {
         return false;
@@ -656,8 +649,8 @@ nlohmann::json runAgent(const Scenario& s, const Options& o, std::size_t i) {
         const std::size_t j = side.neighbours()[c];
         while (k > 0 && newest[c] < static_cast<std::int64_t>(k) - 1) {
           const std::string what = me + ": reference of agent " + std::to_string(j + 1);
-          if (!takeFor(neighbours[c], neighbour_msg, static_cast<std::size_t>(newest[c] + 1),
-                       what)) {
+          if (!tryTakeStep(neighbours[c], neighbour_msg, static_cast<std::size_t>(newest[c] + 1),
+                           what)) {
             return false;
           }
           const NeighbourSample sample{fromMsg(neighbour_msg.reference()),
@@ -869,36 +862,23 @@ nlohmann::json runRecorder(const Scenario& s, const Options& o) {
     std::atomic<std::size_t> next{0};
     bool have_status = false;
     std::vector<bool> have_state(n, false), have_reference(n, false), have_command(n, false);
-    auto takeFor = [&](auto& reader, auto& sample, std::size_t k, const std::string& what) {
-      while (reader.take(sample)) {
-        const std::uint64_t seq = sample.header().sequence();
-        if (seq == k) {
-          return true;
-        }
-        if (seq > k) {
-          throw RuntimeError(what + ": received step " + std::to_string(seq) +
-                             " while waiting for step " + std::to_string(k));
-        }
-      }
-      return false;
-    };
     auto advance = [&]() {
       const std::size_t k = next;
       if (k >= total) {
         return false;
       }
-      have_status = have_status || takeFor(status, status_msg, k, "recorder: plant status");
+      have_status = have_status || tryTakeStep(status, status_msg, k, "recorder: plant status");
       bool complete = have_status;
       for (std::size_t i = 0; i < n; ++i) {
         const std::string who = "recorder: agent " + std::to_string(i + 1);
         if (!have_state[i]) {
-          have_state[i] = takeFor(state[i], state_msgs[i], k, who + " state");
+          have_state[i] = tryTakeStep(state[i], state_msgs[i], k, who + " state");
         }
         if (!have_reference[i]) {
-          have_reference[i] = takeFor(reference[i], reference_msgs[i], k, who + " reference");
+          have_reference[i] = tryTakeStep(reference[i], reference_msgs[i], k, who + " reference");
         }
         if (!have_command[i]) {
-          have_command[i] = takeFor(command[i], command_msgs[i], k, who + " command");
+          have_command[i] = tryTakeStep(command[i], command_msgs[i], k, who + " command");
         }
         complete = complete && have_state[i] && have_reference[i] && have_command[i];
       }
