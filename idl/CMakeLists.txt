@@ -19,7 +19,7 @@ file(MAKE_DIRECTORY ${COOP_IDL_GEN_DIR} ${COOP_IDL_TMP_DIR})
 
 # Every IDL file in dependency order. Each command depends on all of them, because a change in
 # an included file (geometry.idl) changes the generated code of its includers.
-set(COOP_IDL_NAMES geometry header bounds agent object plant)
+set(COOP_IDL_NAMES geometry header bounds agent object plant keyed)
 # Files that declare only constants: fastddsgen 2.3 writes no PubSubTypes for them.
 set(COOP_IDL_CONSTANTS_ONLY bounds)
 

@@ -27,11 +27,11 @@ def run(cmd, **kw):
     return done.stdout
 
 
-def pingpong(profile, processes, domain, samples):
-    """Raw ping-pong one-way latency (us) of an AgentStateMsg."""
+def pingpong(profile, processes, domain, samples, keyed=False):
+    """Raw ping-pong one-way latency (us) of an AgentStateMsg (or its keyed variant)."""
     exe = os.path.join(BIN, "coop_bench_pingpong")
     common = ["--profile", profile, "--domain", str(domain), "--samples", str(samples),
-              "--topic-prefix", f"bench_{domain}"]
+              "--topic-prefix", f"bench_{domain}"] + (["--keyed"] if keyed else [])
     if not processes:
         return json.loads(run([exe, "--role", "both"] + common))["one_way_us"]
     pong = subprocess.Popen([exe, "--role", "pong"] + common, stdout=subprocess.DEVNULL,
@@ -103,6 +103,10 @@ def main():
     print("bench_dds: raw ping-pong (reliable, one process / two processes) ...", flush=True)
     r["raw_one_process"] = pingpong("reliable", False, 101, samples)
     r["raw_two_processes"] = pingpong("reliable", True, 102, samples)
+    print("bench_dds: keyed topic against a topic per agent (shm_best_effort, two processes) ...",
+          flush=True)
+    r["unkeyed_data_sharing_two_processes"] = pingpong("shm_best_effort", True, 108, samples)
+    r["keyed_two_processes"] = pingpong("shm_best_effort", True, 109, samples, keyed=True)
     print("bench_dds: lockstep, threads of one process ...", flush=True)
     one = launch(os.path.join(args.out, "lockstep_threads"), 103, args.seconds, in_process=True)
     print("bench_dds: lockstep, a process per participant ...", flush=True)
@@ -158,6 +162,9 @@ def main():
         row(f"real time: agent wake-up jitter us ({q}, worst agent)",
             r["realtime_processes"]["agent_jitter_us"][q], r["cyclictest_us"][q],
             "p99 <= 1.5x cyclictest")
+    for q in ("p50", "p99"):
+        row(f"keyed topic one-way us ({q}) vs a topic per agent (data sharing)",
+            r["keyed_two_processes"][q], r["unkeyed_data_sharing_two_processes"][q], "measure")
     print(f"| lockstep real-time factor, threads | {r['lockstep_threads']['real_time_factor']:.2f}"
           " | | | >= 30 |")
     print(f"| lockstep real-time factor, processes | "

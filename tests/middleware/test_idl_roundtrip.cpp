@@ -19,6 +19,7 @@
 #include "coop/msg/geometryPubSubTypes.h"
 #include "coop/msg/header.h"
 #include "coop/msg/headerPubSubTypes.h"
+#include "coop/msg/keyedPubSubTypes.h"
 #include "coop/msg/object.h"
 #include "coop/msg/objectPubSubTypes.h"
 #include "coop/msg/plantPubSubTypes.h"
@@ -147,6 +148,27 @@ TYPED_TEST(IdlRoundTrip, FillSetsEveryField) {
   }
   // Sanity of the mask itself: the fields cover most of the body.
   EXPECT_GE(field_words * 4 * 4, (size - kEncapsulationSize) * 3);
+}
+
+}  // namespace
+
+namespace {
+
+// The keyed variant exists only to measure keyed against one-topic-per-agent (bench_dds.py): it
+// must be keyed, still bounded, and carry its sample intact.
+TEST(KeyedAgentState, IsKeyedBoundedAndRoundTrips) {
+  coop::msg::KeyedAgentStateMsgPubSubType type;
+  EXPECT_TRUE(type.m_isGetKeyDefined);
+  EXPECT_TRUE(type.is_bounded());
+  coop::msg::KeyedAgentStateMsg sent;
+  sent.agent_id(3);
+  ValueSource values;
+  fill(sent.sample(), values);
+  SerializedPayload_t payload(type.m_typeSize);
+  ASSERT_TRUE(type.serialize(&sent, &payload));
+  coop::msg::KeyedAgentStateMsg received;
+  ASSERT_TRUE(type.deserialize(&payload, &received));
+  EXPECT_TRUE(received == sent);
 }
 
 }  // namespace

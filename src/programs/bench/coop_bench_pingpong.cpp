@@ -15,13 +15,12 @@
 #include "coop/middleware/profiles.hpp"
 #include "coop/middleware/timing.hpp"
 #include "coop/msg/agentPubSubTypes.h"
+#include "coop/msg/keyedPubSubTypes.h"
 
 namespace {
 
 namespace dds = coop::dds;
 namespace msg = coop::msg;
-using Msg = msg::AgentStateMsg;
-using PubSub = msg::AgentStateMsgPubSubType;
 
 bool waitMatched(const std::function<bool()>& ready, double timeout_s) {
   const double until = dds::monotonicSeconds() + timeout_s;
@@ -34,7 +33,9 @@ bool waitMatched(const std::function<bool()>& ready, double timeout_s) {
   return true;
 }
 
+template <typename PubSub>
 void pong(dds::Participant& p, const std::string& prefix, int samples) {
+  using Msg = typename PubSub::type;
   auto in = p.reader<PubSub>(prefix + "/ping");
   auto out = p.writer<PubSub>(prefix + "/pong");
   if (!waitMatched([&] { return in.matched() >= 1 && out.matched() >= 1; }, 20)) {
@@ -52,7 +53,9 @@ void pong(dds::Participant& p, const std::string& prefix, int samples) {
   std::this_thread::sleep_for(std::chrono::milliseconds(200));  // let the last reply leave
 }
 
+template <typename PubSub>
 nlohmann::json ping(dds::Participant& p, const std::string& prefix, int samples, double rate_hz) {
+  using Msg = typename PubSub::type;
   auto out = p.writer<PubSub>(prefix + "/ping");
   auto in = p.reader<PubSub>(prefix + "/pong");
   if (!waitMatched([&] { return in.matched() >= 1 && out.matched() >= 1; }, 20)) {
@@ -64,7 +67,6 @@ nlohmann::json ping(dds::Participant& p, const std::string& prefix, int samples,
   Msg m, r;
   for (int k = 0; k < samples; ++k) {
     timer.waitNext();
-    m.header().sequence(static_cast<std::uint64_t>(k));
     const double sent = dds::monotonicSeconds();
     out.write(m);
     while (!in.take(r)) {
@@ -99,24 +101,38 @@ int main(int argc, char** argv) {
   app.add_option("--topic-prefix", prefix, "Topic name prefix");
   app.add_option("--samples", samples, "Round trips")->check(CLI::PositiveNumber);
   app.add_option("--rate", rate_hz, "Round trips per second")->check(CLI::PositiveNumber);
+  bool keyed = false;
+  app.add_flag("--keyed", keyed,
+               "Use the keyed KeyedAgentStateMsg (agent id as key), which cannot use data sharing");
   CLI11_PARSE(app, argc, argv);
   try {
     coop::dds::loadProfileSet({profiles, profile});
-    if (role == "pong") {
-      coop::dds::Participant p(domain, {profiles, profile});
-      pong(p, prefix, samples);
-      return 0;
+    auto measure = [&](auto type_tag) {
+      using PubSub = decltype(type_tag);
+      if (role == "pong") {
+        coop::dds::Participant p(domain, {profiles, profile});
+        pong<PubSub>(p, prefix, samples);
+        return;
+      }
+      coop::dds::Participant a(domain, {profiles, profile});
+      if (role == "ping") {
+        nlohmann::json result = ping<PubSub>(a, prefix, samples, rate_hz);
+        result["keyed"] = keyed;
+        std::printf("%s\n", result.dump().c_str());
+        return;
+      }
+      coop::dds::Participant b(domain, {profiles, profile});
+      std::thread echo([&] { pong<PubSub>(b, prefix, samples); });
+      nlohmann::json result = ping<PubSub>(a, prefix, samples, rate_hz);
+      echo.join();
+      result["keyed"] = keyed;
+      std::printf("%s\n", result.dump().c_str());
+    };
+    if (keyed) {
+      measure(coop::msg::KeyedAgentStateMsgPubSubType{});
+    } else {
+      measure(coop::msg::AgentStateMsgPubSubType{});
     }
-    coop::dds::Participant a(domain, {profiles, profile});
-    if (role == "ping") {
-      std::printf("%s\n", ping(a, prefix, samples, rate_hz).dump().c_str());
-      return 0;
-    }
-    coop::dds::Participant b(domain, {profiles, profile});
-    std::thread echo([&] { pong(b, prefix, samples); });
-    const nlohmann::json result = ping(a, prefix, samples, rate_hz);
-    echo.join();
-    std::printf("%s\n", result.dump().c_str());
   } catch (const std::exception& e) {
     std::fprintf(stderr, "coop_bench_pingpong: error: %s\n", e.what());
     return 1;
