@@ -45,7 +45,8 @@ struct AgentMeasurement {
 
 /// The external wrench agent i senses, h_ei: its block of G^+ h_e (NOTES.md section 4), as a
 /// force sensor at the handle would split the wrench on the object among the grasps.
-inline Wrench externalWrenchShare(const CartesianState& object, const std::vector<GraspGeometry>& grasps,
+inline Wrench externalWrenchShare(const CartesianState& object,
+                                  const std::vector<GraspGeometry>& grasps,
                                   const Wrench& external_wrench, std::size_t agent) noexcept {
   return distributeWrench(object.orientation, grasps, external_wrench, agent);
 }
