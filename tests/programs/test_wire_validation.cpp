@@ -1,0 +1,72 @@
+// A sample on the wire with non-finite numbers is refused by name: the agent stops with an error
+// naming the topic and the step, and never feeds it to the control law.
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <thread>
+
+#include "../middleware/loopback_support.hpp"
+#include "coop/middleware/participant.hpp"
+#include "coop/middleware/profiles.hpp"
+#include "coop/msg/agentPubSubTypes.h"
+#include "coop/msg/objectPubSubTypes.h"
+#include "coop/msg/plantPubSubTypes.h"
+#include "runtime.hpp"
+
+namespace coop {
+namespace {
+
+TEST(WireValidation, AnAgentRefusesANonFiniteStateNamingTopicAndStep) {
+  runtime::Options o;
+  o.profiles = {std::string(COOP_SOURCE_DIR) + "/profiles/coop.xml", "reliable"};
+  dds::loadProfileSet(o.profiles);
+  o.domain = dds::test::testDomain();
+  o.topic_prefix = dds::test::testTopic();
+  o.discovery_timeout_s = 10;
+  o.step_timeout_s = 3;
+  const Scenario s = loadScenario(std::string(COOP_SOURCE_DIR) + "/scenarios/centralized.yaml");
+
+  // This test plays the simulator and the recorder around agent 1.
+  const runtime::Topics topics{o.topic_prefix};
+  dds::Participant peer(o.domain, o.profiles);
+  auto state = peer.writer<msg::AgentStateMsgPubSubType>(topics.agentState(0));
+  auto wrench = peer.writer<msg::ExternalWrenchMsgPubSubType>(topics.externalWrench(0));
+  auto desired = peer.writer<msg::ObjectStateMsgPubSubType>(topics.objectDesired());
+  auto reference = peer.reader<msg::ReferenceStateMsgPubSubType>(topics.reference(0));
+  auto command = peer.reader<msg::JointTorqueCommandMsgPubSubType>(topics.command(0));
+  auto command_as_recorder = peer.reader<msg::JointTorqueCommandMsgPubSubType>(topics.command(0));
+  auto ready = peer.reader<msg::RecorderProgressMsgPubSubType>(topics.ready());
+  // The agent waits until its reference and command reach their usual readers.
+  ASSERT_NE(reference.raw(), nullptr);
+  ASSERT_NE(command_as_recorder.raw(), nullptr);
+
+  std::string error;
+  std::thread agent([&] {
+    try {
+      runtime::runAgent(s, o, 0);
+    } catch (const std::exception& e) {
+      error = e.what();
+    }
+  });
+  ASSERT_TRUE(dds::test::waitUntil([&] { return ready.waitForData(0.01); }, 10))
+      << "agent 1 never ready";
+  msg::ExternalWrenchMsg w;
+  wrench.write(w);
+  msg::ObjectStateMsg d;
+  d.object().pose().orientation().w(1.0);
+  desired.write(d);
+  msg::AgentStateMsg bad;
+  bad.tip().pose().orientation().w(1.0);
+  bad.joints().joint_count(3);
+  bad.joints().position()[1] = std::nan("");  // q2 is not a number
+  state.write(bad);
+  agent.join();
+  EXPECT_NE(error.find("agent 1: state at step 0"), std::string::npos) << error;
+  EXPECT_NE(error.find("non-finite"), std::string::npos) << error;
+  msg::JointTorqueCommandMsg c;
+  EXPECT_FALSE(command.take(c)) << "a command was computed from the bad sample";
+}
+
+}  // namespace
+}  // namespace coop
