@@ -415,10 +415,12 @@ nlohmann::json runSimulator(const Scenario& s, const Options& o) {
       toMsg(r.agents[i].internal_force, a.internal_force());
     }
     status.write(status_msg);
-    stamp(object_msg.header(), 0, k, t, msg::FRAME_WORLD);
-    object_msg.kind(msg::OBJECT_MEASURED);
-    toMsg(r.object_actual, object_msg.object());
-    object.write(object_msg);
+    if (object.matched() > 0) {  // a write costs tens of microseconds here: only for a listener
+      stamp(object_msg.header(), 0, k, t, msg::FRAME_WORLD);
+      object_msg.kind(msg::OBJECT_MEASURED);
+      toMsg(r.object_actual, object_msg.object());
+      object.write(object_msg);
+    }
   };
 
   nlohmann::json stats{{"steps", total}};
