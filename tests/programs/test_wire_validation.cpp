@@ -49,7 +49,13 @@ TEST(WireValidation, AnAgentRefusesANonFiniteStateNamingTopicAndStep) {
       error = e.what();
     }
   });
-  ASSERT_TRUE(dds::test::waitUntil([&] { return ready.waitForData(0.01); }, 10))
+  // As the simulator does: both sides of every match made, and the agent ready.
+  ASSERT_TRUE(dds::test::waitUntil(
+      [&] {
+        return state.matched() >= 1 && wrench.matched() >= 1 && desired.matched() >= 1 &&
+               ready.waitForData(0.01);
+      },
+      20))
       << "agent 1 never ready";
   msg::ExternalWrenchMsg w;
   wrench.write(w);
