@@ -123,12 +123,7 @@ TEST(Admittance, HoldsStillWithNoInputAtAll) {
 TEST(Admittance, RejectsNonPositiveGains) {
   AdmittanceGains g = paperGains();
   g.damping(4) = 0.0;
-  try {
-    AdmittanceController bad(g);
-    FAIL() << "accepted a zero damping";
-  } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("damping[4]"), std::string::npos) << e.what();
-  }
+  test::expectInvalidArgument([&] { AdmittanceController bad(g); }, "damping[4]");
 }
 
 TEST(CommunicationGraph, ChainIsValidAndNormalisesEquationSix) {
@@ -144,12 +139,7 @@ TEST(CommunicationGraph, ChainIsValidAndNormalisesEquationSix) {
 
 void expectRejected(std::vector<std::vector<double>> a, std::vector<double> b,
                     const std::string& needle) {
-  try {
-    CommunicationGraph g(std::move(a), std::move(b));
-    FAIL() << "accepted a graph that should fail with '" << needle << "'";
-  } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
-  }
+  test::expectInvalidArgument([&] { CommunicationGraph g(std::move(a), std::move(b)); }, needle);
 }
 
 TEST(CommunicationGraph, RejectsUnreachableAgentsSelfLoopsAndBadWeights) {

@@ -101,12 +101,7 @@ TEST(Ntsm, KeepsTheErrorBoundedUnderADisturbanceSmallerThanKappa) {
 
 TEST(Ntsm, ValidatesItsParameters) {
   auto rejected = [](NtsmGains g, const std::string& needle) {
-    try {
-      NtsmController<3> c(g);
-      ADD_FAILURE() << "accepted gains that should fail with '" << needle << "'";
-    } catch (const std::invalid_argument& e) {
-      EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
-    }
+    test::expectInvalidArgument([&] { NtsmController<3> c(g); }, needle);
   };
   NtsmGains g = paperNtsm();
   EXPECT_NO_THROW(NtsmController<3>{g});

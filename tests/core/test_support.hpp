@@ -1,6 +1,9 @@
 #pragma once
 // Shared fixtures of the core tests: the shipped parameter files and the paper's geometry.
 
+#include <gtest/gtest.h>
+
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -10,6 +13,17 @@
 #include "coop/core/scenario/arm_file.hpp"
 
 namespace coop::test {
+
+/// Runs `construct` and expects std::invalid_argument whose message contains `needle`.
+template <typename F>
+void expectInvalidArgument(F&& construct, const std::string& needle) {
+  try {
+    construct();
+    ADD_FAILURE() << "accepted what should fail with '" << needle << "'";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
+  }
+}
 
 inline std::string sourcePath(const std::string& relative) {
   return std::string(COOP_SOURCE_DIR) + "/" + relative;

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include "coop/core/sim/trajectory.hpp"
+#include "test_support.hpp"
 
 namespace coop {
 namespace {
@@ -88,12 +89,7 @@ TEST(Trajectory, ShortLegsAreTriangular) {
 
 TEST(Trajectory, RejectsBadSpecifications) {
   auto rejected = [](TrajectorySpec spec, const std::string& needle) {
-    try {
-      WaypointTrajectory t(spec);
-      ADD_FAILURE() << "accepted a spec that should fail with '" << needle << "'";
-    } catch (const std::invalid_argument& e) {
-      EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
-    }
+    test::expectInvalidArgument([&] { WaypointTrajectory t(spec); }, needle);
   };
   TrajectorySpec spec = paperSpec();
   spec.max_speed_m_s = 0.0;
