@@ -108,7 +108,7 @@ void printTable(const std::vector<RunResult>& runs) {
   std::printf(
       "(worst agent per column; x = actual tip, x_r = reference, x_d = desired, world frame)\n");
   for (const RunResult& r : runs) {
-    std::printf("%s: %s (figures: python3 scripts/plot_run.py %s)\n", r.name.c_str(),
+    std::printf("%s: %s (figures: /usr/bin/python3 scripts/plot_run.py %s)\n", r.name.c_str(),
                 r.folder.c_str(), r.folder.c_str());
   }
 }

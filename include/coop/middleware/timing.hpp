@@ -52,7 +52,6 @@ class PeriodicTimer {
   double waitNext() noexcept;
   /// The deadline of the current period [s on CLOCK_MONOTONIC].
   double currentDeadline() const noexcept;
-  std::uint64_t index() const noexcept { return index_; }
 
  private:
   std::int64_t period_ns_;

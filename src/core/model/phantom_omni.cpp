@@ -6,8 +6,7 @@
 
 namespace coop {
 
-PhantomOmni::PhantomOmni(const PhantomOmniParameters& p, double dynamics_scale)
-    : parameters_(p), scale_(dynamics_scale) {
+PhantomOmni::PhantomOmni(const PhantomOmniParameters& p, double dynamics_scale) : parameters_(p) {
   const double l1 = p.l1_m, l2 = p.l2_m, l3 = p.l3_m;
   const double ma = p.mass_a_kg, mc = p.mass_c_kg;
   b1_ = (4 * p.inertia_a_yy + 4 * p.inertia_a_zz + 8 * p.inertia_base_yy + 4 * p.inertia_be_yy +
@@ -26,14 +25,14 @@ PhantomOmni::PhantomOmni(const PhantomOmniParameters& p, double dynamics_scale)
   gravity_q2_ = p.gravity_m_s2 * (2 * l1 * ma + 2 * p.l5_m * p.mass_be_kg + l1 * mc) / 2;
   gravity_q3_ = p.gravity_m_s2 * (l2 * ma + 2 * l3 * mc - 2 * p.l6_m * p.mass_df_kg) / 2;
 
-  b1_ *= scale_;
-  b2_ *= scale_;
-  b3_ *= scale_;
-  b4_ *= scale_;
-  m22_ *= scale_;
-  m33_ *= scale_;
-  gravity_q2_ *= scale_;
-  gravity_q3_ *= scale_;
+  b1_ *= dynamics_scale;
+  b2_ *= dynamics_scale;
+  b3_ *= dynamics_scale;
+  b4_ *= dynamics_scale;
+  m22_ *= dynamics_scale;
+  m33_ *= dynamics_scale;
+  gravity_q2_ *= dynamics_scale;
+  gravity_q3_ *= dynamics_scale;
 }
 
 Vec3 PhantomOmni::tipPosition(const JointVector& q) const noexcept {

@@ -53,12 +53,11 @@ class PhantomOmni final : public ArmModel<3, 3> {
   void inertiaPartials(const JointVector& q_rad, JointMatrix partials[3]) const noexcept;
 
   const PhantomOmniParameters& parameters() const noexcept { return parameters_; }
-  double dynamicsScale() const noexcept { return scale_; }
 
  private:
   PhantomOmniParameters parameters_;
-  double scale_;
-  // Closed-form coefficients of M and G (NOTES.md section 3), already multiplied by scale_.
+  // Closed-form coefficients of M and G (NOTES.md section 3), already multiplied by the dynamics
+  // scale.
   double b1_, b2_, b3_, b4_, m22_, m33_;
   double gravity_q2_, gravity_q3_;  // G2 = gravity_q2_ cos q2, G3 = gravity_q3_ sin q3
 };

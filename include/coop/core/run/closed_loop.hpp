@@ -22,7 +22,6 @@ class ClosedLoop {
 
   double time() const noexcept { return stepTime(scenario_, steps_); }
   std::size_t steps() const noexcept { return steps_; }
-  std::size_t totalSteps() const noexcept { return total_steps_; }
   bool done() const noexcept { return steps_ >= total_steps_; }
 
   /// The last step, for the run folder.

@@ -118,7 +118,6 @@ class AgentSide {
   }
   bool hearsLeader() const noexcept { return hears_leader_; }
   const std::vector<std::size_t>& neighbours() const noexcept { return neighbours_; }
-  std::size_t agent() const noexcept { return agent_; }
 
  private:
   std::size_t agent_;

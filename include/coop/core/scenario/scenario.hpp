@@ -28,10 +28,6 @@ struct ScenarioAgent {
   GraspGeometry grasp;                         // derived
 };
 
-enum class WrenchSensing {
-  kGraspShare,  // h_ei = agent i's block of G^+ h_e (NOTES.md section 4)
-};
-
 struct Scenario {
   std::string path;                    // the file it came from
   std::vector<std::string> overrides;  // command-line edits applied to it
@@ -61,7 +57,6 @@ struct Scenario {
   NtsmGains ntsm;
   TrajectorySpec trajectory;
   std::vector<ForcePulse> pulses;
-  WrenchSensing wrench_sensing = WrenchSensing::kGraspShare;
 
   bool delay_enabled = false;
   DelaySpec delay;
