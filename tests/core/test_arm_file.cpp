@@ -16,10 +16,7 @@ namespace coop {
 namespace {
 
 std::string shippedText() {
-  std::ifstream in(test::sourcePath("scenarios/arms/phantom_omni.yaml"));
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
+  return test::readFile(test::sourcePath("scenarios/arms/phantom_omni.yaml"));
 }
 
 std::string writeTemp(const std::string& name, const std::string& text) {

@@ -21,13 +21,6 @@ nlohmann::json run(const Scenario& s, const std::string& folder_name) {
   return runScenario(s, std::string(COOP_TEST_TMP_DIR) + "/" + folder_name);
 }
 
-std::string readFile(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
 TEST(PaperCases, NtsmTracksItsReferenceFarBetterThanImpedanceTracksItsDesiredTrajectory) {
   // Same trajectory, forces, plant and gains; the claim of Fig. 6 against Figs. 4 and 5.
   const nlohmann::json ntsm = run(scenario("centralized"), "ratio_centralized");
@@ -78,8 +71,10 @@ TEST(PaperCases, RunsAreBitIdenticalForTheSameInput) {
   const Scenario s = scenario("decentralized", {"timing.duration_s=3"});
   run(s, "determinism_a");
   run(s, "determinism_b");
-  const std::string a = readFile(std::string(COOP_TEST_TMP_DIR) + "/determinism_a/timeseries.csv");
-  const std::string b = readFile(std::string(COOP_TEST_TMP_DIR) + "/determinism_b/timeseries.csv");
+  const std::string a =
+      test::readFile(std::string(COOP_TEST_TMP_DIR) + "/determinism_a/timeseries.csv");
+  const std::string b =
+      test::readFile(std::string(COOP_TEST_TMP_DIR) + "/determinism_b/timeseries.csv");
   EXPECT_GT(a.size(), 100000u);
   EXPECT_TRUE(a == b);
 }

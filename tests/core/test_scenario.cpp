@@ -17,17 +17,10 @@ std::string scenarioPath(const std::string& name) {
   return test::sourcePath("scenarios/" + name);
 }
 
-std::string readFile(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
 // Writes an edited copy of centralized.yaml beside the shipped files (so arm_file resolves) and
 // returns the error loading it gives.
 std::string errorOfEdit(const std::string& name, const std::string& from, const std::string& to) {
-  std::string text = readFile(scenarioPath("centralized.yaml"));
+  std::string text = test::readFile(scenarioPath("centralized.yaml"));
   const auto at = text.find(from);
   if (at == std::string::npos) {
     return "(test bug: '" + from + "' not in centralized.yaml)";
