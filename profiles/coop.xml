@@ -86,8 +86,9 @@
   </participant>
   <data_writer profile_name="reliable.writer">
     <topic>
-      <!-- Lockstep never has more than a few samples in flight per topic. -->
-      <historyQos><kind>KEEP_LAST</kind><depth>32</depth></historyQos>
+      <!-- The simulator runs up to depth / 2 steps ahead of the recorder (runtime.cpp,
+           recorderWindow): the histories hold that window on every recorded topic. -->
+      <historyQos><kind>KEEP_LAST</kind><depth>512</depth></historyQos>
     </topic>
     <qos>
       <!-- No deadline QoS: lockstep runs faster than real time, so a deadline in seconds means
@@ -103,7 +104,7 @@
   </data_writer>
   <data_reader profile_name="reliable.reader">
     <topic>
-      <historyQos><kind>KEEP_LAST</kind><depth>32</depth></historyQos>
+      <historyQos><kind>KEEP_LAST</kind><depth>512</depth></historyQos>
     </topic>
     <qos>
       <reliability><kind>RELIABLE</kind></reliability>
@@ -123,8 +124,9 @@
   </participant>
   <data_writer profile_name="lockstep_best_effort.writer">
     <topic>
-      <!-- Lockstep never has more than a few samples in flight per topic. -->
-      <historyQos><kind>KEEP_LAST</kind><depth>32</depth></historyQos>
+      <!-- The simulator runs up to depth / 2 steps ahead of the recorder (runtime.cpp,
+           recorderWindow): the histories hold that window on every recorded topic. -->
+      <historyQos><kind>KEEP_LAST</kind><depth>512</depth></historyQos>
     </topic>
     <qos>
       <!-- As reliable, without the acknowledgements: the fastest lockstep. Every lockstep read
@@ -137,7 +139,7 @@
   </data_writer>
   <data_reader profile_name="lockstep_best_effort.reader">
     <topic>
-      <historyQos><kind>KEEP_LAST</kind><depth>32</depth></historyQos>
+      <historyQos><kind>KEEP_LAST</kind><depth>512</depth></historyQos>
     </topic>
     <qos>
       <reliability><kind>BEST_EFFORT</kind></reliability>
@@ -201,7 +203,7 @@
   </participant>
   <data_writer profile_name="udp_loopback.writer">
     <topic>
-      <historyQos><kind>KEEP_LAST</kind><depth>32</depth></historyQos>
+      <historyQos><kind>KEEP_LAST</kind><depth>512</depth></historyQos>
     </topic>
     <qos>
       <reliability><kind>RELIABLE</kind></reliability>
@@ -212,7 +214,7 @@
   </data_writer>
   <data_reader profile_name="udp_loopback.reader">
     <topic>
-      <historyQos><kind>KEEP_LAST</kind><depth>32</depth></historyQos>
+      <historyQos><kind>KEEP_LAST</kind><depth>512</depth></historyQos>
     </topic>
     <qos>
       <reliability><kind>RELIABLE</kind></reliability>

@@ -2,6 +2,7 @@
 
 #include <fastrtps/xmlparser/XMLProfileManager.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
@@ -94,7 +95,13 @@ ProfileSummary summarizeProfileSet(const ProfileSelection& s) {
       attributes.qos.m_reliability.kind == eprosima::fastrtps::RELIABLE_RELIABILITY_QOS;
   const auto& period = attributes.qos.m_deadline.period;
   summary.deadline_s = period == eprosima::fastrtps::c_TimeInfinite ? 0.0 : period.to_ns() * 1e-9;
-  summary.history_depth = attributes.topic.historyQos.depth;
+  eprosima::fastrtps::SubscriberAttributes reader;
+  if (eprosima::fastrtps::xmlparser::XMLProfileManager::fillSubscriberAttributes(
+          s.name + ".reader", reader, false) != eprosima::fastrtps::xmlparser::XMLP_ret::XML_OK) {
+    throw ProfileError(s.file + ": profile '" + s.name + ".reader' is not loaded");
+  }
+  summary.history_depth =
+      std::min(attributes.topic.historyQos.depth, reader.topic.historyQos.depth);
   return summary;
 }
 

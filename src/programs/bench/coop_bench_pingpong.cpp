@@ -1,10 +1,12 @@
 // coop_bench_pingpong: the raw Fast DDS baseline of the bench. A ping participant writes an
 // AgentStateMsg (the size of the project's state sample) at a fixed rate, a pong participant
-// echoes it on a second topic; the ping side times the round trip. Same profile file and set as
+// echoes it on a second topic from Fast DDS's delivering thread; the ping side times the round
+// trip where the reply is delivered. Same profile file and set as
 // the project's run, so the comparison is transport for transport.
 
 #include <CLI/CLI.hpp>
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cstdio>
 #include <nlohmann/json.hpp>
@@ -22,60 +24,75 @@ namespace {
 namespace dds = coop::dds;
 namespace msg = coop::msg;
 
-bool waitMatched(const std::function<bool()>& ready, double timeout_s) {
+bool waitUntil(const std::function<bool()>& ready, double timeout_s, double poll_s = 0.002) {
   const double until = dds::monotonicSeconds() + timeout_s;
   while (!ready()) {
     if (dds::monotonicSeconds() > until) {
       return false;
     }
-    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    std::this_thread::sleep_for(std::chrono::duration<double>(poll_s));
   }
   return true;
 }
 
+/// Echoes every ping from the delivering thread (Fast DDS's fastest path: no wake-up of a
+/// thread of ours), as the project's agents and simulator answer.
 template <typename PubSub>
 void pong(dds::Participant& p, const std::string& prefix, int samples) {
   using Msg = typename PubSub::type;
   auto in = p.reader<PubSub>(prefix + "/ping");
   auto out = p.writer<PubSub>(prefix + "/pong");
-  if (!waitMatched([&] { return in.matched() >= 1 && out.matched() >= 1; }, 20)) {
+  std::atomic<int> echoed{0};
+  Msg m;
+  in.onData([&] {
+    while (in.take(m)) {
+      out.write(m);
+      echoed.fetch_add(1);
+    }
+  });
+  if (!waitUntil([&] { return in.matched() >= 1 && out.matched() >= 1; }, 20)) {
     throw std::runtime_error("pong: no ping participant");
   }
-  Msg m;
-  for (int k = 0; k < samples; ++k) {
-    while (!in.take(m)) {
-      if (!in.waitForData(5.0)) {
-        throw std::runtime_error("pong: ping went silent");
-      }
-    }
-    out.write(m);
+  if (!waitUntil([&] { return echoed.load() >= samples; }, 5.0 + samples / 100.0)) {
+    throw std::runtime_error("pong: ping went silent after " + std::to_string(echoed.load()));
   }
+  in.onData(nullptr);
   std::this_thread::sleep_for(std::chrono::milliseconds(200));  // let the last reply leave
 }
 
+/// Writes a ping per period and times the reply where it is delivered (round trip / 2).
 template <typename PubSub>
 nlohmann::json ping(dds::Participant& p, const std::string& prefix, int samples, double rate_hz) {
   using Msg = typename PubSub::type;
   auto out = p.writer<PubSub>(prefix + "/ping");
   auto in = p.reader<PubSub>(prefix + "/pong");
-  if (!waitMatched([&] { return in.matched() >= 1 && out.matched() >= 1; }, 20)) {
+  std::atomic<int> replies{0};
+  std::atomic<double> replied_at{0.0};
+  Msg r;
+  in.onData([&] {
+    while (in.take(r)) {
+      replied_at.store(dds::monotonicSeconds());
+      replies.fetch_add(1);
+    }
+  });
+  if (!waitUntil([&] { return in.matched() >= 1 && out.matched() >= 1; }, 20)) {
     throw std::runtime_error("ping: no pong participant");
   }
   std::this_thread::sleep_for(std::chrono::milliseconds(200));
   dds::SampleStats one_way(static_cast<std::size_t>(samples));
   dds::PeriodicTimer timer(1.0 / rate_hz, dds::monotonicIn(0.01));
-  Msg m, r;
+  Msg m;
   for (int k = 0; k < samples; ++k) {
     timer.waitNext();
     const double sent = dds::monotonicSeconds();
     out.write(m);
-    while (!in.take(r)) {
-      if (!in.waitForData(5.0)) {
-        throw std::runtime_error("ping: no reply to sample " + std::to_string(k));
-      }
+    // Waiting here is off the timed path: the reply's time is taken where it is delivered.
+    if (!waitUntil([&] { return replies.load() > k; }, 5.0, 0.0002)) {
+      throw std::runtime_error("ping: no reply to sample " + std::to_string(k));
     }
-    one_way.add(1e6 * (dds::monotonicSeconds() - sent) / 2.0);
+    one_way.add(1e6 * (replied_at.load() - sent) / 2.0);
   }
+  in.onData(nullptr);
   return {{"one_way_us", one_way.summary()}, {"samples", samples}, {"rate_hz", rate_hz}};
 }
 

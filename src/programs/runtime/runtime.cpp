@@ -30,7 +30,18 @@ using dds::Reader;
 using dds::toMsg;
 using dds::Writer;
 
-constexpr std::uint64_t kRecorderWindow = 16;  // steps the simulator may run ahead of the recorder
+/// Steps the simulator may run ahead of the recorder in lockstep: half the profile's history
+/// depth, so no sample of the window is pushed out of a KEEP_LAST history. The recorder
+/// reports its progress every quarter window.
+std::uint64_t recorderWindow(const Options& o) {
+  const int depth = dds::summarizeProfileSet(o.profiles).history_depth;
+  if (depth < 8) {
+    throw RuntimeError(o.profiles.file + ": profile '" + o.profiles.name + "' keeps a history of " +
+                       std::to_string(depth) +
+                       " samples; lockstep needs at least 8 (historyQos depth)");
+  }
+  return static_cast<std::uint64_t>(depth / 2);
+}
 
 double seconds(Clock::duration d) {
   return std::chrono::duration<double>(d).count();
@@ -141,8 +152,10 @@ void takeStep(Reader<PubSub>& reader, typename PubSub::type& sample, std::uint64
 /// reach it through a gate that close() shuts, waiting for a running pump.
 class EventPump {
  public:
-  /// `advance` computes the next step if its inputs are there, returning false otherwise.
-  explicit EventPump(std::function<bool()> advance) : gate_(std::make_shared<Gate>()) {
+  /// `advance` computes the next step if its inputs are there, returning false otherwise;
+  /// `done` says the last step is computed, which wakes runUntil.
+  EventPump(std::function<bool()> advance, std::function<bool()> done)
+      : gate_(std::make_shared<Gate>()), done_(std::move(done)) {
     gate_->target = [this, advance = std::move(advance)] { pump(advance); };
   }
   ~EventPump() { close(); }
@@ -161,11 +174,12 @@ class EventPump {
     });
   }
 
-  /// Pumps from the calling thread as well, every millisecond without progress (a safety net
-  /// for a coalesced notification), until `done()`, a failure, a stop or `timeout_s` without
-  /// progress. Throws RuntimeError with the failure.
-  void runUntil(const std::function<bool()>& done, const std::function<std::uint64_t()>& progress,
-                const std::string& who, const Options& o) {
+  /// Waits, pumping from the calling thread as well every `poll_s`, until done, a
+  /// failure, a stop or `step_timeout_s` without progress. Throws RuntimeError with the
+  /// failure. Only the end and a failure wake this thread: a wake-up per step would cost a
+  /// context switch per step.
+  void runUntil(const std::function<std::uint64_t()>& progress, const std::string& who,
+                const Options& o, double poll_s = 0.005) {
     std::uint64_t seen = progress();
     auto last = Clock::now();
     for (;;) {
@@ -180,10 +194,10 @@ class EventPump {
         if (!failure_.empty()) {
           throw RuntimeError(failure_);
         }
-        if (done()) {
+        if (done_()) {
           return;
         }
-        done_cv_.wait_for(lock, std::chrono::milliseconds(1));
+        done_cv_.wait_for(lock, std::chrono::duration<double>(poll_s));
       }
       const std::uint64_t now = progress();
       if (now != seen) {
@@ -217,20 +231,27 @@ class EventPump {
       if (!lock.owns_lock()) {
         return;  // the holder will see again_
       }
+      bool finished = false;
       try {
         while (advance()) {
         }
+        finished = done_();
       } catch (const std::exception& e) {
         std::lock_guard<std::mutex> done(done_lock_);
         if (failure_.empty()) {
           failure_ = e.what();
         }
+        finished = true;
       }
-      done_cv_.notify_all();
+      if (finished) {
+        std::lock_guard<std::mutex> done(done_lock_);  // not lost between check and wait
+        done_cv_.notify_all();
+      }
     }
   }
 
   std::shared_ptr<Gate> gate_;
+  std::function<bool()> done_;
   std::mutex pump_lock_;
   std::atomic<bool> again_{false};
   std::mutex done_lock_;
@@ -265,6 +286,9 @@ std::size_t leaderCount(const Scenario& s) {
 }
 
 void checkMode(const Options& o, bool announce = false) {
+  if (o.mode == Mode::kLockstep) {
+    recorderWindow(o);  // a history too shallow for lockstep fails here, before discovery
+  }
   if (announce && o.mode == Mode::kLockstep && !dds::summarizeProfileSet(o.profiles).reliable) {
     // Every lockstep read checks the step number, so a loss cannot go unnoticed.
     static std::once_flag once;
@@ -381,11 +405,17 @@ nlohmann::json runSimulator(const Scenario& s, const Options& o) {
       state[i].write(state_msg);
     }
   };
+  std::vector<std::string> what_command;  // built once: a step allocates nothing for them
+  for (std::size_t i = 0; i < n; ++i) {
+    what_command.push_back("simulator: command of agent " + std::to_string(i + 1));
+  }
   auto readTorque = [&](std::size_t i, std::uint64_t k) {
-    const std::string what = "simulator: command of agent " + std::to_string(i + 1);
-    requireFinite(
-        command_msg.joint_count() == 3,
-        what + " (joint_count " + std::to_string(command_msg.joint_count()) + ", expected 3)", k);
+    const std::string& what = what_command[i];
+    if (command_msg.joint_count() != 3) {
+      requireFinite(
+          false,
+          what + " (joint_count " + std::to_string(command_msg.joint_count()) + ", expected 3)", k);
+    }
     Vec3 tau;
     for (int j = 0; j < 3; ++j) {
       tau(j) = command_msg.torque()[static_cast<std::size_t>(j)];
@@ -435,10 +465,26 @@ nlohmann::json runSimulator(const Scenario& s, const Options& o) {
   }
   if (o.mode == Mode::kLockstep) {
     std::uint64_t recorded = 0;  // steps the recorder has written
+    const std::uint64_t window = recorderWindow(o);
     auto awaitRecorder = [&](std::uint64_t upto) {
+      auto deadline = Clock::now() + std::chrono::duration<double>(o.step_timeout_s);
       while (recorded < upto) {
-        takeStep(progress, progress_msg, recorded, "recorder progress", o);
-        recorded = progress_msg.header().sequence() + 1;
+        while (progress.take(progress_msg)) {
+          recorded = std::max(recorded, progress_msg.header().sequence() + 1);
+          deadline = Clock::now() + std::chrono::duration<double>(o.step_timeout_s);
+        }
+        if (recorded >= upto) {
+          break;
+        }
+        if (o.stop != nullptr && o.stop->load()) {
+          throw RuntimeError("simulator: stopped while waiting for the recorder");
+        }
+        if (Clock::now() > deadline) {
+          throw RuntimeError("simulator: the recorder has written " + std::to_string(recorded) +
+                             " steps and reported nothing for " + std::to_string(o.step_timeout_s) +
+                             " s (is it still running?)");
+        }
+        progress.waitForData(0.05);
       }
     };
     for (std::size_t k = 0; k < total; ++k) {
@@ -449,16 +495,15 @@ nlohmann::json runSimulator(const Scenario& s, const Options& o) {
       publishInputs(k);
       const double published = dds::monotonicSeconds();
       for (std::size_t i = 0; i < n; ++i) {
-        takeStep(command[i], command_msg, k, "simulator: command of agent " + std::to_string(i + 1),
-                 o);
+        takeStep(command[i], command_msg, k, what_command[i], o);
         round_trip[i].add(1e6 * (dds::monotonicSeconds() - published));
         command_latency[i].add(ageUs(command_msg.header()));
         torques[i] = readTorque(i, k);
       }
       plant.endStep(torques);
       publishStatus(k);
-      if (k + 1 >= kRecorderWindow) {
-        awaitRecorder(k + 1 - kRecorderWindow);
+      if (k + 1 >= window) {
+        awaitRecorder(k + 1 - window);
       }
     }
     awaitRecorder(total);
@@ -631,6 +676,14 @@ nlohmann::json runAgent(const Scenario& s, const Options& o, std::size_t i) {
   dds::SampleStats state_latency(total);  // state written by the simulator -> taken here [us]
   if (o.mode == Mode::kLockstep) {
     std::atomic<std::size_t> next{0};  // the step to compute
+    // Error contexts, built once: a step allocates nothing for them.
+    const std::string what_state = me + ": state";
+    const std::string what_wrench = me + ": external wrench";
+    const std::string what_desired = me + ": desired object";
+    std::vector<std::string> what_neighbour;
+    for (std::size_t j : side.neighbours()) {
+      what_neighbour.push_back(me + ": reference of agent " + std::to_string(j + 1));
+    }
     bool have_state = false, have_wrench = false, have_desired = desired.empty();
     // Computes step `next` if all its inputs are there; false when something is missing.
     auto advance = [&]() {
@@ -638,10 +691,10 @@ nlohmann::json runAgent(const Scenario& s, const Options& o, std::size_t i) {
       if (k >= total) {
         return false;
       }
-      have_state = have_state || tryTakeStep(state, state_msg, k, me + ": state");
-      have_wrench = have_wrench || tryTakeStep(wrench, wrench_msg, k, me + ": external wrench");
+      have_state = have_state || tryTakeStep(state, state_msg, k, what_state);
+      have_wrench = have_wrench || tryTakeStep(wrench, wrench_msg, k, what_wrench);
       if (!desired.empty() && !have_desired) {
-        have_desired = tryTakeStep(desired[0], desired_msg, k, me + ": desired object");
+        have_desired = tryTakeStep(desired[0], desired_msg, k, what_desired);
       }
       if (!have_state || !have_wrench || !have_desired) {
         return false;
@@ -650,7 +703,7 @@ nlohmann::json runAgent(const Scenario& s, const Options& o, std::size_t i) {
       for (std::size_t c = 0; c < neighbours.size(); ++c) {
         const std::size_t j = side.neighbours()[c];
         while (k > 0 && newest[c] < static_cast<std::int64_t>(k) - 1) {
-          const std::string what = me + ": reference of agent " + std::to_string(j + 1);
+          const std::string& what = what_neighbour[c];
           if (!tryTakeStep(neighbours[c], neighbour_msg, static_cast<std::size_t>(newest[c] + 1),
                            what)) {
             return false;
@@ -665,13 +718,13 @@ nlohmann::json runAgent(const Scenario& s, const Options& o, std::size_t i) {
       state_latency.add(ageUs(state_msg.header()));
       if (!desired.empty()) {
         desired_object = fromMsg(desired_msg.object());
-        requireFinite(dds::isFinite(desired_object), me + ": desired object", k);
+        requireFinite(dds::isFinite(desired_object), what_desired, k);
       }
       const AgentMeasurement m = measurementOf(state_msg);
       requireFinite(dds::isFinite(m.tip) && m.q_rad.allFinite() && m.qdot_rad_s.allFinite(),
-                    me + ": state", k);
+                    what_state, k);
       const Wrench h = fromMsg(wrench_msg.wrench());
-      requireFinite(h.allFinite(), me + ": external wrench", k);
+      requireFinite(h.allFinite(), what_wrench, k);
       const AgentStepOutput<3>& out = side.step(stepTime(s, k), m, desired_object, h, record);
       safe_steps += out.status == AgentStepStatus::kOk ? 0 : 1;
       have_state = have_wrench = false;
@@ -680,7 +733,7 @@ nlohmann::json runAgent(const Scenario& s, const Options& o, std::size_t i) {
       publish(k, m, out.joint_torque, out.status == AgentStepStatus::kOk ? 0u : 1u);
       return true;
     };
-    EventPump pump(advance);
+    EventPump pump(advance, [&] { return next >= total; });
     pump.listenTo(state);
     pump.listenTo(wrench);
     if (!desired.empty()) {
@@ -689,8 +742,7 @@ nlohmann::json runAgent(const Scenario& s, const Options& o, std::size_t i) {
     for (auto& r : neighbours) {
       pump.listenTo(r);
     }
-    pump.runUntil([&] { return next >= total; }, [&] { return static_cast<std::uint64_t>(next); },
-                  me, o);
+    pump.runUntil([&] { return static_cast<std::uint64_t>(next); }, me, o);
     pump.close();
   } else {
     // Real time: a periodic thread, phase-locked a little after the simulator's publication.
@@ -860,10 +912,20 @@ nlohmann::json runRecorder(const Scenario& s, const Options& o) {
   std::size_t written = 0;
   std::uint64_t stale_commands = 0;
   if (o.mode == Mode::kLockstep) {
-    // Event driven, as the agents: a row as soon as its last sample arrives.
+    // Polled from this thread, never from a delivering one: with intraprocess delivery that
+    // would be the simulator's, and writing rows there would put the CSV on its critical path.
+    // The simulator runs up to a window ahead; progress goes back every quarter of it.
+    const std::uint64_t progress_stride = std::max<std::uint64_t>(1, recorderWindow(o) / 4);
     std::atomic<std::size_t> next{0};
     bool have_status = false;
     std::vector<bool> have_state(n, false), have_reference(n, false), have_command(n, false);
+    std::vector<std::string> what_state, what_reference, what_command;  // built once
+    for (std::size_t i = 0; i < n; ++i) {
+      const std::string who = "recorder: agent " + std::to_string(i + 1);
+      what_state.push_back(who + " state");
+      what_reference.push_back(who + " reference");
+      what_command.push_back(who + " command");
+    }
     auto advance = [&]() {
       const std::size_t k = next;
       if (k >= total) {
@@ -872,15 +934,14 @@ nlohmann::json runRecorder(const Scenario& s, const Options& o) {
       have_status = have_status || tryTakeStep(status, status_msg, k, "recorder: plant status");
       bool complete = have_status;
       for (std::size_t i = 0; i < n; ++i) {
-        const std::string who = "recorder: agent " + std::to_string(i + 1);
         if (!have_state[i]) {
-          have_state[i] = tryTakeStep(state[i], state_msgs[i], k, who + " state");
+          have_state[i] = tryTakeStep(state[i], state_msgs[i], k, what_state[i]);
         }
         if (!have_reference[i]) {
-          have_reference[i] = tryTakeStep(reference[i], reference_msgs[i], k, who + " reference");
+          have_reference[i] = tryTakeStep(reference[i], reference_msgs[i], k, what_reference[i]);
         }
         if (!have_command[i]) {
-          have_command[i] = tryTakeStep(command[i], command_msgs[i], k, who + " command");
+          have_command[i] = tryTakeStep(command[i], command_msgs[i], k, what_command[i]);
         }
         complete = complete && have_state[i] && have_reference[i] && have_command[i];
       }
@@ -896,19 +957,14 @@ nlohmann::json runRecorder(const Scenario& s, const Options& o) {
       recorder.record(record);
       ++written;
       next = k + 1;
-      stamp(progress_msg.header(), 0, k, record.time_s, msg::FRAME_WORLD);
-      progress.write(progress_msg);
+      if ((k + 1) % progress_stride == 0 || k + 1 == total) {
+        stamp(progress_msg.header(), 0, k, record.time_s, msg::FRAME_WORLD);
+        progress.write(progress_msg);
+      }
       return true;
     };
-    EventPump pump(advance);
-    pump.listenTo(status);
-    for (std::size_t i = 0; i < n; ++i) {
-      pump.listenTo(state[i]);
-      pump.listenTo(reference[i]);
-      pump.listenTo(command[i]);
-    }
-    pump.runUntil([&] { return next >= total; }, [&] { return static_cast<std::uint64_t>(next); },
-                  "recorder", o);
+    EventPump pump(advance, [&] { return next >= total; });
+    pump.runUntil([&] { return static_cast<std::uint64_t>(next); }, "recorder", o, 0.001);
     pump.close();
   } else {
     // Real time: a row per plant status that arrives, with the newest agent samples; samples
