@@ -126,25 +126,6 @@ bool tryTakeStep(Reader<PubSub>& reader, typename PubSub::type& sample, std::uin
   return false;
 }
 
-/// tryTakeStep, waiting: a silent writer is a timeout.
-template <typename PubSub>
-void takeStep(Reader<PubSub>& reader, typename PubSub::type& sample, std::uint64_t k,
-              const std::string& what, const Options& o) {
-  const auto deadline = Clock::now() + std::chrono::duration<double>(o.step_timeout_s);
-  while (!tryTakeStep(reader, sample, k, what)) {
-    if (o.stop != nullptr && o.stop->load()) {
-      throw RuntimeError(what + ": stopped");
-    }
-    if (Clock::now() > deadline) {
-      std::ostringstream m;
-      m << what << ": nothing for step " << k << " within " << o.step_timeout_s
-        << " s (is its publisher still running?)";
-      throw RuntimeError(m.str());
-    }
-    reader.waitForData(0.05);
-  }
-}
-
 /// Runs a node's lockstep steps in whichever thread delivers their last input (with
 /// intraprocess delivery, the writer's own, so a step passes without a context switch). One
 /// pump at a time; a delivery that finds it busy leaves a note to look again, so no input is
@@ -178,8 +159,9 @@ class EventPump {
   /// failure, a stop or `step_timeout_s` without progress. Throws RuntimeError with the
   /// failure. Only the end and a failure wake this thread: a wake-up per step would cost a
   /// context switch per step.
-  void runUntil(const std::function<std::uint64_t()>& progress, const std::string& who,
-                const Options& o, double poll_s = 0.005) {
+  void runUntil(const std::function<std::uint64_t()>& progress,
+                const std::function<std::string()>& waiting_for, const Options& o,
+                double poll_s = 0.005) {
     std::uint64_t seen = progress();
     auto last = Clock::now();
     for (;;) {
@@ -204,11 +186,11 @@ class EventPump {
         seen = now;
         last = Clock::now();
       } else if (seconds(Clock::now() - last) > o.step_timeout_s) {
-        throw RuntimeError(who + ": no input for step " + std::to_string(now) + " within " +
-                           std::to_string(o.step_timeout_s) + " s (is its peer still running?)");
+        throw RuntimeError(waiting_for() + ": nothing came within " +
+                           std::to_string(o.step_timeout_s) + " s (is it still running?)");
       }
       if (o.stop != nullptr && o.stop->load()) {
-        throw RuntimeError(who + ": stopped");
+        throw RuntimeError(waiting_for() + ": stopped");
       }
     }
   }
@@ -409,16 +391,17 @@ nlohmann::json runSimulator(const Scenario& s, const Options& o) {
   for (std::size_t i = 0; i < n; ++i) {
     what_command.push_back("simulator: command of agent " + std::to_string(i + 1));
   }
-  auto readTorque = [&](std::size_t i, std::uint64_t k) {
+  auto readTorque = [&](std::size_t i, const msg::JointTorqueCommandMsg& received,
+                        std::uint64_t k) {
     const std::string& what = what_command[i];
-    if (command_msg.joint_count() != 3) {
+    if (received.joint_count() != 3) {
       requireFinite(
-          false,
-          what + " (joint_count " + std::to_string(command_msg.joint_count()) + ", expected 3)", k);
+          false, what + " (joint_count " + std::to_string(received.joint_count()) + ", expected 3)",
+          k);
     }
     Vec3 tau;
     for (int j = 0; j < 3; ++j) {
-      tau(j) = command_msg.torque()[static_cast<std::size_t>(j)];
+      tau(j) = received.torque()[static_cast<std::size_t>(j)];
     }
     requireFinite(tau.allFinite(), what, k);
     return tau;
@@ -464,49 +447,78 @@ nlohmann::json runSimulator(const Scenario& s, const Options& o) {
     command_latency.emplace_back(total);
   }
   if (o.mode == Mode::kLockstep) {
-    std::uint64_t recorded = 0;  // steps the recorder has written
+    // Event driven, as the agents: step k's end runs in the thread that delivers its last
+    // command (the agent's own with intraprocess delivery), so no thread of the simulator
+    // wakes per step. The simulator runs at most `window` steps ahead of the recorder.
     const std::uint64_t window = recorderWindow(o);
-    auto awaitRecorder = [&](std::uint64_t upto) {
-      auto deadline = Clock::now() + std::chrono::duration<double>(o.step_timeout_s);
-      while (recorded < upto) {
-        while (progress.take(progress_msg)) {
-          recorded = std::max(recorded, progress_msg.header().sequence() + 1);
-          deadline = Clock::now() + std::chrono::duration<double>(o.step_timeout_s);
-        }
-        if (recorded >= upto) {
-          break;
-        }
-        if (o.stop != nullptr && o.stop->load()) {
-          throw RuntimeError("simulator: stopped while waiting for the recorder");
-        }
-        if (Clock::now() > deadline) {
-          throw RuntimeError("simulator: the recorder has written " + std::to_string(recorded) +
-                             " steps and reported nothing for " + std::to_string(o.step_timeout_s) +
-                             " s (is it still running?)");
-        }
-        progress.waitForData(0.05);
+    std::atomic<std::uint64_t> next{0};      // the step whose commands are awaited
+    std::atomic<std::uint64_t> recorded{0};  // steps the recorder has written
+    bool started = false;
+    std::vector<bool> have_command(n, false);
+    std::vector<msg::JointTorqueCommandMsg> command_msgs(n);
+    double published = 0.0;
+    auto advance = [&]() {
+      while (progress.take(progress_msg)) {
+        recorded = std::max(recorded.load(), progress_msg.header().sequence() + 1);
       }
-    };
-    for (std::size_t k = 0; k < total; ++k) {
-      if (o.stop != nullptr && o.stop->load()) {
-        throw RuntimeError("simulator: stopped at step " + std::to_string(k));
+      if (!started) {
+        started = true;
+        plant.beginStep(0);
+        publishInputs(0);
+        published = dds::monotonicSeconds();
+        return true;
       }
-      plant.beginStep(k);
-      publishInputs(k);
-      const double published = dds::monotonicSeconds();
+      const std::uint64_t k = next;
+      if (k >= total) {
+        return false;
+      }
+      bool all = true;
       for (std::size_t i = 0; i < n; ++i) {
-        takeStep(command[i], command_msg, k, what_command[i], o);
-        round_trip[i].add(1e6 * (dds::monotonicSeconds() - published));
-        command_latency[i].add(ageUs(command_msg.header()));
-        torques[i] = readTorque(i, k);
+        if (!have_command[i]) {
+          have_command[i] = tryTakeStep(command[i], command_msgs[i], k, what_command[i]);
+          if (have_command[i]) {
+            round_trip[i].add(1e6 * (dds::monotonicSeconds() - published));
+            command_latency[i].add(ageUs(command_msgs[i].header()));
+          }
+        }
+        all = all && have_command[i];
+      }
+      if (!all || (k + 1 >= window && recorded < k + 1 - window)) {
+        return false;
+      }
+      for (std::size_t i = 0; i < n; ++i) {
+        torques[i] = readTorque(i, command_msgs[i], k);
+        have_command[i] = false;
       }
       plant.endStep(torques);
       publishStatus(k);
-      if (k + 1 >= window) {
-        awaitRecorder(k + 1 - window);
+      next = k + 1;
+      if (k + 1 < total) {
+        plant.beginStep(k + 1);
+        publishInputs(k + 1);
+        published = dds::monotonicSeconds();
       }
+      return true;
+    };
+    EventPump pump(advance, [&] { return next >= total && recorded >= total; });
+    for (auto& c : command) {
+      pump.listenTo(c);
     }
-    awaitRecorder(total);
+    pump.listenTo(progress);
+    pump.runUntil([&] { return next.load() + recorded; },
+                  [&] {
+                    const std::uint64_t k = next;
+                    std::string m = "simulator: at step " + std::to_string(k) + ", waiting for ";
+                    for (std::size_t i = 0; i < n; ++i) {
+                      if (k < total && !have_command[i]) {
+                        m += "the command of agent " + std::to_string(i + 1) + ", ";
+                      }
+                    }
+                    return m + "the recorder (it has written " + std::to_string(recorded.load()) +
+                           " steps)";
+                  },
+                  o);
+    pump.close();
   } else {
     // Real time: step k starts at t0 + k dt on the wall clock. The torques held over step k
     // are the newest commands at its end; a command older than the stale limit is replaced by
@@ -536,7 +548,7 @@ nlohmann::json runSimulator(const Scenario& s, const Options& o) {
         bool all = true;
         for (std::size_t i = 0; i < n; ++i) {
           while (command[i].take(command_msg)) {
-            torques[i] = readTorque(i, k);
+            torques[i] = readTorque(i, command_msg, k);
             newest[i] = static_cast<std::int64_t>(command_msg.for_sequence());
             if (newest[i] == static_cast<std::int64_t>(k)) {
               round_trip[i].add(1e6 * (dds::monotonicSeconds() - wait_from));
@@ -742,7 +754,9 @@ nlohmann::json runAgent(const Scenario& s, const Options& o, std::size_t i) {
     for (auto& r : neighbours) {
       pump.listenTo(r);
     }
-    pump.runUntil([&] { return static_cast<std::uint64_t>(next); }, me, o);
+    pump.runUntil([&] { return static_cast<std::uint64_t>(next); },
+                  [&] { return me + ": waiting for its inputs of step " + std::to_string(next); },
+                  o);
     pump.close();
   } else {
     // Real time: a periodic thread, phase-locked a little after the simulator's publication.
@@ -964,7 +978,10 @@ nlohmann::json runRecorder(const Scenario& s, const Options& o) {
       return true;
     };
     EventPump pump(advance, [&] { return next >= total; });
-    pump.runUntil([&] { return static_cast<std::uint64_t>(next); }, "recorder", o, 0.001);
+    pump.runUntil(
+        [&] { return static_cast<std::uint64_t>(next); },
+        [&] { return "recorder: waiting for the samples of step " + std::to_string(next); }, o,
+        0.001);
     pump.close();
   } else {
     // Real time: a row per plant status that arrives, with the newest agent samples; samples
