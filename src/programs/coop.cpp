@@ -20,55 +20,12 @@
 #include "coop/core/scenario/scenario.hpp"
 #include "coop/core/scenario/yaml_reader.hpp"
 #include "node_cli.hpp"
+#include "progress.hpp"
 #include "runtime.hpp"
 
 namespace {
 
 using Clock = std::chrono::steady_clock;
-
-// A one-line progress report on a terminal, a line per 10 % otherwise (logs stay short).
-class Progress {
- public:
-  Progress(std::string name, double duration_s, bool quiet)
-      : name_(std::move(name)),
-        duration_(duration_s),
-        quiet_(quiet),
-        tty_(isatty(STDERR_FILENO) != 0),
-        start_(Clock::now()),
-        last_(start_) {}
-
-  void update(double t_s) {
-    if (quiet_) {
-      return;
-    }
-    const auto now = Clock::now();
-    const int decile = static_cast<int>(10.0 * t_s / duration_);
-    const bool due = tty_ ? now - last_ > std::chrono::milliseconds(200) : decile > last_decile_;
-    if (!due) {
-      return;
-    }
-    last_ = now;
-    last_decile_ = decile;
-    const double wall = std::chrono::duration<double>(now - start_).count();
-    std::fprintf(stderr, "%s[%s] t = %6.2f / %.2f s (%3.0f %%), %.1fx real time%s",
-                 tty_ ? "\r" : "", name_.c_str(), t_s, duration_, 100.0 * t_s / duration_,
-                 wall > 0 ? t_s / wall : 0.0, tty_ ? "" : "\n");
-    std::fflush(stderr);
-  }
-  void done() {
-    if (!quiet_ && tty_) {
-      std::fprintf(stderr, "\n");
-    }
-  }
-
- private:
-  std::string name_;
-  double duration_;
-  bool quiet_;
-  bool tty_;
-  Clock::time_point start_, last_;
-  int last_decile_ = -1;
-};
 
 struct RunResult {
   std::string name;
@@ -77,7 +34,7 @@ struct RunResult {
 };
 
 RunResult runOne(const coop::Scenario& scenario, const std::string& folder, bool quiet) {
-  Progress progress(scenario.name, scenario.duration_s, quiet);
+  coop::programs::Progress progress(scenario.name, scenario.duration_s, quiet);
   nlohmann::json summary =
       coop::runScenario(scenario, folder, [&progress](double t) { progress.update(t); });
   progress.done();
@@ -268,7 +225,10 @@ int launch(const coop::runtime::NodeCli& cli, std::string out, bool in_process) 
   const std::set<std::string> segments_before = sharedMemorySegments();
   int rc = 0;
   if (in_process) {
+    coop::programs::Progress progress(scenario.name, scenario.duration_s, false);
+    options.on_recorded = [&progress](double t_s) { progress.update(t_s); };
     coop::runtime::runInOneProcess(scenario, options);
+    progress.done();
   } else {
     rc = launchProcesses(scenario, cli, out);
   }
@@ -338,7 +298,37 @@ int main(int argc, char** argv) {
   launch_cmd->add_flag("--in-process", in_process,
                        "Every participant as a thread of this process (intraprocess delivery)");
 
+  std::vector<std::string> summary_folders;
+  CLI::App* summary_cmd = app.add_subcommand(
+      "summary",
+      "Print the comparison table of finished run folders (of `coop run` or `coop launch`) from "
+      "their summary.json.");
+  summary_cmd->add_option("folder", summary_folders, "Run folders")
+      ->required()
+      ->check(CLI::ExistingDirectory);
+
   CLI11_PARSE(app, argc, argv);
+
+  if (summary_cmd->parsed()) {
+    return coop::runtime::reportErrors("coop", [&] {
+      std::vector<RunResult> results;
+      for (const std::string& folder : summary_folders) {
+        const std::string path = folder + "/summary.json";
+        std::ifstream in(path);
+        if (!in) {
+          throw std::runtime_error(path + ": missing (not a finished run folder)");
+        }
+        nlohmann::json summary;
+        try {
+          summary = nlohmann::json::parse(in);
+          results.push_back({summary.at("scenario").get<std::string>(), folder, summary});
+        } catch (const nlohmann::json::exception& e) {
+          throw std::runtime_error(path + ": not a run summary (" + e.what() + ")");
+        }
+      }
+      printTable(results);
+    });
+  }
 
   if (launch_cmd->parsed()) {
     coop::runtime::installStopHandlers();

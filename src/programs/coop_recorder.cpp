@@ -1,5 +1,6 @@
 // coop_recorder: subscribes to every topic and writes the run folder.
 #include "node_cli.hpp"
+#include "progress.hpp"
 
 int main(int argc, char** argv) {
   using namespace coop::runtime;
@@ -10,6 +11,8 @@ int main(int argc, char** argv) {
   cli.add(app);
   std::string out;
   app.add_option("--out", out, "Run folder")->required();
+  bool quiet = false;
+  app.add_flag("--quiet", quiet, "No progress line");
   CLI11_PARSE(app, argc, argv);
   installStopHandlers();
   return reportErrors("coop_recorder", [&] {
@@ -17,6 +20,9 @@ int main(int argc, char** argv) {
     o.stop = &stopFlag();
     o.out_dir = out;
     const coop::Scenario s = coop::loadScenario(o.scenario_path, o.overrides);
+    coop::programs::Progress progress(s.name, s.duration_s, quiet);
+    o.on_recorded = [&progress](double t_s) { progress.update(t_s); };
     runRecorder(s, o);
+    progress.done();
   });
 }

@@ -970,6 +970,9 @@ nlohmann::json runRecorder(const Scenario& s, const Options& o) {
       have_status = false;
       recorder.record(record);
       ++written;
+      if (o.on_recorded) {
+        o.on_recorded(record.time_s);
+      }
       next = k + 1;
       if ((k + 1) % progress_stride == 0 || k + 1 == total) {
         stamp(progress_msg.header(), 0, k, record.time_s, msg::FRAME_WORLD);
@@ -1024,6 +1027,9 @@ nlohmann::json runRecorder(const Scenario& s, const Options& o) {
       if (complete) {
         recorder.record(record);
         ++written;
+        if (o.on_recorded) {
+          o.on_recorded(record.time_s);
+        }
       }
       if (k + 1 >= total) {
         break;

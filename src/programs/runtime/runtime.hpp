@@ -33,6 +33,8 @@ struct Options {
   std::string out_dir;          // recorder: the run folder
   std::string stats_file;       // if set, the node writes its timing statistics there (JSON)
   const std::atomic<bool>* stop = nullptr;  // set by a signal handler: end cleanly
+  /// Recorder: called with each recorded step's time [s], from the recorder's thread.
+  std::function<void(double)> on_recorded;
 };
 
 /// A node failed in a way the user must see (peer missing, timeout, bad sample on the wire).
