@@ -85,8 +85,20 @@ TEST_P(ShippedProfile, LoadsAndCarriesASample) {
 }
 
 INSTANTIATE_TEST_SUITE_P(All, ShippedProfile,
-                         ::testing::Values("shm_best_effort", "reliable", "strict_deadline",
-                                           "udp_loopback"));
+                         ::testing::Values("shm_best_effort", "reliable", "lockstep_best_effort",
+                                           "strict_deadline", "udp_loopback"));
+
+// The container sets address the compose network's hosts: they load here and carry samples
+// only between the network namespaces of tests/docker (a participant here would send to
+// 172.28.0.0/24 through this machine's own interfaces).
+TEST(Profiles, ContainerSetsLoad) {
+  const std::string file = std::string(COOP_SOURCE_DIR) + "/profiles/containers.xml";
+  ASSERT_NO_THROW(loadProfileSet({file, "container_udp"}));
+  ASSERT_NO_THROW(loadProfileSet({file, "container_udp_best_effort"}));
+  EXPECT_TRUE(summarizeProfileSet({file, "container_udp"}).reliable);
+  EXPECT_EQ(summarizeProfileSet({file, "container_udp"}).history_depth, 512);
+  EXPECT_NEAR(summarizeProfileSet({file, "container_udp_best_effort"}).deadline_s, 0.005, 1e-12);
+}
 
 TEST(Profiles, SummariesMatchTheirIntent) {
   loadProfileSet({kProfiles, "shm_best_effort"});

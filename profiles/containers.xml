@@ -1,0 +1,116 @@
+<?xml version="1.0" encoding="UTF-8"?>
+<!--
+  Profiles for participants on separate hosts that share no memory: the containers of
+  docker/docker-compose.yml on their bridge network (and the network namespaces of
+  tests/docker/test_compose_netns.py, which stand in for them here). UDPv4 only, unicast only.
+
+  Discovery: every participant sends its announcements to the initial peers, the fixed addresses
+  docker-compose.yml gives its services (simulator .10, agents .11-.14, recorder .20 on
+  172.28.0.0/24). A locator with no address and no port (<locator/>) makes Fast DDS listen on
+  the host's own addresses at the well-known ports and, being an explicit list, creates no
+  multicast locator: no multicast traffic at all (Fast DDS 2.x, "Disabling multicast").
+  Each container runs one participant (participant id 0), so the default range of four ports
+  per peer address is enough.
+
+  Sets:
+    container_udp              lockstep (the compose default): reliable, no deadline, as
+                               'reliable' in coop.xml.
+    container_udp_best_effort  real time: best effort, newest sample only, 5 ms deadline, as
+                               'shm_best_effort' in coop.xml.
+-->
+<profiles xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
+  <transport_descriptors>
+    <transport_descriptor>
+      <transport_id>coop_udp_hosts</transport_id>
+      <type>UDPv4</type>
+    </transport_descriptor>
+  </transport_descriptors>
+
+  <!-- container_udp ======================================================================== -->
+  <participant profile_name="container_udp">
+    <rtps>
+      <builtin>
+        <metatrafficUnicastLocatorList><locator/></metatrafficUnicastLocatorList>
+        <initialPeersList>
+          <locator><udpv4><address>172.28.0.10</address></udpv4></locator>
+          <locator><udpv4><address>172.28.0.11</address></udpv4></locator>
+          <locator><udpv4><address>172.28.0.12</address></udpv4></locator>
+          <locator><udpv4><address>172.28.0.13</address></udpv4></locator>
+          <locator><udpv4><address>172.28.0.14</address></udpv4></locator>
+          <locator><udpv4><address>172.28.0.20</address></udpv4></locator>
+        </initialPeersList>
+      </builtin>
+      <defaultUnicastLocatorList><locator/></defaultUnicastLocatorList>
+      <userTransports>
+        <transport_id>coop_udp_hosts</transport_id>
+      </userTransports>
+      <useBuiltinTransports>false</useBuiltinTransports>
+    </rtps>
+  </participant>
+  <data_writer profile_name="container_udp.writer">
+    <topic>
+      <!-- The simulator runs up to depth / 2 steps ahead of the recorder (runtime.cpp,
+           recorderWindow). -->
+      <historyQos><kind>KEEP_LAST</kind><depth>512</depth></historyQos>
+    </topic>
+    <qos>
+      <reliability><kind>RELIABLE</kind></reliability>
+      <durability><kind>VOLATILE</kind></durability>
+      <data_sharing><kind>OFF</kind></data_sharing>
+    </qos>
+  </data_writer>
+  <data_reader profile_name="container_udp.reader">
+    <topic>
+      <historyQos><kind>KEEP_LAST</kind><depth>512</depth></historyQos>
+    </topic>
+    <qos>
+      <reliability><kind>RELIABLE</kind></reliability>
+      <durability><kind>VOLATILE</kind></durability>
+      <data_sharing><kind>OFF</kind></data_sharing>
+    </qos>
+  </data_reader>
+
+  <!-- container_udp_best_effort ============================================================ -->
+  <participant profile_name="container_udp_best_effort">
+    <rtps>
+      <builtin>
+        <metatrafficUnicastLocatorList><locator/></metatrafficUnicastLocatorList>
+        <initialPeersList>
+          <locator><udpv4><address>172.28.0.10</address></udpv4></locator>
+          <locator><udpv4><address>172.28.0.11</address></udpv4></locator>
+          <locator><udpv4><address>172.28.0.12</address></udpv4></locator>
+          <locator><udpv4><address>172.28.0.13</address></udpv4></locator>
+          <locator><udpv4><address>172.28.0.14</address></udpv4></locator>
+          <locator><udpv4><address>172.28.0.20</address></udpv4></locator>
+        </initialPeersList>
+      </builtin>
+      <defaultUnicastLocatorList><locator/></defaultUnicastLocatorList>
+      <userTransports>
+        <transport_id>coop_udp_hosts</transport_id>
+      </userTransports>
+      <useBuiltinTransports>false</useBuiltinTransports>
+    </rtps>
+  </participant>
+  <data_writer profile_name="container_udp_best_effort.writer">
+    <topic>
+      <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
+    </topic>
+    <qos>
+      <reliability><kind>BEST_EFFORT</kind></reliability>
+      <durability><kind>VOLATILE</kind></durability>
+      <deadline><period><sec>0</sec><nanosec>5000000</nanosec></period></deadline>
+      <data_sharing><kind>OFF</kind></data_sharing>
+    </qos>
+  </data_writer>
+  <data_reader profile_name="container_udp_best_effort.reader">
+    <topic>
+      <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
+    </topic>
+    <qos>
+      <reliability><kind>BEST_EFFORT</kind></reliability>
+      <durability><kind>VOLATILE</kind></durability>
+      <deadline><period><sec>0</sec><nanosec>5000000</nanosec></period></deadline>
+      <data_sharing><kind>OFF</kind></data_sharing>
+    </qos>
+  </data_reader>
+</profiles>

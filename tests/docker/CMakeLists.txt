@@ -1,0 +1,12 @@
+# The compose scenario: both compose files are valid for Debian's docker-compose, and the
+# services of docker-compose.yml run as separate hosts (network namespaces, no Docker engine).
+foreach(compose docker-compose.yml docker-compose.shm.yml)
+  add_test(NAME DockerCompose.Validates/${compose}
+           COMMAND docker-compose -f ${PROJECT_SOURCE_DIR}/docker/${compose} config -q)
+  set_tests_properties(DockerCompose.Validates/${compose} PROPERTIES LABELS docker)
+endforeach()
+add_test(NAME DockerCompose.ServicesRunAsSeparateHostsAndMatchTheInProcessRun
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_compose_netns.py
+                 --build-dir ${PROJECT_BINARY_DIR})
+set_tests_properties(DockerCompose.ServicesRunAsSeparateHostsAndMatchTheInProcessRun
+                     PROPERTIES LABELS "docker;slow" RUN_SERIAL TRUE TIMEOUT 300)
