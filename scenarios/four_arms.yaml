@@ -101,3 +101,12 @@ communication_delay:           # no inter-agent channel in this case
   amplitude_s: 0.0
   period_range_s: [1.0, 3.0]
   seed: 1
+
+realtime:                       # `coop launch --mode realtime` only (README, Real-time mode)
+  agent_phase: 0.2              # agents run 0.2 periods after the first state arrived: each
+                                # period's sample is in by then
+  answer_window: 0.8            # the simulator integrates with the commands that arrived within
+                                # 0.8 periods of its publication, older ones held
+  stale_periods: 3              # an input older than 3 periods triggers the safe action
+  simulator_priority: 80        # SCHED_FIFO; the simulator sets the pace
+  agent_priority: 70

@@ -86,6 +86,9 @@ def pooled(summaries, key):
     return {q: max(s[key][q] for s in summaries) for q in ("p50", "p99", "max")}
 
 
+LOCKSTEP_PROFILES = ("reliable", "lockstep_best_effort")
+
+
 def main():
     p = argparse.ArgumentParser(description=__doc__,
                                 formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -98,40 +101,40 @@ def main():
         p.error("--seconds must be positive")
     os.makedirs(args.out, exist_ok=True)
     samples = int(args.seconds * 1000)
-    r = {"date": time.strftime("%Y-%m-%d %H:%M:%S"), "seconds": args.seconds}
-
-    print("bench_dds: raw ping-pong (reliable, one process / two processes) ...", flush=True)
-    r["raw_one_process"] = pingpong("reliable", False, 101, samples)
-    r["raw_two_processes"] = pingpong("reliable", True, 102, samples)
+    r = {"date": time.strftime("%Y-%m-%d %H:%M:%S"), "seconds": args.seconds, "raw": {},
+         "lockstep": {}}
+    domain = 101
+    for profile in LOCKSTEP_PROFILES:
+        for processes in (False, True):
+            where = "processes" if processes else "threads"
+            print(f"bench_dds: raw ping-pong, {profile}, {where} ...", flush=True)
+            r["raw"][f"{profile}/{where}"] = pingpong(profile, processes, domain, samples)
+            domain += 1
     print("bench_dds: keyed topic against a topic per agent (shm_best_effort, two processes) ...",
           flush=True)
-    r["unkeyed_data_sharing_two_processes"] = pingpong("shm_best_effort", True, 108, samples)
-    r["keyed_two_processes"] = pingpong("shm_best_effort", True, 109, samples, keyed=True)
-    print("bench_dds: lockstep, threads of one process ...", flush=True)
-    one = launch(os.path.join(args.out, "lockstep_threads"), 103, args.seconds, in_process=True)
-    print("bench_dds: lockstep, a process per participant ...", flush=True)
-    many = launch(os.path.join(args.out, "lockstep_processes"), 104, args.seconds)
-    print("bench_dds: best-effort lockstep, threads and processes ...", flush=True)
-    fast_one = launch(os.path.join(args.out, "lockstep_be_threads"), 106, args.seconds,
-                      in_process=True, profile="lockstep_best_effort")
-    fast_many = launch(os.path.join(args.out, "lockstep_be_processes"), 107, args.seconds,
-                       profile="lockstep_best_effort")
-    r["lockstep_best_effort_rtf"] = {
-        "threads": fast_one["runtime"]["simulator"]["real_time_factor"],
-        "processes": fast_many["runtime"]["simulator"]["real_time_factor"]}
+    r["unkeyed_data_sharing_two_processes"] = pingpong("shm_best_effort", True, domain, samples)
+    r["keyed_two_processes"] = pingpong("shm_best_effort", True, domain + 1, samples, keyed=True)
+    domain += 2
+    for profile in LOCKSTEP_PROFILES:
+        for processes in (False, True):
+            where = "processes" if processes else "threads"
+            print(f"bench_dds: lockstep, {profile}, {where} ...", flush=True)
+            s = launch(os.path.join(args.out, f"lockstep_{profile}_{where}"), domain,
+                       args.seconds, in_process=not processes, profile=profile)
+            domain += 1
+            runtime = s["runtime"]
+            r["lockstep"][f"{profile}/{where}"] = {
+                "real_time_factor": runtime["simulator"]["real_time_factor"],
+                "state_one_way_us": pooled(runtime["agents"], "state_one_way_us"),
+                "command_one_way_us": {
+                    q: max(c[q] for c in runtime["simulator"]["command_one_way_us"])
+                    for q in ("p50", "p99", "max")},
+            }
     print("bench_dds: real time, a process per participant ...", flush=True)
-    rt = launch(os.path.join(args.out, "realtime_processes"), 105, args.seconds, mode="realtime")
+    rt = launch(os.path.join(args.out, "realtime_processes"), domain, args.seconds,
+                mode="realtime")
     print("bench_dds: cyclictest ...", flush=True)
     r["cyclictest_us"] = cyclictest(args.seconds)
-
-    for name, s in (("lockstep_threads", one), ("lockstep_processes", many)):
-        runtime = s["runtime"]
-        r[name] = {
-            "real_time_factor": runtime["simulator"]["real_time_factor"],
-            "state_one_way_us": pooled(runtime["agents"], "state_one_way_us"),
-            "command_one_way_us": {q: max(c[q] for c in runtime["simulator"]["command_one_way_us"])
-                                   for q in ("p50", "p99", "max")},
-        }
     r["realtime_processes"] = {
         "simulator_jitter_us": rt["runtime"]["simulator"]["wake_up_jitter_us"],
         "agent_jitter_us": pooled(rt["runtime"]["agents"], "wake_up_jitter_us"),
@@ -146,15 +149,15 @@ def main():
         print(f"| {label} | {value:.1f} | {baseline:.1f} | {ratio:.2f} | {target} |")
 
     print(f"\nmeasured {r['date']}, {args.seconds:g} s per run\n")
-    print("| quantity (p50 unless noted) | project | baseline | ratio | target |")
+    print("| quantity | project | baseline | ratio | target |")
     print("| --- | --- | --- | --- | --- |")
-    for name, raw in (("lockstep_threads", "raw_one_process"),
-                      ("lockstep_processes", "raw_two_processes")):
+    for key, run_stats in r["lockstep"].items():
+        raw = r["raw"][key]
         for q in ("p50", "p99"):
-            row(f"{name}: state one-way us ({q})", r[name]["state_one_way_us"][q], r[raw][q],
-                "<= 1.2x raw ping-pong")
-            row(f"{name}: command one-way us ({q})", r[name]["command_one_way_us"][q], r[raw][q],
-                "<= 1.2x raw ping-pong")
+            row(f"lockstep {key}: state one-way us ({q})", run_stats["state_one_way_us"][q],
+                raw[q], "<= 1.2x raw")
+        row(f"lockstep {key}: command one-way us (p50)", run_stats["command_one_way_us"]["p50"],
+            raw["p50"], "<= 1.2x raw")
     for q in ("p50", "p99"):
         row(f"real time: simulator wake-up jitter us ({q})",
             r["realtime_processes"]["simulator_jitter_us"][q], r["cyclictest_us"][q],
@@ -165,14 +168,10 @@ def main():
     for q in ("p50", "p99"):
         row(f"keyed topic one-way us ({q}) vs a topic per agent (data sharing)",
             r["keyed_two_processes"][q], r["unkeyed_data_sharing_two_processes"][q], "measure")
-    print(f"| lockstep real-time factor, threads | {r['lockstep_threads']['real_time_factor']:.2f}"
-          " | | | >= 30 |")
-    print(f"| lockstep real-time factor, processes | "
-          f"{r['lockstep_processes']['real_time_factor']:.2f} | | | >= 10 |")
-    print(f"| lockstep real-time factor, threads, lockstep_best_effort | "
-          f"{r['lockstep_best_effort_rtf']['threads']:.2f} | | | >= 30 |")
-    print(f"| lockstep real-time factor, processes, lockstep_best_effort | "
-          f"{r['lockstep_best_effort_rtf']['processes']:.2f} | | | >= 10 |")
+    for key, run_stats in r["lockstep"].items():
+        target = ">= 10" if key.endswith("processes") else ">= 30"
+        print(f"| lockstep real-time factor, {key} | {run_stats['real_time_factor']:.2f} | | | "
+              f"{target} |")
     print(f"\nbench_dds: wrote {os.path.join(args.out, 'bench.json')}")
 
 

@@ -134,6 +134,17 @@ TEST(Scenario, RefusesWaypointsOutsideTheWorkspace) {
       "-0.1, 0.1) m in its frame, needing an elbow angle q3 - q2 = -1.2");
 }
 
+TEST(Scenario, RefusesRealTimeTimingThatCannotWork) {
+  expectError("window.yaml", "  answer_window: 0.8", "  answer_window: 1.5",
+              "realtime.answer_window: must be below 1");
+  expectError("phase.yaml", "  agent_phase: 0.2", "  agent_phase: 0.9",
+              "realtime.agent_phase: agents would wake at 0.9");
+  expectError("stale.yaml", "  stale_periods: 3", "  stale_periods: 0",
+              "realtime.stale_periods: must be at least 1, found 0");
+  expectError("priority.yaml", "  agent_priority: 70", "  agent_priority: 120",
+              "realtime.agent_priority: must be a SCHED_FIFO priority in 1 .. 99, found 120");
+}
+
 TEST(Scenario, RefusesAMissingFileAndAMissingArmFile) {
   try {
     loadScenario("/nonexistent/case.yaml");

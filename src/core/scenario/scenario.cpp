@@ -211,6 +211,37 @@ void checkWorkspace(const YamlNode& root, const Scenario& s) {
   }
 }
 
+void loadRealTime(const YamlNode& root, Scenario& s) {
+  const YamlNode r = root.child("realtime");
+  r.allowOnly(
+      {"agent_phase", "answer_window", "stale_periods", "simulator_priority", "agent_priority"});
+  Scenario::RealTime& rt = s.realtime;
+  rt.agent_phase = r.nonNegative("agent_phase");
+  rt.answer_window = r.positive("answer_window");
+  if (rt.answer_window >= 1.0) {
+    r.fail("answer_window", "must be below 1 (a fraction of the control period), found " +
+                                std::to_string(rt.answer_window));
+  }
+  if (rt.agent_phase >= rt.answer_window) {
+    r.fail("agent_phase", "agents would wake at " + std::to_string(rt.agent_phase) +
+                              " of the period, not before answer_window " +
+                              std::to_string(rt.answer_window));
+  }
+  rt.stale_periods = r.integer("stale_periods");
+  if (rt.stale_periods < 1) {
+    r.fail("stale_periods", "must be at least 1, found " + std::to_string(rt.stale_periods));
+  }
+  rt.simulator_priority = r.integer("simulator_priority");
+  rt.agent_priority = r.integer("agent_priority");
+  for (const auto& [key, value] :
+       {std::pair<const char*, int>{"simulator_priority", rt.simulator_priority},
+        {"agent_priority", rt.agent_priority}}) {
+    if (value < 1 || value > 99) {
+      r.fail(key, "must be a SCHED_FIFO priority in 1 .. 99, found " + std::to_string(value));
+    }
+  }
+}
+
 }  // namespace
 
 Scenario loadScenario(const std::string& path, const std::vector<std::string>& overrides) {
@@ -224,7 +255,7 @@ Scenario loadScenario(const std::string& path, const std::vector<std::string>& o
   }
   root.allowOnly({"name", "description", "controller", "arm_file", "timing", "plant", "object",
                   "agents", "graph", "admittance", "ntsm", "trajectory", "external_force",
-                  "communication_delay"});
+                  "communication_delay", "realtime"});
   Scenario s;
   s.path = path;
   s.overrides = overrides;
@@ -312,6 +343,7 @@ Scenario loadScenario(const std::string& path, const std::vector<std::string>& o
       }
     }
   }
+  loadRealTime(root, s);
   checkWorkspace(root, s);
   return s;
 }
@@ -466,6 +498,13 @@ std::string effectiveScenarioYaml(const Scenario& s) {
   out << YAML::Key << "period_range_s" << YAML::Value << YAML::Flow << YAML::BeginSeq
       << s.delay.min_period_s << s.delay.max_period_s << YAML::EndSeq;
   out << YAML::Key << "seed" << YAML::Value << s.delay.seed << YAML::EndMap;
+  const Scenario::RealTime& rt = s.realtime;
+  out << YAML::Key << "realtime" << YAML::Value << YAML::BeginMap;
+  out << YAML::Key << "agent_phase" << YAML::Value << rt.agent_phase;
+  out << YAML::Key << "answer_window" << YAML::Value << rt.answer_window;
+  out << YAML::Key << "stale_periods" << YAML::Value << rt.stale_periods;
+  out << YAML::Key << "simulator_priority" << YAML::Value << rt.simulator_priority;
+  out << YAML::Key << "agent_priority" << YAML::Value << rt.agent_priority << YAML::EndMap;
   out << YAML::EndMap;
   return std::string(out.c_str()) + "\n";
 }

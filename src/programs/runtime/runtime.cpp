@@ -523,11 +523,11 @@ nlohmann::json runSimulator(const Scenario& s, const Options& o) {
     // Real time: step k starts at t0 + k dt on the wall clock. The torques held over step k
     // are the newest commands at its end; a command older than the stale limit is replaced by
     // the safe torque (gravity compensation), and counted.
-    const dds::RealTimeSetup rt = dds::enterRealTime(80);
+    const dds::RealTimeSetup rt = dds::enterRealTime(s.realtime.simulator_priority);
     for (const std::string& w : rt.warnings) {
       std::fprintf(stderr, "coop_simulator: warning: %s\n", w.c_str());
     }
-    constexpr std::uint64_t kStaleSteps = 3;
+    const auto stale_limit = static_cast<std::uint64_t>(s.realtime.stale_periods);
     dds::SampleStats jitter(total), compute(total);
     std::vector<std::uint64_t> safe_steps(n, 0);
     std::vector<std::int64_t> newest(n, -1);
@@ -542,11 +542,13 @@ nlohmann::json runSimulator(const Scenario& s, const Options& o) {
       plant.beginStep(k);
       publishInputs(k);
       // The period is the agents' time to answer; take what has arrived by its end.
-      const double answer_by = timer.currentDeadline() + 0.8 * s.controlPeriod();
+      const double answer_by =
+          timer.currentDeadline() + s.realtime.answer_window * s.controlPeriod();
       const double wait_from = dds::monotonicSeconds();
-      while (dds::monotonicSeconds() < answer_by) {
-        bool all = true;
-        for (std::size_t i = 0; i < n; ++i) {
+      // Blocking on each reader in turn (not polling): this thread, the highest priority of
+      // the run, wakes only when a command arrives, and leaves the cores to the agents.
+      for (std::size_t i = 0; i < n; ++i) {
+        for (;;) {
           while (command[i].take(command_msg)) {
             torques[i] = readTorque(i, command_msg, k);
             newest[i] = static_cast<std::int64_t>(command_msg.for_sequence());
@@ -555,16 +557,16 @@ nlohmann::json runSimulator(const Scenario& s, const Options& o) {
               command_latency[i].add(ageUs(command_msg.header()));
             }
           }
-          all = all && newest[i] == static_cast<std::int64_t>(k);
+          const double left = answer_by - dds::monotonicSeconds();
+          if (newest[i] == static_cast<std::int64_t>(k) || left <= 0.0 ||
+              !command[i].waitForData(left)) {
+            break;
+          }
         }
-        if (all) {
-          break;
-        }
-        std::this_thread::sleep_for(std::chrono::microseconds(20));
       }
       const double waited = dds::monotonicSeconds() - wait_from;
       for (std::size_t i = 0; i < n; ++i) {
-        stale[i] = newest[i] < 0 || static_cast<std::uint64_t>(newest[i]) + kStaleSteps < k ? 1 : 0;
+        stale[i] = newest[i] < 0 || static_cast<std::uint64_t>(newest[i]) + stale_limit < k ? 1 : 0;
         if (stale[i] != 0) {
           torques[i] = plant.safeTorque(i);
           ++safe_steps[i];
@@ -760,13 +762,13 @@ nlohmann::json runAgent(const Scenario& s, const Options& o, std::size_t i) {
     pump.close();
   } else {
     // Real time: a periodic thread, phase-locked a little after the simulator's publication.
-    // Each period takes the newest samples; with no new state for kStaleSteps periods it holds
+    // Each period takes the newest samples; with no new state for stale_limit periods it holds
     // its reference and sends gravity compensation (the safe action), and counts it.
-    const dds::RealTimeSetup rt = dds::enterRealTime(70);
+    const dds::RealTimeSetup rt = dds::enterRealTime(s.realtime.agent_priority);
     for (const std::string& w : rt.warnings) {
       std::fprintf(stderr, "coop_agent %zu: warning: %s\n", i + 1, w.c_str());
     }
-    constexpr std::uint64_t kStaleSteps = 3;
+    const auto stale_limit = static_cast<std::uint64_t>(s.realtime.stale_periods);
     const PhantomOmni& arm = nominal;
     dds::SampleStats jitter(total), compute(total);
     std::uint64_t overruns = 0;
@@ -775,14 +777,15 @@ nlohmann::json runAgent(const Scenario& s, const Options& o, std::size_t i) {
     std::int64_t handled = -1;
     std::uint64_t since_state = 0;
     AgentMeasurement m;
-    // Wait for the first state, then run periods 0.2 control periods after its arrival.
+    // Wait for the first state, then run periods at the agents' phase after its arrival.
     while (!state.take(state_msg)) {
       if (!state.waitForData(o.discovery_timeout_s) || (o.stop != nullptr && o.stop->load())) {
         throw RuntimeError(me + ": no state from the simulator");
       }
     }
     last_state = static_cast<std::int64_t>(state_msg.header().sequence());
-    dds::PeriodicTimer timer(s.controlPeriod(), dds::monotonicIn(0.2 * s.controlPeriod()));
+    dds::PeriodicTimer timer(s.controlPeriod(),
+                             dds::monotonicIn(s.realtime.agent_phase * s.controlPeriod()));
     while (handled + 1 < static_cast<std::int64_t>(total)) {
       if (o.stop != nullptr && o.stop->load()) {
         throw RuntimeError(me + ": stopped");
@@ -825,7 +828,7 @@ nlohmann::json runAgent(const Scenario& s, const Options& o, std::size_t i) {
           publish(k, m, out.joint_torque, out.status == AgentStepStatus::kOk ? 0u : 1u);
         }
         handled = last_state;
-      } else if (++since_state > kStaleSteps && handled >= 0) {
+      } else if (++since_state > stale_limit && handled >= 0) {
         ++safe_periods;
         publish(static_cast<std::uint64_t>(handled), m, arm.gravity(m.q_rad), 1u);
         if (since_state > static_cast<std::uint64_t>(o.step_timeout_s * s.control_rate_hz)) {

@@ -64,6 +64,16 @@ struct Scenario {
   /// Seconds at the end of each force plateau over which the settled deflection is averaged.
   double settle_window_s = 0.0;
 
+  /// The distributed runtime's real-time mode (`coop launch --mode realtime`); the in-process
+  /// run and lockstep ignore it. Phases are fractions of the control period.
+  struct RealTime {
+    double agent_phase = 0.0;    // agents wake this long after the state arrives
+    double answer_window = 0.0;  // the simulator takes commands this long after publishing
+    int stale_periods = 0;       // inputs older than this trigger the safe action
+    int simulator_priority = 0;  // SCHED_FIFO, when allowed
+    int agent_priority = 0;
+  } realtime;
+
   double controlPeriod() const noexcept { return 1.0 / control_rate_hz; }
   std::size_t agentCount() const noexcept { return agents.size(); }
   const char* controllerName() const noexcept {
