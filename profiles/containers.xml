@@ -51,7 +51,7 @@
     <topic>
       <!-- The simulator runs up to depth / 2 steps ahead of the recorder (runtime.cpp,
            recorderWindow). -->
-      <historyQos><kind>KEEP_LAST</kind><depth>512</depth></historyQos>
+      <historyQos><kind>KEEP_LAST</kind><depth>128</depth></historyQos>
     </topic>
     <qos>
       <reliability><kind>RELIABLE</kind></reliability>
@@ -61,7 +61,7 @@
   </data_writer>
   <data_reader profile_name="container_udp.reader">
     <topic>
-      <historyQos><kind>KEEP_LAST</kind><depth>512</depth></historyQos>
+      <historyQos><kind>KEEP_LAST</kind><depth>128</depth></historyQos>
     </topic>
     <qos>
       <reliability><kind>RELIABLE</kind></reliability>

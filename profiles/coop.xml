@@ -27,8 +27,13 @@
     <transport_descriptor>
       <transport_id>coop_shm</transport_id>
       <type>SHM</type>
-      <!-- 1 MiB segments: a few hundred samples of the largest message (about 1 kB). -->
-      <segment_size>1048576</segment_size>
+      <!-- Lockstep lets the simulator run 64 steps (half the history depth) ahead of the
+           recorder, whose receive thread may fall that far behind: about 10 samples a step
+           reach it, up to 1.5 kB each. 4 MiB segments and 2048-descriptor port queues hold
+           that three times over. With 1 MiB segments, the default 512-descriptor queues and
+           a 256-step lead, a best-effort run lost a sample (scripts/bench_dds.py). -->
+      <segment_size>4194304</segment_size>
+      <port_queue_capacity>2048</port_queue_capacity>
     </transport_descriptor>
     <transport_descriptor>
       <transport_id>coop_udp_loopback</transport_id>
@@ -88,7 +93,7 @@
     <topic>
       <!-- The simulator runs up to depth / 2 steps ahead of the recorder (runtime.cpp,
            recorderWindow): the histories hold that window on every recorded topic. -->
-      <historyQos><kind>KEEP_LAST</kind><depth>512</depth></historyQos>
+      <historyQos><kind>KEEP_LAST</kind><depth>128</depth></historyQos>
     </topic>
     <qos>
       <!-- No deadline QoS: lockstep runs faster than real time, so a deadline in seconds means
@@ -104,7 +109,7 @@
   </data_writer>
   <data_reader profile_name="reliable.reader">
     <topic>
-      <historyQos><kind>KEEP_LAST</kind><depth>512</depth></historyQos>
+      <historyQos><kind>KEEP_LAST</kind><depth>128</depth></historyQos>
     </topic>
     <qos>
       <reliability><kind>RELIABLE</kind></reliability>
@@ -126,7 +131,7 @@
     <topic>
       <!-- The simulator runs up to depth / 2 steps ahead of the recorder (runtime.cpp,
            recorderWindow): the histories hold that window on every recorded topic. -->
-      <historyQos><kind>KEEP_LAST</kind><depth>512</depth></historyQos>
+      <historyQos><kind>KEEP_LAST</kind><depth>128</depth></historyQos>
     </topic>
     <qos>
       <!-- As reliable, without the acknowledgements: the fastest lockstep. Every lockstep read
@@ -139,7 +144,7 @@
   </data_writer>
   <data_reader profile_name="lockstep_best_effort.reader">
     <topic>
-      <historyQos><kind>KEEP_LAST</kind><depth>512</depth></historyQos>
+      <historyQos><kind>KEEP_LAST</kind><depth>128</depth></historyQos>
     </topic>
     <qos>
       <reliability><kind>BEST_EFFORT</kind></reliability>
@@ -203,7 +208,7 @@
   </participant>
   <data_writer profile_name="udp_loopback.writer">
     <topic>
-      <historyQos><kind>KEEP_LAST</kind><depth>512</depth></historyQos>
+      <historyQos><kind>KEEP_LAST</kind><depth>128</depth></historyQos>
     </topic>
     <qos>
       <reliability><kind>RELIABLE</kind></reliability>
@@ -214,7 +219,7 @@
   </data_writer>
   <data_reader profile_name="udp_loopback.reader">
     <topic>
-      <historyQos><kind>KEEP_LAST</kind><depth>512</depth></historyQos>
+      <historyQos><kind>KEEP_LAST</kind><depth>128</depth></historyQos>
     </topic>
     <qos>
       <reliability><kind>RELIABLE</kind></reliability>

@@ -37,7 +37,7 @@
     <topic>
       <!-- The simulator runs up to depth / 2 steps ahead of the recorder (runtime.cpp,
            recorderWindow): the histories hold that window on every recorded topic. -->
-      <historyQos><kind>KEEP_LAST</kind><depth>512</depth></historyQos>
+      <historyQos><kind>KEEP_LAST</kind><depth>128</depth></historyQos>
     </topic>
     <qos>
       <!-- reliable plus a 5 ms deadline, as the real-time sets have. -->
@@ -49,7 +49,7 @@
   </data_writer>
   <data_reader profile_name="reliable_with_deadline.reader">
     <topic>
-      <historyQos><kind>KEEP_LAST</kind><depth>512</depth></historyQos>
+      <historyQos><kind>KEEP_LAST</kind><depth>128</depth></historyQos>
     </topic>
     <qos>
       <reliability><kind>RELIABLE</kind></reliability>

@@ -219,7 +219,7 @@ int launch(const coop::runtime::NodeCli& cli, std::string out, bool in_process) 
   if (out.empty()) {
     out = "results/" + scenario.name + "_dds";
   }
-  coop::runtime::Options options = cli.options(coop::runtime::defaultProfilesFile());
+  coop::runtime::Options options = cli.options(coop::runtime::defaultProfilesFile(), in_process);
   options.out_dir = out;
   options.stop = &coop::runtime::stopFlag();
   const std::set<std::string> segments_before = sharedMemorySegments();

@@ -96,7 +96,7 @@ TEST(Profiles, ContainerSetsLoad) {
   ASSERT_NO_THROW(loadProfileSet({file, "container_udp"}));
   ASSERT_NO_THROW(loadProfileSet({file, "container_udp_best_effort"}));
   EXPECT_TRUE(summarizeProfileSet({file, "container_udp"}).reliable);
-  EXPECT_EQ(summarizeProfileSet({file, "container_udp"}).history_depth, 512);
+  EXPECT_EQ(summarizeProfileSet({file, "container_udp"}).history_depth, 128);
   EXPECT_NEAR(summarizeProfileSet({file, "container_udp_best_effort"}).deadline_s, 0.005, 1e-12);
 }
 

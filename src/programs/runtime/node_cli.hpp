@@ -38,8 +38,8 @@ struct NodeCli {
                    "Fast DDS profile file (default: $FASTRTPS_DEFAULT_PROFILES_FILE, else "
                    "profiles/coop.xml)");
     app.add_option("--profile", profile,
-                   "Profile set in that file (default: reliable in lockstep, shm_best_effort in "
-                   "real time)");
+                   "Profile set in that file (default: shm_best_effort in real time; in lockstep, "
+                   "reliable between processes and lockstep_best_effort within one)");
     app.add_option("--domain", domain, "DDS domain id")->check(CLI::Range(0, 232));
     app.add_option("--topic-prefix", topic_prefix, "Prefix of every topic name (keeps runs apart)");
     app.add_option("--mode", mode, "lockstep (deterministic, as fast as possible) or realtime")
@@ -71,13 +71,20 @@ struct NodeCli {
   }
 
   /// Loads the scenario and the profile set; throws ConfigError / ProfileError naming the file.
-  Options options(const std::string& default_profiles_file) const {
+  /// `one_process`: every participant is a thread of this process. Intraprocess delivery is a
+  /// synchronous call into the reader's history, which the lockstep window keeps from
+  /// overflowing, so best effort loses nothing there and the default lockstep set is
+  /// lockstep_best_effort (Debian's libfastrtps makes `reliable` several times slower:
+  /// README, Benchmarks of the runtime).
+  Options options(const std::string& default_profiles_file, bool one_process = false) const {
     Options o;
     o.scenario_path = scenario;
     o.overrides = overrides;
     o.profiles.file = dds::resolveProfileFile(profiles_file, default_profiles_file);
+    const char* lockstep_default = one_process ? "lockstep_best_effort" : "reliable";
     o.profiles.name =
-        !profile.empty() ? profile : (mode == "lockstep" ? "reliable" : "shm_best_effort");
+        !profile.empty() ? profile : (mode == "lockstep" ? lockstep_default : "shm_best_effort");
+    o.in_one_process = one_process;
     o.domain = domain;
     o.topic_prefix = topic_prefix;
     o.mode = mode == "lockstep" ? Mode::kLockstep : Mode::kRealTime;

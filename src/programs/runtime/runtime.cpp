@@ -271,7 +271,8 @@ void checkMode(const Options& o, bool announce = false) {
   if (o.mode == Mode::kLockstep) {
     recorderWindow(o);  // a history too shallow for lockstep fails here, before discovery
   }
-  if (announce && o.mode == Mode::kLockstep && !dds::summarizeProfileSet(o.profiles).reliable) {
+  if (announce && !o.in_one_process && o.mode == Mode::kLockstep &&
+      !dds::summarizeProfileSet(o.profiles).reliable) {
     // Every lockstep read checks the step number, so a loss cannot go unnoticed.
     static std::once_flag once;
     std::call_once(once, [&] {
@@ -984,10 +985,19 @@ nlohmann::json runRecorder(const Scenario& s, const Options& o) {
       return true;
     };
     EventPump pump(advance, [&] { return next >= total; });
-    pump.runUntil(
-        [&] { return static_cast<std::uint64_t>(next); },
-        [&] { return "recorder: waiting for the samples of step " + std::to_string(next); }, o,
-        0.001);
+    pump.runUntil([&] { return static_cast<std::uint64_t>(next); },
+                  [&] {
+                    std::string m = "recorder: step " + std::to_string(next) + " lacks";
+                    m += have_status ? "" : " the plant status,";
+                    for (std::size_t i = 0; i < n; ++i) {
+                      m += have_state[i] ? "" : " " + what_state[i].substr(10) + ",";
+                      m += have_reference[i] ? "" : " " + what_reference[i].substr(10) + ",";
+                      m += have_command[i] ? "" : " " + what_command[i].substr(10) + ",";
+                    }
+                    m.pop_back();
+                    return m + " (a best-effort profile may have lost it)";
+                  },
+                  o, 0.001);
     pump.close();
   } else {
     // Real time: a row per plant status that arrives, with the newest agent samples; samples
