@@ -2,7 +2,8 @@
 """The DDS runtime's bench, in one run: latency of the project's path beside a raw Fast DDS
 ping-pong of the same sample and profile, real-time wake-up jitter beside cyclictest's floor,
 and the lockstep real-time factor with the participants as threads of one process and as
-separate processes. Prints a table and writes results/bench/bench.json.
+separate processes. With --repeat N, N passes and a table of medians and ranges (this VM is
+noisy: quote medians). Prints a table and writes results/bench/bench.json.
 
 Run after scripts/build.sh, as root (cyclictest and SCHED_FIFO need it)."""
 
@@ -10,6 +11,7 @@ import argparse
 import json
 import os
 import re
+import statistics
 import subprocess
 import sys
 import time
@@ -89,21 +91,12 @@ def pooled(summaries, key):
 LOCKSTEP_PROFILES = ("reliable", "lockstep_best_effort")
 
 
-def main():
-    p = argparse.ArgumentParser(description=__doc__,
-                                formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("--seconds", type=float, default=10.0,
-                   help="simulated seconds per run (default %(default)s)")
-    p.add_argument("--out", default=os.path.join(ROOT, "results", "bench"),
-                   help="folder for bench.json and the runs (default %(default)s)")
-    args = p.parse_args()
-    if args.seconds <= 0:
-        p.error("--seconds must be positive")
-    os.makedirs(args.out, exist_ok=True)
-    samples = int(args.seconds * 1000)
-    r = {"date": time.strftime("%Y-%m-%d %H:%M:%S"), "seconds": args.seconds, "raw": {},
+def measure(seconds, out, domain):
+    """One pass of every measurement; returns them (also written to out/bench.json)."""
+    os.makedirs(out, exist_ok=True)
+    samples = int(seconds * 1000)
+    r = {"date": time.strftime("%Y-%m-%d %H:%M:%S"), "seconds": seconds, "raw": {},
          "lockstep": {}}
-    domain = 101
     for profile in LOCKSTEP_PROFILES:
         for processes in (False, True):
             where = "processes" if processes else "threads"
@@ -119,8 +112,8 @@ def main():
         for processes in (False, True):
             where = "processes" if processes else "threads"
             print(f"bench_dds: lockstep, {profile}, {where} ...", flush=True)
-            s = launch(os.path.join(args.out, f"lockstep_{profile}_{where}"), domain,
-                       args.seconds, in_process=not processes, profile=profile)
+            s = launch(os.path.join(out, f"lockstep_{profile}_{where}"), domain, seconds,
+                       in_process=not processes, profile=profile)
             domain += 1
             runtime = s["runtime"]
             r["lockstep"][f"{profile}/{where}"] = {
@@ -131,47 +124,87 @@ def main():
                     for q in ("p50", "p99", "max")},
             }
     print("bench_dds: real time, a process per participant ...", flush=True)
-    rt = launch(os.path.join(args.out, "realtime_processes"), domain, args.seconds,
-                mode="realtime")
+    rt = launch(os.path.join(out, "realtime_processes"), domain, seconds, mode="realtime")
     print("bench_dds: cyclictest ...", flush=True)
-    r["cyclictest_us"] = cyclictest(args.seconds)
+    r["cyclictest_us"] = cyclictest(seconds)
     r["realtime_processes"] = {
         "simulator_jitter_us": rt["runtime"]["simulator"]["wake_up_jitter_us"],
         "agent_jitter_us": pooled(rt["runtime"]["agents"], "wake_up_jitter_us"),
         "safe_torque_steps": rt["runtime"]["simulator"]["safe_torque_steps"],
         "sched_fifo": rt["runtime"]["simulator"]["sched_fifo"],
     }
-    with open(os.path.join(args.out, "bench.json"), "w") as f:
+    with open(os.path.join(out, "bench.json"), "w") as f:
         json.dump(r, f, indent=2)
+    return r
 
-    def row(label, value, baseline, target):
-        ratio = value / baseline if baseline else float("nan")
-        print(f"| {label} | {value:.1f} | {baseline:.1f} | {ratio:.2f} | {target} |")
 
-    print(f"\nmeasured {r['date']}, {args.seconds:g} s per run\n")
-    print("| quantity | project | baseline | ratio | target |")
-    print("| --- | --- | --- | --- | --- |")
+def rows(r):
+    """The report's rows of one pass: (quantity, project, baseline or None, target)."""
+    out = []
     for key, run_stats in r["lockstep"].items():
         raw = r["raw"][key]
         for q in ("p50", "p99"):
-            row(f"lockstep {key}: state one-way us ({q})", run_stats["state_one_way_us"][q],
-                raw[q], "<= 1.2x raw")
-        row(f"lockstep {key}: command one-way us (p50)", run_stats["command_one_way_us"]["p50"],
-            raw["p50"], "<= 1.2x raw")
+            out.append((f"lockstep {key}: state one-way us ({q})",
+                        run_stats["state_one_way_us"][q], raw[q], "<= 1.2x raw"))
+        out.append((f"lockstep {key}: command one-way us (p50)",
+                    run_stats["command_one_way_us"]["p50"], raw["p50"], "<= 1.2x raw"))
     for q in ("p50", "p99"):
-        row(f"real time: simulator wake-up jitter us ({q})",
-            r["realtime_processes"]["simulator_jitter_us"][q], r["cyclictest_us"][q],
-            "p99 <= 1.5x cyclictest")
-        row(f"real time: agent wake-up jitter us ({q}, worst agent)",
-            r["realtime_processes"]["agent_jitter_us"][q], r["cyclictest_us"][q],
-            "p99 <= 1.5x cyclictest")
+        out.append((f"real time: simulator wake-up jitter us ({q})",
+                    r["realtime_processes"]["simulator_jitter_us"][q], r["cyclictest_us"][q],
+                    "p99 <= 1.5x cyclictest"))
+        out.append((f"real time: agent wake-up jitter us ({q}, worst agent)",
+                    r["realtime_processes"]["agent_jitter_us"][q], r["cyclictest_us"][q],
+                    "p99 <= 1.5x cyclictest"))
     for q in ("p50", "p99"):
-        row(f"keyed topic one-way us ({q}) vs a topic per agent (data sharing)",
-            r["keyed_two_processes"][q], r["unkeyed_data_sharing_two_processes"][q], "measure")
+        out.append((f"keyed topic one-way us ({q}) vs a topic per agent (data sharing)",
+                    r["keyed_two_processes"][q], r["unkeyed_data_sharing_two_processes"][q],
+                    "measure"))
     for key, run_stats in r["lockstep"].items():
         target = ">= 10" if key.endswith("processes") else ">= 30"
-        print(f"| lockstep real-time factor, {key} | {run_stats['real_time_factor']:.2f} | | | "
-              f"{target} |")
+        out.append((f"lockstep real-time factor, {key}", run_stats["real_time_factor"], None,
+                    target))
+    return out
+
+
+def main():
+    p = argparse.ArgumentParser(description=__doc__,
+                                formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--seconds", type=float, default=10.0,
+                   help="simulated seconds per run (default %(default)s)")
+    p.add_argument("--repeat", type=int, default=1,
+                   help="passes; the table shows the median and the range (default %(default)s)")
+    p.add_argument("--out", default=os.path.join(ROOT, "results", "bench"),
+                   help="folder for bench.json and the runs (default %(default)s)")
+    args = p.parse_args()
+    if args.seconds <= 0:
+        p.error("--seconds must be positive")
+    if args.repeat < 1:
+        p.error("--repeat must be at least 1")
+    passes = []
+    for n in range(args.repeat):
+        print(f"bench_dds: pass {n + 1} of {args.repeat}", flush=True)
+        out = args.out if args.repeat == 1 else os.path.join(args.out, f"pass_{n + 1}")
+        passes.append(measure(args.seconds, out, 101 + 20 * n))
+    table = [rows(r) for r in passes]
+    with open(os.path.join(args.out, "bench.json"), "w") as f:
+        json.dump({"passes": passes}, f, indent=2)
+
+    def fmt(values):
+        mid = statistics.median(values)
+        return f"{mid:.1f}" if len(values) == 1 else f"{mid:.1f} ({min(values):.1f}-{max(values):.1f})"
+
+    print(f"\nmeasured {passes[0]['date']}, {args.seconds:g} s per run, {args.repeat} pass(es): "
+          "median (range)\n")
+    print("| quantity | project | baseline | ratio | target |")
+    print("| --- | --- | --- | --- | --- |")
+    for i, (label, _, baseline, target) in enumerate(table[0]):
+        project = [t[i][1] for t in table]
+        if baseline is None:
+            print(f"| {label} | {fmt(project)} | | | {target} |")
+            continue
+        base = [t[i][2] for t in table]
+        ratio = [t[i][1] / t[i][2] if t[i][2] else float("nan") for t in table]
+        print(f"| {label} | {fmt(project)} | {fmt(base)} | {fmt(ratio)} | {target} |")
     print(f"\nbench_dds: wrote {os.path.join(args.out, 'bench.json')}")
 
 
