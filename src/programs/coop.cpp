@@ -43,24 +43,33 @@ RunResult runOne(const coop::Scenario& scenario, const std::string& folder, bool
 
 double worstOver(const nlohmann::json& summary, const char* key) {
   double worst = 0.0;
-  for (const auto& a : summary["agents"]) {
-    worst = std::max(worst, a[key].get<double>());
+  for (const auto& a : summary.at("agents")) {
+    worst = std::max(worst, a.at(key).get<double>());
   }
   return worst;
+}
+
+// One row of the comparison table; throws nlohmann::json::exception on a summary that lacks
+// a value.
+std::string tableRow(const RunResult& r) {
+  const nlohmann::json& s = r.summary;
+  char row[256];
+  std::snprintf(row, sizeof(row), "%-15s %-16s %12.4f %12.4f %12.4f %12.5f %10.3f %8.1f",
+                r.name.c_str(), s.at("controller").get<std::string>().c_str(),
+                1e3 * worstOver(s, "rms_actual_vs_reference_m"),
+                1e3 * worstOver(s, "rms_actual_vs_desired_m"),
+                1e3 * s.at("object").at("object_rms_vs_desired_m").get<double>(),
+                s.at("object").at("internal_force_rms_n").get<double>(),
+                100.0 * worstOver(s, "saturation_fraction"),
+                s.at("real_time_factor").get<double>());
+  return row;
 }
 
 void printTable(const std::vector<RunResult>& runs) {
   std::printf("\n%-15s %-16s %12s %12s %12s %12s %10s %8s\n", "scenario", "controller",
               "rms x-x_r mm", "rms x-x_d mm", "obj rms mm", "f_int rms N", "sat max %", "RTF");
   for (const RunResult& r : runs) {
-    const auto& s = r.summary;
-    std::printf("%-15s %-16s %12.4f %12.4f %12.4f %12.5f %10.3f %8.1f\n", r.name.c_str(),
-                s["controller"].get<std::string>().c_str(),
-                1e3 * worstOver(s, "rms_actual_vs_reference_m"),
-                1e3 * worstOver(s, "rms_actual_vs_desired_m"),
-                1e3 * s["object"]["object_rms_vs_desired_m"].get<double>(),
-                s["object"]["internal_force_rms_n"].get<double>(),
-                100.0 * worstOver(s, "saturation_fraction"), s["real_time_factor"].get<double>());
+    std::printf("%s\n", tableRow(r).c_str());
   }
   std::printf(
       "(worst agent per column; x = actual tip, x_r = reference, x_d = desired, world frame)\n");
@@ -322,6 +331,7 @@ int main(int argc, char** argv) {
         try {
           summary = nlohmann::json::parse(in);
           results.push_back({summary.at("scenario").get<std::string>(), folder, summary});
+          tableRow(results.back());  // every value the table needs is there
         } catch (const nlohmann::json::exception& e) {
           throw std::runtime_error(path + ": not a run summary (" + e.what() + ")");
         }

@@ -11,6 +11,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <set>
 #include <thread>
 
@@ -131,6 +132,27 @@ TEST(Launcher, StopsEverythingWithAClearMessageWhenAParticipantDies) {
   std::this_thread::sleep_for(std::chrono::milliseconds(200));
   const std::string left = "pgrep -f '[c]oop_.*" + prefix + "' > /dev/null";
   EXPECT_NE(std::system(left.c_str()), 0) << "participants are still running";
+}
+
+// `coop summary` on folders that are not finished runs: the error names the file.
+TEST(Summary, NamesTheFolderThatIsNotARun) {
+  const std::string dir = std::string(COOP_TEST_TMP_DIR) + "/summary_not_a_run";
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  auto summaryOf = [&](std::string& output) {
+    const std::string log = dir + ".log";
+    const int status = std::system(
+        (std::string(COOP_BINARY) + " summary '" + dir + "' > '" + log + "' 2>&1").c_str());
+    std::ifstream in(log);
+    output.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  };
+  std::string output;
+  EXPECT_NE(summaryOf(output), 0);
+  EXPECT_NE(output.find(dir + "/summary.json: missing"), std::string::npos) << output;
+  std::ofstream(dir + "/summary.json") << "{\"steps\": 3}";
+  EXPECT_NE(summaryOf(output), 0);
+  EXPECT_NE(output.find(dir + "/summary.json: not a run summary"), std::string::npos) << output;
 }
 
 }  // namespace
