@@ -130,6 +130,19 @@ std::string describeExit(int status) {
 
 // Starts the recorder, the agents and the simulator as processes; stops all of them when one
 // fails or on Ctrl-C. Returns 0 when every one finished cleanly.
+// Draws each run folder's figures with scripts/plot_run.py (Debian's interpreter, which has
+// python3-matplotlib, whatever else is first on PATH).
+void plot(const std::vector<RunResult>& runs) {
+  std::string command =
+      "/usr/bin/python3 '" + std::string(COOP_SOURCE_DIR) + "/scripts/plot_run.py'";
+  for (const RunResult& r : runs) {
+    command += " '" + r.folder + "'";
+  }
+  if (std::system(command.c_str()) != 0) {
+    throw std::runtime_error("drawing the figures failed (" + command + ")");
+  }
+}
+
 int launchProcesses(const coop::Scenario& scenario, const coop::runtime::NodeCli& cli,
                     const std::string& out) {
   const std::filesystem::path here = std::filesystem::read_symlink("/proc/self/exe").parent_path();
@@ -223,7 +236,7 @@ int launchProcesses(const coop::Scenario& scenario, const coop::runtime::NodeCli
   return 0;
 }
 
-int launch(const coop::runtime::NodeCli& cli, std::string out, bool in_process) {
+int launch(const coop::runtime::NodeCli& cli, std::string out, bool in_process, bool figures) {
   const coop::Scenario scenario = coop::loadScenario(cli.scenario, cli.overrides);
   if (out.empty()) {
     out = "results/" + scenario.name + "_dds";
@@ -262,6 +275,9 @@ int launch(const coop::runtime::NodeCli& cli, std::string out, bool in_process) 
   std::ifstream in(out + "/summary.json");
   RunResult result{scenario.name, out, nlohmann::json::parse(in)};
   printTable({result});
+  if (figures) {
+    plot({result});
+  }
   return 0;
 }
 
@@ -293,6 +309,9 @@ int main(int argc, char** argv) {
           "(dotted key path, list elements by index; repeatable; recorded in scenario.yaml)")
       ->allow_extra_args(false);
   run_cmd->add_flag("--quiet", quiet, "No progress line");
+  bool figures = false;
+  run_cmd->add_flag("--plot", figures,
+                    "Draw each run's figures into its folder (scripts/plot_run.py)");
 
   coop::runtime::NodeCli node;
   std::string launch_out;
@@ -304,6 +323,8 @@ int main(int argc, char** argv) {
       "--in-process); stops them all on Ctrl-C or when one fails.");
   node.add(*launch_cmd);
   launch_cmd->add_option("--out", launch_out, "Run folder (default results/<name>_dds)");
+  launch_cmd->add_flag("--plot", figures,
+                       "Draw the run's figures into its folder (scripts/plot_run.py)");
   launch_cmd->add_flag("--in-process", in_process,
                        "Every participant as a thread of this process (intraprocess delivery)");
 
@@ -343,7 +364,7 @@ int main(int argc, char** argv) {
   if (launch_cmd->parsed()) {
     coop::runtime::installStopHandlers();
     return coop::runtime::reportErrors("coop", [&] {
-      if (launch(node, launch_out, in_process) != 0) {
+      if (launch(node, launch_out, in_process, figures) != 0) {
         throw std::runtime_error("the distributed run did not complete");
       }
     });
@@ -365,6 +386,9 @@ int main(int argc, char** argv) {
       results.push_back(runOne(scenario, folder, quiet));
     }
     printTable(results);
+    if (figures) {
+      plot(results);
+    }
   } catch (const coop::ConfigError& e) {
     std::cerr << "coop: error: " << e.what() << "\n";
     return 2;

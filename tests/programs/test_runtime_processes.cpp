@@ -134,6 +134,33 @@ TEST(Launcher, StopsEverythingWithAClearMessageWhenAParticipantDies) {
   EXPECT_NE(std::system(left.c_str()), 0) << "participants are still running";
 }
 
+TEST(Launcher, StopsEverythingCleanlyOnCtrlC) {
+  const std::set<std::string> before = segments();
+  const std::string prefix = dds::test::testTopic();
+  const std::string out = std::string(COOP_TEST_TMP_DIR) + "/" + prefix;
+  const Outcome o = launch({kScenario, "--out", out, "--domain",
+                            std::to_string(dds::test::testDomain()), "--topic-prefix", prefix},
+                           [&] {
+                             std::this_thread::sleep_for(std::chrono::seconds(3));
+                             const std::string interrupt =
+                                 "pkill -INT -f '[c]oop launch.*" + prefix + "'";
+                             EXPECT_EQ(std::system(interrupt.c_str()), 0) << "no launcher";
+                           });
+  EXPECT_NE(o.exit_code, 0);
+  EXPECT_NE(o.output.find("interrupted; stopping every participant"), std::string::npos)
+      << o.output;
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  const std::string left = "pgrep -f '[c]oop_.*" + prefix + "' > /dev/null";
+  EXPECT_NE(std::system(left.c_str()), 0) << "participants are still running";
+  std::set<std::string> added;
+  for (const std::string& s : segments()) {
+    if (before.count(s) == 0) {
+      added.insert(s);
+    }
+  }
+  EXPECT_TRUE(added.empty()) << "stale shared-memory segments: " << *added.begin();
+}
+
 // `coop summary` on folders that are not finished runs: the error names the file.
 TEST(Summary, NamesTheFolderThatIsNotARun) {
   const std::string dir = std::string(COOP_TEST_TMP_DIR) + "/summary_not_a_run";
