@@ -3,9 +3,7 @@
 
 #include <gtest/gtest.h>
 
-#include <fstream>
-#include <sstream>
-
+#include "../core/test_support.hpp"
 #include "../middleware/loopback_support.hpp"
 #include "coop/core/run/run_scenario.hpp"
 #include "coop/middleware/profiles.hpp"
@@ -14,12 +12,7 @@
 namespace coop {
 namespace {
 
-std::string readFile(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using test::readFile;
 
 runtime::Options lockstepOptions(const std::string& out, const std::string& profile) {
   runtime::Options o;
