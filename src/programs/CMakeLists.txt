@@ -1,5 +1,6 @@
 # The programs room: wiring only. The runtime nodes join core sides to middleware topics.
-add_library(coop_runtime STATIC runtime/runtime.cpp)
+add_library(coop_runtime STATIC runtime/runtime.cpp runtime/simulator_node.cpp
+                                 runtime/agent_node.cpp runtime/recorder_node.cpp)
 target_include_directories(coop_runtime PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/runtime)
 target_link_libraries(coop_runtime PUBLIC coop_run coop_middleware PRIVATE coop_warnings)
 
