@@ -3,6 +3,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdio>
+
 #include <fstream>
 #include <sstream>
 
@@ -94,11 +96,18 @@ double largestDifference(const Scenario& a, const Scenario& b) {
   return worst;
 }
 
+// A recorded figure keeps three significant digits, however small.
+std::string scientific(double value) {
+  char text[32];
+  std::snprintf(text, sizeof(text), "%.3e", value);
+  return text;
+}
+
 TEST(PaperCases, HalvingThePhysicsStepChangesTheResultByLessThanAMicrometre) {
   const double change = largestDifference(scenario("centralized"),
                                           scenario("centralized", {"timing.physics_substeps=4"}));
   EXPECT_LT(change, 1e-6);
-  RecordProperty("largest_change_m", std::to_string(change));
+  RecordProperty("largest_change_m", scientific(change));
 }
 
 TEST(PaperCases, ATenTimesSharperCoulombSmoothingMovesTheTipsBySubMillimetres) {
@@ -107,7 +116,7 @@ TEST(PaperCases, ATenTimesSharperCoulombSmoothingMovesTheTipsBySubMillimetres) {
       scenario("centralized"), scenario("centralized", {"plant.coulomb_smoothing_rad_s=0.001"}));
   EXPECT_GT(change, 1e-6);  // the smoothing matters at all
   EXPECT_LT(change, 1e-3);
-  RecordProperty("largest_change_m", std::to_string(change));
+  RecordProperty("largest_change_m", scientific(change));
 }
 
 }  // namespace

@@ -42,25 +42,37 @@ Vec3 PhantomOmni::tipPosition(const JointVector& q) const noexcept {
           l2 - l2 * std::cos(q(2)) + l1 * std::sin(q(1))};
 }
 
-PhantomOmni::TaskJacobian PhantomOmni::jacobian(const JointVector& q) const noexcept {
+PhantomOmni::Trig PhantomOmni::trig(const JointVector& q) noexcept {
+  Trig t{};
+  t.s1 = std::sin(q(0));
+  t.c1 = std::cos(q(0));
+  t.s2 = std::sin(q(1));
+  t.c2 = std::cos(q(1));
+  t.s3 = std::sin(q(2));
+  t.c3 = std::cos(q(2));
+  t.cos_2q2 = t.c2 * t.c2 - t.s2 * t.s2;
+  t.sin_2q2 = 2 * t.s2 * t.c2;
+  t.cos_2q3 = t.c3 * t.c3 - t.s3 * t.s3;
+  t.sin_2q3 = 2 * t.s3 * t.c3;
+  t.sin_q2_q3 = t.s2 * t.c3 - t.c2 * t.s3;
+  t.cos_q2_q3 = t.c2 * t.c3 + t.s2 * t.s3;
+  return t;
+}
+
+PhantomOmni::TaskJacobian PhantomOmni::jacobianAt(const Trig& t) const noexcept {
   const double l1 = parameters_.l1_m, l2 = parameters_.l2_m;
-  const double s1 = std::sin(q(0)), c1 = std::cos(q(0));
-  const double s2 = std::sin(q(1)), c2 = std::cos(q(1));
-  const double s3 = std::sin(q(2)), c3 = std::cos(q(2));
-  const double reach = l1 * c2 + l2 * s3;
+  const double reach = l1 * t.c2 + l2 * t.s3;
   TaskJacobian j;
-  j << -c1 * reach, l1 * s1 * s2, -l2 * s1 * c3,  //
-      -s1 * reach, -l1 * c1 * s2, l2 * c1 * c3,   //
-      0.0, l1 * c2, l2 * s3;
+  j << -t.c1 * reach, l1 * t.s1 * t.s2, -l2 * t.s1 * t.c3,  //
+      -t.s1 * reach, -l1 * t.c1 * t.s2, l2 * t.c1 * t.c3,   //
+      0.0, l1 * t.c2, l2 * t.s3;
   return j;
 }
 
-PhantomOmni::TaskJacobian PhantomOmni::jacobianDot(const JointVector& q,
-                                                   const JointVector& qd) const noexcept {
+PhantomOmni::TaskJacobian PhantomOmni::jacobianDotAt(const Trig& t,
+                                                     const JointVector& qd) const noexcept {
   const double l1 = parameters_.l1_m, l2 = parameters_.l2_m;
-  const double s1 = std::sin(q(0)), c1 = std::cos(q(0));
-  const double s2 = std::sin(q(1)), c2 = std::cos(q(1));
-  const double s3 = std::sin(q(2)), c3 = std::cos(q(2));
+  const double s1 = t.s1, c1 = t.c1, s2 = t.s2, c2 = t.c2, s3 = t.s3, c3 = t.c3;
   const double reach = l1 * c2 + l2 * s3;
   const double reach_dot = -l1 * s2 * qd(1) + l2 * c3 * qd(2);
   TaskJacobian jd;
@@ -72,10 +84,9 @@ PhantomOmni::TaskJacobian PhantomOmni::jacobianDot(const JointVector& q,
   return jd;
 }
 
-PhantomOmni::JointMatrix PhantomOmni::inertia(const JointVector& q) const noexcept {
-  const double m11 = b1_ + b2_ * std::cos(2 * q(1)) + b3_ * std::cos(2 * q(2)) +
-                     b4_ * std::cos(q(1)) * std::sin(q(2));
-  const double m23 = -b4_ * std::sin(q(1) - q(2)) / 2;
+PhantomOmni::JointMatrix PhantomOmni::inertiaAt(const Trig& t) const noexcept {
+  const double m11 = b1_ + b2_ * t.cos_2q2 + b3_ * t.cos_2q3 + b4_ * t.c2 * t.s3;
+  const double m23 = -b4_ * t.sin_q2_q3 / 2;
   JointMatrix m;
   m << m11, 0.0, 0.0,  //
       0.0, m22_, m23,  //
@@ -83,28 +94,58 @@ PhantomOmni::JointMatrix PhantomOmni::inertia(const JointVector& q) const noexce
   return m;
 }
 
-void PhantomOmni::inertiaPartials(const JointVector& q, JointMatrix partials[3]) const noexcept {
-  const double s2 = std::sin(q(1)), c2 = std::cos(q(1));
-  const double s3 = std::sin(q(2)), c3 = std::cos(q(2));
-  const double c23 = std::cos(q(1) - q(2));
+void PhantomOmni::inertiaPartialsAt(const Trig& t, JointMatrix partials[3]) const noexcept {
   partials[0].setZero();  // M does not depend on q1
   partials[1].setZero();
-  partials[1](0, 0) = -2 * b2_ * std::sin(2 * q(1)) - b4_ * s2 * s3;
-  partials[1](1, 2) = partials[1](2, 1) = -b4_ * c23 / 2;
+  partials[1](0, 0) = -2 * b2_ * t.sin_2q2 - b4_ * t.s2 * t.s3;
+  partials[1](1, 2) = partials[1](2, 1) = -b4_ * t.cos_q2_q3 / 2;
   partials[2].setZero();
-  partials[2](0, 0) = -2 * b3_ * std::sin(2 * q(2)) + b4_ * c2 * c3;
-  partials[2](1, 2) = partials[2](2, 1) = b4_ * c23 / 2;
+  partials[2](0, 0) = -2 * b3_ * t.sin_2q3 + b4_ * t.c2 * t.c3;
+  partials[2](1, 2) = partials[2](2, 1) = b4_ * t.cos_q2_q3 / 2;
+}
+
+PhantomOmni::JointVector PhantomOmni::gravityAt(const Trig& t) const noexcept {
+  return {0.0, gravity_q2_ * t.c2, gravity_q3_ * t.s3};
+}
+
+void PhantomOmni::dynamics(const JointVector& q, const JointVector& qd,
+                           Dynamics& out) const noexcept {
+  const Trig t = trig(q);
+  out.jacobian = jacobianAt(t);
+  out.jacobian_dot = jacobianDotAt(t, qd);
+  out.inertia = inertiaAt(t);
+  JointMatrix partials[3];
+  inertiaPartialsAt(t, partials);
+  out.coriolis = christoffelCoriolis<3>(partials, qd);
+  out.gravity = gravityAt(t);
+}
+
+PhantomOmni::TaskJacobian PhantomOmni::jacobian(const JointVector& q) const noexcept {
+  return jacobianAt(trig(q));
+}
+
+PhantomOmni::TaskJacobian PhantomOmni::jacobianDot(const JointVector& q,
+                                                   const JointVector& qd) const noexcept {
+  return jacobianDotAt(trig(q), qd);
+}
+
+PhantomOmni::JointMatrix PhantomOmni::inertia(const JointVector& q) const noexcept {
+  return inertiaAt(trig(q));
+}
+
+void PhantomOmni::inertiaPartials(const JointVector& q, JointMatrix partials[3]) const noexcept {
+  inertiaPartialsAt(trig(q), partials);
 }
 
 PhantomOmni::JointMatrix PhantomOmni::coriolis(const JointVector& q,
                                                const JointVector& qd) const noexcept {
   JointMatrix partials[3];
-  inertiaPartials(q, partials);
+  inertiaPartialsAt(trig(q), partials);
   return christoffelCoriolis<3>(partials, qd);
 }
 
 PhantomOmni::JointVector PhantomOmni::gravity(const JointVector& q) const noexcept {
-  return {0.0, gravity_q2_ * std::cos(q(1)), gravity_q3_ * std::sin(q(2))};
+  return gravityAt(trig(q));
 }
 
 double PhantomOmni::potentialEnergy(const JointVector& q) const noexcept {

@@ -93,8 +93,9 @@ void CooperativePlant::buildMobility(const State& s) noexcept {
   for (std::size_t i = 0; i < n; ++i) {
     AgentWork& w = agents_[i];
     const Mat3& base = config_.agents[i].base_frame.rotation();
-    w.world_jacobian = base.transpose() * arm_.jacobian(s.arms[i].q);
-    w.inverse_inertia = arm_.inertia(s.arms[i].q).inverse();
+    arm_.dynamics(s.arms[i].q, s.arms[i].qdot, w.arm);
+    w.world_jacobian = base.transpose() * w.arm.jacobian;
+    w.inverse_inertia = w.arm.inertia.inverse();
     w.mobility = w.world_jacobian * w.inverse_inertia * w.world_jacobian.transpose();
     w.offset_world = rotation * config_.agents[i].grasp.offset_object_m;
   }
@@ -132,7 +133,7 @@ void CooperativePlant::evaluate(const State& s, const Wrench& external_wrench,
   for (std::size_t i = 0; i < n; ++i) {
     AgentWork& w = agents_[i];
     const ArmState& a = s.arms[i];
-    Vec3 generalized = w.applied_torque - arm_.coriolis(a.q, a.qdot) * a.qdot - arm_.gravity(a.q);
+    Vec3 generalized = w.applied_torque - w.arm.coriolis * a.qdot - w.arm.gravity;
     if (config_.friction_enabled) {
       generalized += config_.friction.torque(a.qdot);
     }
@@ -140,7 +141,7 @@ void CooperativePlant::evaluate(const State& s, const Wrench& external_wrench,
     const Mat3& base = config_.agents[i].base_frame.rotation();
     // gamma_i = -Jwdot qdot + omega x (omega x d_i): what phiddot = 0 leaves after the
     // acceleration terms.
-    w.constraint_bias = -base.transpose() * (arm_.jacobianDot(a.q, a.qdot) * a.qdot) +
+    w.constraint_bias = -base.transpose() * (w.arm.jacobian_dot * a.qdot) +
                         omega.cross(omega.cross(w.offset_world));
     const Vec3 free_phiddot = w.world_jacobian * w.free_acceleration - object_free +
                               skew(w.offset_world) * object_free_angular;

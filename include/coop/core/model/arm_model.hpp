@@ -19,7 +19,27 @@ class ArmModel {
   using JointMatrix = Eigen::Matrix<double, Dof, Dof>;
   using TaskJacobian = Eigen::Matrix<double, TaskDim, Dof>;
 
+  /// Everything the dynamics need at one state: J, Jdot, M, C and G.
+  struct Dynamics {
+    TaskJacobian jacobian;
+    TaskJacobian jacobian_dot;
+    JointMatrix inertia;
+    JointMatrix coriolis;
+    JointVector gravity;
+  };
+
   virtual ~ArmModel() = default;
+
+  /// All of Dynamics in one call, so an arm can share the work between the terms (the Phantom
+  /// Omni evaluates each sine and cosine once). Equal to the separate calls below.
+  virtual void dynamics(const JointVector& q_rad, const JointVector& qdot_rad_s,
+                        Dynamics& out) const noexcept {
+    out.jacobian = jacobian(q_rad);
+    out.jacobian_dot = jacobianDot(q_rad, qdot_rad_s);
+    out.inertia = inertia(q_rad);
+    out.coriolis = coriolis(q_rad, qdot_rad_s);
+    out.gravity = gravity(q_rad);
+  }
 
   /// Tip position in the arm's base frame [m].
   virtual Vec3 tipPosition(const JointVector& q_rad) const noexcept = 0;

@@ -35,6 +35,8 @@ class PhantomOmni final : public ArmModel<3, 3> {
   /// paper's uncertain plant (section IV.A).
   explicit PhantomOmni(const PhantomOmniParameters& parameters, double dynamics_scale = 1.0);
 
+  void dynamics(const JointVector& q_rad, const JointVector& qdot_rad_s,
+                Dynamics& out) const noexcept override;
   Vec3 tipPosition(const JointVector& q_rad) const noexcept override;
   TaskJacobian jacobian(const JointVector& q_rad) const noexcept override;
   TaskJacobian jacobianDot(const JointVector& q_rad,
@@ -55,6 +57,19 @@ class PhantomOmni final : public ArmModel<3, 3> {
   const PhantomOmniParameters& parameters() const noexcept { return parameters_; }
 
  private:
+  /// The sines and cosines every term is built from, evaluated once per state.
+  struct Trig {
+    double s1, c1, s2, c2, s3, c3;
+    double cos_2q2, sin_2q2, cos_2q3, sin_2q3;  // double angles, by identity
+    double sin_q2_q3, cos_q2_q3;                // of q2 - q3, by identity
+  };
+  static Trig trig(const JointVector& q_rad) noexcept;
+  TaskJacobian jacobianAt(const Trig& t) const noexcept;
+  TaskJacobian jacobianDotAt(const Trig& t, const JointVector& qdot_rad_s) const noexcept;
+  JointMatrix inertiaAt(const Trig& t) const noexcept;
+  void inertiaPartialsAt(const Trig& t, JointMatrix partials[3]) const noexcept;
+  JointVector gravityAt(const Trig& t) const noexcept;
+
   PhantomOmniParameters parameters_;
   // Closed-form coefficients of M and G (NOTES.md section 3), already multiplied by the dynamics
   // scale.

@@ -32,19 +32,20 @@ TaskSpaceStatus computeTaskSpaceDynamics(const ArmModel<Dof, Dof>& arm,
                                          const Eigen::Matrix<double, Dof, 1>& q,
                                          const Eigen::Matrix<double, Dof, 1>& qdot,
                                          TaskSpaceDynamics<Dof>& out) noexcept {
-  out.jacobian = arm.jacobian(q);
+  typename ArmModel<Dof, Dof>::Dynamics joint;
+  arm.dynamics(q, qdot, joint);
+  out.jacobian = joint.jacobian;
   const double determinant = out.jacobian.determinant();
   if (!(std::abs(determinant) >= arm.minJacobianDeterminant())) {
     return TaskSpaceStatus::kSingular;
   }
   out.jacobian_inverse = out.jacobian.inverse();
-  const auto m = arm.inertia(q);
+  const auto& m = joint.inertia;
   const auto j_inv_t = out.jacobian_inverse.transpose();
   out.inertia = j_inv_t * m * out.jacobian_inverse;
-  out.coriolis = j_inv_t *
-                 (arm.coriolis(q, qdot) - m * out.jacobian_inverse * arm.jacobianDot(q, qdot)) *
+  out.coriolis = j_inv_t * (joint.coriolis - m * out.jacobian_inverse * joint.jacobian_dot) *
                  out.jacobian_inverse;
-  out.gravity = j_inv_t * arm.gravity(q);
+  out.gravity = j_inv_t * joint.gravity;
   out.task_velocity = out.jacobian * qdot;
   return TaskSpaceStatus::kOk;
 }

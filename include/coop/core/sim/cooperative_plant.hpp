@@ -103,13 +103,14 @@ class CooperativePlant {
     Vec3 object_angular_acceleration = Vec3::Zero();
   };
   struct AgentWork {
-    Mat3 world_jacobian;         // R_base^T J(q)
-    Mat3 inverse_inertia;        // M(q)^-1
-    Mat3 mobility;               // Jw M^-1 Jw^T
-    Vec3 free_acceleration;      // M^-1 (tau + tau_f - C qdot - G)
-    Vec3 offset_world;           // R_o r_i
-    Vec3 constraint_bias;        // gamma_i
-    Vec3 lambda = Vec3::Zero();  // constraint force on the tip [N], world
+    ArmModel<3, 3>::Dynamics arm;  // J, Jdot, M, C, G at the state being evaluated
+    Mat3 world_jacobian;           // R_base^T J(q)
+    Mat3 inverse_inertia;          // M(q)^-1
+    Mat3 mobility;                 // Jw M^-1 Jw^T
+    Vec3 free_acceleration;        // M^-1 (tau + tau_f - C qdot - G)
+    Vec3 offset_world;             // R_o r_i
+    Vec3 constraint_bias;          // gamma_i
+    Vec3 lambda = Vec3::Zero();    // constraint force on the tip [N], world
     Vec3 applied_torque = Vec3::Zero();
     int saturated_joints = 0;
   };
