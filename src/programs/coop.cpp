@@ -86,8 +86,29 @@ std::set<std::string> sharedMemorySegments() {
   std::error_code ec;
   for (const auto& entry : std::filesystem::directory_iterator("/dev/shm", ec)) {
     const std::string name = entry.path().filename().string();
-    if (name.rfind("fastrtps_", 0) == 0 || name.rfind("sem.fastrtps_", 0) == 0) {
+    if (name.rfind("fastrtps_", 0) == 0 || name.rfind("sem.fastrtps_", 0) == 0 ||
+        name.rfind("fast_datasharing_", 0) == 0) {
       names.insert(name);
+    }
+  }
+  return names;
+}
+
+// The /dev/shm names some live process has mapped (from every /proc/<pid>/maps): the segments
+// and named semaphores still in use.
+std::set<std::string> mappedSharedMemory() {
+  std::set<std::string> names;
+  std::error_code ec;
+  for (const auto& process : std::filesystem::directory_iterator("/proc", ec)) {
+    std::ifstream maps(process.path() / "maps");
+    std::string line;
+    while (std::getline(maps, line)) {
+      const std::size_t at = line.find("/dev/shm/");
+      if (at != std::string::npos) {
+        std::string name = line.substr(at + 9);
+        const std::size_t deleted = name.find(" (deleted)");
+        names.insert(deleted == std::string::npos ? name : name.substr(0, deleted));
+      }
     }
   }
   return names;
@@ -254,19 +275,21 @@ int launch(const coop::runtime::NodeCli& cli, std::string out, bool in_process, 
   } else {
     rc = launchProcesses(scenario, cli, out);
   }
-  // Segments of participants that did not close (a crash, a SIGKILL) are what remains new.
+  // Segments of participants that did not close (a crash, a SIGKILL) are those that are new
+  // and that no live process maps; a concurrent run's segments are mapped by its processes.
+  // (`fastdds shm clean` leaves a killed participant's ports whose lock files are gone.)
   std::set<std::string> stale;
+  const std::set<std::string> in_use = mappedSharedMemory();
   for (const std::string& s : sharedMemorySegments()) {
-    if (segments_before.count(s) == 0) {
+    if (segments_before.count(s) == 0 && in_use.count(s) == 0) {
       stale.insert(s);
     }
   }
   if (!stale.empty()) {
     std::fprintf(stderr, "coop launch: removing %zu stale shared-memory segments\n", stale.size());
-    if (std::system("fastdds shm clean >/dev/null 2>&1") != 0) {
-      for (const std::string& s : stale) {
-        std::filesystem::remove("/dev/shm/" + s);
-      }
+    for (const std::string& s : stale) {
+      std::error_code ignored;  // gone already: nothing to do
+      std::filesystem::remove("/dev/shm/" + s, ignored);
     }
   }
   if (rc != 0) {

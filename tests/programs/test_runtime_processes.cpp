@@ -28,11 +28,27 @@ std::set<std::string> segments() {
   std::set<std::string> names;
   for (const auto& e : std::filesystem::directory_iterator("/dev/shm")) {
     const std::string n = e.path().filename().string();
-    if (n.find("fastrtps") != std::string::npos) {
+    if (n.find("fastrtps") != std::string::npos ||
+        n.find("fast_datasharing") != std::string::npos) {
       names.insert(n);
     }
   }
   return names;
+}
+
+// No participant of the run named by `prefix` is left, and no shared-memory segment that was
+// not there `before`.
+void expectNothingLeft(const std::string& prefix, const std::set<std::string>& before) {
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  const std::string left = "pgrep -f '[c]oop_.*" + prefix + "' > /dev/null";
+  EXPECT_NE(std::system(left.c_str()), 0) << "participants are still running";
+  std::set<std::string> added;
+  for (const std::string& s : segments()) {
+    if (before.count(s) == 0) {
+      added.insert(s);
+    }
+  }
+  EXPECT_TRUE(added.empty()) << "stale shared-memory segments: " << *added.begin();
 }
 
 struct Outcome {
@@ -105,16 +121,11 @@ TEST(Launcher, RunsEveryParticipantAsAProcessAndLeavesNoSegments) {
   const nlohmann::json summary = nlohmann::json::parse(in);
   EXPECT_EQ(summary["steps"].get<int>(), 1000);
   EXPECT_EQ(summary["runtime"]["processes"], "one per participant");
-  std::set<std::string> added;
-  for (const std::string& s : segments()) {
-    if (before.count(s) == 0) {
-      added.insert(s);
-    }
-  }
-  EXPECT_TRUE(added.empty()) << "stale shared-memory segments: " << *added.begin();
+  expectNothingLeft(dds::test::testTopic(), before);
 }
 
 TEST(Launcher, StopsEverythingWithAClearMessageWhenAParticipantDies) {
+  const std::set<std::string> before = segments();
   const std::string prefix = dds::test::testTopic();
   const std::string out = std::string(COOP_TEST_TMP_DIR) + "/" + prefix;
   const Outcome o = launch({kScenario, "--out", out, "--domain",
@@ -129,9 +140,7 @@ TEST(Launcher, StopsEverythingWithAClearMessageWhenAParticipantDies) {
   EXPECT_NE(o.exit_code, 0);
   EXPECT_NE(o.output.find("agent 2"), std::string::npos) << o.output;
   EXPECT_NE(o.output.find("killed by signal"), std::string::npos) << o.output;
-  std::this_thread::sleep_for(std::chrono::milliseconds(200));
-  const std::string left = "pgrep -f '[c]oop_.*" + prefix + "' > /dev/null";
-  EXPECT_NE(std::system(left.c_str()), 0) << "participants are still running";
+  expectNothingLeft(prefix, before);
 }
 
 TEST(Launcher, StopsEverythingCleanlyOnCtrlC) {
@@ -149,16 +158,7 @@ TEST(Launcher, StopsEverythingCleanlyOnCtrlC) {
   EXPECT_NE(o.exit_code, 0);
   EXPECT_NE(o.output.find("interrupted; stopping every participant"), std::string::npos)
       << o.output;
-  std::this_thread::sleep_for(std::chrono::milliseconds(200));
-  const std::string left = "pgrep -f '[c]oop_.*" + prefix + "' > /dev/null";
-  EXPECT_NE(std::system(left.c_str()), 0) << "participants are still running";
-  std::set<std::string> added;
-  for (const std::string& s : segments()) {
-    if (before.count(s) == 0) {
-      added.insert(s);
-    }
-  }
-  EXPECT_TRUE(added.empty()) << "stale shared-memory segments: " << *added.begin();
+  expectNothingLeft(prefix, before);
 }
 
 // `coop summary` on folders that are not finished runs: the error names the file.

@@ -47,7 +47,6 @@ class WriterStatus final : public fdds::DataWriterListener {
 class ReaderStatus final : public fdds::DataReaderListener {
  public:
   void on_data_available(fdds::DataReader*) override {
-    unread_hint.store(true, std::memory_order_release);
     if (on_data) {
       on_data();
     }
@@ -62,9 +61,6 @@ class ReaderStatus final : public fdds::DataReaderListener {
   }
   std::atomic<int> matched{0};
   std::atomic<std::uint64_t> deadline_missed{0};
-  /// Set on every arrival, cleared by a take that is about to look: a take with it clear
-  /// skips Fast DDS's history locks (a lockstep node polls many readers per sample).
-  std::atomic<bool> unread_hint{true};
   /// Called from Fast DDS's delivering thread (the writer's own, for intraprocess delivery)
   /// when a sample arrives. Set it before any sample can flow; it must not block.
   std::function<void()> on_data;
@@ -92,15 +88,11 @@ class Reader {
   Reader(fdds::DataReader* reader, ReaderStatus* status) : reader_(reader), status_(status) {}
 
   /// Takes the oldest unread sample; false when there is none.
+  /// False also when Fast DDS could not lock the history in time: the caller looks again.
   bool take(Message& sample) noexcept {
-    // Cleared before looking, so an arrival during the look sets it again for the next call.
-    if (!status_->unread_hint.exchange(false, std::memory_order_acq_rel)) {
-      return false;
-    }
     fdds::SampleInfo info;
     while (reader_->take_next_sample(&sample, &info) == ReturnCode_t::RETCODE_OK) {
       if (info.valid_data) {
-        status_->unread_hint.store(true, std::memory_order_release);  // there may be more
         return true;
       }
     }

@@ -211,16 +211,20 @@ class EventPump {
     std::function<void()> target;
   };
 
+  // Whoever finds the pump busy leaves `again_` set; the holder looks at it after letting go
+  // of the lock, so an arrival during the last look is never left unhandled.
   void pump(const std::function<bool()>& advance) {
     again_.store(true);
-    while (again_.exchange(false)) {
+    do {
       std::unique_lock<std::mutex> lock(pump_lock_, std::try_to_lock);
       if (!lock.owns_lock()) {
         return;  // the holder will see again_
       }
       bool finished = false;
       try {
-        while (advance()) {
+        while (again_.exchange(false)) {
+          while (advance()) {
+          }
         }
         finished = done_();
       } catch (const std::exception& e) {
@@ -230,11 +234,12 @@ class EventPump {
         }
         finished = true;
       }
+      lock.unlock();
       if (finished) {
         std::lock_guard<std::mutex> done(done_lock_);  // not lost between check and wait
         done_cv_.notify_all();
       }
-    }
+    } while (again_.load());
   }
 
   std::shared_ptr<Gate> gate_;
