@@ -91,7 +91,7 @@
   </participant>
   <data_writer profile_name="reliable.writer">
     <topic>
-      <!-- The simulator runs up to depth / 2 steps ahead of the recorder (runtime.cpp,
+      <!-- The simulator runs up to depth / 2 steps ahead of the recorder (node_support.hpp,
            recorderWindow): the histories hold that window on every recorded topic. -->
       <historyQos><kind>KEEP_LAST</kind><depth>128</depth></historyQos>
     </topic>
@@ -129,7 +129,7 @@
   </participant>
   <data_writer profile_name="lockstep_best_effort.writer">
     <topic>
-      <!-- The simulator runs up to depth / 2 steps ahead of the recorder (runtime.cpp,
+      <!-- The simulator runs up to depth / 2 steps ahead of the recorder (node_support.hpp,
            recorderWindow): the histories hold that window on every recorded topic. -->
       <historyQos><kind>KEEP_LAST</kind><depth>128</depth></historyQos>
     </topic>
