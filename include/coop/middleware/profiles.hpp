@@ -31,7 +31,7 @@ void loadProfileSet(const ProfileSelection& selection);
 struct ProfileSummary {
   bool reliable = false;
   double deadline_s = 0.0;  // infinite: 0
-  int history_depth = 0;  // KEEP_LAST depth, the smaller of the writer's and the reader's
+  int history_depth = 0;    // KEEP_LAST depth, the smaller of the writer's and the reader's
 };
 ProfileSummary summarizeProfileSet(const ProfileSelection& selection);
 
