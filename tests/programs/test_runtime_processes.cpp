@@ -124,19 +124,25 @@ TEST(Launcher, RunsEveryParticipantAsAProcessAndLeavesNoSegments) {
   expectNothingLeft(dds::test::testTopic(), before);
 }
 
+// Launches the full centralized scenario under `prefix` and, once it runs (3 s), sends `signal`
+// to the processes `pattern` matches (pkill -f, with the prefix appended by the caller).
+Outcome launchAndSignal(const std::string& prefix, const char* signal, const std::string& pattern) {
+  const std::string out = std::string(COOP_TEST_TMP_DIR) + "/" + prefix;
+  return launch({kScenario, "--out", out, "--domain", std::to_string(dds::test::testDomain()),
+                 "--topic-prefix", prefix},
+                [&] {
+                  std::this_thread::sleep_for(std::chrono::seconds(3));
+                  const std::string command =
+                      std::string("pkill -") + signal + " -f '" + pattern + "'";
+                  EXPECT_EQ(std::system(command.c_str()), 0) << "nothing matched " << pattern;
+                });
+}
+
 TEST(Launcher, StopsEverythingWithAClearMessageWhenAParticipantDies) {
   const std::set<std::string> before = segments();
   const std::string prefix = dds::test::testTopic();
-  const std::string out = std::string(COOP_TEST_TMP_DIR) + "/" + prefix;
-  const Outcome o = launch({kScenario, "--out", out, "--domain",
-                            std::to_string(dds::test::testDomain()), "--topic-prefix", prefix},
-                           [&] {
-                             // Once the run is going, kill agent 2 without warning.
-                             std::this_thread::sleep_for(std::chrono::seconds(3));
-                             const std::string kill =
-                                 "pkill -KILL -f '[c]oop_agent.*" + prefix + ".*--agent 2'";
-                             EXPECT_EQ(std::system(kill.c_str()), 0) << "agent 2 was not running";
-                           });
+  // Kill agent 2 without warning.
+  const Outcome o = launchAndSignal(prefix, "KILL", "[c]oop_agent.*" + prefix + ".*--agent 2");
   EXPECT_NE(o.exit_code, 0);
   EXPECT_NE(o.output.find("agent 2"), std::string::npos) << o.output;
   EXPECT_NE(o.output.find("killed by signal"), std::string::npos) << o.output;
@@ -146,15 +152,7 @@ TEST(Launcher, StopsEverythingWithAClearMessageWhenAParticipantDies) {
 TEST(Launcher, StopsEverythingCleanlyOnCtrlC) {
   const std::set<std::string> before = segments();
   const std::string prefix = dds::test::testTopic();
-  const std::string out = std::string(COOP_TEST_TMP_DIR) + "/" + prefix;
-  const Outcome o = launch({kScenario, "--out", out, "--domain",
-                            std::to_string(dds::test::testDomain()), "--topic-prefix", prefix},
-                           [&] {
-                             std::this_thread::sleep_for(std::chrono::seconds(3));
-                             const std::string interrupt =
-                                 "pkill -INT -f '[c]oop launch.*" + prefix + "'";
-                             EXPECT_EQ(std::system(interrupt.c_str()), 0) << "no launcher";
-                           });
+  const Outcome o = launchAndSignal(prefix, "INT", "[c]oop launch.*" + prefix);
   EXPECT_NE(o.exit_code, 0);
   EXPECT_NE(o.output.find("interrupted; stopping every participant"), std::string::npos)
       << o.output;

@@ -84,7 +84,6 @@ struct NodeCli {
     const char* lockstep_default = one_process ? "lockstep_best_effort" : "reliable";
     o.profiles.name =
         !profile.empty() ? profile : (mode == "lockstep" ? lockstep_default : "shm_best_effort");
-    o.in_one_process = one_process;
     o.domain = domain;
     o.topic_prefix = topic_prefix;
     o.mode = mode == "lockstep" ? Mode::kLockstep : Mode::kRealTime;

@@ -85,12 +85,17 @@ nlohmann::json runRecorder(const Scenario& s, const Options& o) {
     std::atomic<std::size_t> next{0};
     bool have_status = false;
     std::vector<bool> have_state(n, false), have_reference(n, false), have_command(n, false);
-    std::vector<std::string> what_state, what_reference, what_command;  // built once
+    // Topic names for messages ("agent 2 state"), built once.
+    std::vector<std::string> state_name, reference_name, command_name;
+    std::vector<std::string> what_state, what_reference, what_command;  // "recorder: " + name
     for (std::size_t i = 0; i < n; ++i) {
-      const std::string who = "recorder: agent " + std::to_string(i + 1);
-      what_state.push_back(who + " state");
-      what_reference.push_back(who + " reference");
-      what_command.push_back(who + " command");
+      const std::string agent = "agent " + std::to_string(i + 1);
+      state_name.push_back(agent + " state");
+      reference_name.push_back(agent + " reference");
+      command_name.push_back(agent + " command");
+      what_state.push_back("recorder: " + state_name.back());
+      what_reference.push_back("recorder: " + reference_name.back());
+      what_command.push_back("recorder: " + command_name.back());
     }
     auto advance = [&]() {
       const std::size_t k = next;
@@ -138,9 +143,9 @@ nlohmann::json runRecorder(const Scenario& s, const Options& o) {
                     std::string m = "recorder: step " + std::to_string(next) + " lacks";
                     m += have_status ? "" : " the plant status,";
                     for (std::size_t i = 0; i < n; ++i) {
-                      m += have_state[i] ? "" : " " + what_state[i].substr(10) + ",";
-                      m += have_reference[i] ? "" : " " + what_reference[i].substr(10) + ",";
-                      m += have_command[i] ? "" : " " + what_command[i].substr(10) + ",";
+                      m += have_state[i] ? "" : " " + state_name[i] + ",";
+                      m += have_reference[i] ? "" : " " + reference_name[i] + ",";
+                      m += have_command[i] ? "" : " " + command_name[i] + ",";
                     }
                     m.pop_back();
                     return m + " (a best-effort profile may have lost it)";

@@ -33,7 +33,9 @@ void writeStats(const Options& o, const nlohmann::json& stats) {
   }
 }
 
-nlohmann::json runInOneProcess(const Scenario& s, const Options& o) {
+nlohmann::json runInOneProcess(const Scenario& s, const Options& options) {
+  Options o = options;
+  o.in_one_process = true;
   std::mutex failure_lock;
   std::string failure;
   nlohmann::json summary;

@@ -33,7 +33,7 @@ struct Options {
   std::string out_dir;          // recorder: the run folder
   std::string stats_file;       // if set, the node writes its timing statistics there (JSON)
   const std::atomic<bool>* stop = nullptr;  // set by a signal handler: end cleanly
-  bool in_one_process = false;  // every node a thread of this process (intraprocess delivery)
+  bool in_one_process = false;  // set by runInOneProcess: every node a thread of one process
   /// Recorder: called with each recorded step's time [s], from the recorder's thread.
   std::function<void(double)> on_recorded;
 };
