@@ -1,8 +1,9 @@
 cmake_minimum_required(VERSION 3.25)
 project(coop_dds VERSION 0.1.0 LANGUAGES CXX)
 
-# Three rooms: src/core (the paper's mathematics, no DDS), src/middleware (types, QoS,
-# participants, timing; no control law) and src/programs (wiring only).
+# Four rooms: src/core (the paper's mathematics, no DDS), src/middleware (types, QoS,
+# participants, timing; no control law), src/runtime (nodes, codec, lockstep protocol,
+# real-time drivers: joins the two) and src/programs (main and the command line only).
 
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)

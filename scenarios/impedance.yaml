@@ -98,11 +98,19 @@ communication_delay:           # no inter-agent channel in this case
   period_range_s: [1.0, 3.0]
   seed: 1
 
-realtime:                       # `coop launch --mode realtime` only (README, Real-time mode)
-  agent_phase: 0.2              # agents run 0.2 periods after the first state arrived: each
-                                # period's sample is in by then
+realtime:                       # `coop launch --mode realtime` only (docs: README, Real time)
+  agent_phase: 0.2              # agents wake 0.2 periods after the simulator's publication
+                                # (timed from the first state's arrival); a state not in yet is
+                                # waited for until answer_window
   answer_window: 0.8            # the simulator integrates with the commands that arrived within
                                 # 0.8 periods of its publication, older ones held
   stale_periods: 3              # an input older than 3 periods triggers the safe action
   simulator_priority: 80        # SCHED_FIFO; the simulator sets the pace
   agent_priority: 70
+  recorder_priority: 20         # below the control path, above normal-priority work
+  participant_threads: inherit  # inherit: the participant is created from the node's real-time
+                                # thread, so every Fast DDS thread inherits its priority;
+                                # set_after: each thread is set once the participant exists
+  simulator_cpus: []            # CPU affinity per node (all its threads); [] = any CPU
+  agent_cpus: []
+  recorder_cpus: []

@@ -1,7 +1,7 @@
 include(GoogleTest)
 add_subdirectory(core)
 add_subdirectory(middleware)
-add_subdirectory(programs)
+add_subdirectory(runtime)
 add_subdirectory(docker)
 if(COOP_BUILD_BENCHMARKS)
   add_subdirectory(bench)

@@ -37,28 +37,6 @@ nlohmann::json SampleStats::summary() const {
   return {{"p50", at(0.50)}, {"p99", at(0.99)}, {"max", max_}, {"count", count_}};
 }
 
-RealTimeSetup enterRealTime(int priority) {
-  RealTimeSetup setup;
-  if (mlockall(MCL_CURRENT | MCL_FUTURE) == 0) {
-    setup.memory_locked = true;
-  } else {
-    setup.warnings.push_back(
-        std::string("mlockall failed (") + std::strerror(errno) +
-        "): page faults may stall the loop; run as root or raise RLIMIT_MEMLOCK");
-  }
-  sched_param param{};
-  param.sched_priority = priority;
-  const int rc = pthread_setschedparam(pthread_self(), SCHED_FIFO, &param);
-  if (rc == 0) {
-    setup.fifo_scheduling = true;
-  } else {
-    setup.warnings.push_back(std::string("SCHED_FIFO refused (") + std::strerror(rc) +
-                             "): the loop runs at normal priority and its jitter will be larger; "
-                             "run as root or grant CAP_SYS_NICE");
-  }
-  return setup;
-}
-
 PeriodicTimer::PeriodicTimer(double period_s, const timespec& start) noexcept
     : period_ns_(static_cast<std::int64_t>(std::llround(period_s * 1e9))), start_ns_(toNs(start)) {}
 

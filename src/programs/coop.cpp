@@ -21,7 +21,9 @@
 #include "coop/core/scenario/yaml_reader.hpp"
 #include "node_cli.hpp"
 #include "progress.hpp"
-#include "runtime.hpp"
+#include "coop/middleware/shared_memory.hpp"
+#include "coop/runtime/launcher.hpp"
+#include "coop/runtime/runtime.hpp"
 
 namespace {
 
@@ -81,76 +83,6 @@ void printTable(const std::vector<RunResult>& runs) {
 
 // ---- coop launch -------------------------------------------------------------------------
 
-std::set<std::string> sharedMemorySegments() {
-  std::set<std::string> names;
-  std::error_code ec;
-  for (const auto& entry : std::filesystem::directory_iterator("/dev/shm", ec)) {
-    const std::string name = entry.path().filename().string();
-    if (name.rfind("fastrtps_", 0) == 0 || name.rfind("sem.fastrtps_", 0) == 0 ||
-        name.rfind("fast_datasharing_", 0) == 0) {
-      names.insert(name);
-    }
-  }
-  return names;
-}
-
-// The /dev/shm names some live process has mapped (from every /proc/<pid>/maps): the segments
-// and named semaphores still in use.
-std::set<std::string> mappedSharedMemory() {
-  std::set<std::string> names;
-  std::error_code ec;
-  for (const auto& process : std::filesystem::directory_iterator("/proc", ec)) {
-    std::ifstream maps(process.path() / "maps");
-    std::string line;
-    while (std::getline(maps, line)) {
-      const std::size_t at = line.find("/dev/shm/");
-      if (at != std::string::npos) {
-        std::string name = line.substr(at + 9);
-        const std::size_t deleted = name.find(" (deleted)");
-        names.insert(deleted == std::string::npos ? name : name.substr(0, deleted));
-      }
-    }
-  }
-  return names;
-}
-
-struct Child {
-  std::string name;
-  pid_t pid = -1;
-  bool running = true;
-};
-
-pid_t spawn(const std::string& program, const std::vector<std::string>& args) {
-  std::vector<char*> argv;
-  argv.push_back(const_cast<char*>(program.c_str()));
-  for (const std::string& a : args) {
-    argv.push_back(const_cast<char*>(a.c_str()));
-  }
-  argv.push_back(nullptr);
-  const pid_t pid = fork();
-  if (pid == 0) {
-    execv(program.c_str(), argv.data());
-    std::perror(("coop: cannot start " + program).c_str());
-    _exit(127);
-  }
-  if (pid < 0) {
-    throw std::runtime_error("cannot fork to start " + program);
-  }
-  return pid;
-}
-
-std::string describeExit(int status) {
-  if (WIFEXITED(status)) {
-    return "exited with status " + std::to_string(WEXITSTATUS(status));
-  }
-  if (WIFSIGNALED(status)) {
-    return std::string("was killed by signal ") + strsignal(WTERMSIG(status));
-  }
-  return "stopped";
-}
-
-// Starts the recorder, the agents and the simulator as processes; stops all of them when one
-// fails or on Ctrl-C. Returns 0 when every one finished cleanly.
 // Draws each run folder's figures with scripts/plot_run.py (Debian's interpreter, which has
 // python3-matplotlib, whatever else is first on PATH).
 void plot(const std::vector<RunResult>& runs) {
@@ -164,99 +96,6 @@ void plot(const std::vector<RunResult>& runs) {
   }
 }
 
-int launchProcesses(const coop::Scenario& scenario, const coop::runtime::NodeCli& cli,
-                    const std::string& out) {
-  const std::filesystem::path here = std::filesystem::read_symlink("/proc/self/exe").parent_path();
-  const std::vector<std::string> common = cli.arguments();
-  std::vector<Child> children;
-  auto start = [&](const std::string& name, const std::string& program,
-                   std::vector<std::string> extra) {
-    std::vector<std::string> args = common;
-    args.insert(args.end(), extra.begin(), extra.end());
-    children.push_back({name, spawn((here / program).string(), args), true});
-  };
-  const std::string stats_dir = out + "/runtime";
-  std::filesystem::create_directories(stats_dir);
-  start("recorder", "coop_recorder", {"--out", out});
-  for (std::size_t i = 0; i < scenario.agentCount(); ++i) {
-    start("agent " + std::to_string(i + 1), "coop_agent",
-          {"--agent", std::to_string(i + 1), "--stats-out",
-           stats_dir + "/agent_" + std::to_string(i + 1) + ".json"});
-  }
-  start("simulator", "coop_simulator", {"--stats-out", stats_dir + "/simulator.json"});
-  std::fprintf(stderr, "coop launch: started %zu processes (%s, profile %s, domain %d)\n",
-               children.size(), cli.mode.c_str(),
-               cli.profile.empty() ? "default" : cli.profile.c_str(), cli.domain);
-
-  int failures = 0;
-  bool stopping = false;
-  auto stopAll = [&](int signal_number) {
-    for (Child& c : children) {
-      if (c.running) {
-        kill(c.pid, signal_number);
-      }
-    }
-  };
-  auto stop_deadline = std::chrono::steady_clock::time_point::max();
-  for (;;) {
-    bool any_running = false;
-    for (Child& c : children) {
-      if (!c.running) {
-        continue;
-      }
-      int status = 0;
-      const pid_t done = waitpid(c.pid, &status, WNOHANG);
-      if (done == c.pid) {
-        c.running = false;
-        const bool ok = WIFEXITED(status) && WEXITSTATUS(status) == 0;
-        if (!ok && !stopping) {
-          std::fprintf(stderr, "coop launch: %s (pid %d) %s; stopping the others\n", c.name.c_str(),
-                       c.pid, describeExit(status).c_str());
-        }
-        if (!ok) {
-          ++failures;
-          if (!stopping) {
-            stopping = true;
-            stopAll(SIGTERM);
-            stop_deadline = std::chrono::steady_clock::now() + std::chrono::seconds(5);
-          }
-        }
-      } else {
-        any_running = true;
-      }
-    }
-    if (!any_running) {
-      break;
-    }
-    if (!stopping && coop::runtime::stopFlag().load()) {
-      std::fprintf(stderr, "coop launch: interrupted; stopping every participant\n");
-      stopping = true;
-      ++failures;
-      stopAll(SIGTERM);
-      stop_deadline = std::chrono::steady_clock::now() + std::chrono::seconds(5);
-    }
-    if (stopping && std::chrono::steady_clock::now() > stop_deadline) {
-      stopAll(SIGKILL);
-    }
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
-  }
-  if (failures != 0) {
-    return 1;
-  }
-  auto read = [](const std::string& path) {
-    std::ifstream in(path);
-    return in ? nlohmann::json::parse(in) : nlohmann::json();
-  };
-  nlohmann::json agents = nlohmann::json::array();
-  for (std::size_t i = 0; i < scenario.agentCount(); ++i) {
-    agents.push_back(read(stats_dir + "/agent_" + std::to_string(i + 1) + ".json"));
-  }
-  coop::runtime::mergeRuntimeStats(out, {{"processes", "one per participant"},
-                                         {"simulator", read(stats_dir + "/simulator.json")},
-                                         {"agents", agents}});
-  return 0;
-}
-
 int launch(const coop::runtime::NodeCli& cli, std::string out, bool in_process, bool figures) {
   const coop::Scenario scenario = coop::loadScenario(cli.scenario, cli.overrides);
   if (out.empty()) {
@@ -265,7 +104,7 @@ int launch(const coop::runtime::NodeCli& cli, std::string out, bool in_process, 
   coop::runtime::Options options = cli.options(coop::runtime::defaultProfilesFile(), in_process);
   options.out_dir = out;
   options.stop = &coop::runtime::stopFlag();
-  const std::set<std::string> segments_before = sharedMemorySegments();
+  const std::set<std::string> segments_before = coop::dds::sharedMemorySegments();
   int rc = 0;
   if (in_process) {
     coop::programs::Progress progress(scenario.name, scenario.duration_s, false);
@@ -273,24 +112,13 @@ int launch(const coop::runtime::NodeCli& cli, std::string out, bool in_process, 
     coop::runtime::runInOneProcess(scenario, options);
     progress.done();
   } else {
-    rc = launchProcesses(scenario, cli, out);
+    rc = coop::runtime::launchProcesses(
+        scenario, {cli.arguments(), out, cli.mode, cli.profile, cli.domain, options.stop});
   }
-  // Segments of participants that did not close (a crash, a SIGKILL) are those that are new
-  // and that no live process maps; a concurrent run's segments are mapped by its processes.
-  // (`fastdds shm clean` leaves a killed participant's ports whose lock files are gone.)
-  std::set<std::string> stale;
-  const std::set<std::string> in_use = mappedSharedMemory();
-  for (const std::string& s : sharedMemorySegments()) {
-    if (segments_before.count(s) == 0 && in_use.count(s) == 0) {
-      stale.insert(s);
-    }
-  }
-  if (!stale.empty()) {
-    std::fprintf(stderr, "coop launch: removing %zu stale shared-memory segments\n", stale.size());
-    for (const std::string& s : stale) {
-      std::error_code ignored;  // gone already: nothing to do
-      std::filesystem::remove("/dev/shm/" + s, ignored);
-    }
+  // Segments of participants that did not close (a crash, a SIGKILL): new ones no live process
+  // maps. A concurrent run's segments are mapped by its processes.
+  if (const std::size_t removed = coop::dds::removeStaleSegments(segments_before)) {
+    std::fprintf(stderr, "coop launch: removed %zu stale shared-memory segments\n", removed);
   }
   if (rc != 0) {
     return rc;

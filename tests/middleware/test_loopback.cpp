@@ -49,7 +49,7 @@ void roundTrip(Transport transport) {
   ASSERT_TRUE(writer.write(sent));
   ASSERT_TRUE(reader.waitForData(5.0)) << "nothing arrived over " << transportName(transport);
   typename PubSub::type received;
-  ASSERT_TRUE(reader.take(received));
+  ASSERT_EQ(reader.take(received), dds::TakeStatus::kTaken);
   EXPECT_TRUE(received == sent);
 }
 

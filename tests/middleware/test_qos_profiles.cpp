@@ -46,7 +46,7 @@ TEST(Deadline, AMissedDeadlineIsRaisedForTheAgentWhoseWriterStopped) {
       }
       std::this_thread::sleep_for(std::chrono::milliseconds(4));
       for (auto& r : readers) {
-        while (r.take(sink)) {
+        while (r.take(sink) == dds::TakeStatus::kTaken) {
         }
       }
     }
@@ -78,7 +78,7 @@ TEST_P(ShippedProfile, LoadsAndCarriesASample) {
   ASSERT_TRUE(test::waitUntil(
       [&] {
         writer.write(sent);
-        return reader.waitForData(0.05) && reader.take(received);
+        return reader.waitForData(0.05) && reader.take(received) == dds::TakeStatus::kTaken;
       },
       5));
   EXPECT_EQ(received.header().sequence(), 42u);

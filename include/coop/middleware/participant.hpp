@@ -66,6 +66,14 @@ class ReaderStatus final : public fdds::DataReaderListener {
   std::function<void()> on_data;
 };
 
+/// What a take found. Fast DDS waits a bounded time for its history's lock; a take it gives up
+/// on is not an empty reader, and a caller that treats it as one can strand a sample.
+enum class TakeStatus {
+  kTaken,
+  kNoSample,
+  kLockTimeout,
+};
+
 template <typename PubSub>
 class Writer {
  public:
@@ -74,9 +82,17 @@ class Writer {
   bool write(Message& sample) noexcept { return writer_->write(&sample); }
   int matched() const noexcept { return status_->matched.load(); }
   std::uint64_t deadlineMissed() const noexcept { return status_->deadline_missed.load(); }
+  /// Reliable writers: blocks up to timeout_s until every matched reader has acknowledged what
+  /// was written, so a writer deleted after its last sample does not take it along. True when
+  /// all were acknowledged (always, for best effort).
+  bool waitForAcknowledgments(double timeout_s) noexcept {
+    return writer_->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(timeout_s)) ==
+           ReturnCode_t::RETCODE_OK;
+  }
   fdds::DataWriter* raw() const noexcept { return writer_; }
 
  private:
+  using ReturnCode_t = eprosima::fastrtps::types::ReturnCode_t;
   fdds::DataWriter* writer_;
   const WriterStatus* status_;
 };
@@ -87,16 +103,30 @@ class Reader {
   using Message = typename PubSub::type;
   Reader(fdds::DataReader* reader, ReaderStatus* status) : reader_(reader), status_(status) {}
 
-  /// Takes the oldest unread sample; false when there is none.
-  /// False also when Fast DDS could not lock the history in time: the caller looks again.
-  bool take(Message& sample) noexcept {
+  /// Takes the oldest unread sample with data (samples that only announce a disposed or
+  /// unregistered instance are skipped).
+  TakeStatus take(Message& sample) noexcept {
     fdds::SampleInfo info;
-    while (reader_->take_next_sample(&sample, &info) == ReturnCode_t::RETCODE_OK) {
-      if (info.valid_data) {
-        return true;
+    for (;;) {
+      const ReturnCode_t rc = reader_->take_next_sample(&sample, &info);
+      if (rc == ReturnCode_t::RETCODE_OK) {
+        if (info.valid_data) {
+          return TakeStatus::kTaken;
+        }
+        continue;
       }
+      return rc == ReturnCode_t::RETCODE_TIMEOUT ? TakeStatus::kLockTimeout
+                                                 : TakeStatus::kNoSample;
     }
-    return false;
+  }
+  /// Takes every unread sample, keeping the newest in `sample`; true when one was taken. A lock
+  /// timeout ends the drain like an empty reader: what is left is taken next period.
+  bool takeNewest(Message& sample) noexcept {
+    bool any = false;
+    while (take(sample) == TakeStatus::kTaken) {
+      any = true;
+    }
+    return any;
   }
   /// Blocks up to timeout_s for an unread sample.
   bool waitForData(double timeout_s) noexcept {

@@ -1,6 +1,6 @@
 #pragma once
-// Bounded-time execution: a periodic timer on absolute CLOCK_MONOTONIC deadlines, the process's
-// real-time setup (SCHED_FIFO, mlockall) and sample statistics that allocate only up front.
+// Bounded-time execution: a periodic timer on absolute CLOCK_MONOTONIC deadlines and sample
+// statistics that allocate only up front (threads.hpp holds the real-time scheduling).
 
 #include <time.h>
 
@@ -33,16 +33,6 @@ class SampleStats {
   std::size_t count_ = 0;
   double max_ = 0.0;
 };
-
-/// What the process could get for real-time work; warnings say what it could not.
-struct RealTimeSetup {
-  bool memory_locked = false;
-  bool fifo_scheduling = false;
-  std::vector<std::string> warnings;
-};
-/// Locks memory (mlockall) and switches the calling thread to SCHED_FIFO at `priority` when
-/// allowed; never fails, but reports.
-RealTimeSetup enterRealTime(int priority);
 
 /// Wakes at t0 + k period on CLOCK_MONOTONIC (absolute, so errors do not accumulate).
 class PeriodicTimer {

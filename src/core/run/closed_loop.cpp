@@ -11,6 +11,8 @@ ClosedLoop::ClosedLoop(const Scenario& scenario)
   for (std::size_t i = 0; i < scenario.agentCount(); ++i) {
     agents_.emplace_back(scenario, nominal_arm_, graph_, i);
   }
+  holds_.assign(agents_.size(),
+                CommandHold(static_cast<std::uint64_t>(scenario.realtime.stale_periods)));
   torques_.assign(agents_.size(), Vec3::Zero());
   outgoing_.resize(agents_.size());
 }
@@ -21,10 +23,12 @@ void ClosedLoop::step() noexcept {
   StepRecord& record = plant_.record();
   for (std::size_t i = 0; i < agents_.size(); ++i) {
     const AgentMeasurement& m = plant_.measurement(i);
-    torques_[i] =
+    holds_[i].accept(
+        steps_,
         agents_[i]
             .step(t, m, plant_.desiredObject(), plant_.externalWrench(i), record.agents[i])
-            .joint_torque;
+            .joint_torque);
+    holds_[i].torqueFor(steps_, plant_.safeTorque(i), torques_[i]);
     outgoing_[i] = agents_[i].outgoing(m);
   }
   // Sent at t, read from step k + 1 on (after the channel's delay), as over a network.

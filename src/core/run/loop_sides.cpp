@@ -31,6 +31,37 @@ std::vector<GraspGeometry> graspsOf(const Scenario& s) {
 
 }  // namespace
 
+void recordAgentPlant(const CartesianState& object_desired, const GraspGeometry& grasp,
+                      const Vec3& tip_position, AgentRecord& record) noexcept {
+  record.desired = graspPointState(object_desired, grasp);
+  record.actual = tip_position;
+}
+
+void recordAgentCommand(const CartesianState& reference, const Vec3& torque,
+                        AgentStepStatus status, AgentRecord& record) noexcept {
+  record.reference = reference;
+  record.torque_commanded = torque;
+  record.status = status;
+}
+
+void CommandHold::accept(std::uint64_t for_step, const Vec3& torque) noexcept {
+  if (!has_command_ || for_step >= newest_step_) {
+    has_command_ = true;
+    newest_step_ = for_step;
+    torque_ = torque;
+  }
+}
+
+CommandHold::Source CommandHold::torqueFor(std::uint64_t k, const Vec3& safe,
+                                           Vec3& torque) const noexcept {
+  if (!has_command_ || newest_step_ + stale_periods_ < k) {
+    torque = safe;
+    return Source::kSafe;
+  }
+  torque = torque_;
+  return newest_step_ >= k ? Source::kFresh : Source::kHeld;
+}
+
 std::size_t totalSteps(const Scenario& s) noexcept {
   return static_cast<std::size_t>(std::llround(s.duration_s * s.control_rate_hz));
 }
@@ -68,8 +99,7 @@ void PlantSide::beginStep(std::size_t k) noexcept {
   for (std::size_t i = 0; i < wrench_shares_.size(); ++i) {
     wrench_shares_[i] = externalWrenchShare(record_.object_actual, grasps_, external_, i);
     AgentRecord& r = record_.agents[i];
-    r.desired = graspPointState(record_.object_desired, grasps_[i]);
-    r.actual = plant_.measurement(i).tip.position;
+    recordAgentPlant(record_.object_desired, grasps_[i], plant_.measurement(i).tip.position, r);
     r.grasp_force = plant_.graspForce(i);
     r.internal_force = plant_.internalForce(i);
   }
@@ -91,6 +121,7 @@ AgentSide::AgentSide(const Scenario& scenario, const PhantomOmni& nominal_arm,
                      const CommunicationGraph& graph, std::size_t agent)
     : agent_(agent),
       dt_(scenario.controlPeriod()),
+      nominal_arm_(nominal_arm),
       hears_leader_(graph.leader(agent) > 0.0),
       neighbours_(graph.neighbours(agent)),
       grasp_(scenario.agents[agent].grasp),
@@ -140,10 +171,14 @@ const AgentStepOutput<3>& AgentSide::step(double t, const AgentMeasurement& m,
   }
   controller_.setExternalWrench(external_wrench);
   const AgentStepOutput<3>& out = controller_.step(m.q_rad, m.qdot_rad_s, dt_);
-  record.reference = controller_.referenceWorld();
-  record.torque_commanded = out.joint_torque;
-  record.status = out.status;
+  recordAgentCommand(controller_.referenceWorld(), out.joint_torque, out.status, record);
   return out;
+}
+
+Vec3 AgentSide::safeAction(const AgentMeasurement& m, AgentRecord& record) const noexcept {
+  const Vec3 torque = nominal_arm_.gravity(m.q_rad);
+  recordAgentCommand(controller_.referenceWorld(), torque, AgentStepStatus::kStale, record);
+  return torque;
 }
 
 }  // namespace coop

@@ -183,6 +183,7 @@ void RunRecorder::record(const StepRecord& step) {
     }
     a.saturated_steps += r.saturated_joints > 0 ? 1 : 0;
     a.singular_steps += r.status == AgentStepStatus::kSingular ? 1 : 0;
+    a.stale_steps += r.status == AgentStepStatus::kStale ? 1 : 0;
     internal_sq += r.internal_force.squaredNorm();
   }
   internal_force_.add(std::sqrt(internal_sq));
@@ -236,6 +237,7 @@ nlohmann::json RunRecorder::finish(double wall_time_s, const nlohmann::json& ext
     agent["saturation_fraction"] = static_cast<double>(a.saturated_steps) /
                                    static_cast<double>(std::max<std::size_t>(1, steps_));
     agent["singular_steps"] = a.singular_steps;
+    agent["stale_steps"] = a.stale_steps;
     j["agents"].push_back(agent);
   }
   j["object"]["internal_force_rms_n"] = internal_force_.rms();

@@ -1,5 +1,6 @@
 #include "coop/core/scenario/scenario.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <sstream>
@@ -211,10 +212,48 @@ void checkWorkspace(const YamlNode& root, const Scenario& s) {
   }
 }
 
+std::vector<int> cpuList(const YamlNode& r, const char* key) {
+  std::vector<int> cpus;
+  for (double c : r.numbers(key)) {
+    if (c < 0.0 || c >= 1024.0 || c != std::floor(c)) {
+      r.fail(key, "expected CPU numbers 0 .. 1023, found " + std::to_string(c));
+    }
+    cpus.push_back(static_cast<int>(c));
+  }
+  return cpus;
+}
+
+void loadRealTimePriorities(const YamlNode& r, Scenario::RealTime& rt) {
+  rt.simulator_priority = r.integer("simulator_priority");
+  rt.agent_priority = r.integer("agent_priority");
+  rt.recorder_priority = r.integer("recorder_priority");
+  for (const auto& [key, value] :
+       {std::pair<const char*, int>{"simulator_priority", rt.simulator_priority},
+        {"agent_priority", rt.agent_priority},
+        {"recorder_priority", rt.recorder_priority}}) {
+    if (value < 1 || value > 99) {
+      r.fail(key, "must be a SCHED_FIFO priority in 1 .. 99, found " + std::to_string(value));
+    }
+  }
+  if (rt.recorder_priority >= std::min(rt.agent_priority, rt.simulator_priority)) {
+    r.fail("recorder_priority", "must be below the control path's priorities (simulator " +
+                                    std::to_string(rt.simulator_priority) + ", agents " +
+                                    std::to_string(rt.agent_priority) + "), found " +
+                                    std::to_string(rt.recorder_priority));
+  }
+  const std::string threads = r.text("participant_threads");
+  if (threads != "inherit" && threads != "set_after") {
+    r.fail("participant_threads", "expected inherit or set_after, found '" + threads + "'");
+  }
+  rt.participant_threads = threads == "inherit" ? Scenario::RealTime::ThreadPriority::kInherit
+                                                : Scenario::RealTime::ThreadPriority::kSetAfter;
+}
+
 void loadRealTime(const YamlNode& root, Scenario& s) {
   const YamlNode r = root.child("realtime");
-  r.allowOnly(
-      {"agent_phase", "answer_window", "stale_periods", "simulator_priority", "agent_priority"});
+  r.allowOnly({"agent_phase", "answer_window", "stale_periods", "simulator_priority",
+               "agent_priority", "recorder_priority", "participant_threads", "simulator_cpus",
+               "agent_cpus", "recorder_cpus"});
   Scenario::RealTime& rt = s.realtime;
   rt.agent_phase = r.nonNegative("agent_phase");
   rt.answer_window = r.positive("answer_window");
@@ -231,15 +270,10 @@ void loadRealTime(const YamlNode& root, Scenario& s) {
   if (rt.stale_periods < 1) {
     r.fail("stale_periods", "must be at least 1, found " + std::to_string(rt.stale_periods));
   }
-  rt.simulator_priority = r.integer("simulator_priority");
-  rt.agent_priority = r.integer("agent_priority");
-  for (const auto& [key, value] :
-       {std::pair<const char*, int>{"simulator_priority", rt.simulator_priority},
-        {"agent_priority", rt.agent_priority}}) {
-    if (value < 1 || value > 99) {
-      r.fail(key, "must be a SCHED_FIFO priority in 1 .. 99, found " + std::to_string(value));
-    }
-  }
+  loadRealTimePriorities(r, rt);
+  rt.simulator_cpus = cpuList(r, "simulator_cpus");
+  rt.agent_cpus = cpuList(r, "agent_cpus");
+  rt.recorder_cpus = cpuList(r, "recorder_cpus");
 }
 
 }  // namespace
@@ -504,7 +538,22 @@ std::string effectiveScenarioYaml(const Scenario& s) {
   out << YAML::Key << "answer_window" << YAML::Value << rt.answer_window;
   out << YAML::Key << "stale_periods" << YAML::Value << rt.stale_periods;
   out << YAML::Key << "simulator_priority" << YAML::Value << rt.simulator_priority;
-  out << YAML::Key << "agent_priority" << YAML::Value << rt.agent_priority << YAML::EndMap;
+  out << YAML::Key << "agent_priority" << YAML::Value << rt.agent_priority;
+  out << YAML::Key << "recorder_priority" << YAML::Value << rt.recorder_priority;
+  out << YAML::Key << "participant_threads" << YAML::Value
+      << (rt.participant_threads == Scenario::RealTime::ThreadPriority::kInherit ? "inherit"
+                                                                                  : "set_after");
+  for (const auto& [key, cpus] :
+       {std::pair<const char*, const std::vector<int>*>{"simulator_cpus", &rt.simulator_cpus},
+        {"agent_cpus", &rt.agent_cpus},
+        {"recorder_cpus", &rt.recorder_cpus}}) {
+    out << YAML::Key << key << YAML::Value << YAML::Flow << YAML::BeginSeq;
+    for (int c : *cpus) {
+      out << c;
+    }
+    out << YAML::EndSeq;
+  }
+  out << YAML::EndMap;
   out << YAML::EndMap;
   return std::string(out.c_str()) + "\n";
 }

@@ -45,7 +45,7 @@ void pong(dds::Participant& p, const std::string& prefix, int samples) {
   std::atomic<int> echoed{0};
   Msg m;
   in.onData([&] {
-    while (in.take(m)) {
+    while (in.take(m) == dds::TakeStatus::kTaken) {
       out.write(m);
       echoed.fetch_add(1);
     }
@@ -70,7 +70,7 @@ nlohmann::json ping(dds::Participant& p, const std::string& prefix, int samples,
   std::atomic<double> replied_at{0.0};
   Msg r;
   in.onData([&] {
-    while (in.take(r)) {
+    while (in.take(r) == dds::TakeStatus::kTaken) {
       replied_at.store(dds::monotonicSeconds());
       replies.fetch_add(1);
     }

@@ -34,6 +34,7 @@ struct AgentControllerConfig {
 enum class AgentStepStatus {
   kOk,
   kSingular,  // J is singular: the command is gravity compensation only
+  kStale,     // no fresh input within the stale limit: the safe action (gravity compensation)
 };
 
 template <int Dof>

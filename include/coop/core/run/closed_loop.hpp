@@ -42,6 +42,7 @@ class ClosedLoop {
   CommunicationGraph graph_;
   PlantSide plant_;
   std::vector<AgentSide> agents_;
+  std::vector<CommandHold> holds_;  // the distributed run's rule; here every command is fresh
   std::vector<Vec3> torques_;
   std::vector<NeighbourSample> outgoing_;
   std::size_t dropped_samples_ = 0;

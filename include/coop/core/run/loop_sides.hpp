@@ -6,6 +6,7 @@
 // A step is: plant.beginStep(k); each agent's step with what it received; plant.endStep.
 
 #include <cstddef>
+#include <cstdint>
 #include <memory>
 #include <vector>
 
@@ -49,6 +50,39 @@ struct StepRecord {
 struct NeighbourSample {
   CartesianState reference;
   CartesianState measured;
+};
+
+/// The plant's part of agent i's record at the start of a step: where the grasp should be
+/// (from the leader's object) and where the tip is. Every side composes records this way.
+void recordAgentPlant(const CartesianState& object_desired, const GraspGeometry& grasp,
+                      const Vec3& tip_position, AgentRecord& record) noexcept;
+/// The controller's part of an agent's record: what it commanded, and from which reference.
+void recordAgentCommand(const CartesianState& reference, const Vec3& torque,
+                        AgentStepStatus status, AgentRecord& record) noexcept;
+
+/// The torque an arm gets over step k, the rule of every run: the newest command while it is at
+/// most `stale_periods` steps old, the safe torque after that. In process every command is the
+/// step's own; over a network a late or lost one is held, then replaced.
+class CommandHold {
+ public:
+  enum class Source {
+    kFresh,  // the command computed for step k itself
+    kHeld,   // an older one, within the stale limit
+    kSafe,   // none within the limit: the safe torque
+  };
+  explicit CommandHold(std::uint64_t stale_periods) noexcept : stale_periods_(stale_periods) {}
+  /// A command computed for step `for_step`; an older one than held is ignored.
+  void accept(std::uint64_t for_step, const Vec3& torque) noexcept;
+  /// The torque over step k, `safe` when the hold has nothing recent enough.
+  Source torqueFor(std::uint64_t k, const Vec3& safe, Vec3& torque) const noexcept;
+  bool hasCommand() const noexcept { return has_command_; }
+  std::uint64_t newestStep() const noexcept { return newest_step_; }
+
+ private:
+  std::uint64_t stale_periods_;
+  bool has_command_ = false;
+  std::uint64_t newest_step_ = 0;
+  Vec3 torque_ = Vec3::Zero();
 };
 
 /// Time of step k [s]: k dt, computed one way everywhere so all sides agree to the bit.
@@ -116,12 +150,16 @@ class AgentSide {
   NeighbourSample outgoing(const AgentMeasurement& measurement) const noexcept {
     return {controller_.referenceWorld(), measurement.tip};
   }
+  /// The safe action when the agent has no fresh state: gravity compensation of its nominal
+  /// arm at the last measured joint angles [N m]. Fills the record's controller part.
+  Vec3 safeAction(const AgentMeasurement& measurement, AgentRecord& record) const noexcept;
   bool hearsLeader() const noexcept { return hears_leader_; }
   const std::vector<std::size_t>& neighbours() const noexcept { return neighbours_; }
 
  private:
   std::size_t agent_;
   double dt_;
+  const PhantomOmni& nominal_arm_;
   bool hears_leader_;
   std::vector<std::size_t> neighbours_;
   GraspGeometry grasp_;

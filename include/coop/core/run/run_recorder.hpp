@@ -41,6 +41,7 @@ class RunRecorder {
     Accumulator vs_reference, vs_desired, vs_reference_free, vs_desired_free;
     std::size_t saturated_steps = 0;
     std::size_t singular_steps = 0;
+    std::size_t stale_steps = 0;  // the agent sent its safe action: no fresh input
   };
   struct PulseWindow {
     double from_s = 0.0;

@@ -67,11 +67,19 @@ struct Scenario {
   /// The distributed runtime's real-time mode (`coop launch --mode realtime`); the in-process
   /// run and lockstep ignore it. Phases are fractions of the control period.
   struct RealTime {
-    double agent_phase = 0.0;    // agents wake this long after the state arrives
+    /// How a node's Fast DDS threads get its priority: created from the node's real-time
+    /// thread (they inherit it), or each set after the participant exists.
+    enum class ThreadPriority { kInherit, kSetAfter };
+    double agent_phase = 0.0;    // agents wake this long after the simulator's period starts
     double answer_window = 0.0;  // the simulator takes commands this long after publishing
     int stale_periods = 0;       // inputs older than this trigger the safe action
     int simulator_priority = 0;  // SCHED_FIFO, when allowed
     int agent_priority = 0;
+    int recorder_priority = 0;  // below the control path: the recorder only watches
+    ThreadPriority participant_threads = ThreadPriority::kInherit;
+    std::vector<int> simulator_cpus;  // CPU affinity of each node's threads; empty: any CPU
+    std::vector<int> agent_cpus;
+    std::vector<int> recorder_cpus;
   } realtime;
 
   double controlPeriod() const noexcept { return 1.0 / control_rate_hz; }

@@ -7,7 +7,7 @@
 #include "../middleware/loopback_support.hpp"
 #include "coop/core/run/run_scenario.hpp"
 #include "coop/middleware/profiles.hpp"
-#include "runtime.hpp"
+#include "coop/runtime/runtime.hpp"
 
 namespace coop {
 namespace {

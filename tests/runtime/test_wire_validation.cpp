@@ -12,7 +12,7 @@
 #include "coop/msg/agentPubSubTypes.h"
 #include "coop/msg/objectPubSubTypes.h"
 #include "coop/msg/plantPubSubTypes.h"
-#include "runtime.hpp"
+#include "coop/runtime/runtime.hpp"
 
 namespace coop {
 namespace {
@@ -71,7 +71,7 @@ TEST(WireValidation, AnAgentRefusesANonFiniteStateNamingTopicAndStep) {
   EXPECT_NE(error.find("agent 1: state at step 0"), std::string::npos) << error;
   EXPECT_NE(error.find("non-finite"), std::string::npos) << error;
   msg::JointTorqueCommandMsg c;
-  EXPECT_FALSE(command.take(c)) << "a command was computed from the bad sample";
+  EXPECT_NE(command.take(c), dds::TakeStatus::kTaken) << "a command was computed from the bad sample";
 }
 
 }  // namespace

@@ -12,7 +12,8 @@
 #include "coop/core/scenario/scenario.hpp"
 #include "coop/core/scenario/yaml_reader.hpp"
 #include "coop/middleware/profiles.hpp"
-#include "runtime.hpp"
+#include "coop/runtime/options.hpp"
+#include "coop/runtime/runtime.hpp"
 
 namespace coop::runtime {
 

@@ -1,4 +1,4 @@
-#include "runtime.hpp"
+#include "coop/runtime/runtime.hpp"
 
 #include <exception>
 #include <fstream>
@@ -6,7 +6,29 @@
 #include <mutex>
 #include <thread>
 
+#include "coop/runtime/agent_node.hpp"
+#include "coop/runtime/recorder_node.hpp"
+#include "coop/runtime/simulator_node.hpp"
+
 namespace coop::runtime {
+
+nlohmann::json runSimulator(const Scenario& s, const Options& o) {
+  SimulatorNode node(s, o);
+  node.connect();
+  return node.run();
+}
+
+nlohmann::json runAgent(const Scenario& s, const Options& o, std::size_t agent) {
+  AgentNode node(s, o, agent);
+  node.connect();
+  return node.run();
+}
+
+nlohmann::json runRecorder(const Scenario& s, const Options& o) {
+  RecorderNode node(s, o);
+  node.connect();
+  return node.run();
+}
 
 nlohmann::json mergeRuntimeStats(const std::string& out_dir, const nlohmann::json& runtime_stats) {
   const std::string path = out_dir + "/summary.json";

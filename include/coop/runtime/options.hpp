@@ -1,17 +1,14 @@
 #pragma once
-// The distributed runtime's nodes: the simulator, one agent controller, the recorder. Each is
-// one DDS participant that wires a side of the core loop (loop_sides.hpp) to topics; a program
-// runs one node, the launcher's in-process mode runs them all as threads.
+// What every node of the distributed runtime is told: the mode, the profile set, the domain
+// and topic names, the timeouts; and the error a node reports to the user.
 
 #include <atomic>
 #include <cstdint>
 #include <functional>
-#include <nlohmann/json.hpp>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
-#include "coop/core/scenario/scenario.hpp"
 #include "coop/middleware/profiles.hpp"
 
 namespace coop::runtime {
@@ -36,6 +33,8 @@ struct Options {
   bool in_one_process = false;  // set by runInOneProcess: every node a thread of one process
   /// Recorder: called with each recorded step's time [s], from the recorder's thread.
   std::function<void(double)> on_recorded;
+
+  bool stopRequested() const noexcept { return stop != nullptr && stop->load(); }
 };
 
 /// A node failed in a way the user must see (peer missing, timeout, bad sample on the wire).
@@ -44,7 +43,7 @@ class RuntimeError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-/// Topic names: one topic per agent and kind (see README: keyed topics rule out data sharing).
+/// Topic names: one topic per agent and kind (keyed topics would rule out data sharing).
 struct Topics {
   std::string prefix;
   std::string agentState(std::size_t i) const {
@@ -65,20 +64,5 @@ struct Topics {
   std::string recorderProgress() const { return prefix + "/recorder/progress"; }
   std::string ready() const { return prefix + "/ready"; }
 };
-
-/// Each returns its statistics as JSON (merged into summary.json by the recorder's run).
-nlohmann::json runSimulator(const Scenario& scenario, const Options& options);
-nlohmann::json runAgent(const Scenario& scenario, const Options& options, std::size_t agent);
-/// Writes the run folder; returns the summary.
-nlohmann::json runRecorder(const Scenario& scenario, const Options& options);
-
-/// Writes a node's statistics to options.stats_file, if set.
-void writeStats(const Options& options, const nlohmann::json& stats);
-
-/// Adds the nodes' statistics to out_dir/summary.json under "runtime"; returns the result.
-nlohmann::json mergeRuntimeStats(const std::string& out_dir, const nlohmann::json& runtime_stats);
-
-/// All nodes as threads of this process (intraprocess delivery); returns the summary.
-nlohmann::json runInOneProcess(const Scenario& scenario, const Options& options);
 
 }  // namespace coop::runtime

@@ -17,7 +17,7 @@
 
 #include "../middleware/loopback_support.hpp"
 #include "coop/middleware/profiles.hpp"
-#include "runtime.hpp"
+#include "coop/runtime/runtime.hpp"
 
 namespace coop {
 namespace {

@@ -1,0 +1,116 @@
+#pragma once
+// An agent node: one arm's controller (admittance, load distribution, NTSM) between its inputs
+// and its command. In lockstep it is event driven; in real time a periodic thread that answers
+// step k's state within step k, and sends its safe action when states stop coming.
+
+#include <atomic>
+#include <cstdint>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "coop/core/control/communication_graph.hpp"
+#include "coop/core/model/phantom_omni.hpp"
+#include "coop/core/run/loop_sides.hpp"
+#include "coop/core/scenario/scenario.hpp"
+#include "coop/middleware/participant.hpp"
+#include "coop/middleware/timing.hpp"
+#include "coop/msg/agentPubSubTypes.h"
+#include "coop/msg/objectPubSubTypes.h"
+#include "coop/msg/plantPubSubTypes.h"
+#include "coop/runtime/codec.hpp"
+#include "coop/runtime/event_pump.hpp"
+#include "coop/runtime/inbox.hpp"
+#include "coop/runtime/options.hpp"
+#include "coop/runtime/scheduling.hpp"
+
+namespace coop::runtime {
+
+class AgentNode {
+ public:
+  /// Agent `agent` (0-based). Throws RuntimeError when the scenario has no such agent.
+  AgentNode(const Scenario& s, const Options& o, std::size_t agent);
+  void connect();
+  nlohmann::json run();
+
+ private:
+  using StateReader = dds::Reader<msg::AgentStateMsgPubSubType>;
+  using WrenchReader = dds::Reader<msg::ExternalWrenchMsgPubSubType>;
+  using DesiredReader = dds::Reader<msg::ObjectStateMsgPubSubType>;
+  using NeighbourReader = dds::Reader<msg::ReferenceStateMsgPubSubType>;
+
+  bool matchedEverything() const;
+  void publish(std::uint64_t k, const AgentMeasurement& m, const Vec3& torque,
+               AgentStepStatus status) noexcept;
+  void stepAndPublish(std::uint64_t k, const AgentMeasurement& m) noexcept;
+  void lingerForReaders();
+
+  // Lockstep.
+  Advance lockstepAdvance() noexcept;
+  StepInput takeNeighbours(std::uint64_t k) noexcept;
+  template <typename Inbox>
+  Advance fail(const Inbox& inbox, StepInput in, std::uint64_t k) noexcept;
+  nlohmann::json runLockstep();
+
+  // Real time.
+  void drainSideInputs() noexcept;
+  bool awaitState(std::uint64_t k, double until_s) noexcept;
+  void realTimePeriod(std::uint64_t k, double wait_until_s) noexcept;
+  nlohmann::json runRealTime();
+
+  const Scenario& s_;
+  Options o_;
+  std::size_t i_;
+  std::size_t n_;
+  std::string me_;
+  Topics topics_;
+  CommunicationGraph graph_;
+  PhantomOmni nominal_;
+  AgentSide side_;
+  int hearers_ = 0;  // agents that hear this one
+  NodeScheduling scheduling_;
+  dds::Participant participant_;
+  StateReader state_;
+  WrenchReader wrench_;
+  std::vector<DesiredReader> desired_;  // only when hearing the leader
+  std::vector<NeighbourReader> neighbours_;
+  dds::Writer<msg::ReferenceStateMsgPubSubType> reference_;
+  dds::Writer<msg::JointTorqueCommandMsgPubSubType> command_;
+  dds::Writer<msg::RecorderProgressMsgPubSubType> ready_;
+
+  std::size_t total_;
+  msg::ReferenceStateMsg reference_msg_;
+  msg::JointTorqueCommandMsg command_msg_;
+  AgentRecord record_;
+  CartesianState desired_object_;
+  Wrench wrench_value_ = Wrench::Zero();
+  dds::SampleStats state_latency_;  // state written by the simulator -> taken here [us]
+  std::uint64_t rejected_ = 0;      // real time: samples the codec refused
+
+  // Lockstep.
+  LockstepInbox<StateReader, AgentMeasurement> state_inbox_;
+  LockstepInbox<WrenchReader, Wrench> wrench_inbox_;
+  std::vector<LockstepInbox<DesiredReader, CartesianState>> desired_inbox_;
+  std::vector<LockstepInbox<NeighbourReader, NeighbourSample>> neighbour_inbox_;
+  std::vector<std::int64_t> newest_;  // newest step heard per neighbour
+  std::atomic<std::size_t> next_{0};  // the step to compute
+  std::string fault_;
+
+  // Real time.
+  msg::AgentStateMsg state_msg_;
+  msg::ExternalWrenchMsg wrench_msg_;
+  msg::ObjectStateMsg desired_msg_;
+  msg::ReferenceStateMsg neighbour_msg_;
+  AgentMeasurement measurement_;
+  std::int64_t newest_state_ = -1;  // the newest state's step taken
+  std::int64_t handled_ = -1;       // the newest state's step computed
+  std::uint64_t since_state_ = 0;   // periods without a fresh state
+  dds::SampleStats jitter_;
+  dds::SampleStats compute_;
+  std::uint64_t overruns_ = 0;
+  std::uint64_t safe_periods_ = 0;
+  std::uint64_t answered_in_period_ = 0;  // periods whose own state was computed in time
+  std::uint64_t late_states_ = 0;         // states that came after the period's wait
+};
+
+}  // namespace coop::runtime

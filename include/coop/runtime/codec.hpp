@@ -1,0 +1,93 @@
+#pragma once
+// The one codec between the IDL types (coop::msg) and the core's types. Encoding cannot fail;
+// decoding checks what came off the wire (counts within their bounds, every number finite,
+// unit quaternions) and says why it refused a sample. No DDS here: it is tested without it.
+// Quaternions: the core's Eigen (w, x, y, z) becomes the ROS-shaped msg::Quaternion (x, y, z, w).
+
+#include <cstdint>
+#include <vector>
+
+#include "coop/core/control/agent_controller.hpp"
+#include "coop/core/math/types.hpp"
+#include "coop/core/run/loop_sides.hpp"
+#include "coop/msg/agent.h"
+#include "coop/msg/geometry.h"
+#include "coop/msg/header.h"
+#include "coop/msg/object.h"
+#include "coop/msg/plant.h"
+
+namespace coop::runtime::codec {
+
+/// Why a sample was refused.
+enum class Decoded {
+  kOk,
+  kNonFinite,  // a number is NaN or infinite, or a quaternion is not of unit length
+  kMalformed,  // a count or an enumeration is out of its range
+};
+const char* describe(Decoded d) noexcept;
+
+/// JointTorqueCommandMsg.status on the wire.
+enum class WireStatus : std::uint32_t {
+  kOk = 0,
+  kSingular = 1,  // J singular: gravity compensation only
+  kStale = 2,     // the agent had no fresh state: its safe action
+};
+WireStatus toWire(AgentStepStatus s) noexcept;
+AgentStepStatus fromWire(WireStatus s) noexcept;
+
+// ---- geometry ------------------------------------------------------------------------------
+void encode(const Vec3& v, msg::Vector3& m) noexcept;
+Vec3 decode(const msg::Vector3& m) noexcept;
+void encode(const CartesianState& s, msg::CartesianState& m) noexcept;
+CartesianState decode(const msg::CartesianState& m) noexcept;
+void encode(const Wrench& h, msg::Wrench& m) noexcept;
+Wrench decode(const msg::Wrench& m) noexcept;
+/// Seconds to the builtin_interfaces Time shape, and back.
+void encode(double seconds, msg::Time& m) noexcept;
+double decode(const msg::Time& m) noexcept;
+/// Every number finite and the orientation a unit quaternion.
+bool isFinite(const CartesianState& s) noexcept;
+
+// ---- headers ---------------------------------------------------------------------------------
+/// Agent id, step, simulated time, frame and the wall-clock stamp of now (CLOCK_REALTIME, one
+/// clock per host: the receiver's age check needs no clock sync on one machine).
+void stamp(msg::Header& h, std::size_t agent_id, std::uint64_t step, double sim_time_s,
+           msg::FrameKind frame) noexcept;
+/// Now minus the header's wall stamp [us].
+double ageUs(const msg::Header& h) noexcept;
+
+// ---- messages --------------------------------------------------------------------------------
+void encodeState(const AgentMeasurement& m, const Vec3& applied_torque,
+                 msg::AgentStateMsg& out) noexcept;
+Decoded decodeState(const msg::AgentStateMsg& in, AgentMeasurement& m) noexcept;
+
+void encodeWrench(const Wrench& h, msg::ExternalWrenchMsg& out) noexcept;
+Decoded decodeWrench(const msg::ExternalWrenchMsg& in, Wrench& h) noexcept;
+
+void encodeObject(const CartesianState& s, msg::ObjectStateKind kind,
+                  msg::ObjectStateMsg& out) noexcept;
+Decoded decodeObject(const msg::ObjectStateMsg& in, CartesianState& s) noexcept;
+
+void encodeReference(const NeighbourSample& s, msg::ReferenceStateMsg& out) noexcept;
+Decoded decodeReference(const msg::ReferenceStateMsg& in, NeighbourSample& s) noexcept;
+
+/// An agent's joint-torque command as the simulator and the recorder see it.
+struct Command {
+  Vec3 torque = Vec3::Zero();
+  std::uint64_t for_step = 0;
+  AgentStepStatus status = AgentStepStatus::kOk;
+};
+void encodeCommand(const Command& c, std::size_t agent, msg::JointTorqueCommandMsg& out) noexcept;
+Decoded decodeCommand(const msg::JointTorqueCommandMsg& in, Command& c) noexcept;
+
+/// The plant's part of step k's record, and which agents' commands were stale (1) that step.
+struct PlantStatus {
+  explicit PlantStatus(std::size_t agents = 0) : stale(agents, 0) { record.agents.resize(agents); }
+  StepRecord record;
+  std::vector<std::uint8_t> stale;
+};
+void encodePlantStatus(const PlantStatus& p, msg::PlantStatusMsg& out) noexcept;
+/// Fills the plant's part of `p.record`; the agent count must be p's.
+Decoded decodePlantStatus(const msg::PlantStatusMsg& in, PlantStatus& p) noexcept;
+
+}  // namespace coop::runtime::codec

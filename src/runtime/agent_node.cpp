@@ -1,0 +1,323 @@
+#include "coop/runtime/agent_node.hpp"
+
+#include <chrono>
+#include <thread>
+
+#include "coop/runtime/handshake.hpp"
+
+namespace coop::runtime {
+namespace {
+
+std::size_t checkedAgent(const Scenario& s, std::size_t i) {
+  if (i >= s.agentCount()) {
+    throw RuntimeError("agent " + std::to_string(i + 1) + " is not in the scenario (it has " +
+                       std::to_string(s.agentCount()) + " agents)");
+  }
+  return i;
+}
+
+}  // namespace
+
+AgentNode::AgentNode(const Scenario& s, const Options& o, std::size_t agent)
+    : s_(s),
+      o_(o),
+      i_(checkedAgent(s, agent)),
+      n_(s.agentCount()),
+      me_("agent " + std::to_string(agent + 1)),
+      topics_{o.topic_prefix},
+      graph_(s.adjacency, s.leader),
+      nominal_(s.arm.parameters),
+      side_(s, nominal_, graph_, agent),
+      scheduling_(s, o, NodeRole::kAgent, "coop_agent " + std::to_string(agent + 1)),
+      participant_(o.domain, o.profiles),
+      state_(participant_.reader<msg::AgentStateMsgPubSubType>(topics_.agentState(agent))),
+      wrench_(participant_.reader<msg::ExternalWrenchMsgPubSubType>(topics_.externalWrench(agent))),
+      reference_(participant_.writer<msg::ReferenceStateMsgPubSubType>(topics_.reference(agent))),
+      command_(participant_.writer<msg::JointTorqueCommandMsgPubSubType>(topics_.command(agent))),
+      ready_(participant_.writer<msg::RecorderProgressMsgPubSubType>(topics_.ready())),
+      total_(totalSteps(s)),
+      state_latency_(total_),
+      state_inbox_(state_, codec::decodeState, me_ + ": state"),
+      wrench_inbox_(wrench_, codec::decodeWrench, me_ + ": external wrench", Wrench::Zero()),
+      jitter_(total_),
+      compute_(total_) {
+  for (std::size_t j = 0; j < n_; ++j) {
+    hearers_ += graph_.adjacency(j, agent) > 0.0 ? 1 : 0;
+  }
+  if (side_.hearsLeader()) {
+    desired_.push_back(
+        participant_.reader<msg::ObjectStateMsgPubSubType>(topics_.objectDesired()));
+    desired_inbox_.emplace_back(desired_[0], codec::decodeObject, me_ + ": desired object");
+  }
+  for (std::size_t j : side_.neighbours()) {
+    neighbours_.push_back(
+        participant_.reader<msg::ReferenceStateMsgPubSubType>(topics_.reference(j)));
+  }
+  for (std::size_t c = 0; c < neighbours_.size(); ++c) {  // neighbours_ is complete
+    neighbour_inbox_.emplace_back(
+        neighbours_[c], codec::decodeReference,
+        me_ + ": reference of agent " + std::to_string(side_.neighbours()[c] + 1));
+  }
+  newest_.assign(neighbours_.size(), -1);
+  scheduling_.participantReady();
+}
+
+bool AgentNode::matchedEverything() const {
+  for (const auto& r : neighbours_) {
+    if (r.matched() < 1) {
+      return false;
+    }
+  }
+  return state_.matched() >= 1 && wrench_.matched() >= 1 &&
+         (desired_.empty() || desired_[0].matched() >= 1) &&
+         reference_.matched() >= hearers_ + 1 && command_.matched() >= 2 && ready_.matched() >= 1;
+}
+
+void AgentNode::connect() {
+  checkMode(o_);
+  waitForDiscovery(
+      me_, o_, [this] { return matchedEverything(); },
+      [] { return std::string("the simulator, the recorder or a neighbour"); });
+  announceReady(
+      ready_, i_ + 1, [this](double wait_s) { return state_.waitForData(wait_s); }, me_, o_);
+}
+
+// Step k's outputs: the reference (with the measured state) for the neighbours and the
+// recorder, and the joint torques for the simulator.
+void AgentNode::publish(std::uint64_t k, const AgentMeasurement& m, const Vec3& torque,
+                        AgentStepStatus status) noexcept {
+  const double t = stepTime(s_, static_cast<std::size_t>(k));
+  codec::stamp(reference_msg_.header(), i_, k, t, msg::FRAME_WORLD);
+  codec::encodeReference(side_.outgoing(m), reference_msg_);
+  reference_.write(reference_msg_);
+  codec::stamp(command_msg_.header(), i_, k, t, msg::FRAME_AGENT_BASE);
+  codec::encodeCommand({torque, k, status}, i_, command_msg_);
+  command_.write(command_msg_);
+}
+
+void AgentNode::stepAndPublish(std::uint64_t k, const AgentMeasurement& m) noexcept {
+  const AgentStepOutput<3>& out =
+      side_.step(stepTime(s_, static_cast<std::size_t>(k)), m, desired_object_, wrench_value_,
+                 record_);
+  publish(k, m, out.joint_torque, out.status);
+}
+
+// Stays until the simulator and the recorder have what was sent: a reliable writer deleted at
+// once can take its last samples along.
+void AgentNode::lingerForReaders() {
+  command_.waitForAcknowledgments(1.0);
+  reference_.waitForAcknowledgments(1.0);
+}
+
+nlohmann::json AgentNode::run() {
+  nlohmann::json stats = o_.mode == Mode::kLockstep ? runLockstep() : runRealTime();
+  lingerForReaders();
+  stats["agent"] = i_ + 1;
+  stats["state_one_way_us"] = state_latency_.summary();
+  return stats;
+}
+
+// ---- lockstep ------------------------------------------------------------------------------
+
+template <typename Inbox>
+Advance AgentNode::fail(const Inbox& inbox, StepInput in, std::uint64_t k) noexcept {
+  try {
+    fault_ = inbox.describe(in, k);
+  } catch (...) {  // no memory for the text: the run still stops
+  }
+  return Advance::kFailed;
+}
+
+// Everything the neighbours sent up to step k - 1, as the in-process loop delivers it.
+StepInput AgentNode::takeNeighbours(std::uint64_t k) noexcept {
+  for (std::size_t c = 0; c < neighbour_inbox_.size(); ++c) {
+    auto& inbox = neighbour_inbox_[c];
+    while (k > 0 && newest_[c] < static_cast<std::int64_t>(k) - 1) {
+      const auto want = static_cast<std::uint64_t>(newest_[c] + 1);
+      const StepInput in = inbox.poll(want);
+      if (in != StepInput::kReady) {
+        if (isFault(in)) {
+          fail(inbox, in, want);
+        }
+        return in;
+      }
+      newest_[c] = static_cast<std::int64_t>(want);
+      side_.receive(side_.neighbours()[c], stepTime(s_, static_cast<std::size_t>(want)),
+                    inbox.value());
+      inbox.consume();
+    }
+  }
+  return StepInput::kReady;
+}
+
+// Computes step next_ if all its inputs are there.
+Advance AgentNode::lockstepAdvance() noexcept {
+  const std::size_t k = next_;
+  if (k >= total_) {
+    return Advance::kWaiting;
+  }
+  bool all = true;
+  auto look = [&](auto& inbox) {
+    const StepInput in = inbox.poll(k);
+    if (isFault(in)) {
+      fail(inbox, in, k);
+    }
+    all = all && in == StepInput::kReady;
+  };
+  look(state_inbox_);
+  look(wrench_inbox_);
+  for (auto& d : desired_inbox_) {
+    look(d);
+  }
+  if (!fault_.empty()) {
+    return Advance::kFailed;
+  }
+  if (!all) {
+    return Advance::kWaiting;
+  }
+  const StepInput neighbours = takeNeighbours(k);
+  if (neighbours != StepInput::kReady) {
+    return fault_.empty() ? Advance::kWaiting : Advance::kFailed;
+  }
+  state_latency_.add(codec::ageUs(state_inbox_.message().header()));
+  if (!desired_inbox_.empty()) {
+    desired_object_ = desired_inbox_[0].value();
+    desired_inbox_[0].consume();
+  }
+  wrench_value_ = wrench_inbox_.value();
+  stepAndPublish(k, state_inbox_.value());
+  state_inbox_.consume();
+  wrench_inbox_.consume();
+  next_ = k + 1;
+  return Advance::kStepped;
+}
+
+nlohmann::json AgentNode::runLockstep() {
+  EventPump pump([this] { return lockstepAdvance(); }, [this] { return next_ >= total_; });
+  state_.onData(pump.notifier());
+  wrench_.onData(pump.notifier());
+  for (auto& d : desired_) {
+    d.onData(pump.notifier());
+  }
+  for (auto& r : neighbours_) {
+    r.onData(pump.notifier());
+  }
+  pump.runUntil({[this] { return static_cast<std::uint64_t>(next_); }, [this] { return fault_; },
+                 [this] { return me_ + ": waiting for its inputs of step " + std::to_string(next_); }},
+                o_.step_timeout_s, o_.stop);
+  pump.close();
+  return {{"safe_action_steps", 0}};
+}
+
+// ---- real time -----------------------------------------------------------------------------
+
+// The newest external wrench, desired object and neighbour references; a sample the codec
+// refuses is counted and the last good value kept.
+void AgentNode::drainSideInputs() noexcept {
+  Wrench h;
+  while (wrench_.take(wrench_msg_) == dds::TakeStatus::kTaken) {
+    const bool ok = codec::decodeWrench(wrench_msg_, h) == codec::Decoded::kOk;
+    wrench_value_ = ok ? h : wrench_value_;
+    rejected_ += ok ? 0 : 1;
+  }
+  CartesianState d;
+  for (auto& reader : desired_) {
+    while (reader.take(desired_msg_) == dds::TakeStatus::kTaken) {
+      const bool ok = codec::decodeObject(desired_msg_, d) == codec::Decoded::kOk;
+      desired_object_ = ok ? d : desired_object_;
+      rejected_ += ok ? 0 : 1;
+    }
+  }
+  NeighbourSample sample;
+  for (std::size_t c = 0; c < neighbours_.size(); ++c) {
+    while (neighbours_[c].take(neighbour_msg_) == dds::TakeStatus::kTaken) {
+      if (codec::decodeReference(neighbour_msg_, sample) != codec::Decoded::kOk) {
+        ++rejected_;
+        continue;
+      }
+      side_.receive(side_.neighbours()[c],
+                    stepTime(s_, static_cast<std::size_t>(neighbour_msg_.header().sequence())),
+                    sample);
+    }
+  }
+}
+
+// Takes states until one of step k or later is in, blocking until `until_s` at most; true
+// when the newest state taken is new.
+bool AgentNode::awaitState(std::uint64_t k, double until_s) noexcept {
+  AgentMeasurement m;
+  for (;;) {
+    while (state_.take(state_msg_) == dds::TakeStatus::kTaken) {
+      if (codec::decodeState(state_msg_, m) != codec::Decoded::kOk) {
+        ++rejected_;
+        continue;
+      }
+      state_latency_.add(codec::ageUs(state_msg_.header()));
+      measurement_ = m;
+      newest_state_ = static_cast<std::int64_t>(state_msg_.header().sequence());
+    }
+    if (newest_state_ >= static_cast<std::int64_t>(k)) {
+      return true;
+    }
+    const double left = until_s - dds::monotonicSeconds();
+    if (left <= 0.0 || !state_.waitForData(left)) {
+      return newest_state_ > handled_;
+    }
+  }
+}
+
+// Period k: the state of step k is computed in step k; with no fresh state for stale_periods
+// periods the arm gets gravity compensation (the safe action), which is counted.
+void AgentNode::realTimePeriod(std::uint64_t k, double wait_until_s) noexcept {
+  const double woke = dds::monotonicSeconds();
+  const bool fresh = awaitState(k, wait_until_s);
+  drainSideInputs();  // published before the state: in by now
+  if (fresh && newest_state_ > handled_) {
+    const auto step = static_cast<std::uint64_t>(newest_state_);
+    stepAndPublish(step, measurement_);
+    handled_ = newest_state_;
+    since_state_ = 0;
+    answered_in_period_ += step == k ? 1 : 0;
+    late_states_ += step < k ? 1 : 0;
+  } else if (++since_state_ > static_cast<std::uint64_t>(s_.realtime.stale_periods) &&
+             handled_ >= 0) {
+    ++safe_periods_;
+    publish(k, measurement_, side_.safeAction(measurement_, record_), AgentStepStatus::kStale);
+  }
+  const double busy = dds::monotonicSeconds() - woke;
+  compute_.add(1e6 * busy);
+  overruns_ += busy > s_.controlPeriod() ? 1 : 0;
+}
+
+// A periodic thread on the simulator's schedule: its first state fixes the phase, step k's
+// period starts agent_phase after that state's arrival shifted by k periods, and the run ends
+// with the simulator's last step, whatever was lost on the way.
+nlohmann::json AgentNode::runRealTime() {
+  if (!awaitState(0, dds::monotonicSeconds() + o_.discovery_timeout_s)) {
+    throw RuntimeError(me_ + ": no state from the simulator");
+  }
+  const double dt = s_.controlPeriod();
+  const auto first = static_cast<std::uint64_t>(newest_state_);
+  dds::PeriodicTimer timer(dt, dds::monotonicIn(s_.realtime.agent_phase * dt));
+  const double window = (s_.realtime.answer_window - s_.realtime.agent_phase) * dt;
+  for (std::uint64_t k = first; k < total_ && handled_ + 1 < static_cast<std::int64_t>(total_);
+       ++k) {
+    if (o_.stopRequested()) {
+      throw RuntimeError(me_ + ": stopped");
+    }
+    jitter_.add(1e6 * timer.waitNext());
+    realTimePeriod(k, timer.currentDeadline() + window);
+  }
+  nlohmann::json stats{{"wake_up_jitter_us", jitter_.summary()},
+                       {"compute_us", compute_.summary()},
+                       {"overruns", overruns_},
+                       {"safe_action_periods", safe_periods_},
+                       {"answered_in_period", answered_in_period_},
+                       {"late_states", late_states_},
+                       {"samples_rejected", rejected_},
+                       {"state_deadline_missed", state_.deadlineMissed()}};
+  stats.update(scheduling_.report());
+  return stats;
+}
+
+}  // namespace coop::runtime

@@ -1,0 +1,110 @@
+#include "coop/runtime/handshake.hpp"
+
+#include <cstdio>
+#include <mutex>
+#include <sstream>
+#include <thread>
+
+#include "coop/middleware/profiles.hpp"
+
+namespace coop::runtime {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+Clock::time_point after(double seconds) {
+  return Clock::now() +
+         std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(seconds));
+}
+
+}  // namespace
+
+void waitForDiscovery(const std::string& node, const Options& o,
+                      const std::function<bool()>& ready,
+                      const std::function<std::string()>& missing) {
+  const auto deadline = after(o.discovery_timeout_s);
+  while (!ready()) {
+    if (o.stopRequested()) {
+      throw RuntimeError(node + ": stopped while waiting for discovery");
+    }
+    if (Clock::now() > deadline) {
+      std::ostringstream m;
+      m << node << ": discovery incomplete after " << o.discovery_timeout_s << " s: " << missing();
+      throw RuntimeError(m.str());
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+}
+
+void announceReady(dds::Writer<msg::RecorderProgressMsgPubSubType>& ready, std::size_t node_id,
+                   const std::function<bool(double)>& started, const std::string& who,
+                   const Options& o) {
+  msg::RecorderProgressMsg m;
+  const auto deadline = after(o.discovery_timeout_s);
+  for (;;) {
+    codec::stamp(m.header(), node_id, 0, 0.0, msg::FRAME_WORLD);
+    ready.write(m);
+    if (started(0.005)) {
+      return;
+    }
+    if (o.stopRequested() || Clock::now() > deadline) {
+      throw RuntimeError(who + ": the simulator did not start within " +
+                         std::to_string(o.discovery_timeout_s) + " s of discovery");
+    }
+  }
+}
+
+void awaitReady(dds::Reader<msg::RecorderProgressMsgPubSubType>& ready, std::size_t count,
+                const Options& o) {
+  std::vector<bool> heard(count, false);
+  std::size_t heard_count = 0;
+  msg::RecorderProgressMsg m;
+  const auto deadline = after(o.discovery_timeout_s);
+  while (heard_count < count) {
+    while (ready.take(m) == dds::TakeStatus::kTaken) {
+      const std::size_t id = m.header().agent_id();
+      if (id < count && !heard[id]) {
+        heard[id] = true;
+        ++heard_count;
+      }
+    }
+    if (Clock::now() > deadline || o.stopRequested()) {
+      std::string missing;
+      for (std::size_t id = 0; id < count; ++id) {
+        missing += heard[id] ? "" : (id == 0 ? " the recorder" : " agent " + std::to_string(id));
+      }
+      throw RuntimeError("simulator: not every node announced itself ready (missing:" + missing +
+                         ")");
+    }
+    ready.waitForData(0.005);
+  }
+}
+
+std::uint64_t recorderWindow(const Options& o) {
+  const int depth = dds::summarizeProfileSet(o.profiles).history_depth;
+  if (depth < 8) {
+    throw RuntimeError(o.profiles.file + ": profile '" + o.profiles.name + "' keeps a history of " +
+                       std::to_string(depth) +
+                       " samples; lockstep needs at least 8 (historyQos depth)");
+  }
+  return static_cast<std::uint64_t>(depth / 2);
+}
+
+void checkMode(const Options& o, bool announce) {
+  if (o.mode == Mode::kLockstep) {
+    recorderWindow(o);
+  }
+  if (announce && !o.in_one_process && o.mode == Mode::kLockstep &&
+      !dds::summarizeProfileSet(o.profiles).reliable) {
+    // Every lockstep read checks the step number, so a loss cannot go unnoticed.
+    static std::once_flag once;
+    std::call_once(once, [&] {
+      std::fprintf(stderr,
+                   "coop: note: profile '%s' is best effort: a lost sample stops the lockstep run "
+                   "with an error (use 'reliable' to have it resent)\n",
+                   o.profiles.name.c_str());
+    });
+  }
+}
+
+}  // namespace coop::runtime

@@ -1,0 +1,161 @@
+#include "coop/runtime/launcher.hpp"
+
+#include <signal.h>
+#include <sys/prctl.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <stdexcept>
+#include <thread>
+
+#include "coop/runtime/runtime.hpp"
+
+namespace coop::runtime {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+struct Child {
+  std::string name;
+  pid_t pid = -1;
+  bool running = true;
+};
+
+pid_t spawn(const std::string& program, const std::vector<std::string>& args) {
+  std::vector<char*> argv;
+  argv.push_back(const_cast<char*>(program.c_str()));
+  for (const std::string& a : args) {
+    argv.push_back(const_cast<char*>(a.c_str()));
+  }
+  argv.push_back(nullptr);
+  const pid_t parent = getpid();
+  const pid_t pid = fork();
+  if (pid == 0) {
+    // A launcher killed with SIGKILL cannot stop its children: the kernel does it for it.
+    prctl(PR_SET_PDEATHSIG, SIGTERM);
+    if (getppid() != parent) {
+      _exit(1);  // the launcher died before the line above
+    }
+    execv(program.c_str(), argv.data());
+    std::perror(("coop: cannot start " + program).c_str());
+    _exit(127);
+  }
+  if (pid < 0) {
+    throw std::runtime_error("cannot fork to start " + program);
+  }
+  return pid;
+}
+
+std::string describeExit(int status) {
+  if (WIFEXITED(status)) {
+    return "exited with status " + std::to_string(WEXITSTATUS(status));
+  }
+  if (WIFSIGNALED(status)) {
+    return std::string("was killed by signal ") + strsignal(WTERMSIG(status));
+  }
+  return "stopped";
+}
+
+// Watches the children until all have ended: the first failure, or a stop request, sends
+// every other one SIGTERM, and SIGKILL 5 s later. Returns the number of failures.
+int supervise(std::vector<Child>& children, const std::atomic<bool>* stop) {
+  int failures = 0;
+  bool stopping = false;
+  auto deadline = Clock::time_point::max();
+  auto stopAll = [&](int signal_number) {
+    for (Child& c : children) {
+      if (c.running) {
+        kill(c.pid, signal_number);
+      }
+    }
+  };
+  auto beginStop = [&] {
+    stopping = true;
+    stopAll(SIGTERM);
+    deadline = Clock::now() + std::chrono::seconds(5);
+  };
+  for (bool any_running = true; any_running;) {
+    any_running = false;
+    for (Child& c : children) {
+      int status = 0;
+      if (!c.running) {
+        continue;
+      }
+      if (waitpid(c.pid, &status, WNOHANG) != c.pid) {
+        any_running = true;
+        continue;
+      }
+      c.running = false;
+      if (WIFEXITED(status) && WEXITSTATUS(status) == 0) {
+        continue;
+      }
+      ++failures;
+      if (!stopping) {
+        std::fprintf(stderr, "coop launch: %s (pid %d) %s; stopping the others\n",
+                     c.name.c_str(), c.pid, describeExit(status).c_str());
+        beginStop();
+      }
+    }
+    if (!stopping && stop != nullptr && stop->load()) {
+      std::fprintf(stderr, "coop launch: interrupted; stopping every participant\n");
+      ++failures;
+      beginStop();
+    }
+    if (stopping && Clock::now() > deadline) {
+      stopAll(SIGKILL);
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  return failures;
+}
+
+nlohmann::json readJson(const std::string& path) {
+  std::ifstream in(path);
+  return in ? nlohmann::json::parse(in) : nlohmann::json();
+}
+
+}  // namespace
+
+int launchProcesses(const Scenario& scenario, const LaunchPlan& plan) {
+  const std::filesystem::path here = std::filesystem::read_symlink("/proc/self/exe").parent_path();
+  std::vector<Child> children;
+  auto start = [&](const std::string& name, const std::string& program,
+                   const std::vector<std::string>& extra) {
+    std::vector<std::string> args = plan.arguments;
+    args.insert(args.end(), extra.begin(), extra.end());
+    children.push_back({name, spawn((here / program).string(), args), true});
+  };
+  const std::string stats_dir = plan.out_dir + "/runtime";
+  std::filesystem::create_directories(stats_dir);
+  auto agentStats = [&](std::size_t i) {
+    return stats_dir + "/agent_" + std::to_string(i + 1) + ".json";
+  };
+  start("recorder", "coop_recorder", {"--out", plan.out_dir});
+  for (std::size_t i = 0; i < scenario.agentCount(); ++i) {
+    start("agent " + std::to_string(i + 1), "coop_agent",
+          {"--agent", std::to_string(i + 1), "--stats-out", agentStats(i)});
+  }
+  start("simulator", "coop_simulator", {"--stats-out", stats_dir + "/simulator.json"});
+  std::fprintf(stderr, "coop launch: started %zu processes (%s, profile %s, domain %d)\n",
+               children.size(), plan.mode.c_str(),
+               plan.profile.empty() ? "default" : plan.profile.c_str(), plan.domain);
+  if (supervise(children, plan.stop) != 0) {
+    return 1;
+  }
+  nlohmann::json agents = nlohmann::json::array();
+  for (std::size_t i = 0; i < scenario.agentCount(); ++i) {
+    agents.push_back(readJson(agentStats(i)));
+  }
+  mergeRuntimeStats(plan.out_dir, {{"processes", "one per participant"},
+                                   {"simulator", readJson(stats_dir + "/simulator.json")},
+                                   {"agents", agents}});
+  return 0;
+}
+
+}  // namespace coop::runtime

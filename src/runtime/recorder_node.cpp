@@ -1,0 +1,261 @@
+#include "coop/runtime/recorder_node.hpp"
+
+#include <algorithm>
+#include <chrono>
+
+#include "coop/runtime/handshake.hpp"
+
+namespace coop::runtime {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+std::vector<GraspGeometry> graspsOf(const Scenario& s) {
+  std::vector<GraspGeometry> g;
+  for (const ScenarioAgent& a : s.agents) {
+    g.push_back(a.grasp);
+  }
+  return g;
+}
+
+std::string agentTopic(std::size_t i, const char* kind) {
+  return "agent " + std::to_string(i + 1) + " " + kind;
+}
+
+}  // namespace
+
+RecorderNode::RecorderNode(const Scenario& s, const Options& o)
+    : s_(s),
+      o_(o),
+      n_(s.agentCount()),
+      topics_{o.topic_prefix},
+      scheduling_(s, o, NodeRole::kRecorder, "coop_recorder"),
+      participant_(o.domain, o.profiles),
+      status_(participant_.reader<msg::PlantStatusMsgPubSubType>(topics_.plantStatus())),
+      progress_(
+          participant_.writer<msg::RecorderProgressMsgPubSubType>(topics_.recorderProgress())),
+      ready_(participant_.writer<msg::RecorderProgressMsgPubSubType>(topics_.ready())),
+      grasps_(graspsOf(s)),
+      total_(totalSteps(s)),
+      states_(n_),
+      references_(n_),
+      commands_(n_),
+      status_inbox_(status_, codec::decodePlantStatus, "recorder: plant status",
+                    codec::PlantStatus(n_)),
+      plant_status_(n_),
+      heard_(n_, 0) {
+  record_.agents.resize(n_);
+  for (std::size_t i = 0; i < n_; ++i) {
+    state_.push_back(participant_.reader<msg::AgentStateMsgPubSubType>(topics_.agentState(i)));
+    reference_.push_back(
+        participant_.reader<msg::ReferenceStateMsgPubSubType>(topics_.reference(i)));
+    command_.push_back(
+        participant_.reader<msg::JointTorqueCommandMsgPubSubType>(topics_.command(i)));
+  }
+  for (std::size_t i = 0; i < n_; ++i) {  // the reader vectors are complete
+    state_inbox_.emplace_back(state_[i], codec::decodeState,
+                              "recorder: " + agentTopic(i, "state"));
+    reference_inbox_.emplace_back(reference_[i], codec::decodeReference,
+                                  "recorder: " + agentTopic(i, "reference"));
+    command_inbox_.emplace_back(command_[i], codec::decodeCommand,
+                                "recorder: " + agentTopic(i, "command"));
+  }
+  scheduling_.participantReady();
+}
+
+bool RecorderNode::matchedEverything() const {
+  for (std::size_t i = 0; i < n_; ++i) {
+    if (state_[i].matched() < 1 || reference_[i].matched() < 1 || command_[i].matched() < 1) {
+      return false;
+    }
+  }
+  return status_.matched() >= 1 && progress_.matched() >= 1 && ready_.matched() >= 1;
+}
+
+void RecorderNode::connect() {
+  checkMode(o_);
+  waitForDiscovery(
+      "recorder", o_, [this] { return matchedEverything(); },
+      [] { return std::string("the simulator or an agent"); });
+  announceReady(
+      ready_, 0, [this](double wait_s) { return status_.waitForData(wait_s); }, "recorder", o_);
+}
+
+void RecorderNode::compose(const codec::PlantStatus& plant, std::size_t k) noexcept {
+  record_ = plant.record;
+  record_.step = k;
+  record_.time_s = stepTime(s_, k);
+  for (std::size_t i = 0; i < n_; ++i) {
+    AgentRecord& a = record_.agents[i];
+    recordAgentPlant(record_.object_desired, grasps_[i], states_[i].tip.position, a);
+    recordAgentCommand(references_[i].reference, commands_[i].torque, commands_[i].status, a);
+    stale_commands_ += plant.stale[i];
+  }
+}
+
+void RecorderNode::write() {
+  recorder_->record(record_);
+  ++written_;
+  if (o_.on_recorded) {
+    o_.on_recorded(record_.time_s);
+  }
+}
+
+nlohmann::json RecorderNode::run() {
+  recorder_ = std::make_unique<RunRecorder>(s_, o_.out_dir);
+  const auto start = Clock::now();
+  if (o_.mode == Mode::kLockstep) {
+    runLockstep();
+  } else {
+    runRealTime();
+  }
+  const double wall = std::chrono::duration<double>(Clock::now() - start).count();
+  nlohmann::json extra{{"mode", o_.mode == Mode::kLockstep ? "lockstep_dds" : "realtime_dds"},
+                       {"profile", o_.profiles.name},
+                       {"steps_recorded", written_},
+                       {"steps_expected", total_},
+                       {"stale_command_steps", stale_commands_},
+                       {"samples_rejected", rejected_}};
+  if (o_.mode == Mode::kRealTime) {
+    extra["recorder_scheduling"] = scheduling_.report();
+  }
+  return recorder_->finish(wall, extra);
+}
+
+// ---- lockstep ------------------------------------------------------------------------------
+
+Advance RecorderNode::lockstepAdvance() noexcept {
+  const std::size_t k = next_;
+  if (k >= total_) {
+    return Advance::kWaiting;
+  }
+  bool complete = true;
+  auto look = [&](auto& inbox) {
+    const StepInput in = inbox.poll(k);
+    if (isFault(in) && fault_.empty()) {
+      try {
+        fault_ = inbox.describe(in, k);
+      } catch (...) {  // no memory for the text: the run still stops
+      }
+    }
+    complete = complete && in == StepInput::kReady;
+  };
+  look(status_inbox_);
+  for (std::size_t i = 0; i < n_; ++i) {
+    look(state_inbox_[i]);
+    look(reference_inbox_[i]);
+    look(command_inbox_[i]);
+  }
+  if (!fault_.empty()) {
+    return Advance::kFailed;
+  }
+  if (!complete) {
+    return Advance::kWaiting;
+  }
+  for (std::size_t i = 0; i < n_; ++i) {
+    states_[i] = state_inbox_[i].value();
+    references_[i] = reference_inbox_[i].value();
+    commands_[i] = command_inbox_[i].value();
+    state_inbox_[i].consume();
+    reference_inbox_[i].consume();
+    command_inbox_[i].consume();
+  }
+  compose(status_inbox_.value(), k);
+  status_inbox_.consume();
+  try {
+    write();
+  } catch (const std::exception& e) {  // the disk is full: the run cannot go on
+    fault_ = e.what();
+    return Advance::kFailed;
+  }
+  next_ = k + 1;
+  if ((k + 1) % progress_stride_ == 0 || k + 1 == total_) {
+    codec::stamp(progress_msg_.header(), 0, k, record_.time_s, msg::FRAME_WORLD);
+    progress_.write(progress_msg_);
+  }
+  return Advance::kStepped;
+}
+
+std::string RecorderNode::lockstepMissing() const {
+  std::string m = "recorder: step " + std::to_string(next_) + " lacks";
+  m += status_inbox_.ready() ? "" : " the plant status,";
+  for (std::size_t i = 0; i < n_; ++i) {
+    m += state_inbox_[i].ready() ? "" : " " + agentTopic(i, "state") + ",";
+    m += reference_inbox_[i].ready() ? "" : " " + agentTopic(i, "reference") + ",";
+    m += command_inbox_[i].ready() ? "" : " " + agentTopic(i, "command") + ",";
+  }
+  m.pop_back();
+  return m + " (a best-effort profile may have lost it)";
+}
+
+// Polled from this thread, never from a delivering one: with intraprocess delivery that would
+// be the simulator's, and writing rows there would put the CSV on its critical path. The
+// simulator runs up to a window ahead; progress goes back every quarter of it.
+void RecorderNode::runLockstep() {
+  progress_stride_ = std::max<std::uint64_t>(1, recorderWindow(o_) / 4);
+  EventPump pump([this] { return lockstepAdvance(); }, [this] { return next_ >= total_; });
+  pump.runUntil({[this] { return static_cast<std::uint64_t>(next_); }, [this] { return fault_; },
+                 [this] { return lockstepMissing(); }},
+                o_.step_timeout_s, o_.stop, 0.001);
+  pump.close();
+}
+
+// ---- real time -----------------------------------------------------------------------------
+
+// The newest state, reference and command of each agent; false until every agent's first
+// reference and command are in (before that there is nothing to record).
+bool RecorderNode::takeNewestAgentSamples() noexcept {
+  bool complete = true;
+  for (std::size_t i = 0; i < n_; ++i) {
+    while (state_[i].take(state_msg_) == dds::TakeStatus::kTaken) {
+      rejected_ += codec::decodeState(state_msg_, states_[i]) == codec::Decoded::kOk ? 0 : 1;
+    }
+    while (reference_[i].take(reference_msg_) == dds::TakeStatus::kTaken) {
+      const bool ok = codec::decodeReference(reference_msg_, references_[i]) == codec::Decoded::kOk;
+      rejected_ += ok ? 0 : 1;
+      heard_[i] |= ok ? 1 : 0;
+    }
+    while (command_[i].take(command_msg_) == dds::TakeStatus::kTaken) {
+      const bool ok = codec::decodeCommand(command_msg_, commands_[i]) == codec::Decoded::kOk;
+      rejected_ += ok ? 0 : 1;
+      heard_[i] |= ok ? 2 : 0;
+    }
+    complete = complete && heard_[i] == 3;
+  }
+  return complete;
+}
+
+// A row per plant status that arrives, with the newest agent samples; samples a best-effort
+// profile lost are absent. The run ends with the simulator's last step, or when the simulator
+// has gone (its status writer unmatched) or fell silent for the step timeout.
+void RecorderNode::runRealTime() {
+  auto last_status = Clock::now();
+  for (;;) {
+    if (o_.stopRequested()) {
+      throw RuntimeError("recorder: stopped");
+    }
+    if (status_.take(status_msg_) != dds::TakeStatus::kTaken) {
+      const double silent = std::chrono::duration<double>(Clock::now() - last_status).count();
+      if (silent > o_.step_timeout_s || status_.matched() == 0) {
+        break;
+      }
+      status_.waitForData(0.01);
+      continue;
+    }
+    last_status = Clock::now();
+    const auto k = static_cast<std::size_t>(status_msg_.header().sequence());
+    if (codec::decodePlantStatus(status_msg_, plant_status_) != codec::Decoded::kOk) {
+      ++rejected_;
+      continue;
+    }
+    if (takeNewestAgentSamples()) {
+      compose(plant_status_, k);
+      write();
+    }
+    if (k + 1 >= total_) {
+      break;
+    }
+  }
+}
+
+}  // namespace coop::runtime

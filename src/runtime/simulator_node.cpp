@@ -1,0 +1,327 @@
+#include "coop/runtime/simulator_node.hpp"
+
+#include <algorithm>
+#include <chrono>
+
+#include "coop/runtime/handshake.hpp"
+
+namespace coop::runtime {
+namespace {
+
+// A reliable writer deleted right after its last sample can take it along: the tail waits
+// this long for acknowledgements before the participant goes.
+constexpr double kFinalAckTimeoutS = 1.0;
+
+std::size_t leaderCountOf(const Scenario& s) {
+  return static_cast<std::size_t>(
+      std::count_if(s.leader.begin(), s.leader.end(), [](double b) { return b > 0.0; }));
+}
+
+}  // namespace
+
+SimulatorNode::SimulatorNode(const Scenario& s, const Options& o)
+    : s_(s),
+      o_(o),
+      n_(s.agentCount()),
+      topics_{o.topic_prefix},
+      scheduling_(s, o, NodeRole::kSimulator, "coop_simulator"),
+      participant_(o.domain, o.profiles),
+      desired_(participant_.writer<msg::ObjectStateMsgPubSubType>(topics_.objectDesired())),
+      object_(participant_.writer<msg::ObjectStateMsgPubSubType>(topics_.objectState())),
+      status_(participant_.writer<msg::PlantStatusMsgPubSubType>(topics_.plantStatus())),
+      progress_(
+          participant_.reader<msg::RecorderProgressMsgPubSubType>(topics_.recorderProgress())),
+      ready_(participant_.reader<msg::RecorderProgressMsgPubSubType>(topics_.ready())),
+      leaders_(static_cast<int>(leaderCountOf(s))),
+      plant_(s),
+      total_(totalSteps(s)),
+      holds_(n_, CommandHold(static_cast<std::uint64_t>(s.realtime.stale_periods))),
+      torques_(n_, Vec3::Zero()),
+      plant_status_(n_),
+      jitter_(total_),
+      compute_(total_),
+      safe_steps_(n_, 0),
+      in_period_(n_, 0),
+      rejected_(n_, 0) {
+  for (std::size_t i = 0; i < n_; ++i) {
+    state_.push_back(participant_.writer<msg::AgentStateMsgPubSubType>(topics_.agentState(i)));
+    wrench_.push_back(
+        participant_.writer<msg::ExternalWrenchMsgPubSubType>(topics_.externalWrench(i)));
+    command_.push_back(
+        participant_.reader<msg::JointTorqueCommandMsgPubSubType>(topics_.command(i)));
+    round_trip_.emplace_back(total_);
+    command_latency_.emplace_back(total_);
+  }
+  for (std::size_t i = 0; i < n_; ++i) {  // after command_ is complete: inboxes point into it
+    inbox_.emplace_back(command_[i], codec::decodeCommand,
+                        "simulator: command of agent " + std::to_string(i + 1));
+  }
+  scheduling_.participantReady();
+}
+
+bool SimulatorNode::matchedEverything() const {
+  for (std::size_t i = 0; i < n_; ++i) {
+    // Each state goes to its agent and the recorder; each command comes from its agent.
+    if (state_[i].matched() < 2 || wrench_[i].matched() < 1 || command_[i].matched() < 1) {
+      return false;
+    }
+  }
+  return desired_.matched() >= leaders_ && status_.matched() >= 1 && progress_.matched() >= 1 &&
+         ready_.matched() >= static_cast<int>(n_) + 1;
+}
+
+std::string SimulatorNode::unmatched() const {
+  std::string m;
+  for (std::size_t i = 0; i < n_; ++i) {
+    if (command_[i].matched() < 1) {
+      m += "agent " + std::to_string(i + 1) + " (no command writer); ";
+    }
+  }
+  if (progress_.matched() < 1) {
+    m += "the recorder; ";
+  }
+  return m.empty() ? std::string("some readers of the simulator's topics") : m;
+}
+
+void SimulatorNode::connect() {
+  checkMode(o_, true);
+  waitForDiscovery(
+      "simulator", o_, [this] { return matchedEverything(); }, [this] { return unmatched(); });
+  awaitReady(ready_, n_ + 1, o_);  // the recorder is 0, the agents 1 .. N
+}
+
+// Step k begins: the desired object, each h_ei and each state at t_k go out, in that order, so
+// an agent that has its state has the rest.
+void SimulatorNode::beginStep(std::size_t k) noexcept {
+  plant_.beginStep(k);
+  const double t = stepTime(s_, k);
+  if (leaders_ > 0) {
+    codec::stamp(object_msg_.header(), 0, k, t, msg::FRAME_WORLD);
+    codec::encodeObject(plant_.desiredObject(), msg::OBJECT_DESIRED, object_msg_);
+    desired_.write(object_msg_);
+  }
+  for (std::size_t i = 0; i < n_; ++i) {
+    codec::stamp(wrench_msg_.header(), i, k, t, msg::FRAME_WORLD);
+    codec::encodeWrench(plant_.externalWrench(i), wrench_msg_);
+    wrench_[i].write(wrench_msg_);
+    codec::stamp(state_msg_.header(), i, k, t, msg::FRAME_WORLD);
+    codec::encodeState(plant_.measurement(i), plant_.appliedTorque(i), state_msg_);
+    state_[i].write(state_msg_);
+  }
+  published_s_ = dds::monotonicSeconds();
+}
+
+// Step k's record for the recorder, once integrated.
+void SimulatorNode::publishStatus(std::size_t k) noexcept {
+  plant_status_.record = plant_.record();
+  const double t = stepTime(s_, k);
+  codec::stamp(status_msg_.header(), 0, k, t, msg::FRAME_WORLD);
+  codec::encodePlantStatus(plant_status_, status_msg_);
+  status_.write(status_msg_);
+  if (object_.matched() > 0) {  // a write costs tens of microseconds: only for a listener
+    codec::stamp(object_msg_.header(), 0, k, t, msg::FRAME_WORLD);
+    codec::encodeObject(plant_.record().object_actual, msg::OBJECT_MEASURED, object_msg_);
+    object_.write(object_msg_);
+  }
+}
+
+void SimulatorNode::finishWrites() noexcept {
+  status_.waitForAcknowledgments(kFinalAckTimeoutS);
+  for (auto& w : state_) {
+    w.waitForAcknowledgments(kFinalAckTimeoutS);
+  }
+}
+
+nlohmann::json SimulatorNode::latencyStats() const {
+  nlohmann::json trips = nlohmann::json::array();
+  nlohmann::json latencies = nlohmann::json::array();
+  for (std::size_t i = 0; i < n_; ++i) {
+    trips.push_back(round_trip_[i].summary());
+    latencies.push_back(command_latency_[i].summary());
+  }
+  return {{"state_to_command_round_trip_us", trips}, {"command_one_way_us", latencies}};
+}
+
+nlohmann::json SimulatorNode::run() {
+  const auto start = std::chrono::steady_clock::now();
+  nlohmann::json stats = o_.mode == Mode::kLockstep ? runLockstep() : runRealTime();
+  finishWrites();
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  stats["steps"] = total_;
+  stats["wall_time_s"] = wall;
+  stats["real_time_factor"] = static_cast<double>(total_) * s_.controlPeriod() / wall;
+  stats.update(latencyStats());
+  return stats;
+}
+
+// ---- lockstep ------------------------------------------------------------------------------
+
+// True when every command of step k is in; a fault is kept in fault_.
+bool SimulatorNode::takeLockstepCommands(std::uint64_t k) noexcept {
+  bool all = true;
+  for (std::size_t i = 0; i < n_; ++i) {
+    const bool had = inbox_[i].ready();
+    StepInput in = inbox_[i].poll(k);
+    if (isFault(in)) {
+      try {
+        fault_ = inbox_[i].describe(in, k);
+      } catch (...) {  // no memory for the text: the run still stops
+      }
+      return false;
+    }
+    if (in == StepInput::kReady && !had) {
+      round_trip_[i].add(1e6 * (dds::monotonicSeconds() - published_s_));
+      command_latency_[i].add(codec::ageUs(inbox_[i].message().header()));
+    }
+    all = all && in == StepInput::kReady;
+  }
+  return all;
+}
+
+// Event driven, as the agents: step k's end runs in the thread that delivers its last command
+// (the agent's own with intraprocess delivery), so no thread of the simulator wakes per step.
+// The simulator runs at most `window_` steps ahead of the recorder.
+Advance SimulatorNode::lockstepAdvance() noexcept {
+  while (progress_.take(progress_msg_) == dds::TakeStatus::kTaken) {
+    recorded_ = std::max(recorded_.load(), progress_msg_.header().sequence() + 1);
+  }
+  if (!started_) {
+    started_ = true;
+    beginStep(0);
+    return Advance::kStepped;
+  }
+  const std::uint64_t k = next_;
+  if (k >= total_) {
+    return Advance::kWaiting;
+  }
+  const bool all = takeLockstepCommands(k);
+  if (!fault_.empty()) {
+    return Advance::kFailed;
+  }
+  if (!all || (k + 1 >= window_ && recorded_ < k + 1 - window_)) {
+    return Advance::kWaiting;
+  }
+  for (std::size_t i = 0; i < n_; ++i) {
+    holds_[i].accept(k, inbox_[i].value().torque);
+    holds_[i].torqueFor(k, plant_.safeTorque(i), torques_[i]);
+    inbox_[i].consume();
+  }
+  plant_.endStep(torques_);
+  publishStatus(k);
+  next_ = k + 1;
+  if (k + 1 < total_) {
+    beginStep(k + 1);
+  }
+  return Advance::kStepped;
+}
+
+std::string SimulatorNode::lockstepWaitingFor() const {
+  const std::uint64_t k = next_;
+  std::string m = "simulator: at step " + std::to_string(k) + ", waiting for ";
+  for (std::size_t i = 0; i < n_; ++i) {
+    if (k < total_ && !inbox_[i].ready()) {
+      m += "the command of agent " + std::to_string(i + 1) + ", ";
+    }
+  }
+  return m + "the recorder (it has written " + std::to_string(recorded_.load()) + " steps)";
+}
+
+nlohmann::json SimulatorNode::runLockstep() {
+  window_ = recorderWindow(o_);
+  EventPump pump([this] { return lockstepAdvance(); },
+                 [this] { return next_ >= total_ && recorded_ >= total_; });
+  for (auto& c : command_) {
+    c.onData(pump.notifier());
+  }
+  progress_.onData(pump.notifier());
+  pump.runUntil({[this] { return next_.load() + recorded_.load(); }, [this] { return fault_; },
+                 [this] { return lockstepWaitingFor(); }},
+                o_.step_timeout_s, o_.stop);
+  pump.close();
+  return nlohmann::json::object();
+}
+
+// ---- real time -----------------------------------------------------------------------------
+
+void SimulatorNode::takeCommands(std::size_t i, std::uint64_t k, double published_s) noexcept {
+  codec::Command c;
+  while (command_[i].take(command_msg_) == dds::TakeStatus::kTaken) {
+    if (codec::decodeCommand(command_msg_, c) != codec::Decoded::kOk) {
+      ++rejected_[i];  // refused; the last good command stays held
+      continue;
+    }
+    holds_[i].accept(c.for_step, c.torque);
+    if (c.for_step == k) {
+      ++in_period_[i];
+      round_trip_[i].add(1e6 * (dds::monotonicSeconds() - published_s));
+      command_latency_[i].add(codec::ageUs(command_msg_.header()));
+    }
+  }
+}
+
+// Blocks on each reader in turn (not polling): this thread, the highest priority of the run,
+// wakes only when a command arrives and leaves the cores to the agents meanwhile.
+void SimulatorNode::collectCommands(std::uint64_t k, double answer_by_s) noexcept {
+  const double published = published_s_;
+  for (std::size_t i = 0; i < n_; ++i) {
+    for (;;) {
+      takeCommands(i, k, published);
+      if (holds_[i].hasCommand() && holds_[i].newestStep() >= k) {
+        break;
+      }
+      const double left = answer_by_s - dds::monotonicSeconds();
+      if (left <= 0.0 || !command_[i].waitForData(left)) {
+        break;
+      }
+    }
+  }
+}
+
+// Step k: inputs out at the period's start, the commands that arrived within the answer
+// window in, the torques held over the period from CommandHold's rule.
+void SimulatorNode::realTimeStep(std::size_t k, double period_start_s) noexcept {
+  const double woke = dds::monotonicSeconds();
+  beginStep(k);
+  const double wait_from = dds::monotonicSeconds();
+  collectCommands(k, period_start_s + s_.realtime.answer_window * s_.controlPeriod());
+  const double waited = dds::monotonicSeconds() - wait_from;
+  for (std::size_t i = 0; i < n_; ++i) {
+    const bool safe = holds_[i].torqueFor(k, plant_.safeTorque(i), torques_[i]) ==
+                      CommandHold::Source::kSafe;
+    plant_status_.stale[i] = safe ? 1 : 0;
+    safe_steps_[i] += safe ? 1 : 0;
+  }
+  plant_.endStep(torques_);
+  publishStatus(k);
+  // Compute time excludes the wait for the agents' answers, which is the agents' time.
+  const double elapsed = dds::monotonicSeconds() - woke;
+  compute_.add(1e6 * (elapsed - waited));
+  overruns_ += elapsed > s_.controlPeriod() ? 1 : 0;
+}
+
+// Step k starts at t0 + k dt on the wall clock.
+nlohmann::json SimulatorNode::runRealTime() {
+  dds::PeriodicTimer timer(s_.controlPeriod(), dds::monotonicIn(0.1));
+  for (std::size_t k = 0; k < total_; ++k) {
+    if (o_.stopRequested()) {
+      throw RuntimeError("simulator: stopped at step " + std::to_string(k));
+    }
+    jitter_.add(1e6 * timer.waitNext());
+    realTimeStep(k, timer.currentDeadline());
+  }
+  nlohmann::json deadline_missed = nlohmann::json::array();
+  for (std::size_t i = 0; i < n_; ++i) {
+    deadline_missed.push_back(command_[i].deadlineMissed());
+  }
+  nlohmann::json stats{{"wake_up_jitter_us", jitter_.summary()},
+                       {"compute_us", compute_.summary()},
+                       {"overruns", overruns_},
+                       {"safe_torque_steps", safe_steps_},
+                       {"commands_in_period", in_period_},
+                       {"commands_rejected", rejected_},
+                       {"command_deadline_missed", deadline_missed}};
+  stats.update(scheduling_.report());
+  return stats;
+}
+
+}  // namespace coop::runtime

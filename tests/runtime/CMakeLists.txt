@@ -1,0 +1,29 @@
+# The runtime room's tests. Unit tests of its parts (codec, inbox, event pump, scheduling)
+# without DDS or with a fake peer; then nodes over each transport, and the programs.
+function(coop_runtime_test name)
+  add_executable(${name} ${name}.cpp)
+  target_link_libraries(${name} PRIVATE coop_runtime GTest::gtest_main coop_warnings)
+  target_compile_definitions(${name} PRIVATE COOP_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                                             COOP_TEST_TMP_DIR="${CMAKE_CURRENT_BINARY_DIR}"
+                                             COOP_BINARY="$<TARGET_FILE:coop>")
+endfunction()
+
+coop_runtime_test(test_codec)
+gtest_discover_tests(test_codec PROPERTIES LABELS runtime DISCOVERY_TIMEOUT 30)
+coop_runtime_test(test_lockstep_parts)
+gtest_discover_tests(test_lockstep_parts PROPERTIES LABELS runtime DISCOVERY_TIMEOUT 30)
+
+coop_runtime_test(test_lockstep_runtime)
+gtest_discover_tests(test_lockstep_runtime PROPERTIES LABELS slow DISCOVERY_TIMEOUT 30)
+
+coop_runtime_test(test_fake_peers)
+gtest_discover_tests(test_fake_peers PROPERTIES LABELS runtime DISCOVERY_TIMEOUT 30)
+
+coop_runtime_test(test_wire_validation)
+gtest_discover_tests(test_wire_validation PROPERTIES LABELS middleware DISCOVERY_TIMEOUT 30)
+
+# Real-time and multi-process runs compete for the two cores: keep them one at a time.
+coop_runtime_test(test_runtime_processes)
+add_dependencies(test_runtime_processes coop coop_simulator coop_agent coop_recorder)
+gtest_discover_tests(test_runtime_processes PROPERTIES LABELS slow RUN_SERIAL TRUE
+                                                       DISCOVERY_TIMEOUT 30)

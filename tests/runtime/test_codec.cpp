@@ -1,0 +1,156 @@
+// The codec between the IDL types and the core's: every field survives a round trip, and what
+// the wire can carry but the core must not see is refused with its reason. No DDS here.
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+
+#include "coop/runtime/codec.hpp"
+
+namespace coop::runtime::codec {
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+CartesianState someState(double seed) {
+  CartesianState s;
+  s.position = Vec3(0.01 * seed, -0.02, 0.06);
+  s.orientation = Quat(Eigen::AngleAxisd(0.3 * seed, Vec3(0.0, 0.6, 0.8)));
+  s.linear_velocity = Vec3(1.0, 2.0, 3.0) * seed;
+  s.angular_velocity = Vec3(-1.0, 0.5, 0.25);
+  s.linear_acceleration = Vec3(0.1, 0.2, 0.3);
+  s.angular_acceleration = Vec3(-0.3, -0.2, -0.1);
+  return s;
+}
+
+void expectSame(const CartesianState& a, const CartesianState& b) {
+  EXPECT_EQ(a.position, b.position);
+  EXPECT_EQ(a.orientation.coeffs(), b.orientation.coeffs());
+  EXPECT_EQ(a.linear_velocity, b.linear_velocity);
+  EXPECT_EQ(a.angular_velocity, b.angular_velocity);
+  EXPECT_EQ(a.linear_acceleration, b.linear_acceleration);
+  EXPECT_EQ(a.angular_acceleration, b.angular_acceleration);
+}
+
+TEST(Codec, AStateSurvivesTheWireBitForBit) {
+  AgentMeasurement m;
+  m.q_rad = Vec3(0.1, -0.7, 1.3);
+  m.qdot_rad_s = Vec3(0.01, 0.02, -0.03);
+  m.tip = someState(1.0);
+  msg::AgentStateMsg wire;
+  encodeState(m, Vec3(0.1, 0.2, 0.3), wire);
+  AgentMeasurement back;
+  ASSERT_EQ(decodeState(wire, back), Decoded::kOk);
+  EXPECT_EQ(back.q_rad, m.q_rad);
+  EXPECT_EQ(back.qdot_rad_s, m.qdot_rad_s);
+  expectSame(back.tip, m.tip);
+  EXPECT_EQ(wire.joints().effort()[2], 0.3);
+}
+
+TEST(Codec, QuaternionsChangeOrderOnlyOnTheWire) {
+  msg::CartesianState wire;
+  CartesianState s = someState(2.0);
+  encode(s, wire);
+  EXPECT_EQ(wire.pose().orientation().w(), s.orientation.w());
+  EXPECT_EQ(wire.pose().orientation().x(), s.orientation.x());
+  expectSame(decode(wire), s);
+}
+
+TEST(Codec, ACommandKeepsItsStepAndItsStatusStaleIsItsOwn) {
+  for (AgentStepStatus status :
+       {AgentStepStatus::kOk, AgentStepStatus::kSingular, AgentStepStatus::kStale}) {
+    msg::JointTorqueCommandMsg wire;
+    encodeCommand({Vec3(0.1, -0.2, 0.3), 1234, status}, 1, wire);
+    Command back;
+    ASSERT_EQ(decodeCommand(wire, back), Decoded::kOk);
+    EXPECT_EQ(back.torque, Vec3(0.1, -0.2, 0.3));
+    EXPECT_EQ(back.for_step, 1234u);
+    EXPECT_EQ(back.status, status);
+  }
+  msg::JointTorqueCommandMsg stale;
+  encodeCommand({Vec3::Zero(), 0, AgentStepStatus::kStale}, 0, stale);
+  EXPECT_EQ(stale.status(), 2u) << "stale is not singular (1) on the wire";
+}
+
+TEST(Codec, RefusesNonFiniteNumbers) {
+  msg::AgentStateMsg state;
+  encodeState(AgentMeasurement{}, Vec3::Zero(), state);
+  state.tip().pose().orientation().w(1.0);
+  state.joints().velocity()[1] = kNaN;
+  AgentMeasurement m;
+  EXPECT_EQ(decodeState(state, m), Decoded::kNonFinite);
+
+  msg::JointTorqueCommandMsg command;
+  encodeCommand({Vec3(0.0, std::numeric_limits<double>::infinity(), 0.0), 0,
+                 AgentStepStatus::kOk},
+                0, command);
+  Command c;
+  EXPECT_EQ(decodeCommand(command, c), Decoded::kNonFinite);
+
+  msg::ReferenceStateMsg reference;
+  NeighbourSample sample{someState(1.0), someState(2.0)};
+  sample.measured.orientation = Quat(2.0, 0.0, 0.0, 0.0);  // not of unit length
+  encodeReference(sample, reference);
+  NeighbourSample back;
+  EXPECT_EQ(decodeReference(reference, back), Decoded::kNonFinite);
+
+  msg::ExternalWrenchMsg wrench;
+  Wrench h = Wrench::Zero();
+  h(4) = kNaN;
+  encodeWrench(h, wrench);
+  Wrench hb;
+  EXPECT_EQ(decodeWrench(wrench, hb), Decoded::kNonFinite);
+}
+
+TEST(Codec, RefusesCountsAndKindsOutOfRange) {
+  msg::AgentStateMsg state;
+  encodeState(AgentMeasurement{}, Vec3::Zero(), state);
+  state.tip().pose().orientation().w(1.0);
+  state.joints().joint_count(7);  // the IDL allows 7; the Omni has 3
+  AgentMeasurement m;
+  EXPECT_EQ(decodeState(state, m), Decoded::kMalformed);
+
+  msg::JointTorqueCommandMsg command;
+  encodeCommand({Vec3::Zero(), 0, AgentStepStatus::kOk}, 0, command);
+  command.status(3);
+  Command c;
+  EXPECT_EQ(decodeCommand(command, c), Decoded::kMalformed);
+  command.status(0);
+  command.header().frame(7);
+  EXPECT_EQ(decodeCommand(command, c), Decoded::kMalformed);
+
+  msg::ObjectStateMsg object;
+  encodeObject(someState(1.0), msg::OBJECT_DESIRED, object);
+  object.kind(9);
+  CartesianState s;
+  EXPECT_EQ(decodeObject(object, s), Decoded::kMalformed);
+}
+
+TEST(Codec, APlantStatusCarriesThePlantsPartOfTheRecord) {
+  PlantStatus sent(3);
+  sent.record.object_desired = someState(1.0);
+  sent.record.object_actual = someState(1.5);
+  sent.record.external_force = Vec3(0.0, 1.0, 0.0);
+  sent.record.force_active = true;
+  sent.record.constraint_violation_m = 1e-9;
+  sent.record.agents[2].torque_applied = Vec3(0.1, 0.2, 0.3);
+  sent.record.agents[2].saturated_joints = 1;
+  sent.record.agents[1].internal_force = Vec3(-0.5, 0.0, 0.5);
+  sent.stale = {0, 1, 0};
+  msg::PlantStatusMsg wire;
+  encodePlantStatus(sent, wire);
+  PlantStatus back(3);
+  ASSERT_EQ(decodePlantStatus(wire, back), Decoded::kOk);
+  expectSame(back.record.object_actual, sent.record.object_actual);
+  EXPECT_TRUE(back.record.force_active);
+  EXPECT_EQ(back.record.agents[2].torque_applied, sent.record.agents[2].torque_applied);
+  EXPECT_EQ(back.record.agents[2].saturated_joints, 1);
+  EXPECT_EQ(back.record.agents[1].internal_force, sent.record.agents[1].internal_force);
+  EXPECT_EQ(back.stale, sent.stale);
+  PlantStatus four(4);
+  EXPECT_EQ(decodePlantStatus(wire, four), Decoded::kMalformed) << "another run's agent count";
+}
+
+}  // namespace
+}  // namespace coop::runtime::codec
