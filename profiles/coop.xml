@@ -19,6 +19,10 @@
                      participants that share no memory on this machine (network namespaces use
                      docker/ profiles with their own addresses).
 
+  A set may refine one kind of topic: NAME.<kind>.writer / NAME.<kind>.reader, where <kind> is
+  the last part of the topic name (state, external_wrench, desired, reference, command, status,
+  progress, ready); topics without one use NAME.writer / NAME.reader.
+
   Deadlines are for the 1 kHz control topics: writers offer no more than readers request.
   Discovery of all sets stays on this machine: shared memory, or loopback unicast.
 -->
@@ -63,12 +67,57 @@
     <qos>
       <reliability><kind>BEST_EFFORT</kind></reliability>
       <durability><kind>VOLATILE</kind></durability>
-      <!-- 5 control periods without a sample: the publisher has stalled. -->
-      <deadline><period><sec>0</sec><nanosec>5000000</nanosec></period></deadline>
       <data_sharing><kind>AUTOMATIC</kind></data_sharing>
     </qos>
   </data_writer>
   <data_reader profile_name="shm_best_effort.reader">
+    <topic>
+      <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
+    </topic>
+    <qos>
+      <reliability><kind>BEST_EFFORT</kind></reliability>
+      <durability><kind>VOLATILE</kind></durability>
+      <data_sharing><kind>AUTOMATIC</kind></data_sharing>
+    </qos>
+  </data_reader>
+  <!-- The two links of the loop, state and command, carry a deadline of 5 control periods
+       (a stalled publisher). Only they: every sample re-arms its deadline timer, which wakes the
+       participant's event thread, and on this 2-core VM a deadline on every topic cost so many
+       wake-ups that 1 % of the commands came too late (docs/benchmarks.md). -->
+  <data_writer profile_name="shm_best_effort.state.writer">
+    <topic>
+      <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
+    </topic>
+    <qos>
+      <reliability><kind>BEST_EFFORT</kind></reliability>
+      <durability><kind>VOLATILE</kind></durability>
+      <deadline><period><sec>0</sec><nanosec>5000000</nanosec></period></deadline>
+      <data_sharing><kind>AUTOMATIC</kind></data_sharing>
+    </qos>
+  </data_writer>
+  <data_reader profile_name="shm_best_effort.state.reader">
+    <topic>
+      <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
+    </topic>
+    <qos>
+      <reliability><kind>BEST_EFFORT</kind></reliability>
+      <durability><kind>VOLATILE</kind></durability>
+      <deadline><period><sec>0</sec><nanosec>5000000</nanosec></period></deadline>
+      <data_sharing><kind>AUTOMATIC</kind></data_sharing>
+    </qos>
+  </data_reader>
+  <data_writer profile_name="shm_best_effort.command.writer">
+    <topic>
+      <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
+    </topic>
+    <qos>
+      <reliability><kind>BEST_EFFORT</kind></reliability>
+      <durability><kind>VOLATILE</kind></durability>
+      <deadline><period><sec>0</sec><nanosec>5000000</nanosec></period></deadline>
+      <data_sharing><kind>AUTOMATIC</kind></data_sharing>
+    </qos>
+  </data_writer>
+  <data_reader profile_name="shm_best_effort.command.reader">
     <topic>
       <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
     </topic>

@@ -4,6 +4,8 @@
 
 namespace coop::dds {
 
+using ReturnCode_t = eprosima::fastrtps::types::ReturnCode_t;
+
 Participant::Participant(int domain_id, const ProfileSelection& profiles)
     : profile_name_(profiles.name), profile_file_(profiles.file) {
   participant_ = fdds::DomainParticipantFactory::get_instance()->create_participant_with_profile(
@@ -54,6 +56,31 @@ fdds::Topic* Participant::topicFor(const std::string& name, fdds::TypeSupport ty
   check(topic != nullptr, "topic", name);
   topics_[name] = topic;
   return topic;
+}
+
+namespace {
+
+std::string kindOf(const std::string& topic_name) {
+  const std::size_t slash = topic_name.rfind('/');
+  return slash == std::string::npos ? topic_name : topic_name.substr(slash + 1);
+}
+
+}  // namespace
+
+std::string Participant::writerProfile(const std::string& topic_name) const {
+  const std::string refined = profile_name_ + "." + kindOf(topic_name) + ".writer";
+  fdds::DataWriterQos qos;
+  return publisher_->get_datawriter_qos_from_profile(refined, qos) == ReturnCode_t::RETCODE_OK
+             ? refined
+             : profile_name_ + ".writer";
+}
+
+std::string Participant::readerProfile(const std::string& topic_name) const {
+  const std::string refined = profile_name_ + "." + kindOf(topic_name) + ".reader";
+  fdds::DataReaderQos qos;
+  return subscriber_->get_datareader_qos_from_profile(refined, qos) == ReturnCode_t::RETCODE_OK
+             ? refined
+             : profile_name_ + ".reader";
 }
 
 void Participant::check(bool ok, const char* what, const std::string& topic) const {

@@ -57,6 +57,10 @@ double PeriodicTimer::currentDeadline() const noexcept {
          1e-9;
 }
 
+void PeriodicTimer::rebase(const timespec& start) noexcept {
+  start_ns_ = toNs(start);
+}
+
 double monotonicSeconds() noexcept {
   timespec now{};
   clock_gettime(CLOCK_MONOTONIC, &now);
@@ -67,6 +71,17 @@ timespec monotonicIn(double delay_s) noexcept {
   timespec now{};
   clock_gettime(CLOCK_MONOTONIC, &now);
   return fromNs(toNs(now) + static_cast<std::int64_t>(std::llround(delay_s * 1e9)));
+}
+
+double monotonicOfWallClock(double wall_s) noexcept {
+  timespec wall{};
+  clock_gettime(CLOCK_REALTIME, &wall);
+  const double mono_now = monotonicSeconds();
+  return wall_s - (static_cast<double>(toNs(wall)) * 1e-9 - mono_now);
+}
+
+timespec monotonicAt(double monotonic_s) noexcept {
+  return fromNs(static_cast<std::int64_t>(std::llround(monotonic_s * 1e9)));
 }
 
 }  // namespace coop::dds

@@ -1,5 +1,6 @@
 #include "coop/runtime/agent_node.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <thread>
 
@@ -255,6 +256,12 @@ bool AgentNode::awaitState(std::uint64_t k, double until_s) noexcept {
       state_latency_.add(codec::ageUs(state_msg_.header()));
       measurement_ = m;
       newest_state_ = static_cast<std::int64_t>(state_msg_.header().sequence());
+      newest_published_s_ = codec::decode(state_msg_.header().wall_stamp());
+      // The earliest publication, less its step's time, is the simulator's schedule.
+      const double step0 = dds::monotonicOfWallClock(newest_published_s_) -
+                           static_cast<double>(newest_state_) * s_.controlPeriod();
+      schedule_moved_ = schedule_moved_ || step0 < step0_s_;
+      step0_s_ = std::min(step0_s_, step0);
     }
     if (newest_state_ >= static_cast<std::int64_t>(k)) {
       return true;
@@ -289,21 +296,30 @@ void AgentNode::realTimePeriod(std::uint64_t k, double wait_until_s) noexcept {
   overruns_ += busy > s_.controlPeriod() ? 1 : 0;
 }
 
-// A periodic thread on the simulator's schedule: its first state fixes the phase, step k's
-// period starts agent_phase after that state's arrival shifted by k periods, and the run ends
-// with the simulator's last step, whatever was lost on the way.
+// A periodic thread on the simulator's schedule: step k's period starts agent_phase after the
+// simulator published step k, found as the earliest (publication - k dt) of the states seen.
+// A phase from one arrival would keep its lateness for the whole run (the first writes and
+// deliveries are slow by up to milliseconds). One wall clock serves on one host; across hosts
+// it assumes synchronized clocks, and the wait for a late state covers a small offset. The run
+// ends with the simulator's last step, whatever was lost on the way.
 nlohmann::json AgentNode::runRealTime() {
   if (!awaitState(0, dds::monotonicSeconds() + o_.discovery_timeout_s)) {
     throw RuntimeError(me_ + ": no state from the simulator");
   }
   const double dt = s_.controlPeriod();
+  const double phase = s_.realtime.agent_phase * dt;
   const auto first = static_cast<std::uint64_t>(newest_state_);
-  dds::PeriodicTimer timer(dt, dds::monotonicIn(s_.realtime.agent_phase * dt));
+  dds::PeriodicTimer timer(dt, dds::monotonicAt(step0_s_ + phase));
+  timer.seek(first);
   const double window = (s_.realtime.answer_window - s_.realtime.agent_phase) * dt;
   for (std::uint64_t k = first; k < total_ && handled_ + 1 < static_cast<std::int64_t>(total_);
        ++k) {
     if (o_.stopRequested()) {
       throw RuntimeError(me_ + ": stopped");
+    }
+    if (schedule_moved_) {
+      timer.rebase(dds::monotonicAt(step0_s_ + phase));
+      schedule_moved_ = false;
     }
     jitter_.add(1e6 * timer.waitNext());
     realTimePeriod(k, timer.currentDeadline() + window);

@@ -163,7 +163,7 @@ class Participant {
     fdds::DataWriter* w = profile_name_.empty()
                               ? publisher_->create_datawriter(topic, writer_qos_, status.get())
                               : publisher_->create_datawriter_with_profile(
-                                    topic, profile_name_ + ".writer", status.get());
+                                    topic, writerProfile(topic_name), status.get());
     check(w != nullptr, "data writer", topic_name);
     const WriterStatus* handle = status.get();
     writer_statuses_.push_back(std::move(status));
@@ -177,7 +177,7 @@ class Participant {
     fdds::DataReader* r = profile_name_.empty()
                               ? subscriber_->create_datareader(topic, reader_qos_, status.get())
                               : subscriber_->create_datareader_with_profile(
-                                    topic, profile_name_ + ".reader", status.get());
+                                    topic, readerProfile(topic_name), status.get());
     check(r != nullptr, "data reader", topic_name);
     ReaderStatus* handle = status.get();
     reader_statuses_.push_back(std::move(status));
@@ -187,6 +187,10 @@ class Participant {
   fdds::DomainParticipant* raw() const noexcept { return participant_; }
 
  private:
+  /// A set's profile for a topic: NAME.<kind>.writer when the file defines it, else
+  /// NAME.writer; <kind> is the topic name's last part ("state" of coop/agent_1/state).
+  std::string writerProfile(const std::string& topic_name) const;
+  std::string readerProfile(const std::string& topic_name) const;
   void createPublisherAndSubscriber();
   fdds::Topic* topicFor(const std::string& name, fdds::TypeSupport type);
   void check(bool ok, const char* what, const std::string& topic) const;

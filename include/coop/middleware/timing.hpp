@@ -42,6 +42,10 @@ class PeriodicTimer {
   double waitNext() noexcept;
   /// The deadline of the current period [s on CLOCK_MONOTONIC].
   double currentDeadline() const noexcept;
+  /// Moves the schedule: period k now starts at `start` + k period (k counts on).
+  void rebase(const timespec& start) noexcept;
+  /// The next wait is for period `index`.
+  void seek(std::uint64_t index) noexcept { index_ = index; }
 
  private:
   std::int64_t period_ns_;
@@ -53,5 +57,9 @@ class PeriodicTimer {
 double monotonicSeconds() noexcept;
 /// A start time `delay_s` from now on CLOCK_MONOTONIC.
 timespec monotonicIn(double delay_s) noexcept;
+/// The CLOCK_MONOTONIC time of a CLOCK_REALTIME instant [s] (both read now, on this host).
+double monotonicOfWallClock(double wall_s) noexcept;
+/// A CLOCK_MONOTONIC time [s] as a timespec.
+timespec monotonicAt(double monotonic_s) noexcept;
 
 }  // namespace coop::dds
