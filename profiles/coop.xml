@@ -15,9 +15,10 @@
                      stops the run with an error instead of being resent.
     strict_deadline  shm_best_effort with a deadline of 1.5 control periods, so one late sample
                      counts as a missed deadline.
-    udp_loopback     UDPv4 only, bound to 127.0.0.1 with unicast discovery (no multicast): for
-                     participants that share no memory on this machine (network namespaces use
-                     docker/ profiles with their own addresses).
+    udp_loopback     UDPv4 only, bound to 127.0.0.1 with unicast discovery (no multicast), best
+                     effort: shm_best_effort for participants that share no memory on this
+                     machine (network namespaces use docker/ profiles with their own addresses).
+    udp_reliable     udp_loopback made reliable with the lockstep history: lockstep over UDP.
 
   A set may refine one kind of topic: NAME.<kind>.writer / NAME.<kind>.reader, where <kind> is
   the last part of the topic name (state, external_wrench, desired, reference, command, status,
@@ -257,23 +258,112 @@
   </participant>
   <data_writer profile_name="udp_loopback.writer">
     <topic>
-      <historyQos><kind>KEEP_LAST</kind><depth>128</depth></historyQos>
+      <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
     </topic>
     <qos>
-      <reliability><kind>RELIABLE</kind></reliability>
+      <reliability><kind>BEST_EFFORT</kind></reliability>
+      <durability><kind>VOLATILE</kind></durability>
+      <data_sharing><kind>OFF</kind></data_sharing>
+    </qos>
+  </data_writer>
+  <data_reader profile_name="udp_loopback.reader">
+    <topic>
+      <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
+    </topic>
+    <qos>
+      <reliability><kind>BEST_EFFORT</kind></reliability>
+      <durability><kind>VOLATILE</kind></durability>
+      <data_sharing><kind>OFF</kind></data_sharing>
+    </qos>
+  </data_reader>
+  <!-- As in shm_best_effort, only the state and command links carry a deadline. Best effort:
+       a reliable UDP set (heartbeats, acknowledgements, repairs) took both cores of this VM in
+       real time, overflowed the loopback receive buffers and stalled the loop for tens of
+       milliseconds (docs/benchmarks.md); the real-time loop holds, then replaces, a lost
+       sample anyway. -->
+  <data_writer profile_name="udp_loopback.state.writer">
+    <topic>
+      <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
+    </topic>
+    <qos>
+      <reliability><kind>BEST_EFFORT</kind></reliability>
       <durability><kind>VOLATILE</kind></durability>
       <deadline><period><sec>0</sec><nanosec>5000000</nanosec></period></deadline>
       <data_sharing><kind>OFF</kind></data_sharing>
     </qos>
   </data_writer>
-  <data_reader profile_name="udp_loopback.reader">
+  <data_reader profile_name="udp_loopback.state.reader">
+    <topic>
+      <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
+    </topic>
+    <qos>
+      <reliability><kind>BEST_EFFORT</kind></reliability>
+      <durability><kind>VOLATILE</kind></durability>
+      <deadline><period><sec>0</sec><nanosec>5000000</nanosec></period></deadline>
+      <data_sharing><kind>OFF</kind></data_sharing>
+    </qos>
+  </data_reader>
+  <data_writer profile_name="udp_loopback.command.writer">
+    <topic>
+      <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
+    </topic>
+    <qos>
+      <reliability><kind>BEST_EFFORT</kind></reliability>
+      <durability><kind>VOLATILE</kind></durability>
+      <deadline><period><sec>0</sec><nanosec>5000000</nanosec></period></deadline>
+      <data_sharing><kind>OFF</kind></data_sharing>
+    </qos>
+  </data_writer>
+  <data_reader profile_name="udp_loopback.command.reader">
+    <topic>
+      <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
+    </topic>
+    <qos>
+      <reliability><kind>BEST_EFFORT</kind></reliability>
+      <durability><kind>VOLATILE</kind></durability>
+      <deadline><period><sec>0</sec><nanosec>5000000</nanosec></period></deadline>
+      <data_sharing><kind>OFF</kind></data_sharing>
+    </qos>
+  </data_reader>
+
+  <!-- udp_reliable ========================================================================= -->
+  <participant profile_name="udp_reliable">
+    <rtps>
+      <builtin>
+        <metatrafficUnicastLocatorList>
+          <locator><udpv4><address>127.0.0.1</address></udpv4></locator>
+        </metatrafficUnicastLocatorList>
+        <initialPeersList>
+          <locator><udpv4><address>127.0.0.1</address></udpv4></locator>
+        </initialPeersList>
+      </builtin>
+      <defaultUnicastLocatorList>
+        <locator><udpv4><address>127.0.0.1</address></udpv4></locator>
+      </defaultUnicastLocatorList>
+      <userTransports>
+        <transport_id>coop_udp_loopback</transport_id>
+      </userTransports>
+      <useBuiltinTransports>false</useBuiltinTransports>
+    </rtps>
+  </participant>
+  <!-- Lockstep over UDP: nothing lost, the recorder's window in the history (as reliable). -->
+  <data_writer profile_name="udp_reliable.writer">
     <topic>
       <historyQos><kind>KEEP_LAST</kind><depth>128</depth></historyQos>
     </topic>
     <qos>
       <reliability><kind>RELIABLE</kind></reliability>
       <durability><kind>VOLATILE</kind></durability>
-      <deadline><period><sec>0</sec><nanosec>5000000</nanosec></period></deadline>
+      <data_sharing><kind>OFF</kind></data_sharing>
+    </qos>
+  </data_writer>
+  <data_reader profile_name="udp_reliable.reader">
+    <topic>
+      <historyQos><kind>KEEP_LAST</kind><depth>128</depth></historyQos>
+    </topic>
+    <qos>
+      <reliability><kind>RELIABLE</kind></reliability>
+      <durability><kind>VOLATILE</kind></durability>
       <data_sharing><kind>OFF</kind></data_sharing>
     </qos>
   </data_reader>

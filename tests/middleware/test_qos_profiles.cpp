@@ -86,7 +86,7 @@ TEST_P(ShippedProfile, LoadsAndCarriesASample) {
 
 INSTANTIATE_TEST_SUITE_P(All, ShippedProfile,
                          ::testing::Values("shm_best_effort", "reliable", "lockstep_best_effort",
-                                           "strict_deadline", "udp_loopback"));
+                                           "strict_deadline", "udp_loopback", "udp_reliable"));
 
 // The container sets address the compose network's hosts: they load here and carry samples
 // only between the network namespaces of tests/docker (a participant here would send to

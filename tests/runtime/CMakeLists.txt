@@ -13,11 +13,15 @@ gtest_discover_tests(test_codec PROPERTIES LABELS runtime DISCOVERY_TIMEOUT 30)
 coop_runtime_test(test_lockstep_parts)
 gtest_discover_tests(test_lockstep_parts PROPERTIES LABELS runtime DISCOVERY_TIMEOUT 30)
 
+# Runs over processes and real-time nodes: one at a time, so they do not compete for the cores.
 coop_runtime_test(test_lockstep_runtime)
-gtest_discover_tests(test_lockstep_runtime PROPERTIES LABELS slow DISCOVERY_TIMEOUT 30)
+add_dependencies(test_lockstep_runtime coop coop_simulator coop_agent coop_recorder)
+gtest_discover_tests(test_lockstep_runtime PROPERTIES LABELS slow RUN_SERIAL TRUE
+                                                      DISCOVERY_TIMEOUT 30)
 
 coop_runtime_test(test_fake_peers)
-gtest_discover_tests(test_fake_peers PROPERTIES LABELS runtime DISCOVERY_TIMEOUT 30)
+gtest_discover_tests(test_fake_peers PROPERTIES LABELS runtime RUN_SERIAL TRUE
+                                                DISCOVERY_TIMEOUT 30)
 
 coop_runtime_test(test_wire_validation)
 gtest_discover_tests(test_wire_validation PROPERTIES LABELS middleware DISCOVERY_TIMEOUT 30)

@@ -1,1 +1,205 @@
+// One real node between fake peers, over each transport: what a node does with stale,
+// out-of-order, lost and non-finite samples, in lockstep (it stops, naming topic and step) and
+// in real time (it refuses the sample, counts it, and falls back to its safe action), without
+// a 35 s run. Fast DDS delivers between participants of one process without a transport; this
+// binary turns that off (library settings), so each profile's transport really carries the
+// samples.
 
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cmath>
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fstream>
+#include <limits>
+#include <thread>
+
+#include "../middleware/loopback_support.hpp"
+#include "coop/core/scenario/scenario.hpp"
+#include "coop/middleware/profiles.hpp"
+#include "coop/runtime/runtime.hpp"
+#include "fake_peers.hpp"
+
+namespace coop::runtime {
+namespace {
+
+// Once per process, before any participant: no intraprocess shortcut.
+void useTransportsOnly() {
+  static const bool done = [] {
+    const std::string path = std::string(COOP_TEST_TMP_DIR) + "/no_intraprocess.xml";
+    std::ofstream(path)
+        << "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"
+           "<dds xmlns=\"http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles\">\n"
+           "  <library_settings><intraprocess_delivery>OFF</intraprocess_delivery>"
+           "</library_settings>\n</dds>\n";
+    return eprosima::fastdds::dds::DomainParticipantFactory::get_instance()
+               ->load_XML_profiles_file(path) == ReturnCode_t::RETCODE_OK;
+  }();
+  ASSERT_TRUE(done);
+}
+
+using ReturnCode_t = eprosima::fastrtps::types::ReturnCode_t;
+
+// Each transport's profile sets: lockstep's (reliable, deep history) and real time's.
+class FakePeers : public ::testing::TestWithParam<const char*> {
+ protected:
+  Options options(Mode mode) {
+    useTransportsOnly();
+    const bool udp = std::string(GetParam()) == "udp";
+    const char* set = mode == Mode::kLockstep ? (udp ? "udp_reliable" : "reliable")
+                                              : (udp ? "udp_loopback" : "shm_best_effort");
+    Options o;
+    o.profiles = {std::string(COOP_SOURCE_DIR) + "/profiles/coop.xml", set};
+    dds::loadProfileSet(o.profiles);
+    o.mode = mode;
+    o.domain = dds::test::testDomain();
+    o.topic_prefix = dds::test::testTopic();
+    o.discovery_timeout_s = 10;
+    o.step_timeout_s = 3;
+    return o;
+  }
+  Scenario scenario(const std::vector<std::string>& overrides = {}) {
+    return loadScenario(std::string(COOP_SOURCE_DIR) + "/scenarios/centralized.yaml", overrides);
+  }
+};
+
+// Runs agent 1 in a thread; its error, if any, lands in `error`.
+std::thread agentThread(const Scenario& s, const Options& o, std::string& error,
+                        nlohmann::json& stats, std::atomic<bool>* finished = nullptr) {
+  return std::thread([&s, o, &error, &stats, finished] {
+    try {
+      stats = runAgent(s, o, 0);
+    } catch (const std::exception& e) {
+      error = e.what();
+    }
+    if (finished != nullptr) {
+      *finished = true;
+    }
+  });
+}
+
+TEST_P(FakePeers, LockstepSkipsAnOlderSampleAndAnswersEachStep) {
+  const Scenario s = scenario();
+  const Options o = options(Mode::kLockstep);
+  test::FakeSimulator sim(s, o, 0);
+  std::string error;
+  nlohmann::json stats;
+  std::thread agent = agentThread(s, o, error, stats);
+  ASSERT_TRUE(sim.waitReady()) << "agent 1 never ready";
+  codec::Command c;
+  sim.sendStep(0);
+  ASSERT_TRUE(sim.takeCommand(c)) << error;
+  EXPECT_EQ(c.for_step, 0u);
+  sim.sendStep(0);  // a repeat of step 0: older than the awaited step 1, skipped
+  sim.sendStep(1);
+  ASSERT_TRUE(sim.takeCommand(c)) << error;
+  EXPECT_EQ(c.for_step, 1u);
+  EXPECT_EQ(c.status, AgentStepStatus::kOk);
+  EXPECT_TRUE(c.torque.allFinite());
+  sim.sendStep(3);  // step 2 lost: the agent stops, it does not guess
+  agent.join();
+  // The first of step 3's topics to arrive names the loss.
+  EXPECT_NE(error.find("received step 3 while waiting for step 2"), std::string::npos) << error;
+  EXPECT_EQ(error.rfind("agent 1: ", 0), 0u) << error;
+}
+
+TEST_P(FakePeers, LockstepRefusesANonFiniteStateNamingTopicAndStep) {
+  const Scenario s = scenario();
+  const Options o = options(Mode::kLockstep);
+  test::FakeSimulator sim(s, o, 0);
+  std::string error;
+  nlohmann::json stats;
+  std::thread agent = agentThread(s, o, error, stats);
+  ASSERT_TRUE(sim.waitReady()) << "agent 1 never ready";
+  sim.sendStep(0, [](msg::AgentStateMsg& m) { m.joints().position()[1] = std::nan(""); });
+  agent.join();
+  EXPECT_NE(error.find("agent 1: state at step 0"), std::string::npos) << error;
+  EXPECT_NE(error.find("non-finite"), std::string::npos) << error;
+  codec::Command c;
+  EXPECT_FALSE(sim.takeCommand(c, 0.2)) << "a command was computed from the bad sample";
+}
+
+TEST_P(FakePeers, RealTimeRefusesABadStateThenFallsBackToItsSafeActionAndEndsOnTime) {
+  // 60 steps: states for 0 .. 19 at the control rate, step 10's non-finite, then silence.
+  const Scenario s = scenario({"timing.duration_s=0.06"});
+  const Options o = options(Mode::kRealTime);
+  test::FakeSimulator sim(s, o, 0);
+  std::string error;
+  nlohmann::json stats;
+  std::atomic<bool> finished{false};
+  const auto start = std::chrono::steady_clock::now();
+  std::thread agent = agentThread(s, o, error, stats, &finished);
+  ASSERT_TRUE(sim.waitReady()) << "agent 1 never ready";
+  bool stale_seen = false;
+  bool answered_the_bad_step = false;
+  auto inspect = [&] {  // every command on the wire, while the agent runs (a history of one)
+    codec::Command c;
+    while (sim.takeCommand(c, 0.0005)) {
+      answered_the_bad_step =
+          answered_the_bad_step || (c.for_step == 10 && c.status == AgentStepStatus::kOk);
+      if (c.status == AgentStepStatus::kStale) {
+        stale_seen = true;
+        EXPECT_GE(c.for_step, 20u) << "the safe action came while states were still coming";
+        EXPECT_TRUE(c.torque.isApprox(sim.safeTorque(), 1e-9)) << "not gravity compensation";
+      }
+    }
+  };
+  const auto first = std::chrono::steady_clock::now();
+  for (std::uint64_t k = 0; k < 20; ++k) {
+    std::this_thread::sleep_until(first + std::chrono::milliseconds(k));  // the control rate
+    sim.sendStep(k, [k](msg::AgentStateMsg& m) {
+      if (k == 10) {
+        m.tip().pose().position().z(std::numeric_limits<double>::infinity());
+      }
+    });
+    inspect();
+  }
+  while (!finished) {
+    inspect();
+  }
+  agent.join();
+  const double took =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  ASSERT_TRUE(error.empty()) << error;
+  EXPECT_LT(took, 10.0) << "the agent waited past the simulator's last step";
+  EXPECT_EQ(stats["samples_rejected"].get<int>(), 1);
+  EXPECT_GT(stats["safe_action_periods"].get<int>(), 0);
+  EXPECT_TRUE(stale_seen) << "no safe action on the wire after the states stopped";
+  EXPECT_FALSE(answered_the_bad_step) << "a command was computed from the non-finite state";
+}
+
+TEST_P(FakePeers, RealTimeSimulatorHoldsThenReplacesASilentAgentsCommand) {
+  // Agent 2 answers only the first 50 of 300 steps, agent 3 once sends a non-finite torque.
+  const Scenario s = scenario({"timing.duration_s=0.3"});
+  Options o = options(Mode::kRealTime);
+  test::FakeAgents agents(s, o);
+  nlohmann::json stats;
+  std::string error;
+  std::thread simulator([&] {
+    try {
+      stats = runSimulator(s, o);
+    } catch (const std::exception& e) {
+      error = e.what();
+    }
+  });
+  agents.serve(300, [](std::size_t i, std::uint64_t k, msg::JointTorqueCommandMsg& c) {
+    if (i == 2 && k == 100) {
+      c.torque()[0] = std::nan("");
+    }
+    return i != 1 || k < 50;
+  });
+  simulator.join();
+  ASSERT_TRUE(error.empty()) << error;
+  const auto& safe = stats["safe_torque_steps"];
+  const auto& in_period = stats["commands_in_period"];
+  EXPECT_GE(safe[1].get<int>(), 300 - 50 - 3 - 5) << "agent 2 went silent after step 49";
+  EXPECT_LE(in_period[1].get<int>(), 50);
+  EXPECT_EQ(stats["commands_rejected"][2].get<int>(), 1);
+  EXPECT_LT(safe[0].get<int>(), 30) << "agent 1 answered every step";
+}
+
+INSTANTIATE_TEST_SUITE_P(Transports, FakePeers, ::testing::Values("shared_memory", "udp"),
+                         [](const auto& param) { return std::string(param.param); });
+
+}  // namespace
+}  // namespace coop::runtime

@@ -12,11 +12,13 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <map>
 #include <set>
 #include <thread>
 
 #include "../middleware/loopback_support.hpp"
 #include "coop/middleware/profiles.hpp"
+#include "coop/middleware/threads.hpp"
 #include "coop/runtime/runtime.hpp"
 
 namespace coop {
@@ -109,6 +111,113 @@ TEST(RealTimeRuntime, AShortRunReportsItsTimingStatistics) {
   // The loop really closed: the object followed the desired trajectory within millimetres.
   EXPECT_LT(summary["object"]["object_rms_vs_desired_m"].get<double>(), 0.01);
 }
+
+// True when this process may use SCHED_FIFO (root or CAP_SYS_NICE): the only case in which a
+// real-time priority can be checked.
+bool fifoAllowed() {
+  bool allowed = false;
+  std::thread probe([&] {
+    sched_param p{};
+    p.sched_priority = 1;
+    allowed = pthread_setschedparam(pthread_self(), SCHED_FIFO, &p) == 0;
+  });
+  probe.join();
+  return allowed;
+}
+
+// The node processes of the run under `prefix`, by role ("simulator", "agent 2", ...).
+std::map<std::string, pid_t> nodeProcesses(const std::string& prefix) {
+  std::map<std::string, pid_t> nodes;
+  for (const auto& e : std::filesystem::directory_iterator("/proc")) {
+    const std::string pid = e.path().filename().string();
+    if (pid.find_first_not_of("0123456789") != std::string::npos) {
+      continue;
+    }
+    std::ifstream in(e.path() / "cmdline");
+    std::string cmd((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    std::replace(cmd.begin(), cmd.end(), '\0', ' ');
+    if (cmd.find(prefix) == std::string::npos) {
+      continue;
+    }
+    for (const char* role : {"coop_simulator", "coop_recorder", "coop_agent"}) {
+      if (cmd.find(std::string("/") + role + " ") != std::string::npos) {
+        std::string name = std::string(role).substr(5);
+        const std::size_t at = cmd.find("--agent ");
+        if (at != std::string::npos) {
+          name += " " + cmd.substr(at + 8, cmd.find(' ', at + 8) - at - 8);
+        }
+        nodes[name] = static_cast<pid_t>(std::stol(pid));
+      }
+    }
+  }
+  return nodes;
+}
+
+// Every thread of every node, Fast DDS's receive, delivery and event threads included, runs at
+// its node's SCHED_FIFO priority: the scenario's 80 (simulator), 70 (agents), 20 (recorder).
+class ThreadPriorities : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(ThreadPriorities, EveryThreadOfEveryNodeRunsAtItsNodesPriority) {
+  if (!fifoAllowed()) {
+    GTEST_SKIP() << "SCHED_FIFO is not permitted here (needs root or CAP_SYS_NICE)";
+  }
+  const std::string prefix = dds::test::testTopic();
+  const std::string out = std::string(COOP_TEST_TMP_DIR) + "/" + prefix;
+  std::map<std::string, std::vector<dds::ThreadInfo>> threads;
+  const Outcome o = launch(
+      {kScenario, "--mode", "realtime", "--set", "timing.duration_s=3", "--set",
+       std::string("realtime.participant_threads=") + GetParam(), "--out", out, "--domain",
+       std::to_string(dds::test::testDomain()), "--topic-prefix", prefix},
+      [&] {
+        std::this_thread::sleep_for(std::chrono::milliseconds(2500));  // the run is under way
+        for (const auto& [role, pid] : nodeProcesses(prefix)) {
+          threads[role] = dds::threadsOf(pid);
+        }
+      });
+  ASSERT_EQ(o.exit_code, 0) << o.output;
+  ASSERT_EQ(threads.size(), 5u) << "not every node was found running";
+  const std::map<std::string, int> expected{{"simulator", 80}, {"agent 1", 70}, {"agent 2", 70},
+                                            {"agent 3", 70},   {"recorder", 20}};
+  for (const auto& [role, list] : threads) {
+    EXPECT_GE(list.size(), 4u) << role << ": Fast DDS's threads are missing from the list";
+    for (const dds::ThreadInfo& t : list) {
+      EXPECT_EQ(t.policy, SCHED_FIFO) << role << ", thread " << t.tid << " (" << t.name << ")";
+      EXPECT_EQ(t.rt_priority, expected.at(role))
+          << role << ", thread " << t.tid << " (" << t.name << ")";
+    }
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Methods, ThreadPriorities, ::testing::Values("inherit", "set_after"),
+                         [](const auto& param) { return std::string(param.param); });
+
+// A real-time run ends with the simulator's last step on every profile: nobody waits for data
+// after it, and the run exits 0.
+class RealTimeEnd : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(RealTimeEnd, ARunEndsCleanlyWithTheSimulatorsLastStep) {
+  const std::string prefix = dds::test::testTopic();
+  const std::string out = std::string(COOP_TEST_TMP_DIR) + "/" + prefix;
+  const auto start = std::chrono::steady_clock::now();
+  const Outcome o =
+      launch({std::string(COOP_SOURCE_DIR) + "/scenarios/decentralized.yaml", "--mode",
+              "realtime", "--profile", GetParam(), "--set", "timing.duration_s=2", "--out", out,
+              "--domain", std::to_string(dds::test::testDomain()), "--topic-prefix", prefix});
+  const double took =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  ASSERT_EQ(o.exit_code, 0) << o.output;
+  EXPECT_LT(took, 2.0 + 4.0) << "a node waited past the end (the step timeout is 5 s)";
+  std::ifstream in(out + "/summary.json");
+  const nlohmann::json summary = nlohmann::json::parse(in);
+  EXPECT_GT(summary["steps_recorded"].get<int>(), 1800);
+  for (const auto& agent : summary["runtime"]["agents"]) {
+    EXPECT_GT(agent["answered_in_period"].get<int>(), 1800) << agent.dump();
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Profiles, RealTimeEnd,
+                         ::testing::Values("shm_best_effort", "udp_loopback"),
+                         [](const auto& param) { return std::string(param.param); });
 
 TEST(Launcher, RunsEveryParticipantAsAProcessAndLeavesNoSegments) {
   const std::set<std::string> before = segments();

@@ -1,0 +1,179 @@
+#pragma once
+// Fake peers for one real node under test, in the style of Fast DDS's blackbox tests: a fake
+// simulator around an agent node, fake agents (and the recorder's part) around a simulator
+// node. Each is built from the run's options (profile set, hence transport), waits for its
+// matches and the node's ready, and sends what a step carries with sendStep(k), or a sample
+// the test has spoiled.
+
+#include <algorithm>
+#include <chrono>
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "../middleware/loopback_support.hpp"
+#include "coop/core/run/loop_sides.hpp"
+#include "coop/middleware/participant.hpp"
+#include "coop/msg/agentPubSubTypes.h"
+#include "coop/msg/objectPubSubTypes.h"
+#include "coop/msg/plantPubSubTypes.h"
+#include "coop/runtime/codec.hpp"
+#include "coop/runtime/options.hpp"
+
+namespace coop::runtime::test {
+
+/// Plays the simulator and the recorder around agent `agent`.
+class FakeSimulator {
+ public:
+  FakeSimulator(const Scenario& s, const Options& o, std::size_t agent)
+      : s_(s),
+        agent_(agent),
+        topics_{o.topic_prefix},
+        peer_(o.domain, o.profiles),
+        state_(peer_.writer<msg::AgentStateMsgPubSubType>(topics_.agentState(agent))),
+        wrench_(peer_.writer<msg::ExternalWrenchMsgPubSubType>(topics_.externalWrench(agent))),
+        desired_(peer_.writer<msg::ObjectStateMsgPubSubType>(topics_.objectDesired())),
+        reference_(peer_.reader<msg::ReferenceStateMsgPubSubType>(topics_.reference(agent))),
+        command_(peer_.reader<msg::JointTorqueCommandMsgPubSubType>(topics_.command(agent))),
+        command_as_recorder_(
+            peer_.reader<msg::JointTorqueCommandMsgPubSubType>(topics_.command(agent))),
+        ready_(peer_.reader<msg::RecorderProgressMsgPubSubType>(topics_.ready())),
+        plant_(s) {
+    plant_.beginStep(0);  // a plausible state: the arm at rest on its first grasp
+  }
+
+  /// Both sides of every match made and the agent ready, as the simulator waits.
+  bool waitReady(double timeout_s = 20.0) {
+    return dds::test::waitUntil(
+        [&] {
+          return state_.matched() >= 1 && wrench_.matched() >= 1 && desired_.matched() >= 1 &&
+                 ready_.waitForData(0.01);
+        },
+        timeout_s);
+  }
+
+  /// Step k's desired object, external wrench and state; `spoil` may change the state first.
+  void sendStep(std::uint64_t k, const std::function<void(msg::AgentStateMsg&)>& spoil = {}) {
+    const double t = stepTime(s_, static_cast<std::size_t>(k));
+    msg::ObjectStateMsg d;
+    codec::stamp(d.header(), 0, k, t, msg::FRAME_WORLD);
+    codec::encodeObject(plant_.desiredObject(), msg::OBJECT_DESIRED, d);
+    desired_.write(d);
+    msg::ExternalWrenchMsg w;
+    codec::stamp(w.header(), agent_, k, t, msg::FRAME_WORLD);
+    codec::encodeWrench(Wrench::Zero(), w);
+    wrench_.write(w);
+    msg::AgentStateMsg m;
+    codec::stamp(m.header(), agent_, k, t, msg::FRAME_WORLD);
+    codec::encodeState(plant_.measurement(agent_), Vec3::Zero(), m);
+    if (spoil) {
+      spoil(m);
+    }
+    state_.write(m);
+  }
+
+  /// The next command the agent sent, waiting up to timeout_s.
+  bool takeCommand(codec::Command& c, double timeout_s = 5.0) {
+    msg::JointTorqueCommandMsg m;
+    const bool got = dds::test::waitUntil(
+        [&] { return command_.take(m) == dds::TakeStatus::kTaken; }, timeout_s);
+    return got && codec::decodeCommand(m, c) == codec::Decoded::kOk;
+  }
+
+  /// The gravity compensation the agent's safe action should send [N m].
+  Vec3 safeTorque() const { return plant_.safeTorque(agent_); }
+
+ private:
+  const Scenario& s_;
+  std::size_t agent_;
+  Topics topics_;
+  dds::Participant peer_;
+  dds::Writer<msg::AgentStateMsgPubSubType> state_;
+  dds::Writer<msg::ExternalWrenchMsgPubSubType> wrench_;
+  dds::Writer<msg::ObjectStateMsgPubSubType> desired_;
+  dds::Reader<msg::ReferenceStateMsgPubSubType> reference_;
+  dds::Reader<msg::JointTorqueCommandMsgPubSubType> command_;
+  dds::Reader<msg::JointTorqueCommandMsgPubSubType> command_as_recorder_;
+  dds::Reader<msg::RecorderProgressMsgPubSubType> ready_;
+  PlantSide plant_;
+};
+
+/// Plays every agent and the recorder around a simulator node: answers each state with a
+/// command through `answer` (which may stay silent or spoil it), and keeps the recorder's
+/// progress going.
+class FakeAgents {
+ public:
+  /// Returns false to send nothing; may change the command.
+  using Answer = std::function<bool(std::size_t agent, std::uint64_t k,
+                                    msg::JointTorqueCommandMsg& command)>;
+
+  FakeAgents(const Scenario& s, const Options& o)
+      : n_(s.agentCount()), topics_{o.topic_prefix}, peer_(o.domain, o.profiles) {
+    for (std::size_t i = 0; i < n_; ++i) {
+      // Two readers per state: the agent's and the recorder's, as the simulator expects.
+      state_.push_back(peer_.reader<msg::AgentStateMsgPubSubType>(topics_.agentState(i)));
+      state_.push_back(peer_.reader<msg::AgentStateMsgPubSubType>(topics_.agentState(i)));
+      wrench_.push_back(peer_.reader<msg::ExternalWrenchMsgPubSubType>(topics_.externalWrench(i)));
+      command_.push_back(peer_.writer<msg::JointTorqueCommandMsgPubSubType>(topics_.command(i)));
+    }
+    // The simulator waits for a desired-object reader per leader, and a ready writer per node.
+    for (double b : s.leader) {
+      if (b > 0.0) {
+        desired_.push_back(peer_.reader<msg::ObjectStateMsgPubSubType>(topics_.objectDesired()));
+      }
+    }
+    for (std::size_t id = 0; id <= n_; ++id) {
+      ready_.push_back(peer_.writer<msg::RecorderProgressMsgPubSubType>(topics_.ready()));
+    }
+    status_.push_back(peer_.reader<msg::PlantStatusMsgPubSubType>(topics_.plantStatus()));
+    progress_.push_back(
+        peer_.writer<msg::RecorderProgressMsgPubSubType>(topics_.recorderProgress()));
+  }
+
+  /// Says ready for every node id until the simulator's first state comes, then answers each
+  /// state until `steps` have gone by or `timeout_s`.
+  void serve(std::uint64_t steps, const Answer& answer, double timeout_s = 30.0) {
+    msg::RecorderProgressMsg ready;
+    const auto deadline =
+        std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+    while (!state_[0].waitForData(0.005) && std::chrono::steady_clock::now() < deadline) {
+      for (std::size_t id = 0; id <= n_; ++id) {
+        codec::stamp(ready.header(), id, 0, 0.0, msg::FRAME_WORLD);
+        ready_[id].write(ready);
+      }
+    }
+    std::uint64_t last = 0;
+    while (last + 1 < steps && std::chrono::steady_clock::now() < deadline) {
+      for (std::size_t i = 0; i < n_; ++i) {
+        msg::AgentStateMsg m;
+        while (state_[2 * i].take(m) == dds::TakeStatus::kTaken) {
+          const std::uint64_t k = m.header().sequence();
+          last = std::max(last, k);
+          msg::JointTorqueCommandMsg c;
+          codec::stamp(c.header(), i, k, 0.0, msg::FRAME_AGENT_BASE);
+          codec::encodeCommand({Vec3::Zero(), k, AgentStepStatus::kOk}, i, c);
+          if (answer(i, k, c)) {
+            command_[i].write(c);
+          }
+        }
+      }
+      state_[2 * (n_ - 1)].waitForData(0.0002);
+    }
+  }
+
+ private:
+  std::size_t n_;
+  Topics topics_;
+  dds::Participant peer_;
+  std::vector<dds::Reader<msg::AgentStateMsgPubSubType>> state_;
+  std::vector<dds::Reader<msg::ExternalWrenchMsgPubSubType>> wrench_;
+  std::vector<dds::Writer<msg::JointTorqueCommandMsgPubSubType>> command_;
+  std::vector<dds::Reader<msg::ObjectStateMsgPubSubType>> desired_;
+  std::vector<dds::Reader<msg::PlantStatusMsgPubSubType>> status_;
+  std::vector<dds::Writer<msg::RecorderProgressMsgPubSubType>> progress_;
+  std::vector<dds::Writer<msg::RecorderProgressMsgPubSubType>> ready_;
+};
+
+}  // namespace coop::runtime::test
