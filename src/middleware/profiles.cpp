@@ -1,5 +1,8 @@
 #include "coop/middleware/profiles.hpp"
 
+#include <algorithm>
+#include <limits>
+
 #include <fastrtps/xmlparser/XMLProfileManager.h>
 
 #include <algorithm>
@@ -83,25 +86,59 @@ void loadProfileSet(const ProfileSelection& s) {
   }
 }
 
+namespace {
+
+using eprosima::fastrtps::xmlparser::XMLP_ret;
+using eprosima::fastrtps::xmlparser::XMLProfileManager;
+
+// The kinds of topic a set may refine (the last part of a topic name; participant.hpp).
+constexpr const char* kTopicKinds[] = {"state",  "external_wrench", "desired", "reference",
+                                       "command", "status",         "progress", "ready"};
+
+// Folds one writer/reader pair into the summary: reliable only if every pair is, the tightest
+// deadline, the shallowest history.
+void fold(const eprosima::fastrtps::PublisherAttributes& writer,
+          const eprosima::fastrtps::SubscriberAttributes& reader, ProfileSummary& summary) {
+  summary.reliable = summary.reliable &&
+                     writer.qos.m_reliability.kind == eprosima::fastrtps::RELIABLE_RELIABILITY_QOS;
+  const auto& period = writer.qos.m_deadline.period;
+  if (period != eprosima::fastrtps::c_TimeInfinite) {
+    const double d = period.to_ns() * 1e-9;
+    summary.deadline_s = summary.deadline_s == 0.0 ? d : std::min(summary.deadline_s, d);
+  }
+  summary.history_depth = std::min(
+      {summary.history_depth, writer.topic.historyQos.depth, reader.topic.historyQos.depth});
+}
+
+}  // namespace
+
 ProfileSummary summarizeProfileSet(const ProfileSelection& s) {
-  eprosima::fastrtps::PublisherAttributes attributes;
-  ProfileSummary summary;
-  if (eprosima::fastrtps::xmlparser::XMLProfileManager::fillPublisherAttributes(
-          s.name + ".writer", attributes, false) !=
-      eprosima::fastrtps::xmlparser::XMLP_ret::XML_OK) {
+  eprosima::fastrtps::PublisherAttributes writer;
+  eprosima::fastrtps::SubscriberAttributes reader;
+  if (XMLProfileManager::fillPublisherAttributes(s.name + ".writer", writer, false) !=
+      XMLP_ret::XML_OK) {
     throw ProfileError(s.file + ": profile '" + s.name + ".writer' is not loaded");
   }
-  summary.reliable =
-      attributes.qos.m_reliability.kind == eprosima::fastrtps::RELIABLE_RELIABILITY_QOS;
-  const auto& period = attributes.qos.m_deadline.period;
-  summary.deadline_s = period == eprosima::fastrtps::c_TimeInfinite ? 0.0 : period.to_ns() * 1e-9;
-  eprosima::fastrtps::SubscriberAttributes reader;
-  if (eprosima::fastrtps::xmlparser::XMLProfileManager::fillSubscriberAttributes(
-          s.name + ".reader", reader, false) != eprosima::fastrtps::xmlparser::XMLP_ret::XML_OK) {
+  if (XMLProfileManager::fillSubscriberAttributes(s.name + ".reader", reader, false) !=
+      XMLP_ret::XML_OK) {
     throw ProfileError(s.file + ": profile '" + s.name + ".reader' is not loaded");
   }
-  summary.history_depth =
-      std::min(attributes.topic.historyQos.depth, reader.topic.historyQos.depth);
+  ProfileSummary summary;
+  summary.reliable = true;
+  summary.history_depth = std::numeric_limits<int>::max();
+  fold(writer, reader, summary);
+  for (const char* kind : kTopicKinds) {
+    eprosima::fastrtps::PublisherAttributes w = writer;
+    eprosima::fastrtps::SubscriberAttributes r = reader;
+    const std::string base = s.name + "." + kind;
+    const bool has_writer =
+        XMLProfileManager::fillPublisherAttributes(base + ".writer", w, false) == XMLP_ret::XML_OK;
+    const bool has_reader =
+        XMLProfileManager::fillSubscriberAttributes(base + ".reader", r, false) == XMLP_ret::XML_OK;
+    if (has_writer || has_reader) {
+      fold(w, r, summary);
+    }
+  }
   return summary;
 }
 

@@ -132,54 +132,106 @@ int launch(const coop::runtime::NodeCli& cli, std::string out, bool in_process, 
   return 0;
 }
 
+// ---- the command line ----------------------------------------------------------------------
+
+struct RunArgs {
+  std::vector<std::string> scenarios;
+  std::vector<std::string> overrides;
+  std::string out;
+  bool quiet = false;
+  bool figures = false;
+};
+
+struct LaunchArgs {
+  coop::runtime::NodeCli node;
+  std::string out;
+  bool in_process = false;
+  bool figures = false;
+};
+
+CLI::App* addRunCommand(CLI::App& app, RunArgs& a) {
+  CLI::App* cmd = app.add_subcommand(
+      "run",
+      "Run scenarios in one process (1 kHz control, deterministic, as fast as the machine allows) "
+      "and write a run folder per scenario: timeseries.csv, scenario.yaml, summary.json.");
+  cmd->add_option("scenario", a.scenarios, "Scenario YAML files (see scenarios/)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--out", a.out,
+                  "Run folder for one scenario (default results/<name>); with several scenarios, "
+                  "the folder that holds results/<name> for each (default results)");
+  cmd->add_option("--set", a.overrides,
+                  "Override a scenario value, e.g. --set plant.coulomb_smoothing_rad_s=0.001 "
+                  "(dotted key path, list elements by index; repeatable; recorded in "
+                  "scenario.yaml)")
+      ->allow_extra_args(false);
+  cmd->add_flag("--quiet", a.quiet, "No progress line");
+  cmd->add_flag("--plot", a.figures, "Draw each run's figures into its folder (scripts/plot_run.py)");
+  return cmd;
+}
+
+CLI::App* addLaunchCommand(CLI::App& app, LaunchArgs& a) {
+  CLI::App* cmd = app.add_subcommand(
+      "launch",
+      "Run a scenario distributed over Fast DDS: the simulator, one controller per agent and the "
+      "recorder as separate processes on this machine (or as threads of this one with "
+      "--in-process); stops them all on Ctrl-C or when one fails.");
+  a.node.add(*cmd);
+  cmd->add_option("--out", a.out, "Run folder (default results/<name>_dds)");
+  cmd->add_flag("--plot", a.figures, "Draw the run's figures into its folder (scripts/plot_run.py)");
+  cmd->add_flag("--in-process", a.in_process,
+                "Every participant as a thread of this process (intraprocess delivery)");
+  return cmd;
+}
+
+void printSummaries(const std::vector<std::string>& folders) {
+  std::vector<RunResult> results;
+  for (const std::string& folder : folders) {
+    const std::string path = folder + "/summary.json";
+    std::ifstream in(path);
+    if (!in) {
+      throw std::runtime_error(path + ": missing (not a finished run folder)");
+    }
+    try {
+      const nlohmann::json summary = nlohmann::json::parse(in);
+      results.push_back({summary.at("scenario").get<std::string>(), folder, summary});
+      tableRow(results.back());  // every value the table needs is there
+    } catch (const nlohmann::json::exception& e) {
+      throw std::runtime_error(path + ": not a run summary (" + e.what() + ")");
+    }
+  }
+  printTable(results);
+}
+
+void runScenarios(const RunArgs& a) {
+  std::vector<coop::Scenario> loaded;
+  for (const std::string& path : a.scenarios) {  // all validated before any run starts
+    loaded.push_back(coop::loadScenario(path, a.overrides));
+  }
+  std::vector<RunResult> results;
+  for (const coop::Scenario& scenario : loaded) {
+    const std::string folder =
+        a.scenarios.size() == 1
+            ? (a.out.empty() ? "results/" + scenario.name : a.out)
+            : (a.out.empty() ? std::string("results") : a.out) + "/" + scenario.name;
+    results.push_back(runOne(scenario, folder, a.quiet));
+  }
+  printTable(results);
+  if (a.figures) {
+    plot(results);
+  }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"coop: cooperative manipulation with admittance + NTSM control (Wan, Pan, Chen)"};
   app.require_subcommand(1);
-
-  std::vector<std::string> scenarios;
-  std::vector<std::string> overrides;
-  std::string out;
-  bool quiet = false;
-  CLI::App* run_cmd = app.add_subcommand(
-      "run",
-      "Run scenarios in one process (1 kHz control, deterministic, as fast as the machine allows) "
-      "and write a run folder per scenario: timeseries.csv, scenario.yaml, summary.json.");
-  run_cmd->add_option("scenario", scenarios, "Scenario YAML files (see scenarios/)")
-      ->required()
-      ->check(CLI::ExistingFile);
-  run_cmd->add_option(
-      "--out", out,
-      "Run folder for one scenario (default results/<name>); with several scenarios, "
-      "the folder that holds results/<name> for each (default results)");
-  run_cmd
-      ->add_option(
-          "--set", overrides,
-          "Override a scenario value, e.g. --set plant.coulomb_smoothing_rad_s=0.001 "
-          "(dotted key path, list elements by index; repeatable; recorded in scenario.yaml)")
-      ->allow_extra_args(false);
-  run_cmd->add_flag("--quiet", quiet, "No progress line");
-  bool figures = false;
-  run_cmd->add_flag("--plot", figures,
-                    "Draw each run's figures into its folder (scripts/plot_run.py)");
-
-  coop::runtime::NodeCli node;
-  std::string launch_out;
-  bool in_process = false;
-  CLI::App* launch_cmd = app.add_subcommand(
-      "launch",
-      "Run a scenario distributed over Fast DDS: the simulator, one controller per agent and the "
-      "recorder as separate processes on this machine (or as threads of this one with "
-      "--in-process); stops them all on Ctrl-C or when one fails.");
-  node.add(*launch_cmd);
-  launch_cmd->add_option("--out", launch_out, "Run folder (default results/<name>_dds)");
-  launch_cmd->add_flag("--plot", figures,
-                       "Draw the run's figures into its folder (scripts/plot_run.py)");
-  launch_cmd->add_flag("--in-process", in_process,
-                       "Every participant as a thread of this process (intraprocess delivery)");
-
+  RunArgs run;
+  LaunchArgs launch_args;
   std::vector<std::string> summary_folders;
+  addRunCommand(app, run);
+  CLI::App* launch_cmd = addLaunchCommand(app, launch_args);
   CLI::App* summary_cmd = app.add_subcommand(
       "summary",
       "Print the comparison table of finished run folders (of `coop run` or `coop launch`) from "
@@ -191,61 +243,16 @@ int main(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
 
   if (summary_cmd->parsed()) {
-    return coop::runtime::reportErrors("coop", [&] {
-      std::vector<RunResult> results;
-      for (const std::string& folder : summary_folders) {
-        const std::string path = folder + "/summary.json";
-        std::ifstream in(path);
-        if (!in) {
-          throw std::runtime_error(path + ": missing (not a finished run folder)");
-        }
-        nlohmann::json summary;
-        try {
-          summary = nlohmann::json::parse(in);
-          results.push_back({summary.at("scenario").get<std::string>(), folder, summary});
-          tableRow(results.back());  // every value the table needs is there
-        } catch (const nlohmann::json::exception& e) {
-          throw std::runtime_error(path + ": not a run summary (" + e.what() + ")");
-        }
-      }
-      printTable(results);
-    });
+    return coop::runtime::reportErrors("coop", [&] { printSummaries(summary_folders); });
   }
-
   if (launch_cmd->parsed()) {
     coop::runtime::installStopHandlers();
     return coop::runtime::reportErrors("coop", [&] {
-      if (launch(node, launch_out, in_process, figures) != 0) {
+      if (launch(launch_args.node, launch_args.out, launch_args.in_process,
+                 launch_args.figures) != 0) {
         throw std::runtime_error("the distributed run did not complete");
       }
     });
   }
-  try {
-    std::vector<RunResult> results;
-    std::vector<coop::Scenario> loaded;
-    for (const std::string& path : scenarios) {  // all validated before any run starts
-      loaded.push_back(coop::loadScenario(path, overrides));
-    }
-    for (const coop::Scenario& scenario : loaded) {
-      const std::string& name = scenario.name;
-      std::string folder;
-      if (scenarios.size() == 1) {
-        folder = out.empty() ? "results/" + name : out;
-      } else {
-        folder = (out.empty() ? std::string("results") : out) + "/" + name;
-      }
-      results.push_back(runOne(scenario, folder, quiet));
-    }
-    printTable(results);
-    if (figures) {
-      plot(results);
-    }
-  } catch (const coop::ConfigError& e) {
-    std::cerr << "coop: error: " << e.what() << "\n";
-    return 2;
-  } catch (const std::exception& e) {
-    std::cerr << "coop: error: " << e.what() << "\n";
-    return 1;
-  }
-  return 0;
+  return coop::runtime::reportErrors("coop", [&] { runScenarios(run); });
 }

@@ -16,6 +16,6 @@ int main(int argc, char** argv) {
     const coop::Scenario s = coop::loadScenario(o.scenario_path, o.overrides);
     const nlohmann::json stats = runSimulator(s, o);
     writeStats(o, stats);
-    std::cerr << "coop_simulator: done, " << stats.dump() << "\n";
+    std::cerr << "coop_simulator: done, " << stats["steps"] << " steps\n";
   });
 }

@@ -135,14 +135,21 @@ TEST(Scenario, RefusesWaypointsOutsideTheWorkspace) {
 }
 
 TEST(Scenario, RefusesRealTimeTimingThatCannotWork) {
-  expectError("window.yaml", "  answer_window: 0.8", "  answer_window: 1.5",
+  expectError("window.yaml", "  answer_window: 0.9", "  answer_window: 1.5",
               "realtime.answer_window: must be below 1");
-  expectError("phase.yaml", "  agent_phase: 0.2", "  agent_phase: 0.9",
-              "realtime.agent_phase: agents would wake at 0.9");
+  expectError("phase.yaml", "  agent_phase: 0.1", "  agent_phase: 0.95",
+              "realtime.agent_phase: agents would wake at 0.95");
   expectError("stale.yaml", "  stale_periods: 3", "  stale_periods: 0",
               "realtime.stale_periods: must be at least 1, found 0");
   expectError("priority.yaml", "  agent_priority: 70", "  agent_priority: 120",
               "realtime.agent_priority: must be a SCHED_FIFO priority in 1 .. 99, found 120");
+  expectError("recorder.yaml", "  recorder_priority: 20", "  recorder_priority: 75",
+              "realtime.recorder_priority: must be below the control path's priorities "
+              "(simulator 80, agents 70), found 75");
+  expectError("threads.yaml", "  participant_threads: inherit", "  participant_threads: later",
+              "realtime.participant_threads: expected inherit or set_after, found 'later'");
+  expectError("cpus.yaml", "  agent_cpus: []", "  agent_cpus: [0, 1.5]",
+              "realtime.agent_cpus: expected CPU numbers 0 .. 1023, found 1.5");
 }
 
 TEST(Scenario, RefusesAMissingFileAndAMissingArmFile) {

@@ -28,10 +28,11 @@ std::string resolveProfileFile(const std::string& cli_file, const std::string& f
 void loadProfileSet(const ProfileSelection& selection);
 
 /// What the set's writer profile says, for the checks a mode needs (lockstep needs reliability).
+/// A set's QoS over all its topics (its NAME.writer / NAME.reader and their refinements).
 struct ProfileSummary {
-  bool reliable = false;
-  double deadline_s = 0.0;  // infinite: 0
-  int history_depth = 0;    // KEEP_LAST depth, the smaller of the writer's and the reader's
+  bool reliable = false;    // every topic reliable
+  double deadline_s = 0.0;  // the tightest deadline of any topic; none anywhere: 0
+  int history_depth = 0;    // the shallowest KEEP_LAST depth, writers and readers
 };
 ProfileSummary summarizeProfileSet(const ProfileSelection& selection);
 
