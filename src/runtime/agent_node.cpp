@@ -103,11 +103,20 @@ void AgentNode::stepAndPublish(std::uint64_t k, const AgentMeasurement& m) noexc
   publish(k, m, out.joint_torque, out.status);
 }
 
-// Stays until the simulator and the recorder have what was sent: a reliable writer deleted at
-// once can take its last samples along.
+// Leaves last: after the recorder and the simulator, the readers of its command (bounded by
+// the step timeout). A participant that leaves while another still takes its samples can
+// crash the other inside Fast DDS 2.9 (data sharing maps the writer's memory); the run's nodes
+// therefore leave in the order recorder, simulator, agents.
 void AgentNode::lingerForReaders() {
   command_.waitForAcknowledgments(1.0);
   reference_.waitForAcknowledgments(1.0);
+  const auto until = std::chrono::steady_clock::now() +
+                     std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                         std::chrono::duration<double>(o_.step_timeout_s));
+  while (command_.matched() > 0 && std::chrono::steady_clock::now() < until &&
+         !o_.stopRequested()) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
 }
 
 nlohmann::json AgentNode::run() {
@@ -120,26 +129,14 @@ nlohmann::json AgentNode::run() {
 
 // ---- lockstep ------------------------------------------------------------------------------
 
-template <typename Inbox>
-Advance AgentNode::fail(const Inbox& inbox, StepInput in, std::uint64_t k) noexcept {
-  try {
-    fault_ = inbox.describe(in, k);
-  } catch (...) {  // no memory for the text: the run still stops
-  }
-  return Advance::kFailed;
-}
-
 // Everything the neighbours sent up to step k - 1, as the in-process loop delivers it.
 StepInput AgentNode::takeNeighbours(std::uint64_t k) noexcept {
   for (std::size_t c = 0; c < neighbour_inbox_.size(); ++c) {
     auto& inbox = neighbour_inbox_[c];
     while (k > 0 && newest_[c] < static_cast<std::int64_t>(k) - 1) {
       const auto want = static_cast<std::uint64_t>(newest_[c] + 1);
-      const StepInput in = inbox.poll(want);
+      const StepInput in = pollStep(inbox, want, fault_);
       if (in != StepInput::kReady) {
-        if (isFault(in)) {
-          fail(inbox, in, want);
-        }
         return in;
       }
       newest_[c] = static_cast<std::int64_t>(want);
@@ -157,18 +154,10 @@ Advance AgentNode::lockstepAdvance() noexcept {
   if (k >= total_) {
     return Advance::kWaiting;
   }
-  bool all = true;
-  auto look = [&](auto& inbox) {
-    const StepInput in = inbox.poll(k);
-    if (isFault(in)) {
-      fail(inbox, in, k);
-    }
-    all = all && in == StepInput::kReady;
-  };
-  look(state_inbox_);
-  look(wrench_inbox_);
+  bool all = pollStep(state_inbox_, k, fault_) == StepInput::kReady;
+  all = pollStep(wrench_inbox_, k, fault_) == StepInput::kReady && all;
   for (auto& d : desired_inbox_) {
-    look(d);
+    all = pollStep(d, k, fault_) == StepInput::kReady && all;
   }
   if (!fault_.empty()) {
     return Advance::kFailed;
@@ -207,7 +196,7 @@ nlohmann::json AgentNode::runLockstep() {
                  [this] { return me_ + ": waiting for its inputs of step " + std::to_string(next_); }},
                 o_.step_timeout_s, o_.stop);
   pump.close();
-  return {{"safe_action_steps", 0}};
+  return nlohmann::json::object();
 }
 
 // ---- real time -----------------------------------------------------------------------------

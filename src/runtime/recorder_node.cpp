@@ -129,22 +129,11 @@ Advance RecorderNode::lockstepAdvance() noexcept {
   if (k >= total_) {
     return Advance::kWaiting;
   }
-  bool complete = true;
-  auto look = [&](auto& inbox) {
-    const StepInput in = inbox.poll(k);
-    if (isFault(in) && fault_.empty()) {
-      try {
-        fault_ = inbox.describe(in, k);
-      } catch (...) {  // no memory for the text: the run still stops
-      }
-    }
-    complete = complete && in == StepInput::kReady;
-  };
-  look(status_inbox_);
+  bool complete = pollStep(status_inbox_, k, fault_) == StepInput::kReady;
   for (std::size_t i = 0; i < n_; ++i) {
-    look(state_inbox_[i]);
-    look(reference_inbox_[i]);
-    look(command_inbox_[i]);
+    complete = pollStep(state_inbox_[i], k, fault_) == StepInput::kReady && complete;
+    complete = pollStep(reference_inbox_[i], k, fault_) == StepInput::kReady && complete;
+    complete = pollStep(command_inbox_[i], k, fault_) == StepInput::kReady && complete;
   }
   if (!fault_.empty()) {
     return Advance::kFailed;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <thread>
 
 #include "coop/runtime/handshake.hpp"
 
@@ -125,10 +126,16 @@ void SimulatorNode::publishStatus(std::size_t k) noexcept {
   }
 }
 
+// The recorder leaves first, then the simulator, then the agents (agent_node.cpp says why):
+// the simulator waits for the readers of its status to go, bounded by the step timeout.
 void SimulatorNode::finishWrites() noexcept {
   status_.waitForAcknowledgments(kFinalAckTimeoutS);
   for (auto& w : state_) {
     w.waitForAcknowledgments(kFinalAckTimeoutS);
+  }
+  const double until = dds::monotonicSeconds() + o_.step_timeout_s;
+  while (status_.matched() > 0 && dds::monotonicSeconds() < until && !o_.stopRequested()) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
   }
 }
 
@@ -145,8 +152,8 @@ nlohmann::json SimulatorNode::latencyStats() const {
 nlohmann::json SimulatorNode::run() {
   const auto start = std::chrono::steady_clock::now();
   nlohmann::json stats = o_.mode == Mode::kLockstep ? runLockstep() : runRealTime();
-  finishWrites();
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  finishWrites();
   stats["steps"] = total_;
   stats["wall_time_s"] = wall;
   stats["real_time_factor"] = static_cast<double>(total_) * s_.controlPeriod() / wall;
@@ -161,12 +168,8 @@ bool SimulatorNode::takeLockstepCommands(std::uint64_t k) noexcept {
   bool all = true;
   for (std::size_t i = 0; i < n_; ++i) {
     const bool had = inbox_[i].ready();
-    StepInput in = inbox_[i].poll(k);
+    const StepInput in = pollStep(inbox_[i], k, fault_);
     if (isFault(in)) {
-      try {
-        fault_ = inbox_[i].describe(in, k);
-      } catch (...) {  // no memory for the text: the run still stops
-      }
       return false;
     }
     if (in == StepInput::kReady && !had) {

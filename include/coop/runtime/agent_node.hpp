@@ -48,8 +48,6 @@ class AgentNode {
   // Lockstep.
   Advance lockstepAdvance() noexcept;
   StepInput takeNeighbours(std::uint64_t k) noexcept;
-  template <typename Inbox>
-  Advance fail(const Inbox& inbox, StepInput in, std::uint64_t k) noexcept;
   nlohmann::json runLockstep();
 
   // Real time.

@@ -93,4 +93,19 @@ inline bool isFault(StepInput s) noexcept {
   return s == StepInput::kOutOfOrder || s == StepInput::kMalformed;
 }
 
+/// Polls `inbox` for step k; the first fault's description goes to `fault`, which the node
+/// reports after the step.
+template <typename Inbox>
+StepInput pollStep(Inbox& inbox, std::uint64_t k, std::string& fault) noexcept {
+  const StepInput in = inbox.poll(k);
+  if (isFault(in) && fault.empty()) {
+    try {
+      fault = inbox.describe(in, k);
+    } catch (...) {
+      fault = "input fault";  // no memory for the text (short: no allocation); still a stop
+    }
+  }
+  return in;
+}
+
 }  // namespace coop::runtime
