@@ -122,6 +122,12 @@ std::vector<ThreadInfo> threadsOf(pid_t pid) {
         break;
       }
     }
+    std::ifstream status(task.path() / "status");
+    for (std::string entry; std::getline(status, entry);) {
+      if (entry.rfind("Cpus_allowed_list:", 0) == 0) {
+        t.cpus = entry.substr(entry.find_first_not_of(" \t", 18));
+      }
+    }
     threads.push_back(t);
   }
   return threads;

@@ -69,7 +69,8 @@ nlohmann::json NodeScheduling::report() const {
     threads.push_back({{"tid", t.tid},
                        {"name", t.name},
                        {"policy", policyName(t.policy)},
-                       {"priority", t.rt_priority}});
+                       {"priority", t.rt_priority},
+                       {"cpus", t.cpus}});
   }
   return {{"sched_fifo", setup_.fifo_scheduling},
           {"mlockall", setup_.memory_locked},

@@ -19,3 +19,4 @@ endfunction()
 
 coop_middleware_test(test_loopback test_loopback.cpp)
 coop_middleware_test(test_qos_profiles test_qos_profiles.cpp)
+coop_middleware_test(test_threads test_threads.cpp)

@@ -169,7 +169,7 @@ TEST_P(FakePeers, RealTimeRefusesABadStateThenFallsBackToItsSafeActionAndEndsOnT
 }
 
 TEST_P(FakePeers, RealTimeSimulatorHoldsThenReplacesASilentAgentsCommand) {
-  // Agent 2 answers only the first 50 of 300 steps, agent 3 once sends a non-finite torque.
+  // Agent 2 answers only the first 50 of 300 steps, agent 3 sends non-finite torques for a few.
   const Scenario s = scenario({"timing.duration_s=0.3"});
   Options o = options(Mode::kRealTime);
   test::FakeAgents agents(s, o);
@@ -183,7 +183,7 @@ TEST_P(FakePeers, RealTimeSimulatorHoldsThenReplacesASilentAgentsCommand) {
     }
   });
   agents.serve(300, [](std::size_t i, std::uint64_t k, msg::JointTorqueCommandMsg& c) {
-    if (i == 2 && k == 100) {
+    if (i == 2 && k >= 100 && k < 105) {  // several: a history of one may skip a step
       c.torque()[0] = std::nan("");
     }
     return i != 1 || k < 50;
@@ -194,7 +194,8 @@ TEST_P(FakePeers, RealTimeSimulatorHoldsThenReplacesASilentAgentsCommand) {
   const auto& in_period = stats["commands_in_period"];
   EXPECT_GE(safe[1].get<int>(), 300 - 50 - 3 - 5) << "agent 2 went silent after step 49";
   EXPECT_LE(in_period[1].get<int>(), 50);
-  EXPECT_EQ(stats["commands_rejected"][2].get<int>(), 1);
+  EXPECT_GE(stats["commands_rejected"][2].get<int>(), 1);
+  EXPECT_LE(stats["commands_rejected"][2].get<int>(), 5);
   EXPECT_LT(safe[0].get<int>(), 30) << "agent 1 answered every step";
 }
 

@@ -154,8 +154,14 @@ std::map<std::string, pid_t> nodeProcesses(const std::string& prefix) {
 }
 
 // Every thread of every node, Fast DDS's receive, delivery and event threads included, runs at
-// its node's SCHED_FIFO priority: the scenario's 80 (simulator), 70 (agents), 20 (recorder).
-class ThreadPriorities : public ::testing::TestWithParam<const char*> {};
+// its node's SCHED_FIFO priority: the scenario's 80 (simulator), 70 (agents), 20 (recorder),
+// whichever way the node sets them (test_threads.cpp checks the CPU affinity).
+struct Placement {
+  const char* name;
+  std::vector<std::string> overrides;
+};
+
+class ThreadPriorities : public ::testing::TestWithParam<Placement> {};
 
 TEST_P(ThreadPriorities, EveryThreadOfEveryNodeRunsAtItsNodesPriority) {
   if (!fifoAllowed()) {
@@ -163,33 +169,38 @@ TEST_P(ThreadPriorities, EveryThreadOfEveryNodeRunsAtItsNodesPriority) {
   }
   const std::string prefix = dds::test::testTopic();
   const std::string out = std::string(COOP_TEST_TMP_DIR) + "/" + prefix;
+  std::vector<std::string> args{kScenario, "--mode", "realtime", "--set", "timing.duration_s=3",
+                                "--out", out, "--domain", std::to_string(dds::test::testDomain()),
+                                "--topic-prefix", prefix};
+  for (const std::string& o : GetParam().overrides) {
+    args.insert(args.end(), {"--set", o});
+  }
   std::map<std::string, std::vector<dds::ThreadInfo>> threads;
-  const Outcome o = launch(
-      {kScenario, "--mode", "realtime", "--set", "timing.duration_s=3", "--set",
-       std::string("realtime.participant_threads=") + GetParam(), "--out", out, "--domain",
-       std::to_string(dds::test::testDomain()), "--topic-prefix", prefix},
-      [&] {
-        std::this_thread::sleep_for(std::chrono::milliseconds(2500));  // the run is under way
-        for (const auto& [role, pid] : nodeProcesses(prefix)) {
-          threads[role] = dds::threadsOf(pid);
-        }
-      });
+  const Outcome o = launch(args, [&] {
+    std::this_thread::sleep_for(std::chrono::milliseconds(2500));  // the run is under way
+    for (const auto& [role, pid] : nodeProcesses(prefix)) {
+      threads[role] = dds::threadsOf(pid);
+    }
+  });
   ASSERT_EQ(o.exit_code, 0) << o.output;
   ASSERT_EQ(threads.size(), 5u) << "not every node was found running";
-  const std::map<std::string, int> expected{{"simulator", 80}, {"agent 1", 70}, {"agent 2", 70},
+  const std::map<std::string, int> priority{{"simulator", 80}, {"agent 1", 70}, {"agent 2", 70},
                                             {"agent 3", 70},   {"recorder", 20}};
   for (const auto& [role, list] : threads) {
     EXPECT_GE(list.size(), 4u) << role << ": Fast DDS's threads are missing from the list";
     for (const dds::ThreadInfo& t : list) {
-      EXPECT_EQ(t.policy, SCHED_FIFO) << role << ", thread " << t.tid << " (" << t.name << ")";
-      EXPECT_EQ(t.rt_priority, expected.at(role))
-          << role << ", thread " << t.tid << " (" << t.name << ")";
+      const std::string which = role + ", thread " + std::to_string(t.tid) + " (" + t.name + ")";
+      EXPECT_EQ(t.policy, SCHED_FIFO) << which;
+      EXPECT_EQ(t.rt_priority, priority.at(role)) << which;
     }
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(Methods, ThreadPriorities, ::testing::Values("inherit", "set_after"),
-                         [](const auto& param) { return std::string(param.param); });
+INSTANTIATE_TEST_SUITE_P(
+    Methods, ThreadPriorities,
+    ::testing::Values(Placement{"inherit", {}},
+                      Placement{"set_after", {"realtime.participant_threads=set_after"}}),
+    [](const auto& param) { return std::string(param.param.name); });
 
 // A real-time run ends with the simulator's last step on every profile: nobody waits for data
 // after it, and the run exits 0.

@@ -44,6 +44,7 @@ struct ThreadInfo {
   std::string name;
   int policy = 0;       // SCHED_OTHER 0, SCHED_FIFO 1, SCHED_RR 2 (field 41)
   int rt_priority = 0;  // 1 .. 99 for real-time policies, 0 otherwise (field 40)
+  std::string cpus;     // the CPUs it may run on, as /proc shows them ("0-1", "1")
 };
 /// Every thread of process `pid` (0: this one); empty when it is gone.
 std::vector<ThreadInfo> threadsOf(pid_t pid = 0);
