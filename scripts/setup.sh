@@ -9,7 +9,7 @@ packages=(
   libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools
   libgtest-dev libgmock-dev libbenchmark-dev
   python3 python3-matplotlib python3-numpy
-  rt-tests iproute2 procps clang-format docker-compose
+  rt-tests stress-ng iproute2 procps clang-format docker-compose
 )
 
 missing=()

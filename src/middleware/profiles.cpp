@@ -1,8 +1,5 @@
 #include "coop/middleware/profiles.hpp"
 
-#include <algorithm>
-#include <limits>
-
 #include <fastrtps/xmlparser/XMLProfileManager.h>
 
 #include <algorithm>
@@ -10,6 +7,7 @@
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
 #include <fstream>
+#include <limits>
 #include <regex>
 #include <set>
 #include <sstream>
@@ -92,8 +90,8 @@ using eprosima::fastrtps::xmlparser::XMLP_ret;
 using eprosima::fastrtps::xmlparser::XMLProfileManager;
 
 // The kinds of topic a set may refine (the last part of a topic name; participant.hpp).
-constexpr const char* kTopicKinds[] = {"state",  "external_wrench", "desired", "reference",
-                                       "command", "status",         "progress", "ready"};
+constexpr const char* kTopicKinds[] = {"state",   "external_wrench", "desired",  "reference",
+                                       "command", "status",          "progress", "ready"};
 
 // Folds one writer/reader pair into the summary: reliable only if every pair is, the tightest
 // deadline, the shallowest history.

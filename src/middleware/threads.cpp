@@ -34,14 +34,14 @@ std::string cpuText(const std::vector<int>& cpus) {
 
 // Applies `scheduling` to thread `tid` (0: the calling one) and says what failed.
 void scheduleThread(pid_t tid, const ThreadScheduling& scheduling, RealTimeSetup& setup) {
-  const std::string who = tid == 0 ? std::string("the loop thread")
-                                   : "thread " + std::to_string(tid);
+  const std::string who =
+      tid == 0 ? std::string("the loop thread") : "thread " + std::to_string(tid);
   sched_param param{};
   param.sched_priority = scheduling.priority;
   if (sched_setscheduler(tid, SCHED_FIFO, &param) != 0) {
     setup.fifo_scheduling = false;
-    setup.warnings.push_back("SCHED_FIFO " + std::to_string(scheduling.priority) +
-                             " refused for " + who + " (" + std::strerror(errno) +
+    setup.warnings.push_back("SCHED_FIFO " + std::to_string(scheduling.priority) + " refused for " +
+                             who + " (" + std::strerror(errno) +
                              "): it runs at normal priority and its jitter will be larger; run "
                              "as root or grant CAP_SYS_NICE");
   }

@@ -19,11 +19,11 @@
 #include "coop/core/run/run_scenario.hpp"
 #include "coop/core/scenario/scenario.hpp"
 #include "coop/core/scenario/yaml_reader.hpp"
-#include "node_cli.hpp"
-#include "progress.hpp"
 #include "coop/middleware/shared_memory.hpp"
 #include "coop/runtime/launcher.hpp"
 #include "coop/runtime/runtime.hpp"
+#include "node_cli.hpp"
+#include "progress.hpp"
 
 namespace {
 
@@ -166,7 +166,8 @@ CLI::App* addRunCommand(CLI::App& app, RunArgs& a) {
                   "scenario.yaml)")
       ->allow_extra_args(false);
   cmd->add_flag("--quiet", a.quiet, "No progress line");
-  cmd->add_flag("--plot", a.figures, "Draw each run's figures into its folder (scripts/plot_run.py)");
+  cmd->add_flag("--plot", a.figures,
+                "Draw each run's figures into its folder (scripts/plot_run.py)");
   return cmd;
 }
 
@@ -178,7 +179,8 @@ CLI::App* addLaunchCommand(CLI::App& app, LaunchArgs& a) {
       "--in-process); stops them all on Ctrl-C or when one fails.");
   a.node.add(*cmd);
   cmd->add_option("--out", a.out, "Run folder (default results/<name>_dds)");
-  cmd->add_flag("--plot", a.figures, "Draw the run's figures into its folder (scripts/plot_run.py)");
+  cmd->add_flag("--plot", a.figures,
+                "Draw the run's figures into its folder (scripts/plot_run.py)");
   cmd->add_flag("--in-process", a.in_process,
                 "Every participant as a thread of this process (intraprocess delivery)");
   return cmd;
@@ -248,8 +250,8 @@ int main(int argc, char** argv) {
   if (launch_cmd->parsed()) {
     coop::runtime::installStopHandlers();
     return coop::runtime::reportErrors("coop", [&] {
-      if (launch(launch_args.node, launch_args.out, launch_args.in_process,
-                 launch_args.figures) != 0) {
+      if (launch(launch_args.node, launch_args.out, launch_args.in_process, launch_args.figures) !=
+          0) {
         throw std::runtime_error("the distributed run did not complete");
       }
     });

@@ -46,8 +46,7 @@ AgentNode::AgentNode(const Scenario& s, const Options& o, std::size_t agent)
     hearers_ += graph_.adjacency(j, agent) > 0.0 ? 1 : 0;
   }
   if (side_.hearsLeader()) {
-    desired_.push_back(
-        participant_.reader<msg::ObjectStateMsgPubSubType>(topics_.objectDesired()));
+    desired_.push_back(participant_.reader<msg::ObjectStateMsgPubSubType>(topics_.objectDesired()));
     desired_inbox_.emplace_back(desired_[0], codec::decodeObject, me_ + ": desired object");
   }
   for (std::size_t j : side_.neighbours()) {
@@ -70,8 +69,8 @@ bool AgentNode::matchedEverything() const {
     }
   }
   return state_.matched() >= 1 && wrench_.matched() >= 1 &&
-         (desired_.empty() || desired_[0].matched() >= 1) &&
-         reference_.matched() >= hearers_ + 1 && command_.matched() >= 2 && ready_.matched() >= 1;
+         (desired_.empty() || desired_[0].matched() >= 1) && reference_.matched() >= hearers_ + 1 &&
+         command_.matched() >= 2 && ready_.matched() >= 1;
 }
 
 void AgentNode::connect() {
@@ -97,9 +96,8 @@ void AgentNode::publish(std::uint64_t k, const AgentMeasurement& m, const Vec3& 
 }
 
 void AgentNode::stepAndPublish(std::uint64_t k, const AgentMeasurement& m) noexcept {
-  const AgentStepOutput<3>& out =
-      side_.step(stepTime(s_, static_cast<std::size_t>(k)), m, desired_object_, wrench_value_,
-                 record_);
+  const AgentStepOutput<3>& out = side_.step(stepTime(s_, static_cast<std::size_t>(k)), m,
+                                             desired_object_, wrench_value_, record_);
   publish(k, m, out.joint_torque, out.status);
 }
 
@@ -192,9 +190,10 @@ nlohmann::json AgentNode::runLockstep() {
   for (auto& r : neighbours_) {
     r.onData(pump.notifier());
   }
-  pump.runUntil({[this] { return static_cast<std::uint64_t>(next_); }, [this] { return fault_; },
-                 [this] { return me_ + ": waiting for its inputs of step " + std::to_string(next_); }},
-                o_.step_timeout_s, o_.stop);
+  pump.runUntil(
+      {[this] { return static_cast<std::uint64_t>(next_); }, [this] { return fault_; },
+       [this] { return me_ + ": waiting for its inputs of step " + std::to_string(next_); }},
+      o_.step_timeout_s, o_.stop);
   pump.close();
   return nlohmann::json::object();
 }

@@ -10,9 +10,9 @@ namespace {
 constexpr std::uint32_t kJoints = 3;  // the Phantom Omni's
 
 Decoded worst(Decoded a, Decoded b) noexcept {
-  return a == Decoded::kMalformed || b == Decoded::kMalformed ? Decoded::kMalformed
+  return a == Decoded::kMalformed || b == Decoded::kMalformed   ? Decoded::kMalformed
          : a == Decoded::kNonFinite || b == Decoded::kNonFinite ? Decoded::kNonFinite
-                                                                 : Decoded::kOk;
+                                                                : Decoded::kOk;
 }
 Decoded finite(bool ok) noexcept {
   return ok ? Decoded::kOk : Decoded::kNonFinite;

@@ -19,8 +19,7 @@ Clock::time_point after(double seconds) {
 
 }  // namespace
 
-void waitForDiscovery(const std::string& node, const Options& o,
-                      const std::function<bool()>& ready,
+void waitForDiscovery(const std::string& node, const Options& o, const std::function<bool()>& ready,
                       const std::function<std::string()>& missing) {
   const auto deadline = after(o.discovery_timeout_s);
   while (!ready()) {

@@ -97,8 +97,8 @@ int supervise(std::vector<Child>& children, const std::atomic<bool>* stop) {
       }
       ++failures;
       if (!stopping) {
-        std::fprintf(stderr, "coop launch: %s (pid %d) %s; stopping the others\n",
-                     c.name.c_str(), c.pid, describeExit(status).c_str());
+        std::fprintf(stderr, "coop launch: %s (pid %d) %s; stopping the others\n", c.name.c_str(),
+                     c.pid, describeExit(status).c_str());
         beginStop();
       }
     }

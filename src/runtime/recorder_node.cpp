@@ -53,8 +53,7 @@ RecorderNode::RecorderNode(const Scenario& s, const Options& o)
         participant_.reader<msg::JointTorqueCommandMsgPubSubType>(topics_.command(i)));
   }
   for (std::size_t i = 0; i < n_; ++i) {  // the reader vectors are complete
-    state_inbox_.emplace_back(state_[i], codec::decodeState,
-                              "recorder: " + agentTopic(i, "state"));
+    state_inbox_.emplace_back(state_[i], codec::decodeState, "recorder: " + agentTopic(i, "state"));
     reference_inbox_.emplace_back(reference_[i], codec::decodeReference,
                                   "recorder: " + agentTopic(i, "reference"));
     command_inbox_.emplace_back(command_[i], codec::decodeCommand,

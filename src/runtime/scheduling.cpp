@@ -25,11 +25,9 @@ const char* policyName(int policy) {
 
 }  // namespace
 
-NodeScheduling::NodeScheduling(const Scenario& s, const Options& o, NodeRole role,
-                               std::string who)
+NodeScheduling::NodeScheduling(const Scenario& s, const Options& o, NodeRole role, std::string who)
     : active_(o.mode == Mode::kRealTime),
-      set_after_(s.realtime.participant_threads ==
-                 Scenario::RealTime::ThreadPriority::kSetAfter),
+      set_after_(s.realtime.participant_threads == Scenario::RealTime::ThreadPriority::kSetAfter),
       scheduling_(schedulingOf(s.realtime, role)),
       who_(std::move(who)) {
   if (!active_) {

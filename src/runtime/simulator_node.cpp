@@ -152,7 +152,8 @@ nlohmann::json SimulatorNode::latencyStats() const {
 nlohmann::json SimulatorNode::run() {
   const auto start = std::chrono::steady_clock::now();
   nlohmann::json stats = o_.mode == Mode::kLockstep ? runLockstep() : runRealTime();
-  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const double wall =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   finishWrites();
   stats["steps"] = total_;
   stats["wall_time_s"] = wall;
@@ -289,8 +290,8 @@ void SimulatorNode::realTimeStep(std::size_t k, double period_start_s) noexcept 
   collectCommands(k, period_start_s + s_.realtime.answer_window * s_.controlPeriod());
   const double waited = dds::monotonicSeconds() - wait_from;
   for (std::size_t i = 0; i < n_; ++i) {
-    const bool safe = holds_[i].torqueFor(k, plant_.safeTorque(i), torques_[i]) ==
-                      CommandHold::Source::kSafe;
+    const bool safe =
+        holds_[i].torqueFor(k, plant_.safeTorque(i), torques_[i]) == CommandHold::Source::kSafe;
     plant_status_.stale[i] = safe ? 1 : 0;
     safe_steps_[i] += safe ? 1 : 0;
   }

@@ -106,8 +106,8 @@ class FakeSimulator {
 class FakeAgents {
  public:
   /// Returns false to send nothing; may change the command.
-  using Answer = std::function<bool(std::size_t agent, std::uint64_t k,
-                                    msg::JointTorqueCommandMsg& command)>;
+  using Answer =
+      std::function<bool(std::size_t agent, std::uint64_t k, msg::JointTorqueCommandMsg& command)>;
 
   FakeAgents(const Scenario& s, const Options& o)
       : n_(s.agentCount()), topics_{o.topic_prefix}, peer_(o.domain, o.profiles) {

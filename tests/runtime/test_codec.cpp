@@ -82,8 +82,7 @@ TEST(Codec, RefusesNonFiniteNumbers) {
   EXPECT_EQ(decodeState(state, m), Decoded::kNonFinite);
 
   msg::JointTorqueCommandMsg command;
-  encodeCommand({Vec3(0.0, std::numeric_limits<double>::infinity(), 0.0), 0,
-                 AgentStepStatus::kOk},
+  encodeCommand({Vec3(0.0, std::numeric_limits<double>::infinity(), 0.0), 0, AgentStepStatus::kOk},
                 0, command);
   Command c;
   EXPECT_EQ(decodeCommand(command, c), Decoded::kNonFinite);

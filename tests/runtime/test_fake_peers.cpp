@@ -27,13 +27,12 @@ namespace {
 void useTransportsOnly() {
   static const bool done = [] {
     const std::string path = std::string(COOP_TEST_TMP_DIR) + "/no_intraprocess.xml";
-    std::ofstream(path)
-        << "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"
-           "<dds xmlns=\"http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles\">\n"
-           "  <library_settings><intraprocess_delivery>OFF</intraprocess_delivery>"
-           "</library_settings>\n</dds>\n";
-    return eprosima::fastdds::dds::DomainParticipantFactory::get_instance()
-               ->load_XML_profiles_file(path) == ReturnCode_t::RETCODE_OK;
+    std::ofstream(path) << "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"
+                           "<dds xmlns=\"http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles\">\n"
+                           "  <library_settings><intraprocess_delivery>OFF</intraprocess_delivery>"
+                           "</library_settings>\n</dds>\n";
+    return eprosima::fastdds::dds::DomainParticipantFactory::get_instance()->load_XML_profiles_file(
+               path) == ReturnCode_t::RETCODE_OK;
   }();
   ASSERT_TRUE(done);
 }
@@ -120,8 +119,9 @@ TEST_P(FakePeers, LockstepRefusesANonFiniteStateNamingTopicAndStep) {
 }
 
 TEST_P(FakePeers, RealTimeRefusesABadStateThenFallsBackToItsSafeActionAndEndsOnTime) {
-  // 60 steps: states for 0 .. 19 at the control rate, step 10's non-finite, then silence.
-  const Scenario s = scenario({"timing.duration_s=0.06"});
+  // 60 steps: states for 0 .. 19 at the control rate, step 10's non-finite, then silence. A
+  // stale limit of 5 periods: this test's own thread runs at normal priority.
+  const Scenario s = scenario({"timing.duration_s=0.06", "realtime.stale_periods=5"});
   const Options o = options(Mode::kRealTime);
   test::FakeSimulator sim(s, o, 0);
   std::string error;
@@ -134,7 +134,7 @@ TEST_P(FakePeers, RealTimeRefusesABadStateThenFallsBackToItsSafeActionAndEndsOnT
   bool answered_the_bad_step = false;
   auto inspect = [&] {  // every command on the wire, while the agent runs (a history of one)
     codec::Command c;
-    while (sim.takeCommand(c, 0.0005)) {
+    while (sim.takeCommand(c, 0.0)) {  // no wait: the states keep the control rate
       answered_the_bad_step =
           answered_the_bad_step || (c.for_step == 10 && c.status == AgentStepStatus::kOk);
       if (c.status == AgentStepStatus::kStale) {
@@ -156,6 +156,7 @@ TEST_P(FakePeers, RealTimeRefusesABadStateThenFallsBackToItsSafeActionAndEndsOnT
   }
   while (!finished) {
     inspect();
+    std::this_thread::sleep_for(std::chrono::microseconds(200));
   }
   agent.join();
   const double took =

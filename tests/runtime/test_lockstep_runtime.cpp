@@ -73,9 +73,9 @@ TEST_P(LockstepTransports, DelayedChainIsBitIdenticalToTheInProcessRun) {
     const std::string command =
         std::string(COOP_BINARY) + " launch " + COOP_SOURCE_DIR +
         "/scenarios/decentralized.yaml --set timing.duration_s=6 --profile " +
-        (transport == "udp" ? "udp_reliable" : "reliable") + " --out '" + base +
-        "/dds' --domain " + std::to_string(dds::test::testDomain()) + " --topic-prefix '" +
-        dds::test::testTopic() + "' > '" + base + ".log' 2>&1";
+        (transport == "udp" ? "udp_reliable" : "reliable") + " --out '" + base + "/dds' --domain " +
+        std::to_string(dds::test::testDomain()) + " --topic-prefix '" + dds::test::testTopic() +
+        "' > '" + base + ".log' 2>&1";
     ASSERT_EQ(std::system(command.c_str()), 0) << readFile(base + ".log");
   }
   const std::string actual = readFile(base + "/dds/timeseries.csv");

@@ -161,6 +161,10 @@ struct Placement {
   std::vector<std::string> overrides;
 };
 
+void PrintTo(const Placement& p, std::ostream* os) {
+  *os << p.name;
+}
+
 class ThreadPriorities : public ::testing::TestWithParam<Placement> {};
 
 TEST_P(ThreadPriorities, EveryThreadOfEveryNodeRunsAtItsNodesPriority) {
@@ -169,9 +173,17 @@ TEST_P(ThreadPriorities, EveryThreadOfEveryNodeRunsAtItsNodesPriority) {
   }
   const std::string prefix = dds::test::testTopic();
   const std::string out = std::string(COOP_TEST_TMP_DIR) + "/" + prefix;
-  std::vector<std::string> args{kScenario, "--mode", "realtime", "--set", "timing.duration_s=3",
-                                "--out", out, "--domain", std::to_string(dds::test::testDomain()),
-                                "--topic-prefix", prefix};
+  std::vector<std::string> args{kScenario,
+                                "--mode",
+                                "realtime",
+                                "--set",
+                                "timing.duration_s=3",
+                                "--out",
+                                out,
+                                "--domain",
+                                std::to_string(dds::test::testDomain()),
+                                "--topic-prefix",
+                                prefix};
   for (const std::string& o : GetParam().overrides) {
     args.insert(args.end(), {"--set", o});
   }
@@ -184,8 +196,8 @@ TEST_P(ThreadPriorities, EveryThreadOfEveryNodeRunsAtItsNodesPriority) {
   });
   ASSERT_EQ(o.exit_code, 0) << o.output;
   ASSERT_EQ(threads.size(), 5u) << "not every node was found running";
-  const std::map<std::string, int> priority{{"simulator", 80}, {"agent 1", 70}, {"agent 2", 70},
-                                            {"agent 3", 70},   {"recorder", 20}};
+  const std::map<std::string, int> priority{
+      {"simulator", 80}, {"agent 1", 70}, {"agent 2", 70}, {"agent 3", 70}, {"recorder", 20}};
   for (const auto& [role, list] : threads) {
     EXPECT_GE(list.size(), 4u) << role << ": Fast DDS's threads are missing from the list";
     for (const dds::ThreadInfo& t : list) {
@@ -196,11 +208,11 @@ TEST_P(ThreadPriorities, EveryThreadOfEveryNodeRunsAtItsNodesPriority) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(
-    Methods, ThreadPriorities,
-    ::testing::Values(Placement{"inherit", {}},
-                      Placement{"set_after", {"realtime.participant_threads=set_after"}}),
-    [](const auto& param) { return std::string(param.param.name); });
+INSTANTIATE_TEST_SUITE_P(Methods, ThreadPriorities,
+                         ::testing::Values(Placement{"inherit", {}},
+                                           Placement{"set_after",
+                                                     {"realtime.participant_threads=set_after"}}),
+                         [](const auto& param) { return std::string(param.param.name); });
 
 // A real-time run ends with the simulator's last step on every profile: nobody waits for data
 // after it, and the run exits 0.
@@ -211,9 +223,9 @@ TEST_P(RealTimeEnd, ARunEndsCleanlyWithTheSimulatorsLastStep) {
   const std::string out = std::string(COOP_TEST_TMP_DIR) + "/" + prefix;
   const auto start = std::chrono::steady_clock::now();
   const Outcome o =
-      launch({std::string(COOP_SOURCE_DIR) + "/scenarios/decentralized.yaml", "--mode",
-              "realtime", "--profile", GetParam(), "--set", "timing.duration_s=2", "--out", out,
-              "--domain", std::to_string(dds::test::testDomain()), "--topic-prefix", prefix});
+      launch({std::string(COOP_SOURCE_DIR) + "/scenarios/decentralized.yaml", "--mode", "realtime",
+              "--profile", GetParam(), "--set", "timing.duration_s=2", "--out", out, "--domain",
+              std::to_string(dds::test::testDomain()), "--topic-prefix", prefix});
   const double took =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   ASSERT_EQ(o.exit_code, 0) << o.output;

@@ -71,7 +71,8 @@ TEST(WireValidation, AnAgentRefusesANonFiniteStateNamingTopicAndStep) {
   EXPECT_NE(error.find("agent 1: state at step 0"), std::string::npos) << error;
   EXPECT_NE(error.find("non-finite"), std::string::npos) << error;
   msg::JointTorqueCommandMsg c;
-  EXPECT_NE(command.take(c), dds::TakeStatus::kTaken) << "a command was computed from the bad sample";
+  EXPECT_NE(command.take(c), dds::TakeStatus::kTaken)
+      << "a command was computed from the bad sample";
 }
 
 }  // namespace

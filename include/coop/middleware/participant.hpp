@@ -115,8 +115,7 @@ class Reader {
         }
         continue;
       }
-      return rc == ReturnCode_t::RETCODE_TIMEOUT ? TakeStatus::kLockTimeout
-                                                 : TakeStatus::kNoSample;
+      return rc == ReturnCode_t::RETCODE_TIMEOUT ? TakeStatus::kLockTimeout : TakeStatus::kNoSample;
     }
   }
   /// Takes every unread sample, keeping the newest in `sample`; true when one was taken. A lock

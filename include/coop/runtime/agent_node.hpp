@@ -100,12 +100,12 @@ class AgentNode {
   msg::ObjectStateMsg desired_msg_;
   msg::ReferenceStateMsg neighbour_msg_;
   AgentMeasurement measurement_;
-  std::int64_t newest_state_ = -1;  // the newest state's step taken
+  std::int64_t newest_state_ = -1;   // the newest state's step taken
   double newest_published_s_ = 0.0;  // its wall stamp [s, CLOCK_REALTIME]
   double step0_s_ = 1e300;           // when the simulator's step 0 was published [s, monotonic]
   bool schedule_moved_ = false;      // step0_s_ moved earlier since the timer was set
-  std::int64_t handled_ = -1;       // the newest state's step computed
-  std::uint64_t since_state_ = 0;   // periods without a fresh state
+  std::int64_t handled_ = -1;        // the newest state's step computed
+  std::uint64_t since_state_ = 0;    // periods without a fresh state
   dds::SampleStats jitter_;
   dds::SampleStats compute_;
   std::uint64_t overruns_ = 0;

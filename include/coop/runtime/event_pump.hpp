@@ -39,8 +39,8 @@ class EventPump {
 
   /// What runUntil reports on a failure or a timeout.
   struct Report {
-    std::function<std::uint64_t()> progress;  // changes whenever a step is computed
-    std::function<std::string()> failure;     // after kFailed: why
+    std::function<std::uint64_t()> progress;   // changes whenever a step is computed
+    std::function<std::string()> failure;      // after kFailed: why
     std::function<std::string()> waiting_for;  // what a timeout names
   };
   /// Waits, pumping from the calling thread as well every `poll_s`, until done, a failure, a

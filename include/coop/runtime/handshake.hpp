@@ -18,8 +18,7 @@
 namespace coop::runtime {
 
 /// Waits until `ready` holds, or throws RuntimeError naming what `missing` reports.
-void waitForDiscovery(const std::string& node, const Options& o,
-                      const std::function<bool()>& ready,
+void waitForDiscovery(const std::string& node, const Options& o, const std::function<bool()>& ready,
                       const std::function<std::string()>& missing);
 
 /// Announces `node_id` ready every few milliseconds until `started()` says its first input

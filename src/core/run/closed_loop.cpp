@@ -24,10 +24,9 @@ void ClosedLoop::step() noexcept {
   for (std::size_t i = 0; i < agents_.size(); ++i) {
     const AgentMeasurement& m = plant_.measurement(i);
     holds_[i].accept(
-        steps_,
-        agents_[i]
-            .step(t, m, plant_.desiredObject(), plant_.externalWrench(i), record.agents[i])
-            .joint_torque);
+        steps_, agents_[i]
+                    .step(t, m, plant_.desiredObject(), plant_.externalWrench(i), record.agents[i])
+                    .joint_torque);
     holds_[i].torqueFor(steps_, plant_.safeTorque(i), torques_[i]);
     outgoing_[i] = agents_[i].outgoing(m);
   }

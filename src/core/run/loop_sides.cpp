@@ -37,8 +37,8 @@ void recordAgentPlant(const CartesianState& object_desired, const GraspGeometry&
   record.actual = tip_position;
 }
 
-void recordAgentCommand(const CartesianState& reference, const Vec3& torque,
-                        AgentStepStatus status, AgentRecord& record) noexcept {
+void recordAgentCommand(const CartesianState& reference, const Vec3& torque, AgentStepStatus status,
+                        AgentRecord& record) noexcept {
   record.reference = reference;
   record.torque_commanded = torque;
   record.status = status;

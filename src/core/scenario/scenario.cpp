@@ -542,7 +542,7 @@ std::string effectiveScenarioYaml(const Scenario& s) {
   out << YAML::Key << "recorder_priority" << YAML::Value << rt.recorder_priority;
   out << YAML::Key << "participant_threads" << YAML::Value
       << (rt.participant_threads == Scenario::RealTime::ThreadPriority::kInherit ? "inherit"
-                                                                                  : "set_after");
+                                                                                 : "set_after");
   for (const auto& [key, cpus] :
        {std::pair<const char*, const std::vector<int>*>{"simulator_cpus", &rt.simulator_cpus},
         {"agent_cpus", &rt.agent_cpus},

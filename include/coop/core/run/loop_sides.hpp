@@ -57,8 +57,8 @@ struct NeighbourSample {
 void recordAgentPlant(const CartesianState& object_desired, const GraspGeometry& grasp,
                       const Vec3& tip_position, AgentRecord& record) noexcept;
 /// The controller's part of an agent's record: what it commanded, and from which reference.
-void recordAgentCommand(const CartesianState& reference, const Vec3& torque,
-                        AgentStepStatus status, AgentRecord& record) noexcept;
+void recordAgentCommand(const CartesianState& reference, const Vec3& torque, AgentStepStatus status,
+                        AgentRecord& record) noexcept;
 
 /// The torque an arm gets over step k, the rule of every run: the newest command while it is at
 /// most `stale_periods` steps old, the safe torque after that. In process every command is the

@@ -1,0 +1,74 @@
+#!/usr/bin/env python3
+"""Medians (and ranges) over repeated scripts/bench_realtime.py runs.
+
+One pass of the bench is noisy on a small VM; run it a few times with --json and give the
+files here:
+
+    for r in 1 2 3; do scripts/bench_realtime.py --json /tmp/rt$r.json --out /tmp/rt$r; done
+    scripts/bench_realtime_median.py /tmp/rt1.json /tmp/rt2.json /tmp/rt3.json
+"""
+
+import argparse
+import json
+import statistics
+import sys
+
+# (column title, key in a cell of the bench's JSON, digits)
+COLUMNS = [
+    ("safe torque % (worst agent)", "safe_torque_pct", 2),
+    ("commands in period % (worst agent)", "commands_in_period_pct", 2),
+    ("overruns %", "overruns_pct", 2),
+    ("sim jitter p99 / cyclictest", "sim_jitter_ratio", 2),
+    ("worst agent jitter p99 / cyclictest", "agent_jitter_ratio", 2),
+    ("cyclictest p99 us", "cyclictest_p99_us", 0),
+    ("missed deadlines", "missed_deadlines", 0),
+    ("object RMS / lockstep", "rms_ratio", 3),
+    ("object vs lockstep RMS mm", "object_vs_lockstep_rms_mm", 3),
+]
+
+
+def cell_key(cell):
+    return (cell["scenario"], cell["profile"], cell["load"])
+
+
+def summary(values, digits):
+    numbers = [v for v in values if isinstance(v, (int, float))]
+    if not numbers:
+        return "n/a"
+    median = statistics.median(numbers)
+    if len(numbers) == 1:
+        return f"{median:.{digits}f}"
+    return f"{median:.{digits}f} ({min(numbers):.{digits}f}-{max(numbers):.{digits}f})"
+
+
+def main():
+    parser = argparse.ArgumentParser(prog="bench_realtime_median", description=__doc__,
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("json", nargs="+", help="files written by bench_realtime.py --json")
+    args = parser.parse_args()
+    runs = []
+    for path in args.json:
+        try:
+            with open(path, encoding="utf-8") as f:
+                runs.append(json.load(f))
+        except (OSError, json.JSONDecodeError) as e:
+            parser.error(f"{path}: {e}")
+    cells = {}
+    for run in runs:
+        for cell in run.get("cells", []):
+            cells.setdefault(cell_key(cell), []).append(cell)
+    print(f"Medians (min-max) of {len(runs)} passes of scripts/bench_realtime.py "
+          f"({runs[0].get('seconds', '?')} s per run)\n")
+    print("| scenario | profile | load | " + " | ".join(c[0] for c in COLUMNS) + " |")
+    print("| --- | --- | --- | " + " | ".join("---" for _ in COLUMNS) + " |")
+    for key, group in cells.items():
+        failed = sum(1 for c in group if c.get("status") != "ok")
+        values = [summary([c.get(k) for c in group if c.get("status") == "ok"], d)
+                  for _, k, d in COLUMNS]
+        note = f" ({failed} of {len(group)} failed)" if failed else ""
+        print(f"| {key[0]} | {key[1]} | {key[2]}{note} | " + " | ".join(values) + " |")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
