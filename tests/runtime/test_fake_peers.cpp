@@ -11,7 +11,9 @@
 #include <cmath>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fstream>
+#include <functional>
 #include <limits>
+#include <memory>
 #include <thread>
 
 #include "../middleware/loopback_support.hpp"
@@ -39,9 +41,15 @@ void useTransportsOnly() {
 
 using ReturnCode_t = eprosima::fastrtps::types::ReturnCode_t;
 
-// Each transport's profile sets: lockstep's (reliable, deep history) and real time's.
+// Each transport's profile sets: lockstep's (reliable, deep history) and real time's. The node
+// under test runs in a thread the fixture owns, so a failed assertion still joins it.
 class FakePeers : public ::testing::TestWithParam<const char*> {
  protected:
+  void TearDown() override {
+    if (node_.joinable()) {
+      node_.join();
+    }
+  }
   Options options(Mode mode) {
     useTransportsOnly();
     const bool udp = std::string(GetParam()) == "udp";
@@ -57,63 +65,68 @@ class FakePeers : public ::testing::TestWithParam<const char*> {
     o.step_timeout_s = 3;
     return o;
   }
-  Scenario scenario(const std::vector<std::string>& overrides = {}) {
-    return loadScenario(std::string(COOP_SOURCE_DIR) + "/scenarios/centralized.yaml", overrides);
+  /// The centralized case with `overrides`; it lives as long as the test.
+  const Scenario& scenario(const std::vector<std::string>& overrides = {}) {
+    scenario_ = std::make_unique<Scenario>(
+        loadScenario(std::string(COOP_SOURCE_DIR) + "/scenarios/centralized.yaml", overrides));
+    return *scenario_;
   }
+  /// Runs a node in a thread; its statistics land in stats_, its error in error_.
+  void start(std::function<nlohmann::json()> node) {
+    node_ = std::thread([this, node = std::move(node)] {
+      try {
+        stats_ = node();
+      } catch (const std::exception& e) {
+        error_ = e.what();
+      }
+      finished_ = true;
+    });
+  }
+  void startAgent(const Scenario& s, const Options& o) {
+    start([&s, o] { return runAgent(s, o, 0); });
+  }
+  void join() { node_.join(); }
+
+  std::unique_ptr<Scenario> scenario_;
+  std::thread node_;
+  std::atomic<bool> finished_{false};
+  std::string error_;
+  nlohmann::json stats_;
 };
 
-// Runs agent 1 in a thread; its error, if any, lands in `error`.
-std::thread agentThread(const Scenario& s, const Options& o, std::string& error,
-                        nlohmann::json& stats, std::atomic<bool>* finished = nullptr) {
-  return std::thread([&s, o, &error, &stats, finished] {
-    try {
-      stats = runAgent(s, o, 0);
-    } catch (const std::exception& e) {
-      error = e.what();
-    }
-    if (finished != nullptr) {
-      *finished = true;
-    }
-  });
-}
-
 TEST_P(FakePeers, LockstepSkipsAnOlderSampleAndAnswersEachStep) {
-  const Scenario s = scenario();
+  const Scenario& s = scenario();
   const Options o = options(Mode::kLockstep);
   test::FakeSimulator sim(s, o, 0);
-  std::string error;
-  nlohmann::json stats;
-  std::thread agent = agentThread(s, o, error, stats);
+  startAgent(s, o);
   ASSERT_TRUE(sim.waitReady()) << "agent 1 never ready";
   codec::Command c;
   sim.sendStep(0);
-  ASSERT_TRUE(sim.takeCommand(c)) << error;
+  ASSERT_TRUE(sim.takeCommand(c)) << error_;
   EXPECT_EQ(c.for_step, 0u);
   sim.sendStep(0);  // a repeat of step 0: older than the awaited step 1, skipped
   sim.sendStep(1);
-  ASSERT_TRUE(sim.takeCommand(c)) << error;
+  ASSERT_TRUE(sim.takeCommand(c)) << error_;
   EXPECT_EQ(c.for_step, 1u);
   EXPECT_EQ(c.status, AgentStepStatus::kOk);
   EXPECT_TRUE(c.torque.allFinite());
   sim.sendStep(3);  // step 2 lost: the agent stops, it does not guess
-  agent.join();
+  join();
   // The first of step 3's topics to arrive names the loss.
-  EXPECT_NE(error.find("received step 3 while waiting for step 2"), std::string::npos) << error;
-  EXPECT_EQ(error.rfind("agent 1: ", 0), 0u) << error;
+  EXPECT_NE(error_.find("received step 3 while waiting for step 2"), std::string::npos) << error_;
+  EXPECT_EQ(error_.rfind("agent 1: ", 0), 0u) << error_;
 }
 
 TEST_P(FakePeers, LockstepRefusesANonFiniteStateNamingTopicAndStep) {
-  const Scenario s = scenario();
+  const Scenario& s = scenario();
   const Options o = options(Mode::kLockstep);
   test::FakeSimulator sim(s, o, 0);
-  std::string error;
-  nlohmann::json stats;
-  std::thread agent = agentThread(s, o, error, stats);
+  startAgent(s, o);
   ASSERT_TRUE(sim.waitReady()) << "agent 1 never ready";
   sim.sendStep(0, [](msg::AgentStateMsg& m) { m.joints().position()[1] = std::nan(""); });
-  agent.join();
-  EXPECT_NE(error.find("agent 1: state at step 0"), std::string::npos) << error;
-  EXPECT_NE(error.find("non-finite"), std::string::npos) << error;
+  join();
+  EXPECT_NE(error_.find("agent 1: state at step 0"), std::string::npos) << error_;
+  EXPECT_NE(error_.find("non-finite"), std::string::npos) << error_;
   codec::Command c;
   EXPECT_FALSE(sim.takeCommand(c, 0.2)) << "a command was computed from the bad sample";
 }
@@ -121,14 +134,11 @@ TEST_P(FakePeers, LockstepRefusesANonFiniteStateNamingTopicAndStep) {
 TEST_P(FakePeers, RealTimeRefusesABadStateThenFallsBackToItsSafeActionAndEndsOnTime) {
   // 60 steps: states for 0 .. 19 at the control rate, step 10's non-finite, then silence. A
   // stale limit of 5 periods: this test's own thread runs at normal priority.
-  const Scenario s = scenario({"timing.duration_s=0.06", "realtime.stale_periods=5"});
+  const Scenario& s = scenario({"timing.duration_s=0.06", "realtime.stale_periods=5"});
   const Options o = options(Mode::kRealTime);
   test::FakeSimulator sim(s, o, 0);
-  std::string error;
-  nlohmann::json stats;
-  std::atomic<bool> finished{false};
-  const auto start = std::chrono::steady_clock::now();
-  std::thread agent = agentThread(s, o, error, stats, &finished);
+  const auto begin = std::chrono::steady_clock::now();
+  startAgent(s, o);
   ASSERT_TRUE(sim.waitReady()) << "agent 1 never ready";
   bool stale_seen = false;
   bool answered_the_bad_step = false;
@@ -154,49 +164,41 @@ TEST_P(FakePeers, RealTimeRefusesABadStateThenFallsBackToItsSafeActionAndEndsOnT
     });
     inspect();
   }
-  while (!finished) {
+  while (!finished_) {
     inspect();
     std::this_thread::sleep_for(std::chrono::microseconds(200));
   }
-  agent.join();
+  join();
   const double took =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  ASSERT_TRUE(error.empty()) << error;
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
+  ASSERT_TRUE(error_.empty()) << error_;
   EXPECT_LT(took, 10.0) << "the agent waited past the simulator's last step";
-  EXPECT_EQ(stats["samples_rejected"].get<int>(), 1);
-  EXPECT_GT(stats["safe_action_periods"].get<int>(), 0);
+  EXPECT_EQ(stats_["samples_rejected"].get<int>(), 1);
+  EXPECT_GT(stats_["safe_action_periods"].get<int>(), 0);
   EXPECT_TRUE(stale_seen) << "no safe action on the wire after the states stopped";
   EXPECT_FALSE(answered_the_bad_step) << "a command was computed from the non-finite state";
 }
 
 TEST_P(FakePeers, RealTimeSimulatorHoldsThenReplacesASilentAgentsCommand) {
   // Agent 2 answers only the first 50 of 300 steps, agent 3 sends non-finite torques for a few.
-  const Scenario s = scenario({"timing.duration_s=0.3"});
-  Options o = options(Mode::kRealTime);
+  const Scenario& s = scenario({"timing.duration_s=0.3"});
+  const Options o = options(Mode::kRealTime);
   test::FakeAgents agents(s, o);
-  nlohmann::json stats;
-  std::string error;
-  std::thread simulator([&] {
-    try {
-      stats = runSimulator(s, o);
-    } catch (const std::exception& e) {
-      error = e.what();
-    }
-  });
+  start([&s, o] { return runSimulator(s, o); });
   agents.serve(300, [](std::size_t i, std::uint64_t k, msg::JointTorqueCommandMsg& c) {
     if (i == 2 && k >= 100 && k < 105) {  // several: a history of one may skip a step
       c.torque()[0] = std::nan("");
     }
     return i != 1 || k < 50;
   });
-  simulator.join();
-  ASSERT_TRUE(error.empty()) << error;
-  const auto& safe = stats["safe_torque_steps"];
-  const auto& in_period = stats["commands_in_period"];
+  join();
+  ASSERT_TRUE(error_.empty()) << error_;
+  const auto& safe = stats_["safe_torque_steps"];
+  const auto& in_period = stats_["commands_in_period"];
   EXPECT_GE(safe[1].get<int>(), 300 - 50 - 3 - 5) << "agent 2 went silent after step 49";
   EXPECT_LE(in_period[1].get<int>(), 50);
-  EXPECT_GE(stats["commands_rejected"][2].get<int>(), 1);
-  EXPECT_LE(stats["commands_rejected"][2].get<int>(), 5);
+  EXPECT_GE(stats_["commands_rejected"][2].get<int>(), 1);
+  EXPECT_LE(stats_["commands_rejected"][2].get<int>(), 5);
   EXPECT_LT(safe[0].get<int>(), 30) << "agent 1 answered every step";
 }
 
