@@ -49,7 +49,7 @@
   </participant>
   <data_writer profile_name="container_udp.writer">
     <topic>
-      <!-- The simulator runs up to depth / 2 steps ahead of the recorder (node_support.hpp,
+      <!-- The simulator runs up to depth / 2 steps ahead of the recorder (src/runtime/handshake.cpp,
            recorderWindow). -->
       <historyQos><kind>KEEP_LAST</kind><depth>128</depth></historyQos>
     </topic>

@@ -35,7 +35,7 @@
   </participant>
   <data_writer profile_name="reliable_with_deadline.writer">
     <topic>
-      <!-- The simulator runs up to depth / 2 steps ahead of the recorder (node_support.hpp,
+      <!-- The simulator runs up to depth / 2 steps ahead of the recorder (src/runtime/handshake.cpp,
            recorderWindow): the histories hold that window on every recorded topic. -->
       <historyQos><kind>KEEP_LAST</kind><depth>128</depth></historyQos>
     </topic>
