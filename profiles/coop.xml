@@ -84,7 +84,7 @@
   <!-- The two links of the loop, state and command, carry a deadline of 5 control periods
        (a stalled publisher). Only they: every sample re-arms its deadline timer, which wakes the
        participant's event thread, and on this 2-core VM a deadline on every topic cost so many
-       wake-ups that 1 % of the commands came too late (docs/benchmarks.md). -->
+       wake-ups that 2-8 % of the commands came too late (README, Real time under load). -->
   <data_writer profile_name="shm_best_effort.state.writer">
     <topic>
       <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
@@ -279,7 +279,7 @@
   <!-- As in shm_best_effort, only the state and command links carry a deadline. Best effort:
        a reliable UDP set (heartbeats, acknowledgements, repairs) took both cores of this VM in
        real time, overflowed the loopback receive buffers and stalled the loop for tens of
-       milliseconds (docs/benchmarks.md); the real-time loop holds, then replaces, a lost
+       milliseconds (README, Real time under load); the real-time loop holds, then replaces, a lost
        sample anyway. -->
   <data_writer profile_name="udp_loopback.state.writer">
     <topic>

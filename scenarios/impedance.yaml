@@ -98,13 +98,13 @@ communication_delay:           # no inter-agent channel in this case
   period_range_s: [1.0, 3.0]
   seed: 1
 
-realtime:                       # `coop launch --mode realtime` only (docs: README, Real time)
+realtime:                       # `coop launch --mode realtime` only (README, Real time under load)
   agent_phase: 0.1              # agents wake 0.1 periods after the simulator publishes (its
                                 # schedule read from the states' wall stamps); a state not in
                                 # yet is waited for until answer_window
   answer_window: 0.9            # the simulator integrates with the commands that arrived within
                                 # 0.9 periods of its publication, older ones held (0.8 left
-                                # 1-1.5 % of them out here; docs/benchmarks.md)
+                                # 0.6-1.5 % of them out; README, Real time under load)
   stale_periods: 3              # an input older than 3 periods triggers the safe action
   simulator_priority: 80        # SCHED_FIFO; the simulator sets the pace
   agent_priority: 70
