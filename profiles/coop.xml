@@ -25,6 +25,11 @@
   progress, ready); topics without one use NAME.writer / NAME.reader.
 
   Deadlines are for the 1 kHz control topics: writers offer no more than readers request.
+  Latency budgets (the real-time sets): half a control period on the state and command links,
+  which a step must cross both ways within its period; two periods on every other topic, taken
+  a period later at most. Fast DDS 2.9 only carries the budget (other vendors' tools see it);
+  the runtime checks every sample's age against it and counts the violations per topic kind
+  (summary.json, "middleware").
   Discovery of all sets stays on this machine: shared memory, or loopback unicast.
 -->
 <profiles xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
@@ -68,6 +73,7 @@
     <qos>
       <reliability><kind>BEST_EFFORT</kind></reliability>
       <durability><kind>VOLATILE</kind></durability>
+      <latencyBudget><duration><sec>0</sec><nanosec>2000000</nanosec></duration></latencyBudget>
       <data_sharing><kind>AUTOMATIC</kind></data_sharing>
     </qos>
   </data_writer>
@@ -78,6 +84,7 @@
     <qos>
       <reliability><kind>BEST_EFFORT</kind></reliability>
       <durability><kind>VOLATILE</kind></durability>
+      <latencyBudget><duration><sec>0</sec><nanosec>2000000</nanosec></duration></latencyBudget>
       <data_sharing><kind>AUTOMATIC</kind></data_sharing>
     </qos>
   </data_reader>
@@ -92,6 +99,7 @@
     <qos>
       <reliability><kind>BEST_EFFORT</kind></reliability>
       <durability><kind>VOLATILE</kind></durability>
+      <latencyBudget><duration><sec>0</sec><nanosec>500000</nanosec></duration></latencyBudget>
       <deadline><period><sec>0</sec><nanosec>5000000</nanosec></period></deadline>
       <data_sharing><kind>AUTOMATIC</kind></data_sharing>
     </qos>
@@ -103,6 +111,7 @@
     <qos>
       <reliability><kind>BEST_EFFORT</kind></reliability>
       <durability><kind>VOLATILE</kind></durability>
+      <latencyBudget><duration><sec>0</sec><nanosec>500000</nanosec></duration></latencyBudget>
       <deadline><period><sec>0</sec><nanosec>5000000</nanosec></period></deadline>
       <data_sharing><kind>AUTOMATIC</kind></data_sharing>
     </qos>
@@ -114,6 +123,7 @@
     <qos>
       <reliability><kind>BEST_EFFORT</kind></reliability>
       <durability><kind>VOLATILE</kind></durability>
+      <latencyBudget><duration><sec>0</sec><nanosec>500000</nanosec></duration></latencyBudget>
       <deadline><period><sec>0</sec><nanosec>5000000</nanosec></period></deadline>
       <data_sharing><kind>AUTOMATIC</kind></data_sharing>
     </qos>
@@ -125,6 +135,7 @@
     <qos>
       <reliability><kind>BEST_EFFORT</kind></reliability>
       <durability><kind>VOLATILE</kind></durability>
+      <latencyBudget><duration><sec>0</sec><nanosec>500000</nanosec></duration></latencyBudget>
       <deadline><period><sec>0</sec><nanosec>5000000</nanosec></period></deadline>
       <data_sharing><kind>AUTOMATIC</kind></data_sharing>
     </qos>
@@ -263,6 +274,7 @@
     <qos>
       <reliability><kind>BEST_EFFORT</kind></reliability>
       <durability><kind>VOLATILE</kind></durability>
+      <latencyBudget><duration><sec>0</sec><nanosec>2000000</nanosec></duration></latencyBudget>
       <data_sharing><kind>OFF</kind></data_sharing>
     </qos>
   </data_writer>
@@ -273,6 +285,7 @@
     <qos>
       <reliability><kind>BEST_EFFORT</kind></reliability>
       <durability><kind>VOLATILE</kind></durability>
+      <latencyBudget><duration><sec>0</sec><nanosec>2000000</nanosec></duration></latencyBudget>
       <data_sharing><kind>OFF</kind></data_sharing>
     </qos>
   </data_reader>
@@ -288,6 +301,7 @@
     <qos>
       <reliability><kind>BEST_EFFORT</kind></reliability>
       <durability><kind>VOLATILE</kind></durability>
+      <latencyBudget><duration><sec>0</sec><nanosec>500000</nanosec></duration></latencyBudget>
       <deadline><period><sec>0</sec><nanosec>5000000</nanosec></period></deadline>
       <data_sharing><kind>OFF</kind></data_sharing>
     </qos>
@@ -299,6 +313,7 @@
     <qos>
       <reliability><kind>BEST_EFFORT</kind></reliability>
       <durability><kind>VOLATILE</kind></durability>
+      <latencyBudget><duration><sec>0</sec><nanosec>500000</nanosec></duration></latencyBudget>
       <deadline><period><sec>0</sec><nanosec>5000000</nanosec></period></deadline>
       <data_sharing><kind>OFF</kind></data_sharing>
     </qos>
@@ -310,6 +325,7 @@
     <qos>
       <reliability><kind>BEST_EFFORT</kind></reliability>
       <durability><kind>VOLATILE</kind></durability>
+      <latencyBudget><duration><sec>0</sec><nanosec>500000</nanosec></duration></latencyBudget>
       <deadline><period><sec>0</sec><nanosec>5000000</nanosec></period></deadline>
       <data_sharing><kind>OFF</kind></data_sharing>
     </qos>
@@ -321,6 +337,7 @@
     <qos>
       <reliability><kind>BEST_EFFORT</kind></reliability>
       <durability><kind>VOLATILE</kind></durability>
+      <latencyBudget><duration><sec>0</sec><nanosec>500000</nanosec></duration></latencyBudget>
       <deadline><period><sec>0</sec><nanosec>5000000</nanosec></period></deadline>
       <data_sharing><kind>OFF</kind></data_sharing>
     </qos>

@@ -1,15 +1,77 @@
 #include "coop/middleware/participant.hpp"
 
+#include <algorithm>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+
+#include "coop/middleware/transports.hpp"
 
 namespace coop::dds {
 
 using ReturnCode_t = eprosima::fastrtps::types::ReturnCode_t;
 
+namespace {
+
+std::string kindOf(const std::string& topic_name) {
+  const std::size_t slash = topic_name.rfind('/');
+  return slash == std::string::npos ? topic_name : topic_name.substr(slash + 1);
+}
+
+// The profile's participant QoS with the override's transport (and its discovery locators).
+fdds::DomainParticipant* participantWithTransport(int domain_id, const ProfileSelection& p) {
+  auto* factory = fdds::DomainParticipantFactory::get_instance();
+  fdds::DomainParticipantQos qos;
+  if (factory->get_participant_qos_from_profile(p.name, qos) != ReturnCode_t::RETCODE_OK) {
+    return nullptr;
+  }
+  Transport transport{};
+  transportFromName(p.overrides.transport, transport);
+  setIntraprocessDelivery(transport);
+  const fdds::DomainParticipantQos t =
+      transportParticipantQos(transport, p.overrides.drop_data_percent);
+  qos.transport() = t.transport();
+  qos.wire_protocol().builtin.initialPeersList = t.wire_protocol().builtin.initialPeersList;
+  qos.wire_protocol().builtin.metatrafficUnicastLocatorList =
+      t.wire_protocol().builtin.metatrafficUnicastLocatorList;
+  qos.wire_protocol().default_unicast_locator_list = t.wire_protocol().default_unicast_locator_list;
+  return factory->create_participant(static_cast<fdds::DomainId_t>(domain_id), qos);
+}
+
+template <typename Qos>
+void applyOverride(const QosOverride& o, Qos& qos) {
+  if (!o.reliability.empty()) {
+    qos.reliability().kind = o.reliability == "reliable" ? fdds::RELIABLE_RELIABILITY_QOS
+                                                         : fdds::BEST_EFFORT_RELIABILITY_QOS;
+  }
+  if (o.history_depth > 0) {
+    qos.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
+    qos.history().depth = o.history_depth;
+    // The default limits (400 per instance) would refuse a deeper history.
+    auto& limits = qos.resource_limits();
+    limits.max_samples_per_instance = std::max(limits.max_samples_per_instance, o.history_depth);
+    limits.max_samples = std::max(limits.max_samples, o.history_depth);
+  }
+  if (o.deadline_s > 0.0 && qos.deadline().period != eprosima::fastrtps::c_TimeInfinite) {
+    qos.deadline().period = eprosima::fastrtps::Duration_t(o.deadline_s);
+  }
+  if (!o.transport.empty()) {
+    if (o.transport == "data_sharing") {
+      qos.data_sharing().automatic();
+    } else {
+      qos.data_sharing().off();
+    }
+  }
+}
+
+}  // namespace
+
 Participant::Participant(int domain_id, const ProfileSelection& profiles)
-    : profile_name_(profiles.name), profile_file_(profiles.file) {
-  participant_ = fdds::DomainParticipantFactory::get_instance()->create_participant_with_profile(
-      static_cast<fdds::DomainId_t>(domain_id), profiles.name);
+    : profile_name_(profiles.name), profile_file_(profiles.file), overrides_(profiles.overrides) {
+  checkQosOverride(overrides_);
+  participant_ =
+      overrides_.transport.empty()
+          ? fdds::DomainParticipantFactory::get_instance()->create_participant_with_profile(
+                static_cast<fdds::DomainId_t>(domain_id), profiles.name)
+          : participantWithTransport(domain_id, profiles);
   if (participant_ == nullptr) {
     throw ProfileError(profiles.file + ": profile '" + profiles.name +
                        "': Fast DDS could not create a participant from it (see its log above)");
@@ -58,14 +120,44 @@ fdds::Topic* Participant::topicFor(const std::string& name, fdds::TypeSupport ty
   return topic;
 }
 
-namespace {
-
-std::string kindOf(const std::string& topic_name) {
-  const std::size_t slash = topic_name.rfind('/');
-  return slash == std::string::npos ? topic_name : topic_name.substr(slash + 1);
+fdds::DataWriterQos Participant::writerQos(const std::string& topic_name) const {
+  if (profile_name_.empty()) {
+    return writer_qos_;
+  }
+  fdds::DataWriterQos qos;
+  const std::string profile = writerProfile(topic_name);
+  check(publisher_->get_datawriter_qos_from_profile(profile, qos) == ReturnCode_t::RETCODE_OK,
+        "data writer", topic_name);
+  applyOverride(overrides_, qos);
+  return qos;
 }
 
-}  // namespace
+fdds::DataReaderQos Participant::readerQos(const std::string& topic_name) const {
+  if (profile_name_.empty()) {
+    return reader_qos_;
+  }
+  fdds::DataReaderQos qos;
+  const std::string profile = readerProfile(topic_name);
+  check(subscriber_->get_datareader_qos_from_profile(profile, qos) == ReturnCode_t::RETCODE_OK,
+        "data reader", topic_name);
+  applyOverride(overrides_, qos);
+  return qos;
+}
+
+nlohmann::json Participant::readerReport() const {
+  nlohmann::json report = nlohmann::json::array();
+  for (const auto& r : reader_statuses_) {
+    report.push_back({{"topic", r->topic},
+                      {"kind", kindOf(r->topic)},
+                      {"one_way_us", r->one_way.summary()},
+                      {"histogram", r->one_way.toJson()},
+                      {"latency_budget_us", r->latency_budget_us},
+                      {"budget_violations", r->budget_violations},
+                      {"samples_lost", r->samples_lost.load()},
+                      {"deadline_missed", r->deadline_missed.load()}});
+  }
+  return report;
+}
 
 std::string Participant::writerProfile(const std::string& topic_name) const {
   const std::string refined = profile_name_ + "." + kindOf(topic_name) + ".writer";

@@ -137,7 +137,39 @@ ProfileSummary summarizeProfileSet(const ProfileSelection& s) {
       fold(w, r, summary);
     }
   }
+  const QosOverride& o = s.overrides;
+  summary.reliable = o.reliability.empty() ? summary.reliable : o.reliability == "reliable";
+  summary.history_depth = o.history_depth > 0 ? o.history_depth : summary.history_depth;
+  summary.deadline_s =
+      o.deadline_s > 0.0 && summary.deadline_s > 0.0 ? o.deadline_s : summary.deadline_s;
   return summary;
+}
+
+void checkQosOverride(const QosOverride& o) {
+  auto fail = [](const std::string& field, const std::string& value, const std::string& why) {
+    throw ProfileError("QoS override " + field + "=" + value + ": " + why);
+  };
+  const std::string& t = o.transport;
+  if (!t.empty() && t != "intraprocess" && t != "shared_memory" && t != "data_sharing" &&
+      t != "udp_loopback") {
+    fail("transport", t, "expected intraprocess, shared_memory, data_sharing or udp_loopback");
+  }
+  if (!o.reliability.empty() && o.reliability != "best_effort" && o.reliability != "reliable") {
+    fail("reliability", o.reliability, "expected best_effort or reliable");
+  }
+  if (o.history_depth < 0 || o.history_depth > 10000) {
+    fail("history_depth", std::to_string(o.history_depth), "expected 1 .. 10000");
+  }
+  if (!(o.deadline_s >= 0.0) || o.deadline_s > 3600.0) {
+    fail("deadline_s", std::to_string(o.deadline_s), "expected a period in (0, 3600] s");
+  }
+  if (o.drop_data_percent < 0 || o.drop_data_percent > 100) {
+    fail("drop_data_percent", std::to_string(o.drop_data_percent), "expected 0 .. 100");
+  }
+  if (o.drop_data_percent > 0 && t != "udp_loopback") {
+    fail("drop_data_percent", std::to_string(o.drop_data_percent),
+         "the test transport that drops is UDP: it needs transport=udp_loopback");
+  }
 }
 
 }  // namespace coop::dds

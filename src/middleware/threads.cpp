@@ -3,6 +3,7 @@
 #include <pthread.h>
 #include <sched.h>
 #include <sys/mman.h>
+#include <sys/resource.h>
 
 #include <cerrno>
 #include <cstring>
@@ -131,6 +132,15 @@ std::vector<ThreadInfo> threadsOf(pid_t pid) {
     threads.push_back(t);
   }
   return threads;
+}
+
+ProcessUsage processUsage() noexcept {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  auto seconds = [](const timeval& t) {
+    return static_cast<double>(t.tv_sec) + 1e-6 * static_cast<double>(t.tv_usec);
+  };
+  return {seconds(u.ru_utime) + seconds(u.ru_stime), u.ru_maxrss};  // ru_maxrss is in KiB
 }
 
 }  // namespace coop::dds

@@ -28,6 +28,8 @@ struct NodeCli {
   double discovery_timeout_s = 20.0;
   double step_timeout_s = 5.0;
   std::string stats_out;
+  dds::QosOverride qos;  // experiments: one QoS choice changed on the whole profile set
+  double deadline_ms = 0.0;
 
   void add(CLI::App& app) {
     app.add_option("scenario", scenario, "Scenario YAML file (see scenarios/)")
@@ -51,6 +53,31 @@ struct NodeCli {
                    "Lockstep: seconds to wait for one step's inputs before giving up")
         ->check(CLI::PositiveNumber);
     app.add_option("--stats-out", stats_out, "Write this node's timing statistics (JSON) here");
+    addQosOverrides(app);
+  }
+
+  void addQosOverrides(CLI::App& app) {
+    const char* group = "QoS overrides (every topic of the profile set)";
+    app.add_option("--transport", qos.transport,
+                   "Replace the set's transport: intraprocess, shared_memory, data_sharing (the "
+                   "two with shared memory for discovery) or udp_loopback")
+        ->check(CLI::IsMember({"intraprocess", "shared_memory", "data_sharing", "udp_loopback"}))
+        ->group(group);
+    app.add_option("--reliability", qos.reliability, "best_effort or reliable")
+        ->check(CLI::IsMember({"best_effort", "reliable"}))
+        ->group(group);
+    app.add_option("--history-depth", qos.history_depth, "KEEP_LAST depth")
+        ->check(CLI::Range(1, 10000))
+        ->group(group);
+    app.add_option("--deadline-ms", deadline_ms,
+                   "Deadline period of the topics whose profile declares one [ms]")
+        ->check(CLI::PositiveNumber)
+        ->group(group);
+    app.add_option("--drop-percent", qos.drop_data_percent,
+                   "Share of data messages dropped by Fast DDS's test UDPv4 transport (needs "
+                   "--transport udp_loopback)")
+        ->check(CLI::Range(0, 100))
+        ->group(group);
   }
 
   /// Arguments that reproduce these options, for a child program.
@@ -68,6 +95,16 @@ struct NodeCli {
     a.insert(a.end(), {"--domain", std::to_string(domain), "--topic-prefix", topic_prefix, "--mode",
                        mode, "--discovery-timeout", std::to_string(discovery_timeout_s),
                        "--step-timeout", std::to_string(step_timeout_s)});
+    auto pass = [&a](const char* flag, const std::string& value, bool given) {
+      if (given) {
+        a.insert(a.end(), {flag, value});
+      }
+    };
+    pass("--transport", qos.transport, !qos.transport.empty());
+    pass("--reliability", qos.reliability, !qos.reliability.empty());
+    pass("--history-depth", std::to_string(qos.history_depth), qos.history_depth > 0);
+    pass("--deadline-ms", std::to_string(deadline_ms), deadline_ms > 0.0);
+    pass("--drop-percent", std::to_string(qos.drop_data_percent), qos.drop_data_percent > 0);
     return a;
   }
 
@@ -91,6 +128,9 @@ struct NodeCli {
     o.discovery_timeout_s = discovery_timeout_s;
     o.step_timeout_s = step_timeout_s;
     o.stats_file = stats_out;
+    o.profiles.overrides = qos;
+    o.profiles.overrides.deadline_s = 1e-3 * deadline_ms;
+    dds::checkQosOverride(o.profiles.overrides);
     dds::loadProfileSet(o.profiles);
     return o;
   }

@@ -5,6 +5,7 @@
 #include <thread>
 
 #include "coop/runtime/handshake.hpp"
+#include "coop/runtime/middleware_report.hpp"
 
 namespace coop::runtime {
 namespace {
@@ -118,10 +119,13 @@ void AgentNode::lingerForReaders() {
 }
 
 nlohmann::json AgentNode::run() {
+  const double start_s = dds::monotonicSeconds();
   nlohmann::json stats = o_.mode == Mode::kLockstep ? runLockstep() : runRealTime();
   lingerForReaders();
   stats["agent"] = i_ + 1;
   stats["state_one_way_us"] = state_latency_.summary();
+  stats["middleware"] =
+      nodeMiddlewareReport(participant_, dds::monotonicSeconds() - start_s, o_.in_one_process);
   return stats;
 }
 

@@ -4,6 +4,7 @@
 #include <chrono>
 
 #include "coop/runtime/handshake.hpp"
+#include "coop/runtime/middleware_report.hpp"
 
 namespace coop::runtime {
 namespace {
@@ -118,6 +119,7 @@ nlohmann::json RecorderNode::run() {
   if (o_.mode == Mode::kRealTime) {
     extra["recorder_scheduling"] = scheduling_.report();
   }
+  extra["recorder_middleware"] = nodeMiddlewareReport(participant_, wall, o_.in_one_process);
   return recorder_->finish(wall, extra);
 }
 

@@ -7,6 +7,7 @@
 #include <thread>
 
 #include "coop/runtime/agent_node.hpp"
+#include "coop/runtime/middleware_report.hpp"
 #include "coop/runtime/recorder_node.hpp"
 #include "coop/runtime/simulator_node.hpp"
 
@@ -41,6 +42,20 @@ nlohmann::json mergeRuntimeStats(const std::string& out_dir, const nlohmann::jso
     summary = nlohmann::json::parse(in);
   }
   summary["runtime"] = runtime_stats;
+  nlohmann::json nodes{{"simulator", runtime_stats.value("simulator", nlohmann::json())}};
+  if (runtime_stats.contains("agents")) {
+    for (const nlohmann::json& a : runtime_stats.at("agents")) {
+      if (a.contains("agent")) {
+        nodes["agent_" + std::to_string(a.at("agent").get<int>())] = a;
+      }
+    }
+  }
+  nodes["recorder"] = summary.value("recorder_middleware", nlohmann::json());
+  for (auto& [name, node] : nodes.items()) {
+    node = node.is_object() && node.contains("middleware") ? node.at("middleware") : node;
+  }
+  summary.erase("recorder_middleware");
+  summary["middleware"] = summarizeMiddleware(nodes);
   std::ofstream(path) << summary.dump(2) << "\n";
   return summary;
 }

@@ -5,6 +5,7 @@
 #include <thread>
 
 #include "coop/runtime/handshake.hpp"
+#include "coop/runtime/middleware_report.hpp"
 
 namespace coop::runtime {
 namespace {
@@ -159,6 +160,7 @@ nlohmann::json SimulatorNode::run() {
   stats["wall_time_s"] = wall;
   stats["real_time_factor"] = static_cast<double>(total_) * s_.controlPeriod() / wall;
   stats.update(latencyStats());
+  stats["middleware"] = nodeMiddlewareReport(participant_, wall, o_.in_one_process);
   return stats;
 }
 

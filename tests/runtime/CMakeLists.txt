@@ -12,6 +12,8 @@ coop_runtime_test(test_codec)
 gtest_discover_tests(test_codec PROPERTIES LABELS runtime DISCOVERY_TIMEOUT 30)
 coop_runtime_test(test_lockstep_parts)
 gtest_discover_tests(test_lockstep_parts PROPERTIES LABELS runtime DISCOVERY_TIMEOUT 30)
+coop_runtime_test(test_experiment_file)
+gtest_discover_tests(test_experiment_file PROPERTIES LABELS runtime DISCOVERY_TIMEOUT 30)
 
 # Runs over processes and real-time nodes: one at a time, so they do not compete for the cores.
 coop_runtime_test(test_lockstep_runtime)

@@ -3,6 +3,8 @@
 // that count deadline misses and matches. The participant owns every entity it creates: handles
 // are valid while it lives.
 
+#include <time.h>
+
 #include <atomic>
 #include <cstdint>
 #include <fastdds/dds/domain/DomainParticipant.hpp>
@@ -21,10 +23,12 @@
 #include <functional>
 #include <map>
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
 #include "coop/middleware/profiles.hpp"
+#include "coop/middleware/timing.hpp"
 
 namespace coop::dds {
 
@@ -59,8 +63,29 @@ class ReaderStatus final : public fdds::DataReaderListener {
                                     const fdds::RequestedDeadlineMissedStatus& s) override {
     deadline_missed.store(static_cast<std::uint64_t>(s.total_count));
   }
+  /// Fast DDS reports a sample lost when a best-effort reader sees a gap in the writer's
+  /// sequence numbers (a sample the network dropped), or a reliable one gives a sample up.
+  void on_sample_lost(fdds::DataReader*, const fdds::SampleLostStatus& s) override {
+    samples_lost.store(static_cast<std::uint64_t>(s.total_count));
+  }
+  /// A taken sample's age: its writer's source timestamp to now, on the wall clock (one host,
+  /// or synchronized clocks), against the topic's latency budget. Fast DDS 2.9 carries the
+  /// budget as metadata only; this is where it is enforced. Called by the taking thread only.
+  void recordAge(const eprosima::fastrtps::rtps::Time_t& source) noexcept {
+    timespec now{};
+    clock_gettime(CLOCK_REALTIME, &now);
+    const double age_us = 1e6 * static_cast<double>(now.tv_sec - source.seconds()) +
+                          1e-3 * (static_cast<double>(now.tv_nsec) - source.nanosec());
+    one_way.add(age_us);
+    budget_violations += latency_budget_us > 0.0 && age_us > latency_budget_us ? 1 : 0;
+  }
   std::atomic<int> matched{0};
   std::atomic<std::uint64_t> deadline_missed{0};
+  std::atomic<std::uint64_t> samples_lost{0};
+  std::string topic;
+  double latency_budget_us = 0.0;  // 0: none declared
+  LatencyHistogram one_way;        // ages of the samples taken [us]
+  std::uint64_t budget_violations = 0;
   /// Called from Fast DDS's delivering thread (the writer's own, for intraprocess delivery)
   /// when a sample arrives. Set it before any sample can flow; it must not block.
   std::function<void()> on_data;
@@ -111,6 +136,7 @@ class Reader {
       const ReturnCode_t rc = reader_->take_next_sample(&sample, &info);
       if (rc == ReturnCode_t::RETCODE_OK) {
         if (info.valid_data) {
+          status_->recordAge(info.source_timestamp);
           return TakeStatus::kTaken;
         }
         continue;
@@ -159,10 +185,7 @@ class Participant {
   Writer<PubSub> writer(const std::string& topic_name) {
     fdds::Topic* topic = topicFor(topic_name, fdds::TypeSupport(new PubSub()));
     auto status = std::make_unique<WriterStatus>();
-    fdds::DataWriter* w = profile_name_.empty()
-                              ? publisher_->create_datawriter(topic, writer_qos_, status.get())
-                              : publisher_->create_datawriter_with_profile(
-                                    topic, writerProfile(topic_name), status.get());
+    fdds::DataWriter* w = publisher_->create_datawriter(topic, writerQos(topic_name), status.get());
     check(w != nullptr, "data writer", topic_name);
     const WriterStatus* handle = status.get();
     writer_statuses_.push_back(std::move(status));
@@ -173,10 +196,10 @@ class Participant {
   Reader<PubSub> reader(const std::string& topic_name) {
     fdds::Topic* topic = topicFor(topic_name, fdds::TypeSupport(new PubSub()));
     auto status = std::make_unique<ReaderStatus>();
-    fdds::DataReader* r = profile_name_.empty()
-                              ? subscriber_->create_datareader(topic, reader_qos_, status.get())
-                              : subscriber_->create_datareader_with_profile(
-                                    topic, readerProfile(topic_name), status.get());
+    const fdds::DataReaderQos qos = readerQos(topic_name);
+    status->topic = topic_name;
+    status->latency_budget_us = 1e-3 * static_cast<double>(qos.latency_budget().duration.to_ns());
+    fdds::DataReader* r = subscriber_->create_datareader(topic, qos, status.get());
     check(r != nullptr, "data reader", topic_name);
     ReaderStatus* handle = status.get();
     reader_statuses_.push_back(std::move(status));
@@ -185,7 +208,16 @@ class Participant {
 
   fdds::DomainParticipant* raw() const noexcept { return participant_; }
 
+  /// Every reader's timing: [{"topic", "kind", "one_way_us" (summary), "histogram",
+  /// "latency_budget_us", "budget_violations", "samples_lost", "deadline_missed"}]. After the
+  /// run (the counts are read without the taking threads' synchronization).
+  nlohmann::json readerReport() const;
+
  private:
+  /// A topic's QoS: its profile (refined per kind where the file says so) with the run's
+  /// overrides, or the explicit QoS.
+  fdds::DataWriterQos writerQos(const std::string& topic_name) const;
+  fdds::DataReaderQos readerQos(const std::string& topic_name) const;
   /// A set's profile for a topic: NAME.<kind>.writer when the file defines it, else
   /// NAME.writer; <kind> is the topic name's last part ("state" of coop/agent_1/state).
   std::string writerProfile(const std::string& topic_name) const;
@@ -196,6 +228,7 @@ class Participant {
 
   std::string profile_name_;  // empty: explicit QoS
   std::string profile_file_;
+  QosOverride overrides_;
   fdds::DataWriterQos writer_qos_;
   fdds::DataReaderQos reader_qos_;
   fdds::DomainParticipant* participant_ = nullptr;

@@ -5,6 +5,7 @@
 
 #include <stdexcept>
 #include <string>
+#include <utility>
 
 namespace coop::dds {
 
@@ -13,10 +14,34 @@ class ProfileError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+/// Changes to a profile set's QoS for one run, for experiments that vary one choice at a time
+/// (coop experiment). Left at its default, a field keeps what the profile says.
+struct QosOverride {
+  /// "" | intraprocess | shared_memory | data_sharing | udp_loopback: the participant's
+  /// transport built in code (transports.hpp), data sharing on only for data_sharing.
+  std::string transport;
+  std::string reliability;    // "" | best_effort | reliable, on every topic
+  int history_depth = 0;      // 0 | KEEP_LAST depth on every topic
+  double deadline_s = 0.0;    // 0 | the period of every topic that declares a deadline
+  int drop_data_percent = 0;  // data messages the test UDP transport drops (udp_loopback only)
+
+  bool any() const noexcept {
+    return !transport.empty() || !reliability.empty() || history_depth > 0 || deadline_s > 0.0 ||
+           drop_data_percent > 0;
+  }
+};
+
 struct ProfileSelection {
+  ProfileSelection() = default;
+  ProfileSelection(std::string file_path, std::string set_name, QosOverride qos = {})
+      : file(std::move(file_path)), name(std::move(set_name)), overrides(std::move(qos)) {}
   std::string file;  // the XML file
   std::string name;  // the profile set
+  QosOverride overrides;
 };
+
+/// Throws ProfileError naming the field and value of an override that cannot apply.
+void checkQosOverride(const QosOverride& o);
 
 /// The file to use: `cli_file` if given, else FASTRTPS_DEFAULT_PROFILES_FILE if set, else
 /// `fallback`.

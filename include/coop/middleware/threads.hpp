@@ -49,4 +49,11 @@ struct ThreadInfo {
 /// Every thread of process `pid` (0: this one); empty when it is gone.
 std::vector<ThreadInfo> threadsOf(pid_t pid = 0);
 
+/// This process's CPU time (user + system, every thread) [s] and peak resident set [KiB].
+struct ProcessUsage {
+  double cpu_s = 0.0;
+  long peak_rss_kib = 0;
+};
+ProcessUsage processUsage() noexcept;
+
 }  // namespace coop::dds

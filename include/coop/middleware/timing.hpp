@@ -34,6 +34,37 @@ class SampleStats {
   double max_ = 0.0;
 };
 
+/// Latencies [us] in logarithmic bins of 2 % width from 1 us to about 100 s: fixed memory, no
+/// allocation after construction, mergeable across readers and processes (the bins go into the
+/// statistics files), percentiles within 2 %. Bin i holds [first * ratio^i, first * ratio^(i+1)).
+class LatencyHistogram {
+ public:
+  static constexpr double kFirstUs = 1.0;
+  static constexpr double kRatio = 1.02;
+  static constexpr int kBins = 931;  // 1.02^931 * 1 us = 1e8 us
+
+  LatencyHistogram() : bins_(kBins, 0) {}
+  void add(double us) noexcept;
+  void merge(const LatencyHistogram& other) noexcept;
+  std::uint64_t count() const noexcept { return count_; }
+  double max() const noexcept { return max_; }
+  /// The q-quantile (0 .. 1): the geometric middle of its bin; 0 with no samples.
+  double quantile(double q) const noexcept;
+  /// {"p50", "p99", "max", "count"}.
+  nlohmann::json summary() const;
+  /// {"first_us", "ratio", "bins": {"<index>": count}} with index -1 for samples below first_us
+  /// (negative ages of unsynchronized clocks among them); empty bins left out.
+  nlohmann::json toJson() const;
+  /// The inverse of toJson; throws std::invalid_argument on another bin layout.
+  static LatencyHistogram fromJson(const nlohmann::json& j);
+
+ private:
+  std::vector<std::uint64_t> bins_;
+  std::uint64_t below_ = 0;
+  std::uint64_t count_ = 0;
+  double max_ = 0.0;
+};
+
 /// Wakes at t0 + k period on CLOCK_MONOTONIC (absolute, so errors do not accumulate).
 class PeriodicTimer {
  public:

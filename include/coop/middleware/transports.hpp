@@ -5,6 +5,7 @@
 #include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
 #include <fastdds/dds/publisher/qos/DataWriterQos.hpp>
 #include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
+#include <string>
 
 namespace coop::dds {
 
@@ -16,6 +17,18 @@ enum class Transport {
 };
 
 const char* transportName(Transport t) noexcept;
+/// The transport of a name transportName gives; false for any other text.
+bool transportFromName(const std::string& name, Transport& t) noexcept;
+
+/// Turns Fast DDS's process-wide intraprocess delivery on (kIntraprocess) or off (any other).
+void setIntraprocessDelivery(Transport transport);
+
+/// The participant QoS of a transport: shared memory (also for intraprocess and data sharing,
+/// which need a transport for discovery), or UDPv4 bound to 127.0.0.1 with unicast discovery.
+/// `drop_data_percent` > 0 (UDP only) uses Fast DDS's test UDPv4 transport, which drops that
+/// share of the data messages it sends.
+eprosima::fastdds::dds::DomainParticipantQos transportParticipantQos(Transport transport,
+                                                                     int drop_data_percent = 0);
 
 /// Sets the process-wide intraprocess delivery (on only for kIntraprocess) and returns the
 /// participant QoS; adjusts the writer and reader QoS (data sharing on only for kDataSharing).

@@ -1,0 +1,58 @@
+#pragma once
+// An experiment file (experiments/*.yaml): base scenarios, profile sets, a matrix of conditions,
+// repeats and a run length. Loading validates every key and expands the matrix into cells, so a
+// bad file fails before the first run. The runner (experiment.hpp) turns each cell into a
+// `coop launch`.
+
+#include <map>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace coop::runtime {
+
+/// What one cell changes; a value left at its default means "as the scenario and the profile
+/// set say".
+struct ExperimentConditions {
+  std::string mode = "realtime";  // realtime | lockstep
+  std::string transport;          // "" | intraprocess | shared_memory | data_sharing | udp_loopback
+  std::string reliability;        // "" | best_effort | reliable
+  int history_depth = 0;          // 0: the set's; else KEEP_LAST depth, 1 .. 10000
+  double deadline_ms = 0.0;       // 0: the set's; else > 0, on the topics that declare one
+  double sensor_rate_hz = 0.0;    // 0: the control rate; else divides the control rate
+  int loss_percent = 0;           // 0 .. 100, data messages the test UDP transport drops
+  double delay_mean_s = 0.0;      // >= 0, extra delay on the inter-agent channels (wall time)
+  double delay_amplitude_s = 0.0;  // 0 .. delay_mean_s
+  int cpu_load_workers = 0;        // 0 .. 64, stress-ng --cpu workers beside the run
+  std::string variant;             // "" or a key of Experiment::variants
+};
+
+struct ExperimentCell {
+  std::string id;             // "c003-loss_percent=10", unique, usable as a folder name
+  std::string scenario_file;  // as resolved from the experiment file's folder
+  std::string profile;        // profile set
+  ExperimentConditions conditions;
+  /// The matrix keys and values of this cell as written in the file, in the file's order,
+  /// plus "scenario" and "profile" when more than one was given (for report columns).
+  std::vector<std::pair<std::string, std::string>> varied;
+  std::vector<std::string> overrides;  // scenario --set edits of the cell's variant
+};
+
+struct Experiment {
+  std::string file;
+  std::string name;  // [a-z0-9_-]+
+  std::string description;
+  double duration_s = 0.0;  // of each run, > 0
+  int repeats = 1;          // 1 .. 100
+  std::vector<std::string> scenarios;  // resolved paths, existing files
+  std::vector<std::string> profiles;   // profile set names, at least one
+  std::string profiles_file;           // resolved path, or "" for the default file
+  std::map<std::string, std::vector<std::string>> variants;  // name -> scenario overrides
+  std::vector<ExperimentCell> cells;   // scenarios x profiles x matrix, in that nesting order
+};
+
+/// Loads and validates an experiment file. Throws ConfigError reading
+/// "<file>: <key.path>: <problem> (got <value>)".
+Experiment loadExperiment(const std::string& path);
+
+}  // namespace coop::runtime

@@ -1,0 +1,75 @@
+#include "coop/runtime/middleware_report.hpp"
+
+#include <algorithm>
+#include <map>
+#include <string>
+
+#include "coop/middleware/threads.hpp"
+#include "coop/middleware/timing.hpp"
+
+namespace coop::runtime {
+
+nlohmann::json nodeMiddlewareReport(const dds::Participant& participant, double wall_s,
+                                    bool shared_process) {
+  const dds::ProcessUsage usage = dds::processUsage();
+  return {{"topics", participant.readerReport()},
+          {"usage",
+           {{"cpu_percent", wall_s > 0.0 ? 100.0 * usage.cpu_s / wall_s : 0.0},
+            {"peak_rss_kib", usage.peak_rss_kib},
+            {"shared_process", shared_process}}}};
+}
+
+namespace {
+
+struct KindTotals {
+  dds::LatencyHistogram one_way;
+  double budget_us = 0.0;
+  std::uint64_t violations = 0;
+  std::uint64_t lost = 0;
+  std::uint64_t deadline_missed = 0;
+  int readers = 0;
+};
+
+void fold(const nlohmann::json& readers, std::map<std::string, KindTotals>& kinds) {
+  for (const nlohmann::json& r : readers) {
+    KindTotals& k = kinds[r.at("kind").get<std::string>()];
+    k.one_way.merge(dds::LatencyHistogram::fromJson(r.at("histogram")));
+    k.budget_us = std::max(k.budget_us, r.at("latency_budget_us").get<double>());
+    k.violations += r.at("budget_violations").get<std::uint64_t>();
+    k.lost += r.at("samples_lost").get<std::uint64_t>();
+    k.deadline_missed += r.at("deadline_missed").get<std::uint64_t>();
+    ++k.readers;
+  }
+}
+
+nlohmann::json toJson(const std::map<std::string, KindTotals>& kinds) {
+  nlohmann::json out = nlohmann::json::object();
+  for (const auto& [kind, k] : kinds) {
+    out[kind] = {{"one_way_us", k.one_way.summary()},
+                 {"histogram", k.one_way.toJson()},
+                 {"latency_budget_us", k.budget_us},
+                 {"budget_violations", k.violations},
+                 {"samples_lost", k.lost},
+                 {"deadline_missed", k.deadline_missed},
+                 {"readers", k.readers}};
+  }
+  return out;
+}
+
+}  // namespace
+
+nlohmann::json summarizeMiddleware(const nlohmann::json& nodes) {
+  std::map<std::string, KindTotals> control;
+  std::map<std::string, KindTotals> recorder;
+  nlohmann::json usage = nlohmann::json::object();
+  for (const auto& [node, report] : nodes.items()) {
+    if (!report.is_object() || !report.contains("topics")) {
+      continue;  // a node that did not report (an older statistics file)
+    }
+    fold(report.at("topics"), node == "recorder" ? recorder : control);
+    usage[node] = report.at("usage");
+  }
+  return {{"topics", toJson(control)}, {"recorder_topics", toJson(recorder)}, {"nodes", usage}};
+}
+
+}  // namespace coop::runtime

@@ -1,0 +1,367 @@
+// Experiment files: a good file expands into its cells in the documented order; every kind of
+// bad input is refused with a message naming the file, the key path and the value.
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "coop/core/scenario/yaml_reader.hpp"
+#include "coop/runtime/experiment_file.hpp"
+
+namespace coop::runtime {
+namespace {
+
+const std::string kCentralized = std::string(COOP_SOURCE_DIR) + "/scenarios/centralized.yaml";
+const std::string kDecentralized = std::string(COOP_SOURCE_DIR) + "/scenarios/decentralized.yaml";
+
+std::string normal(const std::string& path) {
+  return std::filesystem::path(path).lexically_normal().string();
+}
+
+// A folder per test, so tests run in parallel by `ctest -j` never share a file.
+std::string testDir() {
+  const ::testing::TestInfo* info = ::testing::UnitTest::GetInstance()->current_test_info();
+  const std::filesystem::path dir = std::filesystem::path(COOP_TEST_TMP_DIR) / "experiment_file" /
+                                    (std::string(info->test_suite_name()) + "." + info->name());
+  std::filesystem::create_directories(dir);
+  return dir.string();
+}
+
+std::string writeFile(const std::string& path, const std::string& text) {
+  std::filesystem::create_directories(std::filesystem::path(path).parent_path());
+  std::ofstream(path) << text;
+  return path;
+}
+
+std::string writeExperiment(const std::string& text) {
+  return writeFile(testDir() + "/exp.yaml", text);
+}
+
+// The three required keys, for files that test something else.
+std::string required() {
+  return "name: t\nduration_s: 5\nscenarios: [\"" + kCentralized + "\"]\n";
+}
+
+std::string errorOf(const std::string& path) {
+  try {
+    loadExperiment(path);
+  } catch (const ConfigError& e) {
+    return e.what();
+  }
+  return "(loaded without error)";
+}
+
+// Loads `text` and expects "<file>: <key_path>: ..." containing `problem` and, unless empty,
+// "(got <value>)".
+void expectError(const std::string& text, const std::string& key_path, const std::string& problem,
+                 const std::string& value) {
+  const std::string path = writeExperiment(text);
+  const std::string error = errorOf(path);
+  const std::string prefix = path + ": " + key_path + ": ";
+  EXPECT_EQ(error.rfind(prefix, 0), 0u)
+      << "expected the prefix: " << prefix << "\n  got: " << error;
+  EXPECT_NE(error.find(problem), std::string::npos)
+      << "expected: " << problem << "\n     got: " << error;
+  if (!value.empty()) {
+    EXPECT_NE(error.find("(got " + value + ")"), std::string::npos)
+        << "the value " << value << " is not named: " << error;
+  }
+}
+
+using Pairs = std::vector<std::pair<std::string, std::string>>;
+
+TEST(ExperimentFile, MatrixExpandsWithTheFirstKeySlowest) {
+  const std::string path = writeExperiment(
+      "name: loss-sweep_2\n"
+      "description: 0 to 10 % loss\n"
+      "duration_s: 20\n"
+      "repeats: 3\n"
+      "scenarios: [\"" +
+      kCentralized +
+      "\"]\n"
+      "profiles: [udp_loopback]\n"
+      "variants:\n"
+      "  damping_x2: [\"admittance.damping=[31, 31, 31, 31, 31, 31]\", \"ntsm.beta=2\"]\n"
+      "fixed:\n"
+      "  cpu_load_workers: 2\n"
+      "  variant: damping_x2\n"
+      "matrix:\n"
+      "  loss_percent: [0, 5, 10]\n"
+      "  delay_mean_s: [0, 0.25]\n");
+  const Experiment e = loadExperiment(path);
+  EXPECT_EQ(e.file, path);
+  EXPECT_EQ(e.name, "loss-sweep_2");
+  EXPECT_EQ(e.description, "0 to 10 % loss");
+  EXPECT_EQ(e.duration_s, 20.0);
+  EXPECT_EQ(e.repeats, 3);
+  EXPECT_EQ(e.scenarios, std::vector<std::string>{normal(kCentralized)});
+  EXPECT_EQ(e.profiles, std::vector<std::string>{"udp_loopback"});
+  const std::vector<std::string> overrides = {"admittance.damping=[31, 31, 31, 31, 31, 31]",
+                                              "ntsm.beta=2"};
+  ASSERT_EQ(e.variants.count("damping_x2"), 1u);
+  EXPECT_EQ(e.variants.at("damping_x2"), overrides);
+
+  ASSERT_EQ(e.cells.size(), 6u);
+  const std::vector<std::string> ids = {
+      "c001-loss_percent=0-delay_mean_s=0",  "c002-loss_percent=0-delay_mean_s=0.25",
+      "c003-loss_percent=5-delay_mean_s=0",  "c004-loss_percent=5-delay_mean_s=0.25",
+      "c005-loss_percent=10-delay_mean_s=0", "c006-loss_percent=10-delay_mean_s=0.25"};
+  const int loss[] = {0, 0, 5, 5, 10, 10};
+  const double delay[] = {0.0, 0.25, 0.0, 0.25, 0.0, 0.25};
+  for (std::size_t k = 0; k < e.cells.size(); ++k) {
+    const ExperimentCell& c = e.cells[k];
+    EXPECT_EQ(c.id, ids[k]);
+    EXPECT_EQ(c.scenario_file, normal(kCentralized));
+    EXPECT_EQ(c.profile, "udp_loopback");
+    EXPECT_EQ(c.conditions.loss_percent, loss[k]) << c.id;
+    EXPECT_EQ(c.conditions.delay_mean_s, delay[k]) << c.id;
+    EXPECT_EQ(c.conditions.cpu_load_workers, 2) << c.id;
+    EXPECT_EQ(c.conditions.variant, "damping_x2") << c.id;
+    EXPECT_EQ(c.conditions.mode, "realtime") << c.id;
+    EXPECT_EQ(c.conditions.transport, "") << c.id;
+    EXPECT_EQ(c.overrides, overrides) << c.id;
+  }
+  EXPECT_EQ(e.cells[3].varied, (Pairs{{"loss_percent", "5"}, {"delay_mean_s", "0.25"}}));
+}
+
+TEST(ExperimentFile, ScenariosAndProfilesNestOutsideTheMatrix) {
+  const Experiment e =
+      loadExperiment(writeExperiment("name: nest\nduration_s: 2.5\n"
+                                     "scenarios: [\"" +
+                                     kCentralized + "\", \"" + kDecentralized +
+                                     "\"]\n"
+                                     "profiles: [shm_best_effort, udp_loopback]\n"
+                                     "matrix:\n  transport: [shared_memory, udp_loopback]\n"));
+  ASSERT_EQ(e.cells.size(), 8u);
+  EXPECT_EQ(e.cells[0].id,
+            "c001-scenario=centralized-profile=shm_best_effort-transport=shared_memory");
+  EXPECT_EQ(e.cells[1].id,
+            "c002-scenario=centralized-profile=shm_best_effort-transport=udp_loopback");
+  EXPECT_EQ(e.cells[2].id,
+            "c003-scenario=centralized-profile=udp_loopback-transport=shared_memory");
+  EXPECT_EQ(e.cells[7].id,
+            "c008-scenario=decentralized-profile=udp_loopback-transport=udp_loopback");
+  EXPECT_EQ(e.cells[3].scenario_file, normal(kCentralized));
+  EXPECT_EQ(e.cells[4].scenario_file, normal(kDecentralized));
+  EXPECT_EQ(e.cells[4].profile, "shm_best_effort");
+  EXPECT_EQ(e.cells[5].conditions.transport, "udp_loopback");
+  EXPECT_EQ(e.cells[6].varied, (Pairs{{"scenario", "decentralized"},
+                                      {"profile", "udp_loopback"},
+                                      {"transport", "shared_memory"}}));
+}
+
+TEST(ExperimentFile, IdsKeepOnlyFolderSafeCharactersButVariedKeepsTheText) {
+  const Experiment e =
+      loadExperiment(writeExperiment(required() + "matrix:\n  deadline_ms: [\"1e+2\", 2.5]\n"));
+  ASSERT_EQ(e.cells.size(), 2u);
+  EXPECT_EQ(e.cells[0].id, "c001-deadline_ms=1e_2");
+  EXPECT_EQ(e.cells[0].varied, (Pairs{{"deadline_ms", "1e+2"}}));
+  EXPECT_EQ(e.cells[0].conditions.deadline_ms, 100.0);
+  EXPECT_EQ(e.cells[1].id, "c002-deadline_ms=2.5");
+}
+
+TEST(ExperimentFile, DefaultsGiveOneCellOnTheDefaultProfileSet) {
+  const Experiment e = loadExperiment(writeExperiment(required() + "profiles_file: \"\"\n"));
+  EXPECT_EQ(e.repeats, 1);
+  EXPECT_EQ(e.description, "");
+  EXPECT_EQ(e.profiles, std::vector<std::string>{"shm_best_effort"});
+  EXPECT_EQ(e.profiles_file, "");
+  EXPECT_TRUE(e.variants.empty());
+  ASSERT_EQ(e.cells.size(), 1u);
+  const ExperimentCell& c = e.cells[0];
+  EXPECT_EQ(c.id, "c001");
+  EXPECT_EQ(c.profile, "shm_best_effort");
+  EXPECT_TRUE(c.varied.empty());
+  EXPECT_TRUE(c.overrides.empty());
+  EXPECT_EQ(c.conditions.mode, "realtime");
+  EXPECT_EQ(c.conditions.transport, "");
+  EXPECT_EQ(c.conditions.reliability, "");
+  EXPECT_EQ(c.conditions.history_depth, 0);
+  EXPECT_EQ(c.conditions.loss_percent, 0);
+  EXPECT_EQ(c.conditions.variant, "");
+}
+
+TEST(ExperimentFile, PathsResolveFromTheFilesFolder) {
+  const std::string dir = testDir();
+  writeFile(dir + "/scenarios/s.yaml", "name: s\n");
+  writeFile(dir + "/profiles/p.xml", "<profiles/>\n");
+  const std::string path = writeFile(dir + "/experiments/exp.yaml",
+                                     "name: rel\nduration_s: 1\nscenarios: [../scenarios/s.yaml]\n"
+                                     "profiles_file: ../profiles/p.xml\n");
+  const Experiment e = loadExperiment(path);
+  EXPECT_EQ(e.scenarios, std::vector<std::string>{normal(dir + "/scenarios/s.yaml")});
+  EXPECT_EQ(e.profiles_file, normal(dir + "/profiles/p.xml"));
+  ASSERT_EQ(e.cells.size(), 1u);
+  EXPECT_EQ(e.cells[0].scenario_file, normal(dir + "/scenarios/s.yaml"));
+}
+
+TEST(ExperimentFile, LossOnAProfileSetNamedUdpAndLockstepLossAreFine) {
+  const Experiment e = loadExperiment(
+      writeExperiment(required() + "profiles: [udp_reliable]\n"
+                                   "fixed:\n  mode: lockstep\n  cpu_load_workers: 4\n"
+                                   "matrix:\n  loss_percent: [0, 20]\n"));
+  ASSERT_EQ(e.cells.size(), 2u);
+  EXPECT_EQ(e.cells[1].conditions.loss_percent, 20);
+  EXPECT_EQ(e.cells[1].conditions.mode, "lockstep");
+}
+
+TEST(ExperimentFileErrors, MissingName) {
+  expectError("duration_s: 5\nscenarios: [\"" + kCentralized + "\"]\n", "name",
+              "missing (required)", "");
+}
+
+TEST(ExperimentFileErrors, NameWithCharactersOutsideTheSet) {
+  expectError("name: Loss!\nduration_s: 5\nscenarios: [\"" + kCentralized + "\"]\n", "name",
+              "must be a name matching [a-z0-9_-]+", "Loss!");
+}
+
+TEST(ExperimentFileErrors, DurationNotPositive) {
+  expectError("name: t\nduration_s: 0\nscenarios: [\"" + kCentralized + "\"]\n", "duration_s",
+              "must be a number > 0", "0");
+  expectError("name: t\nduration_s: -2.5\nscenarios: [\"" + kCentralized + "\"]\n", "duration_s",
+              "must be a number > 0", "-2.5");
+}
+
+TEST(ExperimentFileErrors, RepeatsZero) {
+  expectError(required() + "repeats: 0\n", "repeats", "must be an integer in 1 .. 100", "0");
+}
+
+TEST(ExperimentFileErrors, MissingScenarioFileNamesTheIndexAndTheResolvedPath) {
+  const std::string resolved = normal(testDir() + "/nope.yaml");
+  expectError("name: t\nduration_s: 5\nscenarios: [\"" + kCentralized + "\", nope.yaml]\n",
+              "scenarios.1", "no such file: " + resolved, "nope.yaml");
+}
+
+TEST(ExperimentFileErrors, EmptyScenarioList) {
+  expectError("name: t\nduration_s: 5\nscenarios: []\n", "scenarios",
+              "must be a non-empty list of scenario files", "[]");
+}
+
+TEST(ExperimentFileErrors, MissingProfilesFile) {
+  const std::string resolved = normal(testDir() + "/profiles/coop.xml");
+  expectError(required() + "profiles_file: profiles/../profiles/coop.xml\n", "profiles_file",
+              "no such file: " + resolved, "profiles/../profiles/coop.xml");
+}
+
+TEST(ExperimentFileErrors, DuplicateOrBadProfileNames) {
+  expectError(required() + "profiles: [udp_loopback, reliable, udp_loopback]\n", "profiles.2",
+              "is listed twice (also profiles.0)", "udp_loopback");
+  expectError(required() + "profiles: [udp-loopback]\n", "profiles.0",
+              "must be a name matching [A-Za-z0-9_]+", "udp-loopback");
+}
+
+TEST(ExperimentFileErrors, UnknownTopLevelKey) {
+  expectError(required() + "colour: red\n", "colour", "unknown key (expected one of: name,", "");
+}
+
+TEST(ExperimentFileErrors, UnknownConditionKey) {
+  expectError(required() + "matrix:\n  los_percent: [1]\n", "matrix.los_percent",
+              "unknown condition key (known: mode, transport,", "");
+  expectError(required() + "fixed:\n  colour: red\n", "fixed.colour",
+              "unknown condition key (known: mode, transport,", "");
+}
+
+TEST(ExperimentFileErrors, MatrixValueNotAList) {
+  expectError(required() + "matrix:\n  loss_percent: 5\n", "matrix.loss_percent",
+              "must be a non-empty list of values", "5");
+}
+
+TEST(ExperimentFileErrors, MatrixEmptyList) {
+  expectError(required() + "matrix:\n  history_depth: []\n", "matrix.history_depth",
+              "must be a non-empty list of values", "[]");
+}
+
+TEST(ExperimentFileErrors, FixedValueIsAList) {
+  expectError(required() + "fixed:\n  history_depth: [1, 2]\n", "fixed.history_depth",
+              "must be one value", "[1, 2]");
+}
+
+TEST(ExperimentFileErrors, LossOutOfRange) {
+  expectError(required() + "profiles: [udp_loopback]\nmatrix:\n  loss_percent: [0, 5, 120]\n",
+              "matrix.loss_percent.2", "must be an integer in 0 .. 100", "120");
+}
+
+TEST(ExperimentFileErrors, NonIntegerHistoryDepth) {
+  expectError(required() + "fixed:\n  history_depth: 2.5\n", "fixed.history_depth",
+              "must be an integer in 1 .. 10000", "2.5");
+}
+
+TEST(ExperimentFileErrors, ValuesOutOfRangeOrNotInTheList) {
+  expectError(required() + "fixed:\n  mode: paused\n", "fixed.mode",
+              "must be one of: realtime, lockstep", "paused");
+  expectError(required() + "matrix:\n  sensor_rate_hz: [100, 200000]\n", "matrix.sensor_rate_hz.1",
+              "must be a number > 0 and <= 100000", "200000");
+  expectError(required() + "fixed:\n  delay_mean_s: 11\n", "fixed.delay_mean_s",
+              "must be a number in 0 .. 10", "11");
+  expectError(required() + "fixed:\n  cpu_load_workers: 65\n", "fixed.cpu_load_workers",
+              "must be an integer in 0 .. 64", "65");
+}
+
+TEST(ExperimentFileErrors, RepeatedMatrixValue) {
+  expectError(required() + "matrix:\n  history_depth: [1, 4, 1]\n", "matrix.history_depth.2",
+              "repeats matrix.history_depth.0", "1");
+}
+
+TEST(ExperimentFileErrors, KeyInBothFixedAndMatrix) {
+  expectError(required() +
+                  "profiles: [udp_loopback]\nfixed:\n  loss_percent: 0\n"
+                  "matrix:\n  loss_percent: [0, 5]\n",
+              "fixed.loss_percent", "is also varied under matrix.loss_percent ([0, 5])", "0");
+}
+
+TEST(ExperimentFileErrors, UnknownVariant) {
+  expectError(required() +
+                  "variants:\n  damping_x2: [\"admittance.damping=[1, 1, 1, 1, 1, 1]\"]\n"
+                  "matrix:\n  variant: [damping_x2, stiff]\n",
+              "matrix.variant.1", "is not defined under variants (defined: damping_x2)", "stiff");
+  expectError(required() + "fixed:\n  variant: stiff\n", "fixed.variant",
+              "is not defined under variants (none are defined)", "stiff");
+}
+
+TEST(ExperimentFileErrors, VariantOverrideWithoutKey) {
+  expectError(required() + "variants:\n  stiff: [\"=5\"]\n", "variants.stiff.0",
+              "must be an override \"dotted.key=value\" with a non-empty key", "=5");
+  expectError(required() + "variants:\n  Stiff: []\n", "variants.Stiff",
+              "a variant name must match [a-z0-9_-]+", "Stiff");
+}
+
+TEST(ExperimentFileErrors, AmplitudeAboveTheCellsMean) {
+  expectError(required() + "matrix:\n  delay_mean_s: [0.1]\n  delay_amplitude_s: [0.05, 0.2]\n",
+              "matrix.delay_amplitude_s.1",
+              "must not exceed delay_mean_s (0.1) in cell c002 (delay_mean_s=0.1, "
+              "delay_amplitude_s=0.2)",
+              "0.2");
+  expectError(required() + "fixed:\n  delay_amplitude_s: 0.01\n", "fixed.delay_amplitude_s",
+              "must not exceed delay_mean_s (0, the default) in cell c001", "0.01");
+}
+
+TEST(ExperimentFileErrors, LossWithoutUdp) {
+  expectError(required() + "matrix:\n  loss_percent: [0, 5]\n", "matrix.loss_percent.1",
+              "the cell has the profile set's transport and profile set shm_best_effort in cell "
+              "c002 (loss_percent=5)",
+              "5");
+  // A UDP profile set does not help when the cell names another transport.
+  expectError(required() +
+                  "profiles: [udp_loopback]\nfixed:\n  transport: shared_memory\n"
+                  "  loss_percent: 10\n",
+              "fixed.loss_percent", "the cell has transport shared_memory", "10");
+}
+
+TEST(ExperimentFileErrors, LockstepWithDelayOrSensorRate) {
+  expectError(required() + "fixed:\n  mode: lockstep\nmatrix:\n  delay_mean_s: [0, 0.1]\n",
+              "matrix.delay_mean_s.1",
+              "applies to realtime cells only, and mode is lockstep in cell c002 "
+              "(delay_mean_s=0.1)",
+              "0.1");
+  expectError(required() + "fixed:\n  sensor_rate_hz: 100\nmatrix:\n  mode: [realtime, lockstep]\n",
+              "fixed.sensor_rate_hz",
+              "applies to realtime cells only, and mode is lockstep in cell c002 (mode=lockstep)",
+              "100");
+}
+
+}  // namespace
+}  // namespace coop::runtime
