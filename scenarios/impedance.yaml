@@ -106,6 +106,14 @@ realtime:                       # `coop launch --mode realtime` only (README, Re
                                 # 0.9 periods of its publication, older ones held (0.8 left
                                 # 0.6-1.5 % of them out; README, Real time under load)
   stale_periods: 3              # an input older than 3 periods triggers the safe action
+  sensor_rate_hz: 1000          # the simulator's state and external wrench publications; a whole
+                                # fraction of the control rate (experiments go down to 100); the
+                                # agents still run at the control rate on the newest sample
+  injected_delay:               # extra delay on the inter-agent channels, applied by the receiver
+    mean_s: 0.0                 # in wall time (experiments/delay_margin.yaml); 0: none. Same
+    amplitude_s: 0.0            # form as communication_delay, which it adds to
+    period_range_s: [1.0, 3.0]
+    seed: 20240602
   simulator_priority: 80        # SCHED_FIFO; the simulator sets the pace
   agent_priority: 70
   recorder_priority: 20         # below the control path, above normal-priority work

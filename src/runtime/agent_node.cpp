@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <thread>
 
 #include "coop/runtime/handshake.hpp"
@@ -60,6 +61,17 @@ AgentNode::AgentNode(const Scenario& s, const Options& o, std::size_t agent)
         me_ + ": reference of agent " + std::to_string(side_.neighbours()[c] + 1));
   }
   newest_.assign(neighbours_.size(), -1);
+  const DelaySpec& extra = s.realtime.injected_delay;
+  if (o.mode == Mode::kRealTime && extra.mean_s > 0.0) {
+    // Room for every sample in flight at the longest delay, and a margin for bursts.
+    const auto capacity = static_cast<std::size_t>(
+        std::ceil(1.5 * (extra.mean_s + extra.amplitude_s) * s.control_rate_hz) + 16.0);
+    for (std::size_t j : side_.neighbours()) {
+      injected_.emplace_back(extra, j * n_ + agent, capacity);
+    }
+    released_.assign(neighbours_.size(), -1);
+  }
+  origin_s_ = dds::monotonicSeconds();
   scheduling_.participantReady();
 }
 
@@ -222,16 +234,35 @@ void AgentNode::drainSideInputs() noexcept {
     }
   }
   NeighbourSample sample;
+  const double now_s = dds::monotonicSeconds() - origin_s_;
   for (std::size_t c = 0; c < neighbours_.size(); ++c) {
     while (neighbours_[c].take(neighbour_msg_) == dds::TakeStatus::kTaken) {
       if (codec::decodeReference(neighbour_msg_, sample) != codec::Decoded::kOk) {
         ++rejected_;
         continue;
       }
-      side_.receive(side_.neighbours()[c],
-                    stepTime(s_, static_cast<std::size_t>(neighbour_msg_.header().sequence())),
-                    sample);
+      const auto step = static_cast<std::int64_t>(neighbour_msg_.header().sequence());
+      if (injected_.empty()) {
+        side_.receive(side_.neighbours()[c], stepTime(s_, static_cast<std::size_t>(step)), sample);
+      } else {
+        injected_overflow_ += injected_[c].send(now_s, {sample, step}) ? 0 : 1;
+      }
     }
+    releaseInjected(c, now_s);
+  }
+}
+
+// The newest neighbour sample whose injected delay has passed, once (the controller uses the
+// newest sample that has arrived, as with communication_delay).
+void AgentNode::releaseInjected(std::size_t c, double now_s) noexcept {
+  if (injected_.empty()) {
+    return;
+  }
+  const HeldReference* arrived = injected_[c].receive(now_s);
+  if (arrived != nullptr && arrived->step > released_[c]) {
+    released_[c] = arrived->step;
+    side_.receive(side_.neighbours()[c], stepTime(s_, static_cast<std::size_t>(arrived->step)),
+                  arrived->sample);
   }
 }
 
@@ -265,10 +296,36 @@ bool AgentNode::awaitState(std::uint64_t k, double until_s) noexcept {
   }
 }
 
+// A sensor rate below the control rate: the simulator publishes every `stride` steps, and
+// every step is computed from the newest sample held, until it is stale_periods sensor periods
+// old; then the safe action.
+void AgentNode::heldSamplePeriod(std::uint64_t k, double wait_until_s) noexcept {
+  const auto stride = static_cast<std::uint64_t>(s_.realtime.sensor_period_steps);
+  const std::uint64_t due = k - k % stride;  // the step of the newest sample published by now
+  awaitState(due, k == due ? wait_until_s : 0.0);
+  drainSideInputs();
+  const auto k_signed = static_cast<std::int64_t>(k);
+  if (newest_state_ >= 0 &&
+      k_signed - newest_state_ <= static_cast<std::int64_t>(stride) * s_.realtime.stale_periods) {
+    stepAndPublish(k, measurement_);
+    handled_ = k_signed;
+    answered_in_period_ += newest_state_ >= static_cast<std::int64_t>(due) ? 1 : 0;
+    late_states_ += newest_state_ < static_cast<std::int64_t>(due) ? 1 : 0;
+  } else if (handled_ >= 0) {
+    ++safe_periods_;
+    publish(k, measurement_, side_.safeAction(measurement_, record_), AgentStepStatus::kStale);
+  }
+}
+
 // Period k: the state of step k is computed in step k; with no fresh state for stale_periods
 // periods the arm gets gravity compensation (the safe action), which is counted.
 void AgentNode::realTimePeriod(std::uint64_t k, double wait_until_s) noexcept {
   const double woke = dds::monotonicSeconds();
+  if (s_.realtime.sensor_period_steps > 1) {
+    heldSamplePeriod(k, wait_until_s);
+    recordPeriod(woke);
+    return;
+  }
   const bool fresh = awaitState(k, wait_until_s);
   drainSideInputs();  // published before the state: in by now
   if (fresh && newest_state_ > handled_) {
@@ -283,7 +340,11 @@ void AgentNode::realTimePeriod(std::uint64_t k, double wait_until_s) noexcept {
     ++safe_periods_;
     publish(k, measurement_, side_.safeAction(measurement_, record_), AgentStepStatus::kStale);
   }
-  const double busy = dds::monotonicSeconds() - woke;
+  recordPeriod(woke);
+}
+
+void AgentNode::recordPeriod(double woke_s) noexcept {
+  const double busy = dds::monotonicSeconds() - woke_s;
   compute_.add(1e6 * busy);
   overruns_ += busy > s_.controlPeriod() ? 1 : 0;
 }
@@ -323,6 +384,7 @@ nlohmann::json AgentNode::runRealTime() {
                        {"answered_in_period", answered_in_period_},
                        {"late_states", late_states_},
                        {"samples_rejected", rejected_},
+                       {"injected_delay_overflow", injected_overflow_},
                        {"state_deadline_missed", state_.deadlineMissed()}};
   stats.update(scheduling_.report());
   return stats;

@@ -102,7 +102,10 @@ void SimulatorNode::beginStep(std::size_t k) noexcept {
     codec::encodeObject(plant_.desiredObject(), msg::OBJECT_DESIRED, object_msg_);
     desired_.write(object_msg_);
   }
-  for (std::size_t i = 0; i < n_; ++i) {
+  // The sensor topics at the scenario's sensor rate in real time; lockstep needs every step.
+  const bool sense = o_.mode == Mode::kLockstep ||
+                     k % static_cast<std::size_t>(s_.realtime.sensor_period_steps) == 0;
+  for (std::size_t i = 0; i < n_ && sense; ++i) {
     codec::stamp(wrench_msg_.header(), i, k, t, msg::FRAME_WORLD);
     codec::encodeWrench(plant_.externalWrench(i), wrench_msg_);
     wrench_[i].write(wrench_msg_);

@@ -152,6 +152,24 @@ TEST(Scenario, RefusesRealTimeTimingThatCannotWork) {
               "realtime.agent_cpus: expected CPU numbers 0 .. 1023, found 1.5");
 }
 
+TEST(Scenario, SensorRateMustDivideTheControlRateAndTheInjectedDelayBeValid) {
+  expectError("sensor.yaml", "  sensor_rate_hz: 1000", "  sensor_rate_hz: 300",
+              "realtime.sensor_rate_hz: must divide the control rate 1000 Hz by a whole number, "
+              "found 300");
+  expectError("sensor_fast.yaml", "  sensor_rate_hz: 1000", "  sensor_rate_hz: 2000",
+              "realtime.sensor_rate_hz: must divide the control rate");
+  expectError("injected.yaml", "    amplitude_s: 0.0            #", "    amplitude_s: 0.5 #",
+              "realtime.injected_delay.amplitude_s: exceeds mean_s");
+  const Scenario s =
+      loadScenario(scenarioPath("centralized.yaml"),
+                   {"realtime.sensor_rate_hz=250", "realtime.injected_delay.mean_s=0.3"});
+  EXPECT_EQ(s.realtime.sensor_period_steps, 4);
+  EXPECT_DOUBLE_EQ(s.realtime.injected_delay.mean_s, 0.3);
+  const YAML::Node written = YAML::Load(effectiveScenarioYaml(s));
+  EXPECT_EQ(written["realtime"]["sensor_rate_hz"].as<double>(), 250.0);
+  EXPECT_EQ(written["realtime"]["injected_delay"]["mean_s"].as<double>(), 0.3);
+}
+
 TEST(Scenario, RefusesAMissingFileAndAMissingArmFile) {
   try {
     loadScenario("/nonexistent/case.yaml");

@@ -14,6 +14,7 @@
 #include <functional>
 #include <limits>
 #include <memory>
+#include <set>
 #include <thread>
 
 #include "../middleware/loopback_support.hpp"
@@ -177,6 +178,43 @@ TEST_P(FakePeers, RealTimeRefusesABadStateThenFallsBackToItsSafeActionAndEndsOnT
   EXPECT_GT(stats_["safe_action_periods"].get<int>(), 0);
   EXPECT_TRUE(stale_seen) << "no safe action on the wire after the states stopped";
   EXPECT_FALSE(answered_the_bad_step) << "a command was computed from the non-finite state";
+}
+
+// A sensor rate of a quarter of the control rate: states for every fourth step only, and the
+// agent still answers every step from the newest state it holds, without its safe action.
+TEST_P(FakePeers, RealTimeAtALowerSensorRateAnswersEveryStepFromTheHeldState) {
+  const Scenario& s = scenario({"timing.duration_s=0.04", "realtime.sensor_rate_hz=250"});
+  const Options o = options(Mode::kRealTime);
+  test::FakeSimulator sim(s, o, 0);
+  startAgent(s, o);
+  ASSERT_TRUE(sim.waitReady()) << "agent 1 never ready";
+  std::set<std::uint64_t> answered_between;  // steps without a state of their own
+  auto inspect = [&] {
+    codec::Command c;
+    while (sim.takeCommand(c, 0.0)) {
+      if (c.status == AgentStepStatus::kOk && c.for_step % 4 != 0) {
+        answered_between.insert(c.for_step);
+      }
+    }
+  };
+  const auto first = std::chrono::steady_clock::now();
+  for (std::uint64_t k = 0; k < 40; k += 4) {
+    std::this_thread::sleep_until(first + std::chrono::milliseconds(k));
+    sim.sendStep(k);
+    while (std::chrono::steady_clock::now() < first + std::chrono::milliseconds(k + 4)) {
+      inspect();
+      std::this_thread::sleep_for(std::chrono::microseconds(200));
+    }
+  }
+  while (!finished_) {
+    inspect();
+    std::this_thread::sleep_for(std::chrono::microseconds(200));
+  }
+  join();
+  ASSERT_TRUE(error_.empty()) << error_;
+  EXPECT_EQ(stats_["safe_action_periods"].get<int>(), 0);
+  // A command reader of depth one may miss a few; most of the 30 steps between are seen.
+  EXPECT_GE(answered_between.size(), 10u);
 }
 
 TEST_P(FakePeers, RealTimeSimulatorHoldsThenReplacesASilentAgentsCommand) {

@@ -13,6 +13,7 @@
 #include "coop/core/model/phantom_omni.hpp"
 #include "coop/core/run/loop_sides.hpp"
 #include "coop/core/scenario/scenario.hpp"
+#include "coop/core/sim/delay_line.hpp"
 #include "coop/middleware/participant.hpp"
 #include "coop/middleware/timing.hpp"
 #include "coop/msg/agentPubSubTypes.h"
@@ -52,8 +53,11 @@ class AgentNode {
 
   // Real time.
   void drainSideInputs() noexcept;
+  void releaseInjected(std::size_t channel, double now_s) noexcept;
   bool awaitState(std::uint64_t k, double until_s) noexcept;
   void realTimePeriod(std::uint64_t k, double wait_until_s) noexcept;
+  void heldSamplePeriod(std::uint64_t k, double wait_until_s) noexcept;
+  void recordPeriod(double woke_s) noexcept;
   nlohmann::json runRealTime();
 
   const Scenario& s_;
@@ -112,6 +116,15 @@ class AgentNode {
   std::uint64_t safe_periods_ = 0;
   std::uint64_t answered_in_period_ = 0;  // periods whose own state was computed in time
   std::uint64_t late_states_ = 0;         // states that came after the period's wait
+  // realtime.injected_delay: each neighbour's samples held for their wall-clock delay.
+  struct HeldReference {
+    NeighbourSample sample;
+    std::int64_t step = -1;
+  };
+  std::vector<DelayLine<HeldReference>> injected_;  // per neighbour; empty without a delay
+  std::vector<std::int64_t> released_;              // the newest step passed on, per neighbour
+  std::uint64_t injected_overflow_ = 0;             // samples refused by a full line
+  double origin_s_ = 0.0;                           // the delays' time origin [s, monotonic]
 };
 
 }  // namespace coop::runtime

@@ -155,30 +155,37 @@ void loadForces(const YamlNode& root, Scenario& s) {
   inSection(f, "pulses", [&] { ForceProfile check(s.pulses); });
 }
 
-void loadDelay(const YamlNode& root, Scenario& s) {
-  const YamlNode d = root.child("communication_delay");
-  d.allowOnly({"enabled", "mean_s", "amplitude_s", "period_range_s", "seed"});
-  s.delay_enabled = d.boolean("enabled");
-  s.delay.mean_s = d.nonNegative("mean_s");
-  s.delay.amplitude_s = d.nonNegative("amplitude_s");
+// mean_s, amplitude_s, period_range_s and seed of a delay block.
+DelaySpec delaySpec(const YamlNode& d) {
+  DelaySpec spec;
+  spec.mean_s = d.nonNegative("mean_s");
+  spec.amplitude_s = d.nonNegative("amplitude_s");
   const std::vector<double> period = d.numbers("period_range_s");
   if (period.size() != 2 || !(period[0] > 0.0) || !(period[0] <= period[1])) {
     d.fail("period_range_s", "expected [min, max] with 0 < min <= max");
   }
-  s.delay.min_period_s = period[0];
-  s.delay.max_period_s = period[1];
+  spec.min_period_s = period[0];
+  spec.max_period_s = period[1];
   const int seed = d.integer("seed");
   if (seed < 0) {
     d.fail("seed", "must not be negative");
   }
-  s.delay.seed = static_cast<std::uint64_t>(seed);
-  if (s.delay.amplitude_s > s.delay.mean_s) {
+  spec.seed = static_cast<std::uint64_t>(seed);
+  if (spec.amplitude_s > spec.mean_s) {
     d.fail("amplitude_s", "exceeds mean_s: the delay would become negative");
   }
   // Samples keep their order only while the delay changes slower than time itself.
-  if (2 * M_PI * s.delay.amplitude_s / s.delay.min_period_s >= 1.0) {
+  if (2 * M_PI * spec.amplitude_s / spec.min_period_s >= 1.0) {
     d.fail("amplitude_s", "varies too fast for period_range_s (2 pi amplitude / min period >= 1)");
   }
+  return spec;
+}
+
+void loadDelay(const YamlNode& root, Scenario& s) {
+  const YamlNode d = root.child("communication_delay");
+  d.allowOnly({"enabled", "mean_s", "amplitude_s", "period_range_s", "seed"});
+  s.delay_enabled = d.boolean("enabled");
+  s.delay = delaySpec(d);
 }
 
 void checkWorkspace(const YamlNode& root, const Scenario& s) {
@@ -249,11 +256,24 @@ void loadRealTimePriorities(const YamlNode& r, Scenario::RealTime& rt) {
                                                 : Scenario::RealTime::ThreadPriority::kSetAfter;
 }
 
+// The sensor topics (state, external wrench) at the control rate or an integer fraction of it.
+void loadSensorRate(const YamlNode& r, Scenario& s) {
+  const double rate = r.positive("sensor_rate_hz");
+  const double ratio = s.control_rate_hz / rate;
+  if (rate > s.control_rate_hz || std::abs(ratio - std::round(ratio)) > 1e-9 * ratio) {
+    std::ostringstream why;
+    why << "must divide the control rate " << s.control_rate_hz << " Hz by a whole number, found "
+        << rate;
+    r.fail("sensor_rate_hz", why.str());
+  }
+  s.realtime.sensor_period_steps = static_cast<int>(std::lround(ratio));
+}
+
 void loadRealTime(const YamlNode& root, Scenario& s) {
   const YamlNode r = root.child("realtime");
-  r.allowOnly({"agent_phase", "answer_window", "stale_periods", "simulator_priority",
-               "agent_priority", "recorder_priority", "participant_threads", "simulator_cpus",
-               "agent_cpus", "recorder_cpus"});
+  r.allowOnly({"agent_phase", "answer_window", "stale_periods", "sensor_rate_hz", "injected_delay",
+               "simulator_priority", "agent_priority", "recorder_priority", "participant_threads",
+               "simulator_cpus", "agent_cpus", "recorder_cpus"});
   Scenario::RealTime& rt = s.realtime;
   rt.agent_phase = r.nonNegative("agent_phase");
   rt.answer_window = r.positive("answer_window");
@@ -270,6 +290,10 @@ void loadRealTime(const YamlNode& root, Scenario& s) {
   if (rt.stale_periods < 1) {
     r.fail("stale_periods", "must be at least 1, found " + std::to_string(rt.stale_periods));
   }
+  loadSensorRate(r, s);
+  const YamlNode delay = r.child("injected_delay");
+  delay.allowOnly({"mean_s", "amplitude_s", "period_range_s", "seed"});
+  rt.injected_delay = delaySpec(delay);
   loadRealTimePriorities(r, rt);
   rt.simulator_cpus = cpuList(r, "simulator_cpus");
   rt.agent_cpus = cpuList(r, "agent_cpus");
@@ -406,6 +430,14 @@ void emitVec(YAML::Emitter& out, const char* key, const Eigen::VectorXd& v) {
   out << YAML::EndSeq;
 }
 
+void emitDelaySpec(YAML::Emitter& out, const DelaySpec& d) {
+  out << YAML::Key << "mean_s" << YAML::Value << d.mean_s;
+  out << YAML::Key << "amplitude_s" << YAML::Value << d.amplitude_s;
+  out << YAML::Key << "period_range_s" << YAML::Value << YAML::Flow << YAML::BeginSeq
+      << d.min_period_s << d.max_period_s << YAML::EndSeq;
+  out << YAML::Key << "seed" << YAML::Value << d.seed;
+}
+
 }  // namespace
 
 std::string effectiveScenarioYaml(const Scenario& s) {
@@ -527,16 +559,17 @@ std::string effectiveScenarioYaml(const Scenario& s) {
   out << YAML::EndSeq << YAML::EndMap;
   out << YAML::Key << "communication_delay" << YAML::Value << YAML::BeginMap;
   out << YAML::Key << "enabled" << YAML::Value << s.delay_enabled;
-  out << YAML::Key << "mean_s" << YAML::Value << s.delay.mean_s;
-  out << YAML::Key << "amplitude_s" << YAML::Value << s.delay.amplitude_s;
-  out << YAML::Key << "period_range_s" << YAML::Value << YAML::Flow << YAML::BeginSeq
-      << s.delay.min_period_s << s.delay.max_period_s << YAML::EndSeq;
-  out << YAML::Key << "seed" << YAML::Value << s.delay.seed << YAML::EndMap;
+  emitDelaySpec(out, s.delay);
+  out << YAML::EndMap;
   const Scenario::RealTime& rt = s.realtime;
   out << YAML::Key << "realtime" << YAML::Value << YAML::BeginMap;
   out << YAML::Key << "agent_phase" << YAML::Value << rt.agent_phase;
   out << YAML::Key << "answer_window" << YAML::Value << rt.answer_window;
   out << YAML::Key << "stale_periods" << YAML::Value << rt.stale_periods;
+  out << YAML::Key << "sensor_rate_hz" << YAML::Value << s.control_rate_hz / rt.sensor_period_steps;
+  out << YAML::Key << "injected_delay" << YAML::Value << YAML::BeginMap;
+  emitDelaySpec(out, rt.injected_delay);
+  out << YAML::EndMap;
   out << YAML::Key << "simulator_priority" << YAML::Value << rt.simulator_priority;
   out << YAML::Key << "agent_priority" << YAML::Value << rt.agent_priority;
   out << YAML::Key << "recorder_priority" << YAML::Value << rt.recorder_priority;

@@ -73,6 +73,12 @@ struct Scenario {
     double agent_phase = 0.0;    // agents wake this long after the simulator's period starts
     double answer_window = 0.0;  // the simulator takes commands this long after publishing
     int stale_periods = 0;       // inputs older than this trigger the safe action
+    /// The simulator publishes the sensor topics (state, external wrench) every this many
+    /// control steps (from sensor_rate_hz); the agents still run every step on the newest.
+    int sensor_period_steps = 1;
+    /// Extra delay on the inter-agent channels, added on the receiving side in wall time (on
+    /// top of any communication_delay); mean 0: none.
+    DelaySpec injected_delay;
     int simulator_priority = 0;  // SCHED_FIFO, when allowed
     int agent_priority = 0;
     int recorder_priority = 0;  // below the control path: the recorder only watches
