@@ -6,3 +6,9 @@ add_subdirectory(docker)
 if(COOP_BUILD_BENCHMARKS)
   add_subdirectory(bench)
 endif()
+
+# The experiment report script (scripts/experiment_report.py) on synthetic run folders.
+add_test(NAME experiment_report_script
+         COMMAND /usr/bin/python3 -m unittest discover -s ${PROJECT_SOURCE_DIR}/tests/scripts -t
+                 ${PROJECT_SOURCE_DIR}/tests/scripts)
+set_tests_properties(experiment_report_script PROPERTIES LABELS scripts)

@@ -43,7 +43,8 @@ AgentNode::AgentNode(const Scenario& s, const Options& o, std::size_t agent)
       state_inbox_(state_, codec::decodeState, me_ + ": state"),
       wrench_inbox_(wrench_, codec::decodeWrench, me_ + ": external wrench", Wrench::Zero()),
       jitter_(total_),
-      compute_(total_) {
+      compute_(total_),
+      injected_hold_(total_) {
   for (std::size_t j = 0; j < n_; ++j) {
     hearers_ += graph_.adjacency(j, agent) > 0.0 ? 1 : 0;
   }
@@ -245,7 +246,7 @@ void AgentNode::drainSideInputs() noexcept {
       if (injected_.empty()) {
         side_.receive(side_.neighbours()[c], stepTime(s_, static_cast<std::size_t>(step)), sample);
       } else {
-        injected_overflow_ += injected_[c].send(now_s, {sample, step}) ? 0 : 1;
+        injected_overflow_ += injected_[c].send(now_s, {sample, step, now_s}) ? 0 : 1;
       }
     }
     releaseInjected(c, now_s);
@@ -261,6 +262,7 @@ void AgentNode::releaseInjected(std::size_t c, double now_s) noexcept {
   const HeldReference* arrived = injected_[c].receive(now_s);
   if (arrived != nullptr && arrived->step > released_[c]) {
     released_[c] = arrived->step;
+    injected_hold_.add(1e3 * (now_s - arrived->received_s));
     side_.receive(side_.neighbours()[c], stepTime(s_, static_cast<std::size_t>(arrived->step)),
                   arrived->sample);
   }
@@ -385,6 +387,7 @@ nlohmann::json AgentNode::runRealTime() {
                        {"late_states", late_states_},
                        {"samples_rejected", rejected_},
                        {"injected_delay_overflow", injected_overflow_},
+                       {"injected_delay_held_ms", injected_hold_.summary()},
                        {"state_deadline_missed", state_.deadlineMissed()}};
   stats.update(scheduling_.report());
   return stats;

@@ -243,6 +243,31 @@ INSTANTIATE_TEST_SUITE_P(Profiles, RealTimeEnd,
                          ::testing::Values("shm_best_effort", "udp_loopback"),
                          [](const auto& param) { return std::string(param.param); });
 
+// realtime.injected_delay: the agents that hear a neighbour hold its samples for the delay in
+// wall time; agent 1 of the chain hears nobody. The scenario's own simulated delay is off.
+TEST(InjectedDelay, NeighbourSamplesAreHeldForTheDelayOnTheWallClock) {
+  const std::string prefix = dds::test::testTopic();
+  const std::string out = std::string(COOP_TEST_TMP_DIR) + "/" + prefix;
+  const Outcome o =
+      launch({std::string(COOP_SOURCE_DIR) + "/scenarios/decentralized.yaml", "--mode", "realtime",
+              "--set", "timing.duration_s=1.5", "--set", "communication_delay.enabled=false",
+              "--set", "realtime.injected_delay.mean_s=0.2", "--out", out, "--domain",
+              std::to_string(dds::test::testDomain()), "--topic-prefix", prefix});
+  ASSERT_EQ(o.exit_code, 0) << o.output;
+  std::ifstream in(out + "/summary.json");
+  const nlohmann::json agents = nlohmann::json::parse(in)["runtime"]["agents"];
+  ASSERT_EQ(agents.size(), 3u);
+  EXPECT_EQ(agents[0]["injected_delay_held_ms"]["count"].get<int>(), 0) << "agent 1 hears nobody";
+  for (int i : {1, 2}) {
+    const nlohmann::json& held = agents[i]["injected_delay_held_ms"];
+    // About 1.3 s of samples pass the 0.2 s line (two due in one period count once, the
+    // newest); each is held 200 ms, give or take a period.
+    EXPECT_GT(held["count"].get<int>(), 600) << held.dump();
+    EXPECT_NEAR(held["p50"].get<double>(), 200.0, 1.5) << held.dump();
+    EXPECT_EQ(agents[i]["injected_delay_overflow"].get<int>(), 0);
+  }
+}
+
 TEST(Launcher, RunsEveryParticipantAsAProcessAndLeavesNoSegments) {
   const std::set<std::string> before = segments();
   const std::string out = std::string(COOP_TEST_TMP_DIR) + "/" + dds::test::testTopic();

@@ -120,10 +120,12 @@ class AgentNode {
   struct HeldReference {
     NeighbourSample sample;
     std::int64_t step = -1;
+    double received_s = 0.0;  // taken from the reader [s since origin_s_]
   };
   std::vector<DelayLine<HeldReference>> injected_;  // per neighbour; empty without a delay
   std::vector<std::int64_t> released_;              // the newest step passed on, per neighbour
   std::uint64_t injected_overflow_ = 0;             // samples refused by a full line
+  dds::SampleStats injected_hold_;                  // how long each was held [ms]
   double origin_s_ = 0.0;                           // the delays' time origin [s, monotonic]
 };
 
