@@ -187,6 +187,14 @@ def is_folder_name(name):
     return isinstance(name, str) and name not in ("", ".", "..") and "/" not in name
 
 
+def baseline_name_of(cell):
+    """The folder under baselines/ of the cell's lockstep reference (its scenario and variant)."""
+    name = cell.get("baseline")
+    if isinstance(name, str) and name and "/" not in name and name not in (".", ".."):
+        return name
+    return scenario_name_of(cell)
+
+
 def scenario_name_of(cell):
     name = cell.get("scenario_name")
     if isinstance(name, str) and name:
@@ -951,10 +959,10 @@ def build_report(results_dir):
     repeats = experiment.get("repeats", 1)
     baselines = {}
     for cell in experiment["cells"]:
-        name = scenario_name_of(cell)
+        name = baseline_name_of(cell)
         if name not in baselines:
             baselines[name] = Baseline(results_dir, name)
-    cells = [evaluate_cell(results_dir, cell, repeats, baselines[scenario_name_of(cell)])
+    cells = [evaluate_cell(results_dir, cell, repeats, baselines[baseline_name_of(cell)])
              for cell in experiment["cells"]]
     header = {key: experiment.get(key) for key in ("name", "description", "file", "duration_s")}
     header.update(repeats=repeats, results_dir=os.path.abspath(results_dir))

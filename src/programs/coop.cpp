@@ -1,5 +1,7 @@
 // coop: the project's command line. `coop run` runs scenarios in one process and writes a run
-// folder per scenario. Wiring only: the work is in the core room.
+// folder per scenario; `coop launch` runs one over Fast DDS; `coop experiment` runs an
+// experiment file's cells as launches and `coop report` redraws its report. Wiring only: the
+// work is in the core and runtime rooms.
 
 #include <signal.h>
 #include <sys/wait.h>
@@ -20,6 +22,8 @@
 #include "coop/core/scenario/scenario.hpp"
 #include "coop/core/scenario/yaml_reader.hpp"
 #include "coop/middleware/shared_memory.hpp"
+#include "coop/runtime/experiment.hpp"
+#include "coop/runtime/experiment_file.hpp"
 #include "coop/runtime/launcher.hpp"
 #include "coop/runtime/runtime.hpp"
 #include "node_cli.hpp"
@@ -149,6 +153,48 @@ struct LaunchArgs {
   bool figures = false;
 };
 
+struct ExperimentArgs {
+  std::string file;
+  coop::runtime::ExperimentRunOptions options;
+};
+
+const char* const kReportScript = COOP_SOURCE_DIR "/scripts/experiment_report.py";
+
+CLI::App* addExperimentCommand(CLI::App& app, ExperimentArgs& a) {
+  CLI::App* cmd = app.add_subcommand(
+      "experiment",
+      "Run an experiment file (see experiments/): a lockstep baseline per scenario, then every "
+      "cell of its matrix `repeats` times as a `coop launch`, one run folder each, then the "
+      "report (scripts/experiment_report.py: report.md, report.json, plots). Runs already done "
+      "are skipped, so rerunning the same command after Ctrl-C or a failure resumes it.");
+  cmd->add_option("file", a.file, "Experiment YAML file")->required()->check(CLI::ExistingFile);
+  cmd->add_option("--out", a.options.out_dir,
+                  "Results folder (default results/experiments/<name>): experiment.json, "
+                  "baselines/<scenario>/, cells/<cell id>/rep<r>/, report.md");
+  cmd->add_option("--domain", a.options.domain,
+                  "DDS domain id of every launch (another one keeps a concurrent experiment or "
+                  "test apart)")
+      ->check(CLI::Range(0, 232));
+  cmd->add_flag("--fresh", a.options.fresh,
+                "Delete the folder's earlier runs, baselines and report first, and run everything");
+  cmd->add_flag("--dry-run", a.options.dry_run,
+                "Check every cell, print the command of each run (marking those done already) and "
+                "exit without running or writing anything");
+  cmd->add_flag("--quiet", a.options.quiet,
+                "No progress lines (failures and the report's path are still printed)");
+  cmd->add_flag("--no-report", a.options.no_report,
+                "Do not write the report at the end (`coop report FOLDER` writes it later)");
+  return cmd;
+}
+
+int runExperimentFile(ExperimentArgs& a) {
+  const coop::runtime::Experiment experiment = coop::runtime::loadExperiment(a.file);
+  a.options.report_script = kReportScript;
+  a.options.default_profiles_file = coop::runtime::defaultProfilesFile();
+  a.options.stop = &coop::runtime::stopFlag();
+  return coop::runtime::runExperiment(experiment, a.options);
+}
+
 CLI::App* addRunCommand(CLI::App& app, RunArgs& a) {
   CLI::App* cmd = app.add_subcommand(
       "run",
@@ -231,9 +277,19 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   RunArgs run;
   LaunchArgs launch_args;
+  ExperimentArgs experiment;
+  std::string report_folder;
   std::vector<std::string> summary_folders;
   addRunCommand(app, run);
   CLI::App* launch_cmd = addLaunchCommand(app, launch_args);
+  CLI::App* experiment_cmd = addExperimentCommand(app, experiment);
+  CLI::App* report_cmd = app.add_subcommand(
+      "report",
+      "Redraw the report of a `coop experiment` results folder (report.md, report.json, plots) "
+      "from the runs it holds, without running anything.");
+  report_cmd->add_option("folder", report_folder, "Results folder (holds experiment.json)")
+      ->required()
+      ->check(CLI::ExistingDirectory);
   CLI::App* summary_cmd = app.add_subcommand(
       "summary",
       "Print the comparison table of finished run folders (of `coop run` or `coop launch`) from "
@@ -246,6 +302,19 @@ int main(int argc, char** argv) {
 
   if (summary_cmd->parsed()) {
     return coop::runtime::reportErrors("coop", [&] { printSummaries(summary_folders); });
+  }
+  if (report_cmd->parsed()) {
+    return coop::runtime::reportErrors("coop", [&] {
+      std::printf("report: %s\n",
+                  coop::runtime::writeExperimentReport(report_folder, kReportScript).c_str());
+    });
+  }
+  if (experiment_cmd->parsed()) {
+    coop::runtime::installStopHandlers();
+    int rc = 0;
+    const int error =
+        coop::runtime::reportErrors("coop", [&] { rc = runExperimentFile(experiment); });
+    return error != 0 ? error : rc;
   }
   if (launch_cmd->parsed()) {
     coop::runtime::installStopHandlers();

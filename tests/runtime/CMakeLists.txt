@@ -33,3 +33,9 @@ coop_runtime_test(test_runtime_processes)
 add_dependencies(test_runtime_processes coop coop_simulator coop_agent coop_recorder)
 gtest_discover_tests(test_runtime_processes PROPERTIES LABELS slow RUN_SERIAL TRUE
                                                        DISCOVERY_TIMEOUT 30)
+
+# `coop experiment` end to end: real-time launches as child processes, one test at a time.
+coop_runtime_test(test_experiment_run)
+add_dependencies(test_experiment_run coop coop_simulator coop_agent coop_recorder)
+gtest_discover_tests(test_experiment_run PROPERTIES LABELS slow RUN_SERIAL TRUE
+                                                    DISCOVERY_TIMEOUT 30)
