@@ -1,5 +1,6 @@
-# Samples lost on the network: Fast DDS's test UDPv4 transport drops the given share of the
-# data messages every participant sends, on the centralized case over UDP loopback, best effort.
+# Samples lost on the network: Fast DDS's test UDPv4 transport drops each data message every
+# participant sends with the given probability, on the centralized case over UDP loopback, best
+# effort (the 0 % cell runs over the same test transport).
 # The controllers hold their newest sample; the simulator holds a missing command for a step.
 #   coop experiment experiments/loss.yaml            (about 7 minutes)
 name: loss

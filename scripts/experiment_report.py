@@ -357,10 +357,16 @@ def middleware_metrics(middleware):
         metrics[f"topic.{kind}.count"] = number(dig(topic, "one_way_us", "count"))
         for key in ("latency_budget_us", "budget_violations", "samples_lost", "deadline_missed"):
             metrics[f"topic.{kind}.{key}"] = number(dig(topic, key))
+    # Totals over the control topics only: the handshake's (ready, progress) are not the loop.
+    control = [kind for kind in topics if kind not in ("ready", "progress")]
     for key in ("budget_violations", "samples_lost", "deadline_missed"):
-        metrics[key] = sum_of(metrics[f"topic.{kind}.{key}"] for kind in topics)
+        metrics[key] = sum_of(metrics[f"topic.{kind}.{key}"] for kind in control)
     nodes = dig(middleware, "nodes")
-    for name, node in (nodes if isinstance(nodes, dict) else {}).items():
+    nodes = nodes if isinstance(nodes, dict) else {}
+    if any(dig(node, "shared_process") is True for node in nodes.values()):
+        # Every node a thread of one process: one usage, the process's, not one per node.
+        nodes = {"process": next(iter(nodes.values()))}
+    for name, node in nodes.items():
         metrics[f"node.{name}.cpu_percent"] = number(dig(node, "cpu_percent"))
         metrics[f"node.{name}.peak_rss_kib"] = number(dig(node, "peak_rss_kib"))
     return metrics
@@ -415,7 +421,11 @@ def evaluate_repeat(folder, repeat, baseline):
         result.reason = "no run folder"
         return result
     read_run_info(result)
-    if result.exit_code not in (None, 0):
+    if result.exit_code is None:
+        # The runner writes run.json when a run ends: without it the run was interrupted.
+        result.reason = "no run.json (interrupted)"
+        return result
+    if result.exit_code != 0:
         result.reason = f"exit code {result.exit_code}"
         return result
     try:

@@ -27,7 +27,7 @@ fdds::DomainParticipant* participantWithTransport(int domain_id, const ProfileSe
   transportFromName(p.overrides.transport, transport);
   setIntraprocessDelivery(transport);
   const fdds::DomainParticipantQos t =
-      transportParticipantQos(transport, p.overrides.drop_data_percent);
+      transportParticipantQos(transport, p.overrides.drop_data_percent, domain_id);
   qos.transport() = t.transport();
   qos.wire_protocol().builtin.initialPeersList = t.wire_protocol().builtin.initialPeersList;
   qos.wire_protocol().builtin.metatrafficUnicastLocatorList =
@@ -47,8 +47,12 @@ void applyOverride(const QosOverride& o, Qos& qos) {
     qos.history().depth = o.history_depth;
     // The default limits (400 per instance) would refuse a deeper history.
     auto& limits = qos.resource_limits();
-    limits.max_samples_per_instance = std::max(limits.max_samples_per_instance, o.history_depth);
-    limits.max_samples = std::max(limits.max_samples, o.history_depth);
+    // A limit of 0 or less is unlimited and stays so.
+    auto raise = [&o](int32_t& limit) {
+      limit = limit > 0 ? std::max(limit, o.history_depth) : limit;
+    };
+    raise(limits.max_samples_per_instance);
+    raise(limits.max_samples);
   }
   if (o.deadline_s > 0.0 && qos.deadline().period != eprosima::fastrtps::c_TimeInfinite) {
     qos.deadline().period = eprosima::fastrtps::Duration_t(o.deadline_s);
@@ -151,6 +155,8 @@ nlohmann::json Participant::readerReport() const {
                       {"kind", kindOf(r->topic)},
                       {"one_way_us", r->one_way.summary()},
                       {"histogram", r->one_way.toJson()},
+                      {"age_at_take_us", r->age_at_take.summary()},
+                      {"age_histogram", r->age_at_take.toJson()},
                       {"latency_budget_us", r->latency_budget_us},
                       {"budget_violations", r->budget_violations},
                       {"samples_lost", r->samples_lost.load()},

@@ -163,10 +163,10 @@ void checkQosOverride(const QosOverride& o) {
   if (!(o.deadline_s >= 0.0) || o.deadline_s > 3600.0) {
     fail("deadline_s", std::to_string(o.deadline_s), "expected a period in (0, 3600] s");
   }
-  if (o.drop_data_percent < 0 || o.drop_data_percent > 100) {
+  if (o.drop_data_percent < -1 || o.drop_data_percent > 100) {
     fail("drop_data_percent", std::to_string(o.drop_data_percent), "expected 0 .. 100");
   }
-  if (o.drop_data_percent > 0 && t != "udp_loopback") {
+  if (o.drop_data_percent >= 0 && t != "udp_loopback") {
     fail("drop_data_percent", std::to_string(o.drop_data_percent),
          "the test transport that drops is UDP: it needs transport=udp_loopback");
   }

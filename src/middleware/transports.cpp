@@ -5,8 +5,12 @@
 #include <fastdds/rtps/transport/test_UDPv4TransportDescriptor.h>
 #include <fastrtps/utils/IPLocator.h>
 #include <fastrtps/xmlparser/XMLProfileManager.h>
+#include <unistd.h>
 
+#include <atomic>
+#include <functional>
 #include <memory>
+#include <mutex>
 
 namespace coop::dds {
 
@@ -36,6 +40,9 @@ bool transportFromName(const std::string& name, Transport& t) noexcept {
 }
 
 void setIntraprocessDelivery(Transport transport) {
+  // Process-wide state that the nodes of one process may set from their own threads.
+  static std::mutex lock;
+  std::lock_guard<std::mutex> guard(lock);
   eprosima::fastrtps::LibrarySettingsAttributes library;
   library.intraprocess_delivery = transport == Transport::kIntraprocess
                                       ? eprosima::fastrtps::INTRAPROCESS_FULL
@@ -56,10 +63,32 @@ std::shared_ptr<Descriptor> loopbackUdp() {
   return udp;
 }
 
+// True for a share `percent` / 100 of the user data submessages, independently of each other.
+// Builtin writers (discovery, liveliness: entity kinds 0xC_) pass, so loss hits the
+// application's topics and discovery still completes. The filter sees the submessage from
+// its extra flags on: the writer's entity id is at +8, its kind in the last byte.
+std::function<bool(eprosima::fastrtps::rtps::CDRMessage_t&)> randomDrop(int percent) {
+  auto counter = std::make_shared<std::atomic<std::uint64_t>>(static_cast<std::uint64_t>(getpid()) *
+                                                              0x9E3779B97F4A7C15ull);
+  const double p = percent / 100.0;
+  return [counter, p](eprosima::fastrtps::rtps::CDRMessage_t& msg) {
+    const std::uint32_t kind_at = msg.pos + 11;
+    if (kind_at >= msg.length || (msg.buffer[kind_at] & 0xC0) == 0xC0) {
+      return false;
+    }
+    std::uint64_t z = counter->fetch_add(0x9E3779B97F4A7C15ull) + 0x9E3779B97F4A7C15ull;
+    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+    z ^= z >> 31;
+    return static_cast<double>(z >> 11) * (1.0 / 9007199254740992.0) < p;
+  };
+}
+
 }  // namespace
 
 eprosima::fastdds::dds::DomainParticipantQos transportParticipantQos(Transport transport,
-                                                                     int drop_data_percent) {
+                                                                     int drop_data_percent,
+                                                                     int domain_id) {
   using eprosima::fastrtps::rtps::IPLocator;
   using eprosima::fastrtps::rtps::Locator_t;
   eprosima::fastdds::dds::DomainParticipantQos qos;
@@ -69,9 +98,13 @@ eprosima::fastdds::dds::DomainParticipantQos transportParticipantQos(Transport t
         std::make_shared<eprosima::fastdds::rtps::SharedMemTransportDescriptor>());
     return qos;
   }
-  if (drop_data_percent > 0) {
+  if (drop_data_percent >= 0) {
     auto lossy = loopbackUdp<eprosima::fastdds::rtps::test_UDPv4TransportDescriptor>();
-    lossy->dropDataMessagesPercentage = static_cast<std::uint8_t>(drop_data_percent);
+    // The descriptor's own percentage drops every (100 / p)-th message, a fixed pattern that
+    // can hit one reader every time; each data message is dropped at random instead, with
+    // the asked probability (a seeded hash of a counter: lock-free across sending threads).
+    lossy->dropDataMessagesPercentage = 0;
+    lossy->drop_data_messages_filter_ = randomDrop(drop_data_percent);
     qos.transport().user_transports.push_back(lossy);
   } else {
     qos.transport().user_transports.push_back(
@@ -81,6 +114,16 @@ eprosima::fastdds::dds::DomainParticipantQos transportParticipantQos(Transport t
   loopback.kind = LOCATOR_KIND_UDPv4;
   IPLocator::setIPv4(loopback, 127, 0, 0, 1);
   qos.wire_protocol().builtin.initialPeersList.push_back(loopback);
+  if (drop_data_percent >= 0) {
+    // The test transport probes only participant ids 0 .. 3 from a port-less peer (it ignores
+    // maxInitialPeersRange): name the discovery port of every id 0 .. 31 (RTPS's well-known
+    // ports: 7400 + 250 domain + 10 + 2 id).
+    for (std::uint32_t id = 0; id < 32; ++id) {
+      Locator_t peer = loopback;
+      peer.port = 7400 + 250 * static_cast<std::uint32_t>(domain_id) + 10 + 2 * id;
+      qos.wire_protocol().builtin.initialPeersList.push_back(peer);
+    }
+  }
   qos.wire_protocol().builtin.metatrafficUnicastLocatorList.push_back(loopback);
   qos.wire_protocol().default_unicast_locator_list.push_back(loopback);
   return qos;

@@ -104,7 +104,7 @@ struct NodeCli {
     pass("--reliability", qos.reliability, !qos.reliability.empty());
     pass("--history-depth", std::to_string(qos.history_depth), qos.history_depth > 0);
     pass("--deadline-ms", std::to_string(deadline_ms), deadline_ms > 0.0);
-    pass("--drop-percent", std::to_string(qos.drop_data_percent), qos.drop_data_percent > 0);
+    pass("--drop-percent", std::to_string(qos.drop_data_percent), qos.drop_data_percent >= 0);
     return a;
   }
 

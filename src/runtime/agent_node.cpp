@@ -44,7 +44,10 @@ AgentNode::AgentNode(const Scenario& s, const Options& o, std::size_t agent)
       wrench_inbox_(wrench_, codec::decodeWrench, me_ + ": external wrench", Wrench::Zero()),
       jitter_(total_),
       compute_(total_),
-      injected_hold_(total_) {
+      // One per sample a neighbour sends, for each neighbour; nothing without an injected delay.
+      injected_hold_ms_(o.mode == Mode::kRealTime && s.realtime.injected_delay.mean_s > 0.0
+                            ? total_ * s.agentCount()
+                            : 0) {
   for (std::size_t j = 0; j < n_; ++j) {
     hearers_ += graph_.adjacency(j, agent) > 0.0 ? 1 : 0;
   }
@@ -132,13 +135,14 @@ void AgentNode::lingerForReaders() {
 }
 
 nlohmann::json AgentNode::run() {
+  const dds::ProcessUsage usage_at_start = dds::processUsage();
   const double start_s = dds::monotonicSeconds();
   nlohmann::json stats = o_.mode == Mode::kLockstep ? runLockstep() : runRealTime();
   lingerForReaders();
   stats["agent"] = i_ + 1;
   stats["state_one_way_us"] = state_latency_.summary();
-  stats["middleware"] =
-      nodeMiddlewareReport(participant_, dds::monotonicSeconds() - start_s, o_.in_one_process);
+  stats["middleware"] = nodeMiddlewareReport(participant_, usage_at_start,
+                                             dds::monotonicSeconds() - start_s, o_.in_one_process);
   return stats;
 }
 
@@ -262,7 +266,7 @@ void AgentNode::releaseInjected(std::size_t c, double now_s) noexcept {
   const HeldReference* arrived = injected_[c].receive(now_s);
   if (arrived != nullptr && arrived->step > released_[c]) {
     released_[c] = arrived->step;
-    injected_hold_.add(1e3 * (now_s - arrived->received_s));
+    injected_hold_ms_.add(1e3 * (now_s - arrived->received_s));
     side_.receive(side_.neighbours()[c], stepTime(s_, static_cast<std::size_t>(arrived->step)),
                   arrived->sample);
   }
@@ -387,7 +391,7 @@ nlohmann::json AgentNode::runRealTime() {
                        {"late_states", late_states_},
                        {"samples_rejected", rejected_},
                        {"injected_delay_overflow", injected_overflow_},
-                       {"injected_delay_held_ms", injected_hold_.summary()},
+                       {"injected_delay_held_ms", injected_hold_ms_.summary()},
                        {"state_deadline_missed", state_.deadlineMissed()}};
   stats.update(scheduling_.report());
   return stats;

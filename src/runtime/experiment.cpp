@@ -6,6 +6,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <chrono>
 #include <cmath>
@@ -122,7 +123,14 @@ std::vector<std::string> scenarioOverrides(const Experiment& e, const Experiment
 }
 
 // The cell's QoS changes as `coop launch` applies them to its profile set.
-dds::QosOverride qosOf(const ExperimentConditions& c) {
+// True when some cell drops messages: then every UDP cell runs over the test transport, its
+// 0 % cells included, so the loss is the only difference between them.
+bool dropsMessages(const Experiment& e) {
+  return std::any_of(e.cells.begin(), e.cells.end(),
+                     [](const ExperimentCell& c) { return c.conditions.loss_percent > 0; });
+}
+
+dds::QosOverride qosOf(const ExperimentConditions& c, bool lossy_experiment) {
   dds::QosOverride q;
   q.transport = c.transport;
   // Only the test UDP transport drops; a loss cell without a transport runs over it (the
@@ -133,12 +141,15 @@ dds::QosOverride qosOf(const ExperimentConditions& c) {
   q.reliability = c.reliability;
   q.history_depth = c.history_depth;
   q.deadline_s = 1e-3 * c.deadline_ms;
-  q.drop_data_percent = c.loss_percent;
+  q.drop_data_percent = c.loss_percent > 0 || (lossy_experiment && q.transport == "udp_loopback")
+                            ? c.loss_percent
+                            : -1;
   return q;
 }
 
-void appendQosArguments(const ExperimentConditions& c, std::vector<std::string>& a) {
-  const dds::QosOverride q = qosOf(c);
+void appendQosArguments(const ExperimentConditions& c, bool lossy_experiment,
+                        std::vector<std::string>& a) {
+  const dds::QosOverride q = qosOf(c, lossy_experiment);
   // Intraprocess delivery needs every participant in one process.
   if (q.transport == "intraprocess") {
     a.push_back("--in-process");
@@ -155,7 +166,7 @@ void appendQosArguments(const ExperimentConditions& c, std::vector<std::string>&
   if (c.deadline_ms > 0.0) {
     a.insert(a.end(), {"--deadline-ms", shortestNumber(c.deadline_ms)});
   }
-  if (q.drop_data_percent > 0) {
+  if (q.drop_data_percent >= 0) {
     a.insert(a.end(), {"--drop-percent", std::to_string(q.drop_data_percent)});
   }
 }
@@ -173,7 +184,7 @@ std::vector<std::string> launchCommand(const Experiment& e, const ExperimentCell
     a.insert(a.end(), {"--profiles", absolutePath(e.profiles_file)});
   }
   a.insert(a.end(), {"--domain", std::to_string(o.domain), "--topic-prefix", kTopicPrefix});
-  appendQosArguments(cell.conditions, a);
+  appendQosArguments(cell.conditions, dropsMessages(e), a);
   return a;
 }
 
@@ -415,7 +426,7 @@ struct Plan {
 };
 
 // What makes two runs the same run: the command without the program's path, the domain and the
-// run folder, which may differ between sessions (another build, a moved results folder).
+// run folder, which may differ between invocations (another build, a moved results folder).
 std::vector<std::string> runIdentity(std::vector<std::string> command) {
   if (!command.empty()) {
     command.erase(command.begin());
@@ -471,7 +482,8 @@ std::vector<std::string> checkCells(const Experiment& e, const ExperimentRunOpti
       throw ConfigError(error.what() + in_cell);
     }
     try {
-      const dds::ProfileSelection selection(profiles_file, cell.profile, qosOf(cell.conditions));
+      const dds::ProfileSelection selection(profiles_file, cell.profile,
+                                            qosOf(cell.conditions, dropsMessages(e)));
       dds::checkQosOverride(selection.overrides);
       dds::loadProfileSet(selection);
     } catch (const dds::ProfileError& error) {
@@ -692,7 +704,7 @@ class ExperimentRunner {
   const ExperimentRunOptions& o_;
   const Plan& plan_;
   std::string prefix_ = "coop experiment " + e_.name + ": ";
-  std::size_t runs_ok_ = 0;           // cell runs done, in this session and before
+  std::size_t runs_ok_ = 0;           // cell runs done, by this invocation and earlier ones
   std::size_t runs_done_before_ = 0;  // of them, before
   double wall_sum_s_ = 0.0;           // of the cell runs that have ended, for the estimate
   std::size_t walls_known_ = 0;
@@ -820,7 +832,7 @@ bool ExperimentRunner::runAll(const std::vector<RunPlan>& runs, const std::vecto
 }
 
 int ExperimentRunner::finish() {
-  const std::size_t failed = plan_.runs.size() - runs_ok_;
+  const std::size_t failed = failures_.size();  // the baselines' failures among them
   progress(prefix_ + std::to_string(plan_.runs.size()) + " runs: " + std::to_string(runs_ok_) +
            " ok (" + std::to_string(runs_done_before_) + " done before), " +
            std::to_string(failed) + " failed; results in " + o_.out_dir + "\n");

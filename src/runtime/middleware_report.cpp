@@ -4,17 +4,18 @@
 #include <map>
 #include <string>
 
-#include "coop/middleware/threads.hpp"
 #include "coop/middleware/timing.hpp"
 
 namespace coop::runtime {
 
-nlohmann::json nodeMiddlewareReport(const dds::Participant& participant, double wall_s,
+nlohmann::json nodeMiddlewareReport(const dds::Participant& participant,
+                                    const dds::ProcessUsage& at_start, double wall_s,
                                     bool shared_process) {
   const dds::ProcessUsage usage = dds::processUsage();
+  const double cpu_s = usage.cpu_s - at_start.cpu_s;
   return {{"topics", participant.readerReport()},
           {"usage",
-           {{"cpu_percent", wall_s > 0.0 ? 100.0 * usage.cpu_s / wall_s : 0.0},
+           {{"cpu_percent", wall_s > 0.0 ? 100.0 * cpu_s / wall_s : 0.0},
             {"peak_rss_kib", usage.peak_rss_kib},
             {"shared_process", shared_process}}}};
 }
@@ -23,6 +24,7 @@ namespace {
 
 struct KindTotals {
   dds::LatencyHistogram one_way;
+  dds::LatencyHistogram age;
   double budget_us = 0.0;
   std::uint64_t violations = 0;
   std::uint64_t lost = 0;
@@ -34,6 +36,7 @@ void fold(const nlohmann::json& readers, std::map<std::string, KindTotals>& kind
   for (const nlohmann::json& r : readers) {
     KindTotals& k = kinds[r.at("kind").get<std::string>()];
     k.one_way.merge(dds::LatencyHistogram::fromJson(r.at("histogram")));
+    k.age.merge(dds::LatencyHistogram::fromJson(r.at("age_histogram")));
     k.budget_us = std::max(k.budget_us, r.at("latency_budget_us").get<double>());
     k.violations += r.at("budget_violations").get<std::uint64_t>();
     k.lost += r.at("samples_lost").get<std::uint64_t>();
@@ -47,6 +50,8 @@ nlohmann::json toJson(const std::map<std::string, KindTotals>& kinds) {
   for (const auto& [kind, k] : kinds) {
     out[kind] = {{"one_way_us", k.one_way.summary()},
                  {"histogram", k.one_way.toJson()},
+                 {"age_at_take_us", k.age.summary()},
+                 {"age_histogram", k.age.toJson()},
                  {"latency_budget_us", k.budget_us},
                  {"budget_violations", k.violations},
                  {"samples_lost", k.lost},

@@ -103,6 +103,7 @@ void RecorderNode::write() {
 
 nlohmann::json RecorderNode::run() {
   recorder_ = std::make_unique<RunRecorder>(s_, o_.out_dir);
+  const dds::ProcessUsage usage_at_start = dds::processUsage();
   const auto start = Clock::now();
   if (o_.mode == Mode::kLockstep) {
     runLockstep();
@@ -119,7 +120,8 @@ nlohmann::json RecorderNode::run() {
   if (o_.mode == Mode::kRealTime) {
     extra["recorder_scheduling"] = scheduling_.report();
   }
-  extra["recorder_middleware"] = nodeMiddlewareReport(participant_, wall, o_.in_one_process);
+  extra["recorder_middleware"] =
+      nodeMiddlewareReport(participant_, usage_at_start, wall, o_.in_one_process);
   return recorder_->finish(wall, extra);
 }
 

@@ -113,7 +113,8 @@ void SimulatorNode::beginStep(std::size_t k) noexcept {
     codec::encodeState(plant_.measurement(i), plant_.appliedTorque(i), state_msg_);
     state_[i].write(state_msg_);
   }
-  published_s_ = dds::monotonicSeconds();
+  // Round trips run from the state the command answers: the newest one published.
+  published_s_ = sense ? dds::monotonicSeconds() : published_s_;
 }
 
 // Step k's record for the recorder, once integrated.
@@ -154,6 +155,7 @@ nlohmann::json SimulatorNode::latencyStats() const {
 }
 
 nlohmann::json SimulatorNode::run() {
+  const dds::ProcessUsage usage_at_start = dds::processUsage();
   const auto start = std::chrono::steady_clock::now();
   nlohmann::json stats = o_.mode == Mode::kLockstep ? runLockstep() : runRealTime();
   const double wall =
@@ -163,7 +165,7 @@ nlohmann::json SimulatorNode::run() {
   stats["wall_time_s"] = wall;
   stats["real_time_factor"] = static_cast<double>(total_) * s_.controlPeriod() / wall;
   stats.update(latencyStats());
-  stats["middleware"] = nodeMiddlewareReport(participant_, wall, o_.in_one_process);
+  stats["middleware"] = nodeMiddlewareReport(participant_, usage_at_start, wall, o_.in_one_process);
   return stats;
 }
 

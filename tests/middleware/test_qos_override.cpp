@@ -116,10 +116,9 @@ TEST(LatencyBudget, ASampleOlderThanTheBudgetIsCountedAndAFreshOneIsNot) {
   eprosima::fastrtps::Time_t old(now.seconds - 1, now.nanosec);  // a second old
   ASSERT_EQ(writer.raw()->write_w_timestamp(&m, fdds::HANDLE_NIL, old),
             eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK);
-  // The other stamped 0.1 s ahead: its age is negative, within any budget, however late it is
+  // The other stamped 10 s ahead: its age is negative, within any budget, however late it is
   // taken on a loaded machine.
-  eprosima::fastrtps::Time_t ahead(now.seconds, now.nanosec);
-  ahead = ahead + eprosima::fastrtps::Time_t(0, 100000000u);
+  eprosima::fastrtps::Time_t ahead(now.seconds + 10, now.nanosec);
   ASSERT_EQ(writer.raw()->write_w_timestamp(&m, fdds::HANDLE_NIL, ahead),
             eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK);
   int taken = 0;

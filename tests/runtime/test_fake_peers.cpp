@@ -183,7 +183,10 @@ TEST_P(FakePeers, RealTimeRefusesABadStateThenFallsBackToItsSafeActionAndEndsOnT
 // A sensor rate of a quarter of the control rate: states for every fourth step only, and the
 // agent still answers every step from the newest state it holds, without its safe action.
 TEST_P(FakePeers, RealTimeAtALowerSensorRateAnswersEveryStepFromTheHeldState) {
-  const Scenario& s = scenario({"timing.duration_s=0.04", "realtime.sensor_rate_hz=250"});
+  // A stale limit of 5 sensor periods (20 steps): this test's own thread runs at normal
+  // priority and may send a state late.
+  const Scenario& s = scenario(
+      {"timing.duration_s=0.04", "realtime.sensor_rate_hz=250", "realtime.stale_periods=5"});
   const Options o = options(Mode::kRealTime);
   test::FakeSimulator sim(s, o, 0);
   startAgent(s, o);

@@ -68,15 +68,23 @@ class ReaderStatus final : public fdds::DataReaderListener {
   void on_sample_lost(fdds::DataReader*, const fdds::SampleLostStatus& s) override {
     samples_lost.store(static_cast<std::uint64_t>(s.total_count));
   }
-  /// A taken sample's age: its writer's source timestamp to now, on the wall clock (one host,
-  /// or synchronized clocks), against the topic's latency budget. Fast DDS 2.9 carries the
-  /// budget as metadata only; this is where it is enforced. Called by the taking thread only.
-  void recordAge(const eprosima::fastrtps::rtps::Time_t& source) noexcept {
+  /// A taken sample's timing, on the wall clock (one host, or synchronized clocks): its
+  /// one-way latency (writer's source timestamp to the reader's reception) and its age when
+  /// taken, which adds the taking thread's own schedule and is what the controller acts on. The
+  /// age is checked against the topic's latency budget: Fast DDS 2.9 carries the budget as
+  /// metadata only, so this is where it is checked and counted. Called by the taking thread
+  /// only.
+  void recordTiming(const fdds::SampleInfo& info) noexcept {
     timespec now{};
     clock_gettime(CLOCK_REALTIME, &now);
+    const auto& source = info.source_timestamp;
+    const auto& received = info.reception_timestamp;
     const double age_us = 1e6 * static_cast<double>(now.tv_sec - source.seconds()) +
                           1e-3 * (static_cast<double>(now.tv_nsec) - source.nanosec());
-    one_way.add(age_us);
+    const double latency_us = 1e6 * static_cast<double>(received.seconds() - source.seconds()) +
+                              1e-3 * (static_cast<double>(received.nanosec()) - source.nanosec());
+    one_way.add(latency_us);
+    age_at_take.add(age_us);
     budget_violations += latency_budget_us > 0.0 && age_us > latency_budget_us ? 1 : 0;
   }
   std::atomic<int> matched{0};
@@ -84,7 +92,8 @@ class ReaderStatus final : public fdds::DataReaderListener {
   std::atomic<std::uint64_t> samples_lost{0};
   std::string topic;
   double latency_budget_us = 0.0;  // 0: none declared
-  LatencyHistogram one_way;        // ages of the samples taken [us]
+  LatencyHistogram one_way;        // source timestamp to reception [us]
+  LatencyHistogram age_at_take;    // source timestamp to the take [us]
   std::uint64_t budget_violations = 0;
   /// Called from Fast DDS's delivering thread (the writer's own, for intraprocess delivery)
   /// when a sample arrives. Set it before any sample can flow; it must not block.
@@ -136,7 +145,7 @@ class Reader {
       const ReturnCode_t rc = reader_->take_next_sample(&sample, &info);
       if (rc == ReturnCode_t::RETCODE_OK) {
         if (info.valid_data) {
-          status_->recordAge(info.source_timestamp);
+          status_->recordTiming(info);
           return TakeStatus::kTaken;
         }
         continue;
@@ -209,6 +218,7 @@ class Participant {
   fdds::DomainParticipant* raw() const noexcept { return participant_; }
 
   /// Every reader's timing: [{"topic", "kind", "one_way_us" (summary), "histogram",
+  /// "age_at_take_us" (summary), "age_histogram",
   /// "latency_budget_us", "budget_violations", "samples_lost", "deadline_missed"}]. After the
   /// run (the counts are read without the taking threads' synchronization).
   nlohmann::json readerReport() const;

@@ -20,14 +20,16 @@ struct QosOverride {
   /// "" | intraprocess | shared_memory | data_sharing | udp_loopback: the participant's
   /// transport built in code (transports.hpp), data sharing on only for data_sharing.
   std::string transport;
-  std::string reliability;    // "" | best_effort | reliable, on every topic
-  int history_depth = 0;      // 0 | KEEP_LAST depth on every topic
-  double deadline_s = 0.0;    // 0 | the period of every topic that declares a deadline
-  int drop_data_percent = 0;  // data messages the test UDP transport drops (udp_loopback only)
+  std::string reliability;  // "" | best_effort | reliable, on every topic
+  int history_depth = 0;    // 0 | KEEP_LAST depth on every topic
+  double deadline_s = 0.0;  // 0 | the period of every topic that declares a deadline
+  /// -1: the plain UDPv4 transport; 0 .. 100: Fast DDS's test UDPv4 transport, dropping each
+  /// data message with that probability [%] (udp_loopback only).
+  int drop_data_percent = -1;
 
   bool any() const noexcept {
     return !transport.empty() || !reliability.empty() || history_depth > 0 || deadline_s > 0.0 ||
-           drop_data_percent > 0;
+           drop_data_percent >= 0;
   }
 };
 

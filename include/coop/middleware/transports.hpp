@@ -25,10 +25,12 @@ void setIntraprocessDelivery(Transport transport);
 
 /// The participant QoS of a transport: shared memory (also for intraprocess and data sharing,
 /// which need a transport for discovery), or UDPv4 bound to 127.0.0.1 with unicast discovery.
-/// `drop_data_percent` > 0 (UDP only) uses Fast DDS's test UDPv4 transport, which drops that
-/// share of the data messages it sends.
+/// `drop_data_percent` >= 0 (UDP only) uses Fast DDS's test UDPv4 transport, dropping each
+/// data message it sends with that probability [%] (0: the same transport class, nothing
+/// dropped, so a loss sweep compares like with like); < 0: the plain UDPv4 transport.
 eprosima::fastdds::dds::DomainParticipantQos transportParticipantQos(Transport transport,
-                                                                     int drop_data_percent = 0);
+                                                                     int drop_data_percent = -1,
+                                                                     int domain_id = 0);
 
 /// Sets the process-wide intraprocess delivery (on only for kIntraprocess) and returns the
 /// participant QoS; adjusts the writer and reader QoS (data sharing on only for kDataSharing).

@@ -125,7 +125,7 @@ class AgentNode {
   std::vector<DelayLine<HeldReference>> injected_;  // per neighbour; empty without a delay
   std::vector<std::int64_t> released_;              // the newest step passed on, per neighbour
   std::uint64_t injected_overflow_ = 0;             // samples refused by a full line
-  dds::SampleStats injected_hold_;                  // how long each was held [ms]
+  dds::SampleStats injected_hold_ms_;               // how long each was held [ms]
   double origin_s_ = 0.0;                           // the delays' time origin [s, monotonic]
 };
 

@@ -42,13 +42,13 @@ struct Experiment {
   std::string file;
   std::string name;  // [a-z0-9_-]+
   std::string description;
-  double duration_s = 0.0;  // of each run, > 0
-  int repeats = 1;          // 1 .. 100
+  double duration_s = 0.0;             // of each run, > 0
+  int repeats = 1;                     // 1 .. 100
   std::vector<std::string> scenarios;  // resolved paths, existing files
   std::vector<std::string> profiles;   // profile set names, at least one
   std::string profiles_file;           // resolved path, or "" for the default file
   std::map<std::string, std::vector<std::string>> variants;  // name -> scenario overrides
-  std::vector<ExperimentCell> cells;   // scenarios x profiles x matrix, in that nesting order
+  std::vector<ExperimentCell> cells;  // scenarios x profiles x matrix, in that nesting order
 };
 
 /// Loads and validates an experiment file. Throws ConfigError reading

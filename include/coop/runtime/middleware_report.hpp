@@ -6,13 +6,16 @@
 #include <nlohmann/json.hpp>
 
 #include "coop/middleware/participant.hpp"
+#include "coop/middleware/threads.hpp"
 
 namespace coop::runtime {
 
 /// A node's part, from its participant at the end of its run: {"topics": [per reader],
-/// "usage": {"cpu_percent", "peak_rss_kib", "shared_process"}}. `wall_s` is the node's life;
-/// `shared_process`: every node is a thread of one process, whose usage this is.
-nlohmann::json nodeMiddlewareReport(const dds::Participant& participant, double wall_s,
+/// "usage": {"cpu_percent", "peak_rss_kib", "shared_process"}}. CPU is counted from `at_start`
+/// (taken when the run began) over `wall_s`; `shared_process`: every node is a thread of one
+/// process, whose usage this is.
+nlohmann::json nodeMiddlewareReport(const dds::Participant& participant,
+                                    const dds::ProcessUsage& at_start, double wall_s,
                                     bool shared_process);
 
 /// The run's part from the nodes' parts, keyed "simulator", "agent_<i>", "recorder" (absent ones

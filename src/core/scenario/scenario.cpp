@@ -259,6 +259,11 @@ void loadRealTimePriorities(const YamlNode& r, Scenario::RealTime& rt) {
 // The sensor topics (state, external wrench) at the control rate or an integer fraction of it.
 void loadSensorRate(const YamlNode& r, Scenario& s) {
   const double rate = r.positive("sensor_rate_hz");
+  if (rate < 1.0) {
+    std::ostringstream why;
+    why << "must be at least 1 Hz, found " << rate;
+    r.fail("sensor_rate_hz", why.str());
+  }
   const double ratio = s.control_rate_hz / rate;
   if (rate > s.control_rate_hz || std::abs(ratio - std::round(ratio)) > 1e-9 * ratio) {
     std::ostringstream why;
@@ -294,6 +299,10 @@ void loadRealTime(const YamlNode& root, Scenario& s) {
   const YamlNode delay = r.child("injected_delay");
   delay.allowOnly({"mean_s", "amplitude_s", "period_range_s", "seed"});
   rt.injected_delay = delaySpec(delay);
+  if (rt.injected_delay.mean_s + rt.injected_delay.amplitude_s > 10.0) {
+    // The agents hold every sample in flight: up to 10 s of them at the control rate.
+    delay.fail("mean_s", "with amplitude_s, exceeds 10 s");
+  }
   loadRealTimePriorities(r, rt);
   rt.simulator_cpus = cpuList(r, "simulator_cpus");
   rt.agent_cpus = cpuList(r, "agent_cpus");
