@@ -29,6 +29,7 @@ else:
 PROG = "experiment_report.py"
 # "Carries the object well": every one of these medians at or below its limit.
 CARRY_LIMITS = {"object_max_mm": 10.0, "oscillation_growth": 2.0, "saturation_percent": 1.0}
+MIN_ROWS_RECORDED_PERCENT = 90.0  # below this a run's object figures are not judged
 PAPER_DELAY_S = 0.1       # the delay the paper's experiments tolerate
 DEFAULT_CONTROL_HZ = 1000.0  # the scenarios' control rate, used only when no track says otherwise
 # A second-quarter error below this is numerical noise; flooring it keeps the growth ratio
@@ -51,6 +52,7 @@ HEADLINE_COLUMNS = (
     ("saturation_percent", "sat %"),
     ("safe_torque_steps", "safe steps"),
     ("commands_in_period_percent", "cmds in period %"),
+    ("rows_recorded_percent", "rows recorded %"),
     ("topic.state.p99_us", "state p99 µs"),
     ("topic.command.p99_us", "command p99 µs"),
     ("budget_violations", "budget viol."),
@@ -334,7 +336,14 @@ def summary_metrics(summary):
         "safe_torque_steps": sum_of(as_list(simulator.get("safe_torque_steps"))),
         "safe_action_periods": sum_of(a.get("safe_action_periods") for a in runtime_agents),
         "commands_in_period_percent": commands_in_period_percent(simulator),
+        "rows_recorded_percent": rows_recorded_percent(summary),
     }
+
+
+def rows_recorded_percent(summary):
+    """The share of the steps the recorder wrote: the object figures rest on these rows."""
+    recorded, expected = number(summary.get("steps_recorded")), number(summary.get("steps_expected"))
+    return 100.0 * recorded / expected if recorded is not None and expected else None
 
 
 def commands_in_period_percent(simulator):
@@ -561,6 +570,11 @@ def carries_well(metrics):
     medians = {key: dig(metrics, key, "median") for key in CARRY_LIMITS}
     medians["oscillation_growth"] = dig(metrics, growth_metric(metrics), "median")
     if any(m is None for m in medians.values()):
+        return None
+    # The recorder, below the control path, may fall behind; with most rows missing the object
+    # figures say nothing either way.
+    recorded = dig(metrics, "rows_recorded_percent", "median")
+    if recorded is not None and recorded < MIN_ROWS_RECORDED_PERCENT:
         return None
     return all(medians[key] <= limit for key, limit in CARRY_LIMITS.items())
 
@@ -834,7 +848,9 @@ def md_headline(cells, show_range):
             "(medians). \"growth\" = RMS over the last quarter / RMS over the second quarter of "
             "the object's deviation from the lockstep run (deviations under 0.1 mm count as "
             "0.1 mm); without a baseline, of |actual - desired|, which the trajectory and the "
-            "force pulses alone can push above 2.", ""] + md_table(header, rows)
+            "force pulses alone can push above 2. A cell whose recorder wrote under 90 % of "
+            "the steps is not judged (\"-\"): its object figures rest on too few rows.", ""] + \
+        md_table(header, rows)
 
 
 def node_order(name):
