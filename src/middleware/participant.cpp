@@ -1,5 +1,7 @@
 #include "coop/middleware/participant.hpp"
 
+#include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
+
 #include <algorithm>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 
@@ -16,6 +18,15 @@ std::string kindOf(const std::string& topic_name) {
   return slash == std::string::npos ? topic_name : topic_name.substr(slash + 1);
 }
 
+bool hasSharedMemory(const fdds::DomainParticipantQos& qos) {
+  const auto& transports = qos.transport().user_transports;
+  return !qos.transport().use_builtin_transports &&
+         std::any_of(transports.begin(), transports.end(), [](const auto& t) {
+           return std::dynamic_pointer_cast<eprosima::fastdds::rtps::SharedMemTransportDescriptor>(
+                      t) != nullptr;
+         });
+}
+
 // The profile's participant QoS with the override's transport (and its discovery locators).
 fdds::DomainParticipant* participantWithTransport(int domain_id, const ProfileSelection& p) {
   auto* factory = fdds::DomainParticipantFactory::get_instance();
@@ -26,6 +37,11 @@ fdds::DomainParticipant* participantWithTransport(int domain_id, const ProfileSe
   Transport transport{};
   transportFromName(p.overrides.transport, transport);
   setIntraprocessDelivery(transport);
+  // A shared-memory set keeps its own descriptor (its segment and queue sizes) for the three
+  // transports that run over shared memory; only the delivery path changes.
+  if (transport != Transport::kUdpLoopback && hasSharedMemory(qos)) {
+    return factory->create_participant(static_cast<fdds::DomainId_t>(domain_id), qos);
+  }
   const fdds::DomainParticipantQos t =
       transportParticipantQos(transport, p.overrides.drop_data_percent, domain_id);
   qos.transport() = t.transport();
@@ -78,7 +94,8 @@ Participant::Participant(int domain_id, const ProfileSelection& profiles)
           : participantWithTransport(domain_id, profiles);
   if (participant_ == nullptr) {
     throw ProfileError(profiles.file + ": profile '" + profiles.name +
-                       "': Fast DDS could not create a participant from it (see its log above)");
+                       "': Fast DDS could not create a participant from it" + overridesText() +
+                       " (see its log above)");
   }
   createPublisherAndSubscriber();
 }
@@ -181,13 +198,30 @@ std::string Participant::readerProfile(const std::string& topic_name) const {
              : profile_name_ + ".reader";
 }
 
+std::string Participant::overridesText() const {
+  if (!overrides_.any()) {
+    return "";
+  }
+  std::string text = " with the QoS overrides";
+  auto add = [&text](const std::string& field, const std::string& value, bool given) {
+    text += given ? " " + field + "=" + value : "";
+  };
+  add("transport", overrides_.transport, !overrides_.transport.empty());
+  add("reliability", overrides_.reliability, !overrides_.reliability.empty());
+  add("history_depth", std::to_string(overrides_.history_depth), overrides_.history_depth > 0);
+  add("deadline_s", std::to_string(overrides_.deadline_s), overrides_.deadline_s > 0.0);
+  add("drop_data_percent", std::to_string(overrides_.drop_data_percent),
+      overrides_.drop_data_percent >= 0);
+  return text;
+}
+
 void Participant::check(bool ok, const char* what, const std::string& topic) const {
   if (!ok) {
     const std::string where = profile_name_.empty()
                                   ? std::string("explicit QoS")
                                   : profile_file_ + ": profile '" + profile_name_ + "'";
     throw ProfileError(where + ": Fast DDS could not create the " + what + " of topic '" + topic +
-                       "' (see its log above)");
+                       "'" + overridesText() + " (see its log above)");
   }
 }
 

@@ -235,6 +235,8 @@ class Participant {
   void createPublisherAndSubscriber();
   fdds::Topic* topicFor(const std::string& name, fdds::TypeSupport type);
   void check(bool ok, const char* what, const std::string& topic) const;
+  /// " with the QoS overrides field=value ..." for an error message; "" without overrides.
+  std::string overridesText() const;
 
   std::string profile_name_;  // empty: explicit QoS
   std::string profile_file_;
