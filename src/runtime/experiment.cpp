@@ -28,6 +28,7 @@
 #include "coop/core/scenario/scenario.hpp"
 #include "coop/core/scenario/yaml_reader.hpp"
 #include "coop/middleware/profiles.hpp"
+#include "coop/runtime/handshake.hpp"
 
 namespace coop::runtime {
 namespace {
@@ -486,7 +487,15 @@ std::vector<std::string> checkCells(const Experiment& e, const ExperimentRunOpti
                                             qosOf(cell.conditions, dropsMessages(e)));
       dds::checkQosOverride(selection.overrides);
       dds::loadProfileSet(selection);
+      if (cell.conditions.mode == "lockstep") {
+        Options lockstep;  // what `coop launch` would refuse at its start
+        lockstep.profiles = selection;
+        lockstep.mode = Mode::kLockstep;
+        recorderWindow(lockstep);
+      }
     } catch (const dds::ProfileError& error) {
+      throw dds::ProfileError(error.what() + in_cell);
+    } catch (const RuntimeError& error) {
       throw dds::ProfileError(error.what() + in_cell);
     }
     if (cell.conditions.cpu_load_workers > 0 && !onPath("stress-ng")) {

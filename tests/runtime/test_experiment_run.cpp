@@ -275,6 +275,27 @@ TEST(Experiment, ABadCellFailsBeforeTheFirstRunWithTheScenarioLoadersMessage) {
   EXPECT_FALSE(fs::exists(dir + "/results")) << "the fine cell ran first";
 }
 
+// A lockstep cell over a set whose history is too short for lockstep is refused up front, as
+// `coop launch` would refuse it at its start.
+TEST(Experiment, ALockstepCellOverAShallowHistoryFailsBeforeTheFirstRun) {
+  const std::string dir = testDir();
+  const std::string file = writeExperiment(dir,
+                                           "name: shallow\n"
+                                           "duration_s: 2\n"
+                                           "scenarios: [\"" +
+                                               kScenario +
+                                               "\"]\n"
+                                               "profiles: [shm_best_effort]\n"
+                                               "matrix:\n"
+                                               "  mode: [realtime, lockstep]\n");
+  const Outcome o = experiment(file, {"--out", dir + "/results", "--domain", "154"});
+  EXPECT_EQ(o.exit_code, 2) << o.output;
+  EXPECT_NE(o.output.find("profile 'shm_best_effort' keeps a history of 1"), std::string::npos)
+      << o.output;
+  EXPECT_NE(o.output.find("c002-mode=lockstep"), std::string::npos) << o.output;
+  EXPECT_FALSE(fs::exists(dir + "/results")) << "the real-time cell ran first";
+}
+
 TEST(Experiment, ADryRunPrintsOneCommandPerRunAndRunsNothing) {
   const std::string dir = testDir();
   const std::string file = writeExperiment(dir,

@@ -312,6 +312,23 @@ class Pieces(unittest.TestCase):
         self.assertEqual(self.report.aggregate(repeats)["object_rms_mm"],
                          {"median": 2.0, "min": 1.0, "max": 10.0, "n": 3})
 
+    def test_a_cell_with_few_recorded_rows_is_not_judged(self):
+        well = {"object_max_mm": {"median": 5.0}, "oscillation_growth": {"median": 1.0},
+                "saturation_percent": {"median": 0.0}}
+        self.assertIs(self.report.carries_well(dict(well, rows_recorded_percent={"median": 95.0})),
+                      True)
+        self.assertIsNone(self.report.carries_well(dict(well,
+                                                        rows_recorded_percent={"median": 0.01})))
+        self.assertAlmostEqual(self.report.rows_recorded_percent(
+            {"steps_recorded": 1, "steps_expected": 15000}), 100.0 / 15000)
+
+    def test_handshake_topics_stay_out_of_the_totals(self):
+        mw = middleware(state_p99=100.0, state_lost=4, cpu=10.0, rss_kib=1024)
+        mw["topics"]["ready"] = dict(mw["topics"]["state"], samples_lost=1000)
+        metrics = self.report.middleware_metrics(mw)
+        self.assertEqual(metrics["samples_lost"], 4 + 1)  # state and command, not ready
+        self.assertEqual(metrics["topic.ready.samples_lost"], 1000)
+
     def test_margin_that_recovers_says_so(self):
         margin = self.report.describe_margin([(0.0, True), (0.1, False), (0.2, True)])
         self.assertEqual((margin["last_good_s"], margin["first_bad_s"]), (0.0, 0.1))
