@@ -23,3 +23,4 @@ add_library(coop_run STATIC run/loop_sides.cpp run/closed_loop.cpp run/run_recor
                             run/run_scenario.cpp)
 target_link_libraries(coop_run PUBLIC coop_scenario coop_control coop_sim nlohmann_json::nlohmann_json
                                PRIVATE coop_warnings)
+target_compile_definitions(coop_run PRIVATE COOP_VERSION="${PROJECT_VERSION}")

@@ -2,7 +2,8 @@
 add_library(coop_cli INTERFACE)
 target_include_directories(coop_cli INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(coop_cli INTERFACE coop_runtime CLI11::CLI11)
-target_compile_definitions(coop_cli INTERFACE COOP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_compile_definitions(coop_cli INTERFACE COOP_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                                             COOP_VERSION="${PROJECT_VERSION}")
 
 add_executable(coop coop.cpp)
 target_link_libraries(coop PRIVATE coop_cli coop_warnings)

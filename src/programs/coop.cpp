@@ -13,11 +13,13 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <optional>
 #include <set>
 #include <string>
 #include <thread>
 #include <vector>
 
+#include "command_line.hpp"
 #include "coop/core/run/run_scenario.hpp"
 #include "coop/core/scenario/scenario.hpp"
 #include "coop/core/scenario/yaml_reader.hpp"
@@ -270,10 +272,30 @@ void runScenarios(const RunArgs& a) {
   }
 }
 
+// CLI11 would say only that a subcommand is required: name the word that is not one.
+std::optional<int> rejectUnknownCommand(const CLI::App& app, int argc, char** argv) {
+  if (argc < 2 || argv[1][0] == '-') {
+    return std::nullopt;
+  }
+  std::string known;
+  for (const CLI::App* sub : app.get_subcommands({})) {
+    if (sub->get_name() == argv[1]) {
+      return std::nullopt;
+    }
+    known += (known.empty() ? "" : ", ") + sub->get_name();
+  }
+  std::fprintf(stderr,
+               "coop: error: '%s' is not a coop command (commands: %s)\n"
+               "See 'coop --help'.\n",
+               argv[1], known.c_str());
+  return 2;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"coop: cooperative manipulation with admittance + NTSM control (Wan, Pan, Chen)"};
+  coop::programs::commonOptions(app, "coop");
   app.require_subcommand(1);
   RunArgs run;
   LaunchArgs launch_args;
@@ -298,7 +320,12 @@ int main(int argc, char** argv) {
       ->required()
       ->check(CLI::ExistingDirectory);
 
-  CLI11_PARSE(app, argc, argv);
+  if (const auto rc = rejectUnknownCommand(app, argc, argv)) {
+    return *rc;
+  }
+  if (const auto rc = coop::programs::parse(app, argc, argv, "coop")) {
+    return *rc;
+  }
 
   if (summary_cmd->parsed()) {
     return coop::runtime::reportErrors("coop", [&] { printSummaries(summary_folders); });

@@ -6,11 +6,14 @@ int main(int argc, char** argv) {
   CLI::App app{
       "coop_agent: one agent's controller; hears its neighbours' references over the "
       "scenario's graph and publishes its reference and joint-torque command."};
+  coop::programs::commonOptions(app, "coop_agent");
   NodeCli cli;
   cli.add(app);
   int agent = 0;
-  app.add_option("--agent", agent, "Agent number, 1 .. N")->required()->check(CLI::PositiveNumber);
-  CLI11_PARSE(app, argc, argv);
+  app.add_option("--agent", agent, "Agent number, 1 .. N")->required()->check(CLI::Range(1, 1000));
+  if (const auto rc = coop::programs::parse(app, argc, argv, "coop_agent")) {
+    return *rc;
+  }
   installStopHandlers();
   return reportErrors("coop_agent", [&] {
     Options o = cli.options(defaultProfilesFile());

@@ -7,13 +7,16 @@ int main(int argc, char** argv) {
   CLI::App app{
       "coop_recorder: subscribes to every topic of a run and writes the run folder "
       "(timeseries.csv, scenario.yaml, summary.json), as `coop run` does in process."};
+  coop::programs::commonOptions(app, "coop_recorder");
   NodeCli cli;
   cli.add(app);
   std::string out;
   app.add_option("--out", out, "Run folder")->required();
   bool quiet = false;
   app.add_flag("--quiet", quiet, "No progress line");
-  CLI11_PARSE(app, argc, argv);
+  if (const auto rc = coop::programs::parse(app, argc, argv, "coop_recorder")) {
+    return *rc;
+  }
   installStopHandlers();
   return reportErrors("coop_recorder", [&] {
     Options o = cli.options(defaultProfilesFile());

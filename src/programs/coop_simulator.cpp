@@ -6,9 +6,12 @@ int main(int argc, char** argv) {
   CLI::App app{
       "coop_simulator: steps the cooperative plant and publishes every agent's state, "
       "external wrench and the desired object; applies the agents' torque commands."};
+  coop::programs::commonOptions(app, "coop_simulator");
   NodeCli cli;
   cli.add(app);
-  CLI11_PARSE(app, argc, argv);
+  if (const auto rc = coop::programs::parse(app, argc, argv, "coop_simulator")) {
+    return *rc;
+  }
   installStopHandlers();
   return reportErrors("coop_simulator", [&] {
     Options o = cli.options(defaultProfilesFile());

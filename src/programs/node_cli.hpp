@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "command_line.hpp"
 #include "coop/core/scenario/scenario.hpp"
 #include "coop/core/scenario/yaml_reader.hpp"
 #include "coop/middleware/profiles.hpp"
@@ -48,10 +49,10 @@ struct NodeCli {
     app.add_option("--mode", mode, "lockstep (deterministic, as fast as possible) or realtime")
         ->check(CLI::IsMember({"lockstep", "realtime"}));
     app.add_option("--discovery-timeout", discovery_timeout_s, "Seconds to wait for the peers")
-        ->check(CLI::PositiveNumber);
+        ->check(programs::numberIn(0.0, 3600.0, true));
     app.add_option("--step-timeout", step_timeout_s,
                    "Lockstep: seconds to wait for one step's inputs before giving up")
-        ->check(CLI::PositiveNumber);
+        ->check(programs::numberIn(0.0, 3600.0, true));
     app.add_option("--stats-out", stats_out, "Write this node's timing statistics (JSON) here");
     addQosOverrides(app);
   }
@@ -71,7 +72,7 @@ struct NodeCli {
         ->group(group);
     app.add_option("--deadline-ms", deadline_ms,
                    "Deadline period of the topics whose profile declares one [ms]")
-        ->check(CLI::PositiveNumber)
+        ->check(programs::numberIn(0.0, 3.6e6, true))
         ->group(group);
     app.add_option("--drop-percent", qos.drop_data_percent,
                    "Share of data messages dropped by Fast DDS's test UDPv4 transport (needs "

@@ -213,6 +213,7 @@ nlohmann::json RunRecorder::finish(double wall_time_s, const nlohmann::json& ext
   const Scenario& s = scenario_;
   const double duration = static_cast<double>(steps_) * s.controlPeriod();
   nlohmann::json j;
+  j["coop_version"] = COOP_VERSION;  // which build made the run
   j["scenario"] = s.name;
   j["scenario_file"] = s.path;
   j["controller"] = s.controllerName();

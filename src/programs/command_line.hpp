@@ -1,0 +1,67 @@
+#pragma once
+// The command-line conventions every program shares: a parse error exits 2 with
+// "<program>: error: ..." and a pointer to --help, as every other error does; --version; the
+// defaults shown in --help; numbers checked with bounds a person can read.
+
+#include <CLI/CLI.hpp>
+#include <cmath>
+#include <cstdio>
+#include <optional>
+#include <string>
+
+namespace coop::programs {
+
+/// The project's version, from CMake's project().
+inline const char* version() {
+  return COOP_VERSION;
+}
+
+/// Sets what every program's command line has; call before adding options.
+inline void commonOptions(CLI::App& app, const char* program) {
+  app.set_version_flag("--version", std::string(program) + " " + version());
+  app.option_defaults()->always_capture_default();
+}
+
+/// Parses; returns the exit code when the program should stop here (help, version: 0; a
+/// parse error: 2, with the error on stderr), or nothing to go on.
+inline std::optional<int> parse(CLI::App& app, int argc, char** argv, const char* program) {
+  try {
+    app.parse(argc, argv);
+    return std::nullopt;
+  } catch (const CLI::ParseError& e) {
+    if (e.get_exit_code() == 0) {  // --help and --version print and end well
+      return app.exit(e);
+    }
+    std::fprintf(stderr, "%s: error: %s\nSee '%s --help'.\n", program, e.what(), program);
+    return 2;
+  }
+}
+
+/// A check that the value is a number above `minimum` (> when `exclusive`, else >=) and at
+/// most `maximum`, with a message naming both bounds as written.
+inline CLI::Validator numberIn(double minimum, double maximum, bool exclusive = false) {
+  auto text = [](double v) {
+    char buffer[32];
+    std::snprintf(buffer, sizeof(buffer), "%g", v);
+    return std::string(buffer);
+  };
+  const std::string bounds = (exclusive ? "(" : "[") + text(minimum) + ", " + text(maximum) + "]";
+  return CLI::Validator(
+      [=](std::string& input) -> std::string {
+        double v = 0.0;
+        std::size_t used = 0;
+        try {
+          v = std::stod(input, &used);
+        } catch (const std::exception&) {
+          return "'" + input + "' is not a number";
+        }
+        const bool above = exclusive ? v > minimum : v >= minimum;
+        if (used != input.size() || !std::isfinite(v) || !above || v > maximum) {
+          return "'" + input + "' is not in " + bounds;
+        }
+        return "";
+      },
+      "NUMBER in " + bounds);
+}
+
+}  // namespace coop::programs

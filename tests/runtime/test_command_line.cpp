@@ -1,0 +1,73 @@
+// The programs' command-line conventions: a parse error exits 2 with "<program>: error:" and a
+// pointer to --help; an unknown subcommand is named; bounds are readable; --version.
+
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <string>
+
+namespace {
+
+struct Outcome {
+  int exit_code = -1;
+  std::string output;  // stdout and stderr
+};
+
+Outcome run(const std::string& program, const std::string& args) {
+  const std::string path =
+      (std::filesystem::path(COOP_BINARY).parent_path() / program).string() + " " + args + " 2>&1";
+  Outcome o;
+  FILE* pipe = popen(path.c_str(), "r");
+  if (pipe == nullptr) {
+    return o;
+  }
+  std::array<char, 4096> buffer{};
+  while (std::fgets(buffer.data(), buffer.size(), pipe) != nullptr) {
+    o.output += buffer.data();
+  }
+  const int status = pclose(pipe);
+  o.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return o;
+}
+
+const std::string kScenario = std::string(COOP_SOURCE_DIR) + "/scenarios/centralized.yaml";
+
+TEST(CommandLine, AnUnknownSubcommandIsNamedWithTheKnownOnes) {
+  const Outcome o = run("coop", "bogus");
+  EXPECT_EQ(o.exit_code, 2) << o.output;
+  EXPECT_NE(o.output.find("coop: error: 'bogus' is not a coop command"), std::string::npos)
+      << o.output;
+  EXPECT_NE(o.output.find("experiment"), std::string::npos) << o.output;
+}
+
+TEST(CommandLine, AParseErrorExitsTwoWithTheProgramsPrefixInEveryProgram) {
+  for (const char* program : {"coop", "coop_simulator", "coop_agent", "coop_recorder"}) {
+    const std::string args = std::string(program) == "coop" ? "run --no-such-option" : "--nope";
+    const Outcome o = run(program, args);
+    EXPECT_EQ(o.exit_code, 2) << program << ": " << o.output;
+    EXPECT_EQ(o.output.rfind(std::string(program) + ": error: ", 0), 0u) << o.output;
+    EXPECT_NE(o.output.find("--help"), std::string::npos) << o.output;
+  }
+}
+
+TEST(CommandLine, ABoundIsPrintedAsWrittenNotAsAThreeHundredDigitNumber) {
+  const Outcome o = run("coop", "launch " + kScenario + " --step-timeout -1");
+  EXPECT_EQ(o.exit_code, 2) << o.output;
+  EXPECT_NE(o.output.find("'-1' is not in (0, 3600]"), std::string::npos) << o.output;
+  EXPECT_LT(o.output.size(), 400u) << o.output;
+}
+
+TEST(CommandLine, VersionAndHelpEndWell) {
+  const Outcome version = run("coop", "--version");
+  EXPECT_EQ(version.exit_code, 0) << version.output;
+  EXPECT_EQ(version.output.rfind(std::string("coop ") + COOP_VERSION, 0), 0u) << version.output;
+  const Outcome help = run("coop", "launch --help");
+  EXPECT_EQ(help.exit_code, 0) << help.output;
+  EXPECT_NE(help.output.find("--discovery-timeout"), std::string::npos);
+  EXPECT_NE(help.output.find("20"), std::string::npos) << "defaults are shown";
+}
+
+}  // namespace
