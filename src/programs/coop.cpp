@@ -91,14 +91,14 @@ void printTable(const std::vector<RunResult>& runs) {
 
 // Draws each run folder's figures with scripts/plot_run.py (Debian's interpreter, which has
 // python3-matplotlib, whatever else is first on PATH).
+// One call per folder: given several, the script draws only their comparison, into --out.
 void plot(const std::vector<RunResult>& runs) {
-  std::string command =
-      "/usr/bin/python3 '" + std::string(COOP_SOURCE_DIR) + "/scripts/plot_run.py'";
   for (const RunResult& r : runs) {
-    command += " '" + r.folder + "'";
-  }
-  if (std::system(command.c_str()) != 0) {
-    throw std::runtime_error("drawing the figures failed (" + command + ")");
+    const std::string command = "/usr/bin/python3 '" + std::string(COOP_SOURCE_DIR) +
+                                "/scripts/plot_run.py' '" + r.folder + "'";
+    if (std::system(command.c_str()) != 0) {
+      throw std::runtime_error("drawing the figures failed (" + command + ")");
+    }
   }
 }
 

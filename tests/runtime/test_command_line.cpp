@@ -70,4 +70,17 @@ TEST(CommandLine, VersionAndHelpEndWell) {
   EXPECT_NE(help.output.find("20"), std::string::npos) << "defaults are shown";
 }
 
+// Each scenario's run folder gets its own figures when several run at once.
+TEST(CommandLine, PlotDrawsEveryRunOfSeveralScenarios) {
+  const std::string out = std::string(COOP_TEST_TMP_DIR) + "/plot_several";
+  std::filesystem::remove_all(out);
+  const Outcome o = run("coop", "run " + kScenario + " " + std::string(COOP_SOURCE_DIR) +
+                                    "/scenarios/impedance.yaml --set timing.duration_s=0.2 "
+                                    "--quiet --plot --out " +
+                                    out);
+  EXPECT_EQ(o.exit_code, 0) << o.output;
+  EXPECT_TRUE(std::filesystem::exists(out + "/centralized/world.png")) << o.output;
+  EXPECT_TRUE(std::filesystem::exists(out + "/impedance/world.png")) << o.output;
+}
+
 }  // namespace
