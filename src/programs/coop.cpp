@@ -225,7 +225,7 @@ CLI::App* addLaunchCommand(CLI::App& app, LaunchArgs& a) {
       "Run a scenario distributed over Fast DDS: the simulator, one controller per agent and the "
       "recorder as separate processes on this machine (or as threads of this one with "
       "--in-process); stops them all on Ctrl-C or when one fails.");
-  a.node.add(*cmd);
+  a.node.add(*cmd, false);
   cmd->add_option("--out", a.out, "Run folder (default results/<name>_dds)");
   cmd->add_flag("--plot", a.figures,
                 "Draw the run's figures into its folder (scripts/plot_run.py)");

@@ -32,7 +32,9 @@ struct NodeCli {
   dds::QosOverride qos;  // experiments: one QoS choice changed on the whole profile set
   double deadline_ms = 0.0;
 
-  void add(CLI::App& app) {
+  /// `node_program`: one node's program (simulator, agent, recorder), which also takes
+  /// --stats-out; the launcher writes every node's statistics into the run folder itself.
+  void add(CLI::App& app, bool node_program = true) {
     app.add_option("scenario", scenario, "Scenario YAML file (see scenarios/)")
         ->required()
         ->check(CLI::ExistingFile);
@@ -53,7 +55,9 @@ struct NodeCli {
     app.add_option("--step-timeout", step_timeout_s,
                    "Lockstep: seconds to wait for one step's inputs before giving up")
         ->check(programs::numberIn(0.0, 3600.0, true));
-    app.add_option("--stats-out", stats_out, "Write this node's timing statistics (JSON) here");
+    if (node_program) {
+      app.add_option("--stats-out", stats_out, "Write this node's timing statistics (JSON) here");
+    }
     addQosOverrides(app);
   }
 
