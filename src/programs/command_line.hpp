@@ -6,8 +6,10 @@
 #include <CLI/CLI.hpp>
 #include <cmath>
 #include <cstdio>
+#include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
 namespace coop::programs {
 
@@ -32,7 +34,14 @@ inline std::optional<int> parse(CLI::App& app, int argc, char** argv, const char
     if (e.get_exit_code() == 0) {  // --help and --version print and end well
       return app.exit(e);
     }
-    std::fprintf(stderr, "%s: error: %s\nSee '%s --help'.\n", program, e.what(), program);
+    // The usage line of the subcommand the error is in (the last one given), else the program's.
+    const std::vector<CLI::App*> given = app.get_subcommands();
+    const CLI::App* where = given.empty() ? &app : given.back();
+    const std::string name =
+        given.empty() ? std::string(program) : std::string(program) + " " + where->get_name();
+    auto formatter = std::make_shared<CLI::Formatter>();
+    std::fprintf(stderr, "%s: error: %s\n%sSee '%s --help'.\n", program, e.what(),
+                 formatter->make_usage(where, name).c_str(), name.c_str());
     return 2;
   }
 }
