@@ -91,6 +91,8 @@
       <useBuiltinTransports>false</useBuiltinTransports>
     </rtps>
   </participant>
+  <!-- A 2 ms latency budget on every topic, checked and counted by the runtime (the bridge
+       between containers adds its own hops: no per-kind refinement). -->
   <data_writer profile_name="container_udp_best_effort.writer">
     <topic>
       <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
@@ -99,6 +101,7 @@
       <reliability><kind>BEST_EFFORT</kind></reliability>
       <durability><kind>VOLATILE</kind></durability>
       <deadline><period><sec>0</sec><nanosec>5000000</nanosec></period></deadline>
+      <latencyBudget><duration><sec>0</sec><nanosec>2000000</nanosec></duration></latencyBudget>
       <data_sharing><kind>OFF</kind></data_sharing>
     </qos>
   </data_writer>
@@ -110,6 +113,7 @@
       <reliability><kind>BEST_EFFORT</kind></reliability>
       <durability><kind>VOLATILE</kind></durability>
       <deadline><period><sec>0</sec><nanosec>5000000</nanosec></period></deadline>
+      <latencyBudget><duration><sec>0</sec><nanosec>2000000</nanosec></duration></latencyBudget>
       <data_sharing><kind>OFF</kind></data_sharing>
     </qos>
   </data_reader>

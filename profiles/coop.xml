@@ -232,6 +232,7 @@
       <durability><kind>VOLATILE</kind></durability>
       <!-- 1.5 control periods: a single late or lost sample is a missed deadline. -->
       <deadline><period><sec>0</sec><nanosec>1500000</nanosec></period></deadline>
+      <latencyBudget><duration><sec>0</sec><nanosec>500000</nanosec></duration></latencyBudget>
       <data_sharing><kind>AUTOMATIC</kind></data_sharing>
     </qos>
   </data_writer>
@@ -243,6 +244,7 @@
       <reliability><kind>BEST_EFFORT</kind></reliability>
       <durability><kind>VOLATILE</kind></durability>
       <deadline><period><sec>0</sec><nanosec>1500000</nanosec></period></deadline>
+      <latencyBudget><duration><sec>0</sec><nanosec>500000</nanosec></duration></latencyBudget>
       <data_sharing><kind>AUTOMATIC</kind></data_sharing>
     </qos>
   </data_reader>
