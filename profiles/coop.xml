@@ -91,7 +91,7 @@
   <!-- The two links of the loop, state and command, carry a deadline of 5 control periods
        (a stalled publisher). Only they: every sample re-arms its deadline timer, which wakes the
        participant's event thread, and on this 2-core VM a deadline on every topic cost so many
-       wake-ups that 2-8 % of the commands came too late (README, Real time under load). -->
+       wake-ups that 2-8 % of the commands came too late (docs/benchmarks.md, Real time under load). -->
   <data_writer profile_name="shm_best_effort.state.writer">
     <topic>
       <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
@@ -159,10 +159,10 @@
     <qos>
       <!-- No deadline QoS: lockstep runs faster than real time, so a deadline in seconds means
            nothing there, and re-arming its timer on every sample costs about 47 us per hop on
-           this VM (README, Benchmarks). A silent publisher is named by the lockstep step
+           this VM (docs/benchmarks.md). A silent publisher is named by the lockstep step
            timeout instead, per agent and step. Data sharing off: with a process per participant
            the lockstep ran at 0.8x real time with it and 1.3x over the shared-memory transport
-           (scripts/bench_dds.py, README). -->
+           (scripts/bench_dds.py, docs/benchmarks.md). -->
       <reliability><kind>RELIABLE</kind></reliability>
       <durability><kind>VOLATILE</kind></durability>
       <data_sharing><kind>OFF</kind></data_sharing>
@@ -294,7 +294,7 @@
   <!-- As in shm_best_effort, only the state and command links carry a deadline. Best effort:
        a reliable UDP set (heartbeats, acknowledgements, repairs) took both cores of this VM in
        real time, overflowed the loopback receive buffers and stalled the loop for tens of
-       milliseconds (README, Real time under load); the real-time loop holds, then replaces, a lost
+       milliseconds (docs/benchmarks.md, Real time under load); the real-time loop holds, then replaces, a lost
        sample anyway. -->
   <data_writer profile_name="udp_loopback.state.writer">
     <topic>

@@ -1,6 +1,6 @@
 <?xml version="1.0" encoding="UTF-8"?>
 <!--
-  Profiles for measurements only (README, Benchmarks of the runtime): the reliable set of
+  Profiles for measurements only (docs/benchmarks.md, Benchmarks of the runtime): the reliable set of
   coop.xml with the deadline QoS that the lockstep profiles leave out, to show its cost with
   coop_bench_pingpong.
 -->

@@ -1,7 +1,7 @@
 # A four-arm variant of case 1 (not in the paper): the same controllers and task with four
 # Omnis at 90 degree spacing around the object. Only data changes: agents, grasps and graph.
 #
-# Sources: "paper IV.A" is Wan, Pan, Chen, section IV.A; "NOTES" is ../shared/paper/NOTES.md,
+# Sources: "paper IV.A" is Wan, Pan, Chen, section IV.A; "model N" is section N of docs/model.md,
 # which gives defaults for what the paper leaves open (its section 4).
 
 name: four_arms
@@ -10,24 +10,24 @@ controller: admittance_ntsm          # admittance_ntsm | impedance
 arm_file: arms/phantom_omni.yaml     # relative to this file
 
 timing:
-  control_rate_hz: 1000     # NOTES 4: the Omni's servo rate
-  physics_substeps: 2       # plant RK4 steps per control period (0.5 ms); see README for the
-                            # step-halving accuracy check
+  control_rate_hz: 1000     # model 4: the Omni's servo rate
+  physics_substeps: 2       # plant RK4 steps per control period (0.5 ms); docs/benchmarks.md
+                            # has the step-halving accuracy check
   duration_s: 35.0          # trajectory (about 21 s) plus the last force pulse and a rest
 
 plant:
   friction: true            # paper IV.A friction in the plant
   model_error: true         # paper IV.A: plant uses 0.8 M, 0.8 C, 0.8 G (scale in the arm file)
   # The Coulomb term's sgn(qdot) is replaced by tanh(qdot / this) so the fixed-step integrator
-  # does not chatter at qdot = 0. README reports how the results move at a ten times sharper
-  # value (0.001).
+  # does not chatter at qdot = 0. docs/benchmarks.md reports how results move at a ten times
+  # sharper value (0.001).
   coulomb_smoothing_rad_s: 0.01
 
 object:
-  mass_kg: 0.1                                   # NOTES 4: light enough for three Omnis
-  inertia_diagonal_kg_m2: [6.25e-5, 6.25e-5, 1.25e-4]  # NOTES 4: thin disc, r = 0.05 m
+  mass_kg: 0.1                                   # model 4: light enough for three Omnis
+  inertia_diagonal_kg_m2: [6.25e-5, 6.25e-5, 1.25e-4]  # model 4: thin disc, r = 0.05 m
   rotation_xyz_deg: [0.0, 0.0, 0.0]              # paper IV.A: xi_o = [1, 0, 0, 0]
-  gravity_m_s2: [0.0, 0.0, -9.81]                # along -z of the world (NOTES 3)
+  gravity_m_s2: [0.0, 0.0, -9.81]                # along -z of the world (model 3)
 
 # Grasps at r = 0.05 m and bases at 2r along -90, 0, 90 and 180 degrees; each base is turned by
 # -(angle + 90 degrees) about z, so every arm sees its grasp at (0, 0.05, 0.06) m, as in the paper.
@@ -70,25 +70,25 @@ ntsm:                          # paper IV.A: alpha = 5/3, beta = 1, kappa = 10, 
   kappa: 10.0
   k_s: 200.0
 
-trajectory:                    # paper IV.A waypoints; timing from NOTES 4
+trajectory:                    # paper IV.A waypoints; timing from model 4
   waypoints_m:
     - [0.0, 0.0, 0.06]
     - [0.02, 0.0, 0.06]
     - [-0.02, -0.02, 0.06]
     - [0.0, 0.02, 0.06]
-  # NOTES 4 asks for legs of about 4 s with 1 s ramps: 15 mm/s and 15 mm/s^2 give exactly 1 s
+  # model 4 asks for legs of about 4 s with 1 s ramps: 15 mm/s and 15 mm/s^2 give exactly 1 s
   # ramps and 4.0 s on the 44.7 mm legs (2.3 s on the 20 mm legs).
   max_speed_m_s: 0.015
   max_acceleration_m_s2: 0.015
-  initial_hold_s: 2.0          # NOTES 4
-  waypoint_hold_s: 2.0         # NOTES 4
-  return_to_start: true        # NOTES 4: back to x_d1
+  initial_hold_s: 2.0          # model 4
+  waypoint_hold_s: 2.0         # model 4
+  return_to_start: true        # model 4: back to x_d1
   final_hold_s: 0.0            # the object then rests at x_d1 until duration_s
 
 external_force:
-  # NOTES 4: smooth pulses of about 1 N along each world axis in turn, a few seconds each, the y
+  # model 4: smooth pulses of about 1 N along each world axis in turn, a few seconds each, the y
   # pulse at about 18 s (the paper's text). 0.5 s raised-cosine ramps, 2 s plateaus.
-  sensing: grasp_share         # h_ei = agent i's block of G^+ h_e (NOTES 4)
+  sensing: grasp_share         # h_ei = agent i's block of G^+ h_e (model 4)
   settle_window_s: 0.5         # the settled deflection is the mean over the plateau's last 0.5 s
   pulses:
     - {start_s: 8.0, duration_s: 3.0, ramp_s: 0.5, force_n: [1.0, 0.0, 0.0]}
@@ -102,13 +102,14 @@ communication_delay:           # no inter-agent channel in this case
   period_range_s: [1.0, 3.0]
   seed: 1
 
-realtime:                       # `coop launch --mode realtime` only (README, Real time under load)
+realtime:                       # `coop launch --mode realtime` only (docs/benchmarks.md, Real time
+                                # under load)
   agent_phase: 0.1              # agents wake 0.1 periods after the simulator publishes (its
                                 # schedule read from the states' wall stamps); a state not in
                                 # yet is waited for until answer_window
   answer_window: 0.9            # the simulator integrates with the commands that arrived within
                                 # 0.9 periods of its publication, older ones held (0.8 left
-                                # 0.6-1.5 % of them out; README, Real time under load)
+                                # 0.6-1.5 % of them out; docs/benchmarks.md, Real time under load)
   stale_periods: 3              # an input older than 3 periods triggers the safe action
   sensor_rate_hz: 1000          # the simulator's state and external wrench publications; a whole
                                 # fraction of the control rate (experiments go down to 100); the

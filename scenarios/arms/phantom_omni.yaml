@@ -2,7 +2,7 @@
 #
 # The paper (Wan, Pan, Chen, section IV.A) takes its dynamic parameters from its reference [14],
 # whose text could not be retrieved. These are the documented stand-in values of
-# ../shared/paper/NOTES.md section 3: the closed-form structure and published masses/inertias of
+# docs/model.md section 3: the closed-form structure and published masses/inertias of
 # Cavusoglu, Feygin and Tendick, "A critical study of the mechanical and electrical properties of
 # the PHANToM haptic interface" (Presence, 2002) and its companion report "Kinematics and dynamics
 # of Phantom model 1.5 haptic interface", with the Phantom Omni's link lengths. To use [14]'s real
@@ -10,7 +10,7 @@
 
 kinematics:
   # Phantom Omni link lengths (upper arm, forearm). Frame: z up, reaching along +y, origin at
-  # the tip in the home pose q = 0 (NOTES.md section 3).
+  # the tip in the home pose q = 0 (docs/model.md section 3).
   l1_m: 0.135
   l2_m: 0.135
 
@@ -54,12 +54,12 @@ torque_limits_n_m: [0.30, 0.29, 0.20]
 # the nominal model.
 plant_model_error_scale: 0.8
 
-# det J = l1 l2 R cos(q2 - q3) [m^3]; along the paper's task it stays above 2.4e-3 (NOTES.md
+# det J = l1 l2 R cos(q2 - q3) [m^3]; along the paper's task it stays above 2.4e-3 (docs/model.md
 # section 3: smallest singular value >= 0.099 m). Below this the task-space dynamics are refused
 # and the controller falls back to gravity compensation. Chosen three orders of magnitude below
 # the task's minimum: a numerical guard, not a tuning knob.
 min_jacobian_determinant_m3: 1.0e-6
 
-# The device's mechanical stops on the relative elbow angle q3 - q2 (NOTES.md section 3: about
+# The device's mechanical stops on the relative elbow angle q3 - q2 (docs/model.md section 3: about
 # [-0.81, 1.25] rad). A waypoint whose grasp needs an elbow outside is outside the workspace.
 elbow_relative_range_rad: [-0.81, 1.25]

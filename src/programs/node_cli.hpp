@@ -118,7 +118,7 @@ struct NodeCli {
   /// synchronous call into the reader's history, which the lockstep window keeps from
   /// overflowing, so best effort loses nothing there and the default lockstep set is
   /// lockstep_best_effort (Debian's libfastrtps makes `reliable` several times slower:
-  /// README, Benchmarks of the runtime).
+  /// docs/benchmarks.md, Benchmarks of the runtime).
   Options options(const std::string& default_profiles_file, bool one_process = false) const {
     Options o;
     o.scenario_path = scenario;

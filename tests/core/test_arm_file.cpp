@@ -1,4 +1,4 @@
-// The arm parameter file: the shipped one loads with NOTES.md's values, broken ones are refused
+// The arm parameter file: the shipped one loads with docs/model.md's values, broken ones are refused
 // with the file, key and value named.
 
 #include <gtest/gtest.h>

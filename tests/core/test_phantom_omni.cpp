@@ -20,7 +20,7 @@ PhantomOmni nominalArm() {
   return PhantomOmni(test::shippedArm().parameters);
 }
 
-// The device's working region (NOTES.md section 3 bounds, widened): q1 across the front,
+// The device's working region (docs/model.md section 3 bounds, widened): q1 across the front,
 // upper arm between horizontal and 60 degrees, forearm at the elbow's usual angles.
 std::vector<JV> workspaceGrid() {
   std::vector<JV> grid;
@@ -43,7 +43,8 @@ struct ReferencePoint {
   double det_j;
 };
 
-// ../shared/paper/omni_reference_values.md, computed by an implementation checked against KDL.
+// Reference values from an independent implementation of docs/model.md section 3, checked
+// against KDL.
 std::vector<ReferencePoint> referencePoints() {
   std::vector<ReferencePoint> points(3);
   points[0].q = JV(0.0, 0.0, 0.0);
@@ -193,7 +194,7 @@ TEST(PhantomOmni, InverseKinematicsRoundTripsAndRejectsUnreachablePoints) {
     EXPECT_LE((arm.tipPosition(solved) - arm.tipPosition(q)).norm(), 1e-12);
     EXPECT_LE((solved - q).cwiseAbs().maxCoeff(), 1e-9) << q.transpose();
   }
-  // The paper's nominal grasp point, seen from every agent's frame (NOTES.md section 3).
+  // The paper's nominal grasp point, seen from every agent's frame (docs/model.md section 3).
   JV nominal = JV::Zero();
   ASSERT_TRUE(arm.inverseKinematics(Vec3(0.0, 0.05, 0.06), nominal));
   EXPECT_GT(nominal(1), 0.15);

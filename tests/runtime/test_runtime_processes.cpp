@@ -232,7 +232,7 @@ TEST_P(RealTimeEnd, ARunEndsCleanlyWithTheSimulatorsLastStep) {
   EXPECT_LT(took, 2.0 + 4.0) << "a node waited past the end (the step timeout is 5 s)";
   std::ifstream in(out + "/summary.json");
   const nlohmann::json summary = nlohmann::json::parse(in);
-  // The recorder, below the control path with a history of one, may miss rows (README).
+  // The recorder, below the control path with a history of one, may miss rows (docs/runtime.md).
   EXPECT_GT(summary["steps_recorded"].get<int>(), 1000);
   for (const auto& agent : summary["runtime"]["agents"]) {
     EXPECT_GT(agent["answered_in_period"].get<int>(), 1800) << agent.dump();

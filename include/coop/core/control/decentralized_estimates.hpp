@@ -1,5 +1,5 @@
 #pragma once
-// The decentralized estimates of sections II.G and II.H (restored in NOTES.md section 1): what
+// The decentralized estimates of sections II.G and II.H (restored in docs/model.md section 1): what
 // agent i can infer of its own reference, and of the object, from one neighbour's data.
 
 #include "coop/core/model/grasp.hpp"

@@ -1,6 +1,6 @@
 #pragma once
 // Sign-preserving fractional power sig^a(x) = sign(x) |x|^a, element-wise: the meaning of
-// e^alpha in the NTSM surface (Eq. 7) and of edot^(2 - alpha) in Eq. (8) (NOTES.md section 1).
+// e^alpha in the NTSM surface (Eq. 7) and of edot^(2 - alpha) in Eq. (8) (docs/model.md section 1).
 
 #include <Eigen/Core>
 #include <cmath>

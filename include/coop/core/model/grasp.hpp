@@ -18,7 +18,7 @@ struct GraspGeometry {
 };
 
 /// The state agent i's grasp point must have for the object to be in `object` (II.D); the
-/// offset enters in world axes as R_o r_i (NOTES.md section 1).
+/// offset enters in world axes as R_o r_i (docs/model.md section 1).
 inline CartesianState graspPointState(const CartesianState& object,
                                       const GraspGeometry& grasp) noexcept {
   const Vec3 offset = object.orientation * grasp.offset_object_m;

@@ -1,5 +1,5 @@
 #pragma once
-// The Phantom Omni 3-DOF arm (paper section IV.A, NOTES.md section 3): kinematics in the
+// The Phantom Omni 3-DOF arm (paper section IV.A, docs/model.md section 3): kinematics in the
 // device's frame (origin at the tip in the home pose), the closed-form dynamics structure of
 // Cavusoglu, Feygin and Tendick with C derived by Christoffel symbols.
 
@@ -7,7 +7,7 @@
 
 namespace coop {
 
-/// Every constant of NOTES.md section 3. Loaded from a parameter file (scenarios/arms/), never
+/// Every constant of docs/model.md section 3. Loaded from a parameter file (scenarios/arms/), never
 /// written in code.
 struct PhantomOmniParameters {
   double l1_m = 0.0;  // upper arm
@@ -71,7 +71,7 @@ class PhantomOmni final : public ArmModel<3, 3> {
   JointVector gravityAt(const Trig& t) const noexcept;
 
   PhantomOmniParameters parameters_;
-  // Closed-form coefficients of M and G (NOTES.md section 3), already multiplied by the dynamics
+  // Closed-form coefficients of M and G (docs/model.md section 3), already multiplied by the dynamics
   // scale.
   double b1_, b2_, b3_, b4_, m22_, m33_;
   double gravity_q2_, gravity_q3_;  // G2 = gravity_q2_ cos q2, G3 = gravity_q3_ sin q3

@@ -43,7 +43,7 @@ struct AgentMeasurement {
   CartesianState tip;  // position, velocity, acceleration; orientation = grasp frame xi_o * delta_i
 };
 
-/// The external wrench agent i senses, h_ei: its block of G^+ h_e (NOTES.md section 4), as a
+/// The external wrench agent i senses, h_ei: its block of G^+ h_e (docs/model.md section 4), as a
 /// force sensor at the handle would split the wrench on the object among the grasps.
 inline Wrench externalWrenchShare(const CartesianState& object,
                                   const std::vector<GraspGeometry>& grasps,
