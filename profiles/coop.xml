@@ -19,6 +19,9 @@
                      effort: shm_best_effort for participants that share no memory on this
                      machine (network namespaces use docker/ profiles with their own addresses).
     udp_reliable     udp_loopback made reliable with the lockstep history: lockstep over UDP.
+    secure           reliable with DDS Security (authentication, access control, encryption of
+                     every topic): the files come from the security folder (docs/security.md).
+    secure_udp       udp_reliable with DDS Security.
 
   A set may refine one kind of topic: NAME.<kind>.writer / NAME.<kind>.reader, where <kind> is
   the last part of the topic name (state, external_wrench, desired, reference, command, status,
@@ -377,6 +380,105 @@
     </qos>
   </data_writer>
   <data_reader profile_name="udp_reliable.reader">
+    <topic>
+      <historyQos><kind>KEEP_LAST</kind><depth>128</depth></historyQos>
+    </topic>
+    <qos>
+      <reliability><kind>RELIABLE</kind></reliability>
+      <durability><kind>VOLATILE</kind></durability>
+      <data_sharing><kind>OFF</kind></data_sharing>
+    </qos>
+  </data_reader>
+
+  <!-- secure ============================================================================== -->
+  <!-- reliable (shared memory, the lockstep history) with DDS Security. -->
+  <participant profile_name="secure">
+    <rtps>
+      <!-- The built-in plugins: PKI-DH authentication, access control by the signed governance
+           and permissions, AES-GCM encryption. The files differ per participant: the runtime
+           adds them from the security folder and the node's identity (security.hpp). -->
+      <propertiesPolicy>
+        <properties>
+          <property><name>dds.sec.auth.plugin</name><value>builtin.PKI-DH</value></property>
+          <property>
+            <name>dds.sec.access.plugin</name><value>builtin.Access-Permissions</value>
+          </property>
+          <property><name>dds.sec.crypto.plugin</name><value>builtin.AES-GCM-GMAC</value></property>
+        </properties>
+      </propertiesPolicy>
+      <userTransports>
+        <transport_id>coop_shm</transport_id>
+      </userTransports>
+      <useBuiltinTransports>false</useBuiltinTransports>
+    </rtps>
+  </participant>
+  <data_writer profile_name="secure.writer">
+    <topic>
+      <historyQos><kind>KEEP_LAST</kind><depth>128</depth></historyQos>
+    </topic>
+    <qos>
+      <!-- Data sharing would hand samples over outside the security plugins: off. -->
+      <reliability><kind>RELIABLE</kind></reliability>
+      <durability><kind>VOLATILE</kind></durability>
+      <data_sharing><kind>OFF</kind></data_sharing>
+    </qos>
+  </data_writer>
+  <data_reader profile_name="secure.reader">
+    <topic>
+      <historyQos><kind>KEEP_LAST</kind><depth>128</depth></historyQos>
+    </topic>
+    <qos>
+      <reliability><kind>RELIABLE</kind></reliability>
+      <durability><kind>VOLATILE</kind></durability>
+      <data_sharing><kind>OFF</kind></data_sharing>
+    </qos>
+  </data_reader>
+
+  <!-- secure_udp ========================================================================== -->
+  <!-- udp_reliable (UDPv4 on 127.0.0.1, unicast discovery) with DDS Security. -->
+  <participant profile_name="secure_udp">
+    <rtps>
+      <!-- The built-in plugins: PKI-DH authentication, access control by the signed governance
+           and permissions, AES-GCM encryption. The files differ per participant: the runtime
+           adds them from the security folder and the node's identity (security.hpp). -->
+      <propertiesPolicy>
+        <properties>
+          <property><name>dds.sec.auth.plugin</name><value>builtin.PKI-DH</value></property>
+          <property>
+            <name>dds.sec.access.plugin</name><value>builtin.Access-Permissions</value>
+          </property>
+          <property><name>dds.sec.crypto.plugin</name><value>builtin.AES-GCM-GMAC</value></property>
+        </properties>
+      </propertiesPolicy>
+      <builtin>
+        <metatrafficUnicastLocatorList>
+          <locator><udpv4><address>127.0.0.1</address></udpv4></locator>
+        </metatrafficUnicastLocatorList>
+        <initialPeersList>
+          <locator><udpv4><address>127.0.0.1</address></udpv4></locator>
+        </initialPeersList>
+      </builtin>
+      <defaultUnicastLocatorList>
+        <locator><udpv4><address>127.0.0.1</address></udpv4></locator>
+      </defaultUnicastLocatorList>
+      <userTransports>
+        <transport_id>coop_udp_loopback</transport_id>
+      </userTransports>
+      <useBuiltinTransports>false</useBuiltinTransports>
+    </rtps>
+  </participant>
+  <data_writer profile_name="secure_udp.writer">
+    <topic>
+      <historyQos><kind>KEEP_LAST</kind><depth>128</depth></historyQos>
+    </topic>
+    <qos>
+      <!-- Data sharing would hand samples over outside the security plugins: off. -->
+      <reliability><kind>RELIABLE</kind></reliability>
+      <durability><kind>VOLATILE</kind></durability>
+      <data_sharing><kind>OFF</kind></data_sharing>
+    </qos>
+  </data_writer>
+  <data_reader profile_name="secure_udp.reader">
     <topic>
       <historyQos><kind>KEEP_LAST</kind><depth>128</depth></historyQos>
     </topic>

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 
+#include "coop/middleware/security.hpp"
 #include "coop/middleware/transports.hpp"
 
 namespace coop::dds {
@@ -27,12 +28,19 @@ bool hasSharedMemory(const fdds::DomainParticipantQos& qos) {
          });
 }
 
-// The profile's participant QoS with the override's transport (and its discovery locators).
-fdds::DomainParticipant* participantWithTransport(int domain_id, const ProfileSelection& p) {
+// The profile's participant QoS with the identity's security files (secure sets) and the
+// override's transport (and its discovery locators) if there is one.
+fdds::DomainParticipant* participantFromProfile(int domain_id, const ProfileSelection& p) {
   auto* factory = fdds::DomainParticipantFactory::get_instance();
   fdds::DomainParticipantQos qos;
   if (factory->get_participant_qos_from_profile(p.name, qos) != ReturnCode_t::RETCODE_OK) {
     return nullptr;
+  }
+  if (declaresSecurity(qos)) {
+    addSecurityFiles(p, qos);  // the files of this participant's identity
+  }
+  if (p.overrides.transport.empty()) {
+    return factory->create_participant(static_cast<fdds::DomainId_t>(domain_id), qos);
   }
   Transport transport{};
   transportFromName(p.overrides.transport, transport);
@@ -87,15 +95,17 @@ void applyOverride(const QosOverride& o, Qos& qos) {
 Participant::Participant(int domain_id, const ProfileSelection& profiles)
     : profile_name_(profiles.name), profile_file_(profiles.file), overrides_(profiles.overrides) {
   checkQosOverride(overrides_);
+  const bool secure = profileSetDeclaresSecurity(profiles);
+  identity_ = secure ? profiles.identity : "";
   participant_ =
-      overrides_.transport.empty()
+      overrides_.transport.empty() && !secure
           ? fdds::DomainParticipantFactory::get_instance()->create_participant_with_profile(
                 static_cast<fdds::DomainId_t>(domain_id), profiles.name)
-          : participantWithTransport(domain_id, profiles);
+          : participantFromProfile(domain_id, profiles);
   if (participant_ == nullptr) {
     throw ProfileError(profiles.file + ": profile '" + profiles.name +
                        "': Fast DDS could not create a participant from it" + overridesText() +
-                       " (see its log above)");
+                       identityText() + " (see its log above)");
   }
   createPublisherAndSubscriber();
 }
@@ -198,6 +208,12 @@ std::string Participant::readerProfile(const std::string& topic_name) const {
              : profile_name_ + ".reader";
 }
 
+std::string Participant::identityText() const {
+  return identity_.empty() ? std::string()
+                           : " with the security identity '" + identity_ +
+                                 "' (do its certificate and permissions allow it?)";
+}
+
 std::string Participant::overridesText() const {
   if (!overrides_.any()) {
     return "";
@@ -221,7 +237,7 @@ void Participant::check(bool ok, const char* what, const std::string& topic) con
                                   ? std::string("explicit QoS")
                                   : profile_file_ + ": profile '" + profile_name_ + "'";
     throw ProfileError(where + ": Fast DDS could not create the " + what + " of topic '" + topic +
-                       "'" + overridesText() + " (see its log above)");
+                       "'" + overridesText() + identityText() + " (see its log above)");
   }
 }
 

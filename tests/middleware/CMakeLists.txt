@@ -21,3 +21,6 @@ coop_middleware_test(test_loopback test_loopback.cpp)
 coop_middleware_test(test_qos_profiles test_qos_profiles.cpp)
 coop_middleware_test(test_threads test_threads.cpp)
 coop_middleware_test(test_qos_override test_qos_override.cpp)
+# DDS Security of the secure sets: intruders refused, no plaintext on the wire (makes its files
+# with scripts/make_security.sh; the capture needs CAP_NET_RAW, else that test is skipped).
+coop_middleware_test(test_security test_security.cpp)

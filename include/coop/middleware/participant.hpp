@@ -237,10 +237,13 @@ class Participant {
   void check(bool ok, const char* what, const std::string& topic) const;
   /// " with the QoS overrides field=value ..." for an error message; "" without overrides.
   std::string overridesText() const;
+  /// " with the security identity 'NAME' ..." for an error message; "" for other sets.
+  std::string identityText() const;
 
   std::string profile_name_;  // empty: explicit QoS
   std::string profile_file_;
   QosOverride overrides_;
+  std::string identity_;  // secure sets: the participant's security identity
   fdds::DataWriterQos writer_qos_;
   fdds::DataReaderQos reader_qos_;
   fdds::DomainParticipant* participant_ = nullptr;

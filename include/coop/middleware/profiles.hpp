@@ -40,6 +40,17 @@ struct ProfileSelection {
   std::string file;  // the XML file
   std::string name;  // the profile set
   QosOverride overrides;
+  /// Sets that declare DDS Security (security.hpp): the folder of the security files and the
+  /// participant's identity name in it (simulator, agent_1, recorder). Other sets ignore both.
+  std::string security_dir;
+  std::string identity;
+
+  /// This selection for the participant named `identity_name`.
+  ProfileSelection as(std::string identity_name) const {
+    ProfileSelection s = *this;
+    s.identity = std::move(identity_name);
+    return s;
+  }
 };
 
 /// Throws ProfileError naming the field and value of an override that cannot apply.
