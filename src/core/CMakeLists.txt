@@ -15,7 +15,7 @@ add_library(coop_sim STATIC sim/trajectory.cpp sim/cooperative_plant.cpp sim/for
 target_link_libraries(coop_sim PUBLIC coop_model PRIVATE coop_warnings)
 
 add_library(coop_scenario STATIC scenario/yaml_reader.cpp scenario/arm_file.cpp
-                                 scenario/scenario.cpp)
+                                 scenario/scenario.cpp scenario/schema.cpp)
 target_link_libraries(coop_scenario PUBLIC coop_control coop_sim yaml-cpp PRIVATE coop_warnings)
 
 # The in-process runner and its run folder.

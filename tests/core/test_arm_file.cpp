@@ -1,5 +1,5 @@
-// The arm parameter file: the shipped one loads with docs/model.md's values, broken ones are refused
-// with the file, key and value named.
+// The arm parameter file: the shipped one loads with docs/model.md's values, broken ones are
+// refused with the file, key and value named.
 
 #include <gtest/gtest.h>
 
@@ -53,7 +53,7 @@ TEST(ArmFile, NamesTheFileKeyAndValueOfEveryProblem) {
   };
   const std::vector<Case> cases = {
       {"negative_mass.yaml", "mass_be_kg: 0.2359", "mass_be_kg: -0.2359",
-       "negative_mass.yaml: dynamics.mass_be_kg: must be positive, found '-0.2359'"},
+       "negative_mass.yaml: dynamics.mass_be_kg: must be in (0, 100] kg, found '-0.2359'"},
       {"text_length.yaml", "l1_m: 0.135", "l1_m: long",
        "text_length.yaml: kinematics.l1_m: expected a finite number, found 'long'"},
       {"missing_key.yaml", "  l2_m: 0.135\n", "",
@@ -63,9 +63,23 @@ TEST(ArmFile, NamesTheFileKeyAndValueOfEveryProblem) {
       {"short_list.yaml", "torque_limits_n_m: [0.30, 0.29, 0.20]",
        "torque_limits_n_m: [0.30, 0.29]", "short_list.yaml: torque_limits_n_m: expected 3 numbers"},
       {"zero_limit.yaml", "torque_limits_n_m: [0.30, 0.29, 0.20]",
-       "torque_limits_n_m: [0.30, 0.0, 0.20]", "zero_limit.yaml: torque_limits_n_m[1]: 0"},
+       "torque_limits_n_m: [0.30, 0.0, 0.20]",
+       "zero_limit.yaml: torque_limits_n_m[1]: must be in (0, 100] N m, found '0.0'"},
       {"inf.yaml", "a_yy: 0.001843e-4", "a_yy: .inf",
        "inf.yaml: dynamics.inertia_kg_m2.a_yy: expected a finite number, found '.inf'"},
+      // Finite but implausible: each made every number of a run NaN before it had a range.
+      {"huge_inertia.yaml", "be_xx: 11.09e-4", "be_xx: 1e308",
+       "huge_inertia.yaml: dynamics.inertia_kg_m2.be_xx: must be in (0, 10] kg m^2, found "
+       "'1e308'"},
+      {"huge_scale.yaml", "plant_model_error_scale: 0.8", "plant_model_error_scale: 1e308",
+       "huge_scale.yaml: plant_model_error_scale: must be in (0, 10], found '1e308'"},
+      {"huge_offset.yaml", "l5_m: -0.0368", "l5_m: -1e308",
+       "huge_offset.yaml: dynamics.l5_m: must be in [-10, 10] m, found '-1e308'"},
+      {"heavy.yaml", "mass_a_kg: 0.0202", "mass_a_kg: 250",
+       "heavy.yaml: dynamics.mass_a_kg: must be in (0, 100] kg, found '250'"},
+      {"elbow.yaml", "elbow_relative_range_rad: [-0.81, 1.25]",
+       "elbow_relative_range_rad: [1.25, -0.81]",
+       "elbow.yaml: elbow_relative_range_rad: expected [min, max] with min <= max"},
   };
   for (const Case& c : cases) {
     std::string text = good;
@@ -75,6 +89,24 @@ TEST(ArmFile, NamesTheFileKeyAndValueOfEveryProblem) {
     const std::string error = loadError(c.name, text);
     EXPECT_NE(error.find(c.expected), std::string::npos) << "got: " << error;
   }
+}
+
+// What emitPhantomOmniArm writes, readPhantomOmniArm reads back to the same values.
+TEST(ArmFile, WritesWhatItReads) {
+  const PhantomOmniArmFile& arm = test::shippedArm();
+  YAML::Emitter out;
+  emitPhantomOmniArm(out, arm);
+  const std::string path = writeTemp("written_arm.yaml", std::string(out.c_str()) + "\n");
+  const PhantomOmniArmFile again = loadPhantomOmniArmFile(path);
+  EXPECT_EQ(again.parameters.inertia_c_zz, arm.parameters.inertia_c_zz);
+  EXPECT_EQ(again.parameters.l5_m, arm.parameters.l5_m);
+  EXPECT_EQ(again.friction.coulomb_n_m, arm.friction.coulomb_n_m);
+  EXPECT_EQ(again.torque_limits.max_abs_n_m, arm.torque_limits.max_abs_n_m);
+  EXPECT_EQ(again.elbow_relative_min_rad, arm.elbow_relative_min_rad);
+  EXPECT_EQ(again.plant_model_error_scale, arm.plant_model_error_scale);
+  YAML::Emitter twice;
+  emitPhantomOmniArm(twice, again);
+  EXPECT_STREQ(twice.c_str(), out.c_str());
 }
 
 TEST(ArmFile, RefusesMissingAndMalformedFiles) {

@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
@@ -99,13 +100,13 @@ TEST(Scenario, RefusesMissingKeysAndWrongTypes) {
 
 TEST(Scenario, RefusesNonPositiveGains) {
   expectError("stiffness.yaml", "stiffness: [60.0, 60.0, 60.0,", "stiffness: [60.0, -60.0, 60.0,",
-              "admittance.stiffness[1]: must be positive, found -60");
+              "admittance.stiffness[1]: must be in (0, 100000] N/m and N m/rad, found '-60.0'");
   expectError("kappa.yaml", "  kappa: 10.0", "  kappa: 0.0",
-              "ntsm: kappa: 0 must be finite and positive");
+              "ntsm.kappa: must be in (0, 10000] m/s^2, found '0.0'");
   expectError("beta.yaml", "  beta: 1.0", "  beta: -1.0",
-              "ntsm: beta: -1 must be finite and positive");
+              "ntsm.beta: must be in (0, 1000], found '-1.0'");
   expectError("mass.yaml", "mass_kg: 0.1 ", "mass_kg: 0 ",
-              "object.mass_kg: must be positive, found '0'");
+              "object.mass_kg: must be in (0, 100] kg, found '0'");
 }
 
 TEST(Scenario, RefusesAnAlphaThatIsNotARatioOfAdjacentOddNumbersInOneTwo) {
@@ -136,20 +137,20 @@ TEST(Scenario, RefusesWaypointsOutsideTheWorkspace) {
 
 TEST(Scenario, RefusesRealTimeTimingThatCannotWork) {
   expectError("window.yaml", "  answer_window: 0.9", "  answer_window: 1.5",
-              "realtime.answer_window: must be below 1");
+              "realtime.answer_window: must be in (0, 1) period, found '1.5'");
   expectError("phase.yaml", "  agent_phase: 0.1", "  agent_phase: 0.95",
               "realtime.agent_phase: agents would wake at 0.95");
   expectError("stale.yaml", "  stale_periods: 3", "  stale_periods: 0",
-              "realtime.stale_periods: must be at least 1, found 0");
+              "realtime.stale_periods: must be in [1, 1000], found '0'");
   expectError("priority.yaml", "  agent_priority: 70", "  agent_priority: 120",
-              "realtime.agent_priority: must be a SCHED_FIFO priority in 1 .. 99, found 120");
+              "realtime.agent_priority: must be in [1, 99], found '120'");
   expectError("recorder.yaml", "  recorder_priority: 20", "  recorder_priority: 75",
               "realtime.recorder_priority: must be below the control path's priorities "
               "(simulator 80, agents 70), found 75");
   expectError("threads.yaml", "  participant_threads: inherit", "  participant_threads: later",
-              "realtime.participant_threads: expected inherit or set_after, found 'later'");
+              "realtime.participant_threads: 'later' is not one of: inherit, set_after");
   expectError("cpus.yaml", "  agent_cpus: []", "  agent_cpus: [0, 1.5]",
-              "realtime.agent_cpus: expected CPU numbers 0 .. 1023, found 1.5");
+              "realtime.agent_cpus[1]: expected a whole number in [0, 1023], found '1.5'");
 }
 
 TEST(Scenario, SensorRateMustDivideTheControlRateAndTheInjectedDelayBeValid) {
@@ -193,11 +194,145 @@ TEST(Scenario, EffectiveConfigurationRecordsTheResolvedValues) {
   const std::string yaml = effectiveScenarioYaml(s);
   const YAML::Node node = YAML::Load(yaml);
   EXPECT_EQ(node["timing"]["duration_s"].as<double>(), 5.0);
-  EXPECT_EQ(node["arm"]["mass_be_kg"].as<double>(), 0.2359);
+  EXPECT_EQ(node["arm"]["dynamics"]["mass_be_kg"].as<double>(), 0.2359);
   EXPECT_EQ(node["communication_delay"]["mean_s"].as<double>(), 0.1);
-  EXPECT_EQ(node["overrides"][0].as<std::string>(), "timing.duration_s=5");
   EXPECT_EQ(node["graph"]["adjacency"][2][1].as<double>(), 1.0);
+  EXPECT_FALSE(node["arm_file"].IsDefined()) << "the arm is inline: the folder can move";
+  EXPECT_FALSE(node["overrides"].IsDefined()) << "the overrides are in the values (and a comment)";
+  EXPECT_NE(
+      yaml.find("# Effective configuration of a run: " + s.path + " --set timing.duration_s=5\n"),
+      std::string::npos)
+      << yaml;
+  EXPECT_NE(yaml.find("Digest " + digestText(scenarioDigest(s))), std::string::npos) << yaml;
 }
 
+// Writes `text` to a file in a folder of its own (no arms/ beside it) and returns the path.
+std::string writeAlone(const std::string& folder, const std::string& text) {
+  const std::string dir = std::string(COOP_TEST_TMP_DIR) + "/" + folder;
+  std::filesystem::create_directories(dir);
+  std::ofstream(dir + "/scenario.yaml") << text;
+  return dir + "/scenario.yaml";
+}
+
+// The run folder's scenario.yaml loads back, from anywhere, to the same configuration.
+TEST(Scenario, TheEffectiveConfigurationLoadsBackToTheSameScenario) {
+  const std::vector<std::string> overrides = {
+      "timing.duration_s=2.5", "plant.coulomb_smoothing_rad_s=0.003", "object.mass_kg=0.13",
+      "arm.plant_model_error_scale=0.9", "realtime.sensor_rate_hz=500"};
+  for (const char* name :
+       {"centralized.yaml", "decentralized.yaml", "impedance.yaml", "four_arms.yaml"}) {
+    const Scenario first = loadScenario(scenarioPath(name), overrides);
+    EXPECT_EQ(first.arm.plant_model_error_scale, 0.9) << name;
+    const std::string path = writeAlone(std::string("moved_") + name, effectiveScenarioYaml(first));
+    const Scenario again = loadScenario(path);
+    EXPECT_EQ(canonicalScenarioYaml(again), canonicalScenarioYaml(first)) << name;
+    EXPECT_EQ(scenarioDigest(again), scenarioDigest(first)) << name;
+    EXPECT_TRUE(again.arm_file_path.empty()) << name;
+    EXPECT_EQ(again.realtime.sensor_period_steps, 2) << name;
+    EXPECT_EQ(again.trajectory.orientation.coeffs(), first.trajectory.orientation.coeffs());
+    EXPECT_EQ(again.agents.back().base_frame.pointToWorld(Vec3::Zero()),
+              first.agents.back().base_frame.pointToWorld(Vec3::Zero()));
+    // An inline arm takes `arm.` overrides as any other key.
+    const Scenario edited = loadScenario(path, {"arm.dynamics.mass_a_kg=0.03"});
+    EXPECT_EQ(edited.arm.parameters.mass_a_kg, 0.03);
+    EXPECT_NE(scenarioDigest(edited), scenarioDigest(first));
+  }
+}
+
+TEST(Scenario, TheDigestFollowsTheValuesNotTheFileNames) {
+  const Scenario a = loadScenario(scenarioPath("centralized.yaml"), {"timing.duration_s=3"});
+  const Scenario b = loadScenario(scenarioPath("centralized.yaml"), {"timing.duration_s=3.0"});
+  const Scenario c = loadScenario(scenarioPath("centralized.yaml"), {"timing.duration_s=3.001"});
+  EXPECT_EQ(scenarioDigest(a), scenarioDigest(b));
+  EXPECT_NE(scenarioDigest(a), scenarioDigest(c));
+  EXPECT_EQ(digestText(0x1234abcdull), "000000001234abcd");
+}
+
+TEST(Scenario, WantsExactlyOneArm) {
+  const Scenario s = loadScenario(scenarioPath("centralized.yaml"));
+  std::string both = effectiveScenarioYaml(s) + "arm_file: arms/phantom_omni.yaml\n";
+  std::string error;
+  try {
+    loadScenario(writeAlone("both_arms", both));
+  } catch (const ConfigError& e) {
+    error = e.what();
+  }
+  EXPECT_NE(error.find("scenario.yaml: arm_file: expected either arm_file (a path) or an inline "
+                       "arm: mapping"),
+            std::string::npos)
+      << error;
+  error.clear();
+  try {
+    loadScenario(writeAlone("inline_arm", effectiveScenarioYaml(s)),
+                 {"arm.dynamics.inertia_kg_m2.be_xx=1e308"});
+  } catch (const ConfigError& e) {
+    error = e.what();
+  }
+  EXPECT_NE(error.find("inline_arm/scenario.yaml: arm.dynamics.inertia_kg_m2.be_xx: must be in "
+                       "(0, 10] kg m^2, found '1e308'"),
+            std::string::npos)
+      << error;
+}
+
+std::string overrideError(const std::vector<std::string>& overrides) {
+  try {
+    loadScenario(scenarioPath("centralized.yaml"), overrides);
+  } catch (const ConfigError& e) {
+    return e.what();
+  }
+  return "(loaded without error)";
+}
+
+// The values that made every number of a run NaN, or a run that never ends, are refused with
+// the file, the key, the value and readable bounds.
+TEST(Scenario, RefusesImplausibleValuesNamingTheBounds) {
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"arm.dynamics.inertia_kg_m2.a_xx=1e308",
+       "arm_file: " + scenarioPath("arms/phantom_omni.yaml") +
+           ": dynamics.inertia_kg_m2.a_xx: must be in (0, 10] kg m^2, found '1e308'"},
+      {"arm.plant_model_error_scale=1e308",
+       "phantom_omni.yaml: plant_model_error_scale: must be in (0, 10], found '1e308'"},
+      {"arm.dynamics.l5_m=-1e308",
+       "phantom_omni.yaml: dynamics.l5_m: must be in [-10, 10] m, found "
+       "'-1e308'"},
+      {"timing.control_rate_hz=1e308",
+       "centralized.yaml: timing.control_rate_hz: must be in [1, 100000] Hz, found '1e308'"},
+      {"timing.control_rate_hz=1e9",
+       "centralized.yaml: timing.control_rate_hz: must be in [1, 100000] Hz, found '1e9'"},
+      {"object.mass_kg=1e5", "object.mass_kg: must be in (0, 100] kg, found '1e5'"},
+      {"agents.0.grasp_offset_m=[0, -5, 0]",
+       "agents[0].grasp_offset_m[1]: must be in [-1, 1] m, found '-5'"},
+      {"communication_delay.seed=-1", "communication_delay.seed: must be in [0, 9.0072e+15]"},
+  };
+  for (const auto& [override_text, expected] : cases) {
+    const std::string error = overrideError({override_text});
+    EXPECT_NE(error.find(expected), std::string::npos)
+        << override_text << "\n expected: " << expected << "\n      got: " << error;
+    EXPECT_LT(error.size(), 300u) << "a readable message: " << error;
+  }
+  // Each rate is plausible, but together they give 3.6e8 steps.
+  EXPECT_NE(overrideError({"timing.control_rate_hz=100000", "timing.duration_s=3600",
+                           "realtime.sensor_rate_hz=100000"})
+                .find("timing.duration_s: with control_rate_hz 100000 gives 3.6e+08 steps; a run "
+                      "has 1 to 1e+07"),
+            std::string::npos);
+  EXPECT_NE(overrideError({"arm.no_such=1"}).find("no such key 'no_such'"), std::string::npos);
+}
+
+// Every number of every table has finite bounds and a reason, and the shipped files lie within.
+TEST(Scenario, EveryParameterHasARangeWithAReason) {
+  auto rows = scenarioSchema();
+  const auto arm = phantomOmniArmSchema();
+  rows.insert(rows.end(), arm.begin(), arm.end());
+  EXPECT_GT(rows.size(), 80u);
+  for (const schema::RowDescription& r : rows) {
+    if (!r.range.empty()) {
+      EXPECT_EQ(r.range.find("any"), std::string::npos) << r.key;
+      EXPECT_GT(std::string(r.why).size(), 10u) << r.key << " has no reason for its range";
+    }
+  }
+  EXPECT_EQ(schema::closed(1, 99, "").text(""), "[1, 99]");
+  EXPECT_EQ(schema::positiveUpTo(100, "").text("kg"), "(0, 100] kg");
+}
 }  // namespace
 }  // namespace coop

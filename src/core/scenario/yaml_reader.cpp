@@ -1,5 +1,6 @@
 #include "coop/core/scenario/yaml_reader.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <sstream>
@@ -227,19 +228,19 @@ Vec3 YamlNode::vec3(const std::string& key) const {
 }
 
 void YamlNode::allowOnly(std::initializer_list<const char*> known) const {
+  allowOnly(std::vector<std::string>(known.begin(), known.end()));
+}
+
+void YamlNode::allowOnly(const std::vector<std::string>& known) const {
   if (!node_.IsMap()) {
     fail("", "expected a mapping, found " + describe(node_));
   }
   for (const auto& entry : node_) {
     const std::string key = entry.first.as<std::string>();
-    bool found = false;
-    for (const char* k : known) {
-      found = found || key == k;
-    }
-    if (!found) {
+    if (std::find(known.begin(), known.end(), key) == known.end()) {
       std::string list;
-      for (const char* k : known) {
-        list += list.empty() ? k : std::string(", ") + k;
+      for (const std::string& k : known) {
+        list += (list.empty() ? "" : ", ") + k;
       }
       fail(key, "unknown key (expected one of: " + list + ")");
     }

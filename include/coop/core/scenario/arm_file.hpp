@@ -3,9 +3,12 @@
 // torque limits and the plant's model-error scale.
 
 #include <string>
+#include <vector>
 
 #include "coop/core/model/joint_effects.hpp"
 #include "coop/core/model/phantom_omni.hpp"
+#include "coop/core/scenario/schema.hpp"
+#include "coop/core/scenario/yaml_reader.hpp"
 
 namespace coop {
 
@@ -23,5 +26,15 @@ struct PhantomOmniArmFile {
 /// Throws ConfigError naming the file, key and value on any missing, mistyped, non-physical or
 /// unknown entry.
 PhantomOmniArmFile loadPhantomOmniArmFile(const std::string& path);
+
+/// Reads an arm from a mapping laid out as an arm file: the file's top level, or a scenario's
+/// inline `arm:` (which the run folder's scenario.yaml carries). Same checks and messages.
+PhantomOmniArmFile readPhantomOmniArm(const YamlNode& root);
+
+/// Writes the arm as the mapping readPhantomOmniArm reads, every number exact.
+void emitPhantomOmniArm(YAML::Emitter& out, const PhantomOmniArmFile& arm);
+
+/// Every row of the arm's tables (key, unit, range, reason), for documentation and tests.
+std::vector<schema::RowDescription> phantomOmniArmSchema();
 
 }  // namespace coop

@@ -3,6 +3,7 @@
 // loader fills the parameter structs each room declares, so there is one definition of every
 // parameter set and no mirror structs to keep in sync.
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -35,7 +36,9 @@ struct Scenario {
   std::string description;
   ControlLaw law = ControlLaw::kAdmittanceNtsm;
 
-  std::string arm_file_path;  // as resolved (relative to the scenario file)
+  /// The arm file as resolved (relative to the scenario file); empty when the scenario holds
+  /// its arm inline (`arm:`, as the run folder's scenario.yaml does).
+  std::string arm_file_path;
   PhantomOmniArmFile arm;
 
   double control_rate_hz = 0.0;
@@ -46,7 +49,8 @@ struct Scenario {
   bool plant_model_error = true;  // scale the plant's M, C, G by arm.plant_model_error_scale
   double coulomb_smoothing_rad_s = 0.0;
 
-  ObjectParameters object;
+  ObjectParameters object;  // its inertia from object_inertia_diagonal_kg_m2
+  Vec3 object_inertia_diagonal_kg_m2 = Vec3::Zero();
   Vec3 object_rotation_xyz_deg = Vec3::Zero();
 
   std::vector<ScenarioAgent> agents;
@@ -57,6 +61,7 @@ struct Scenario {
   NtsmGains ntsm;
   TrajectorySpec trajectory;
   std::vector<ForcePulse> pulses;
+  std::string force_sensing = "grasp_share";  // how h_e reaches the agents; one way so far
 
   bool delay_enabled = false;
   DelaySpec delay;
@@ -70,9 +75,10 @@ struct Scenario {
     /// How a node's Fast DDS threads get its priority: created from the node's real-time
     /// thread (they inherit it), or each set after the participant exists.
     enum class ThreadPriority { kInherit, kSetAfter };
-    double agent_phase = 0.0;    // agents wake this long after the simulator's period starts
-    double answer_window = 0.0;  // the simulator takes commands this long after publishing
-    int stale_periods = 0;       // inputs older than this trigger the safe action
+    double agent_phase = 0.0;     // agents wake this long after the simulator's period starts
+    double answer_window = 0.0;   // the simulator takes commands this long after publishing
+    int stale_periods = 0;        // inputs older than this trigger the safe action
+    double sensor_rate_hz = 0.0;  // the sensor topics' rate: the control rate / a whole number
     /// The simulator publishes the sensor topics (state, external wrench) every this many
     /// control steps (from sensor_rate_hz); the agents still run every step on the newest.
     int sensor_period_steps = 1;
@@ -102,8 +108,28 @@ struct Scenario {
 /// YamlNode::override), for parameter studies from the command line.
 Scenario loadScenario(const std::string& path, const std::vector<std::string>& overrides = {});
 
-/// Writes the effective configuration, the arm file's values included, as YAML.
+/// The configuration as the loader reads it, every number exact and the arm inline, with no
+/// comments: loading it gives the same Scenario (and a run bit-identical numbers), wherever the
+/// file is moved. The digest covers this text.
+std::string canonicalScenarioYaml(const Scenario& scenario);
+
+/// canonicalScenarioYaml under comments naming the source file, the command-line overrides,
+/// the arm file and the digest: the run folder's scenario.yaml.
 std::string effectiveScenarioYaml(const Scenario& scenario);
+
+/// FNV-1a (64 bit) of canonicalScenarioYaml: nodes that loaded the same configuration have the
+/// same digest, whatever the files were called or where they were.
+std::uint64_t scenarioDigest(const Scenario& scenario);
+/// The digest as 16 hexadecimal digits.
+std::string digestText(std::uint64_t digest);
+
+/// Most steps a run may have: each is a CSV row of about 2 kB (three agents) and about 40 us of
+/// in-process computing, so 1e7 steps is about 20 GB and several minutes; a longer run is a
+/// typo (control_rate_hz: 1e9) rather than an experiment.
+constexpr double kMaxRunSteps = 1e7;
+
+/// Every row of the scenario's tables (key, unit, range, reason), for documentation and tests.
+std::vector<schema::RowDescription> scenarioSchema();
 
 /// Controller configuration of agent i, built from the scenario.
 AgentControllerConfig agentControllerConfig(const Scenario& scenario, std::size_t agent);

@@ -51,6 +51,7 @@ class YamlNode {
 
   /// Rejects keys outside `known`, so a misspelt key is an error, not a silent default.
   void allowOnly(std::initializer_list<const char*> known) const;
+  void allowOnly(const std::vector<std::string>& known) const;
 
   [[noreturn]] void fail(const std::string& key, const std::string& problem) const;
 
