@@ -33,6 +33,8 @@ RunRecorder::RunRecorder(const Scenario& scenario, const std::string& out_dir)
   if (ec) {
     throw std::runtime_error(out_dir_ + ": cannot create the run folder: " + ec.message());
   }
+  // A summary left by an earlier run would describe this one if it stops early.
+  std::filesystem::remove(out_dir_ + "/summary.json", ec);
   const Scenario& s = scenario_;
   writeText(out_dir_ + "/scenario.yaml", effectiveScenarioYaml(s));
   const std::string csv_path = out_dir_ + "/timeseries.csv";
@@ -216,6 +218,7 @@ nlohmann::json RunRecorder::finish(double wall_time_s, const nlohmann::json& ext
   j["coop_version"] = COOP_VERSION;  // which build made the run
   j["scenario"] = s.name;
   j["scenario_file"] = s.path;
+  j["scenario_digest"] = digestText(scenarioDigest(s));
   j["controller"] = s.controllerName();
   j["duration_s"] = duration;
   j["steps"] = steps_;

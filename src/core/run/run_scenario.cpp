@@ -3,6 +3,7 @@
 #include <chrono>
 
 #include "coop/core/run/closed_loop.hpp"
+#include "coop/core/run/finite_check.hpp"
 #include "coop/core/run/run_recorder.hpp"
 
 namespace coop {
@@ -15,6 +16,12 @@ nlohmann::json runScenario(const Scenario& scenario, const std::string& folder,
   while (!loop.done()) {
     loop.step();
     recorder.record(loop.record());
+    // A NaN spreads to every later number: stop on the first, its row written, no summary.
+    if (const NonFinite bad = firstNonFinite(loop.record())) {
+      throw NonFiniteError(scenario.path + ": the run stopped at " +
+                           describeNonFinite(bad, loop.record().step, loop.record().time_s) + " (" +
+                           folder + "/timeseries.csv ends with that step)");
+    }
     if (progress) {
       progress(loop.time());
     }
