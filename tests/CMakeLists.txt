@@ -10,5 +10,10 @@ endif()
 # The experiment report script (scripts/experiment_report.py) on synthetic run folders.
 add_test(NAME experiment_report_script
          COMMAND /usr/bin/python3 -m unittest discover -s ${PROJECT_SOURCE_DIR}/tests/scripts -t
-                 ${PROJECT_SOURCE_DIR}/tests/scripts)
+                 ${PROJECT_SOURCE_DIR}/tests/scripts -p test_experiment_report.py)
 set_tests_properties(experiment_report_script PROPERTIES LABELS scripts)
+# The figures script (scripts/plot_run.py) on synthetic run folders.
+add_test(NAME plot_run_script
+         COMMAND /usr/bin/python3 -m unittest discover -s ${PROJECT_SOURCE_DIR}/tests/scripts -t
+                 ${PROJECT_SOURCE_DIR}/tests/scripts -p test_plot_run.py)
+set_tests_properties(plot_run_script PROPERTIES LABELS scripts)
