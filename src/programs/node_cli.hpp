@@ -13,10 +13,27 @@
 #include "coop/core/scenario/scenario.hpp"
 #include "coop/core/scenario/yaml_reader.hpp"
 #include "coop/middleware/profiles.hpp"
+#include "coop/middleware/security.hpp"
 #include "coop/runtime/options.hpp"
 #include "coop/runtime/runtime.hpp"
 
 namespace coop::runtime {
+
+/// A secure set needs the folder of its files; the option on a set without security is a
+/// mistake worth naming (the variable is not: it may be set for every run).
+inline void checkSecurityDir(const dds::ProfileSelection& p, bool option_given) {
+  const bool secure = dds::profileSetDeclaresSecurity(p);
+  if (secure && p.security_dir.empty()) {
+    throw dds::ProfileError(p.file + ": profile '" + p.name +
+                            "' declares DDS Security: give its files with --security-dir DIR or "
+                            "COOP_SECURITY_DIR (scripts/make_security.sh --out DIR makes them)");
+  }
+  if (!secure && option_given) {
+    throw dds::ProfileError("--security-dir " + p.security_dir + ": profile '" + p.name + "' of " +
+                            p.file + " declares no DDS Security (the secure sets: secure, " +
+                            "secure_udp)");
+  }
+}
 
 struct NodeCli {
   std::string scenario;
@@ -29,7 +46,8 @@ struct NodeCli {
   double discovery_timeout_s = 20.0;
   double step_timeout_s = 5.0;
   std::string stats_out;
-  dds::QosOverride qos;  // experiments: one QoS choice changed on the whole profile set
+  dds::QosOverride qos;      // experiments: one QoS choice changed on the whole profile set
+  std::string security_dir;  // the secure sets' files (scripts/make_security.sh)
   double deadline_ms = 0.0;
 
   /// `node_program`: one node's program (simulator, agent, recorder), which also takes
@@ -58,6 +76,10 @@ struct NodeCli {
     if (node_program) {
       app.add_option("--stats-out", stats_out, "Write this node's timing statistics (JSON) here");
     }
+    app.add_option("--security-dir", security_dir,
+                   "DDS Security files of the secure profile sets, made by "
+                   "scripts/make_security.sh (default: $COOP_SECURITY_DIR)")
+        ->check(CLI::ExistingDirectory);
     addQosOverrides(app);
   }
 
@@ -96,6 +118,9 @@ struct NodeCli {
     }
     if (!profile.empty()) {
       a.insert(a.end(), {"--profile", profile});
+    }
+    if (!security_dir.empty()) {
+      a.insert(a.end(), {"--security-dir", dds::resolveSecurityDir(security_dir)});
     }
     a.insert(a.end(), {"--domain", std::to_string(domain), "--topic-prefix", topic_prefix, "--mode",
                        mode, "--discovery-timeout", std::to_string(discovery_timeout_s),
@@ -137,6 +162,8 @@ struct NodeCli {
     o.profiles.overrides.deadline_s = 1e-3 * deadline_ms;
     dds::checkQosOverride(o.profiles.overrides);
     dds::loadProfileSet(o.profiles);
+    o.profiles.security_dir = dds::resolveSecurityDir(security_dir);
+    checkSecurityDir(o.profiles, !security_dir.empty());
     return o;
   }
 };

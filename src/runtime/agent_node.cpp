@@ -32,7 +32,7 @@ AgentNode::AgentNode(const Scenario& s, const Options& o, std::size_t agent)
       nominal_(s.arm.parameters),
       side_(s, nominal_, graph_, agent),
       scheduling_(s, o, NodeRole::kAgent, "coop_agent " + std::to_string(agent + 1)),
-      participant_(o.domain, o.profiles),
+      participant_(o.domain, o.profiles.as("agent_" + std::to_string(agent + 1))),
       state_(participant_.reader<msg::AgentStateMsgPubSubType>(topics_.agentState(agent))),
       wrench_(participant_.reader<msg::ExternalWrenchMsgPubSubType>(topics_.externalWrench(agent))),
       reference_(participant_.writer<msg::ReferenceStateMsgPubSubType>(topics_.reference(agent))),

@@ -27,7 +27,7 @@ SimulatorNode::SimulatorNode(const Scenario& s, const Options& o)
       n_(s.agentCount()),
       topics_{o.topic_prefix},
       scheduling_(s, o, NodeRole::kSimulator, "coop_simulator"),
-      participant_(o.domain, o.profiles),
+      participant_(o.domain, o.profiles.as("simulator")),
       desired_(participant_.writer<msg::ObjectStateMsgPubSubType>(topics_.objectDesired())),
       object_(participant_.writer<msg::ObjectStateMsgPubSubType>(topics_.objectState())),
       status_(participant_.writer<msg::PlantStatusMsgPubSubType>(topics_.plantStatus())),
