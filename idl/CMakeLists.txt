@@ -4,6 +4,7 @@
 # Generated files go to the build tree only, under gen/coop/msg, so consumers write
 #   #include "coop/msg/agent.h"              // types
 #   #include "coop/msg/agentPubSubTypes.h"   // TopicDataType implementations
+#   #include "coop/msg/type_objects.h"       // coop::msg::registerTypeObjects()
 # The generated files include each other by bare name ("header.h"); that resolves because they
 # all sit in the same directory. Only gen/ is put on the include path, never gen/coop/msg, so
 # names such as header.h cannot shadow anything else.
@@ -23,6 +24,13 @@ set(COOP_IDL_NAMES geometry header bounds agent object plant keyed)
 # Files that declare only constants: fastddsgen 2.3 writes no PubSubTypes for them.
 set(COOP_IDL_CONSTANTS_ONLY bounds)
 
+# -typeobject adds <name>TypeObject.h/.cxx: the XTypes TypeObject of every type, put into
+# Fast DDS's process-wide TypeObjectFactory by register<name>Types(). Discovery then announces
+# each endpoint's type information, and the type lookup service can hand the TypeObjects to
+# tools that know no generated code (docs/dynamic_types.md). The serialized samples are
+# unchanged.
+set(COOP_IDL_GEN_OPTIONS -typeobject)
+
 set(COOP_IDL_FILES)
 foreach(name IN LISTS COOP_IDL_NAMES)
   list(APPEND COOP_IDL_FILES ${CMAKE_CURRENT_SOURCE_DIR}/${name}.idl)
@@ -30,21 +38,37 @@ endforeach()
 
 set(COOP_IDL_SOURCES)
 foreach(name IN LISTS COOP_IDL_NAMES)
-  set(outputs ${COOP_IDL_GEN_DIR}/${name}.h ${COOP_IDL_GEN_DIR}/${name}.cxx)
+  set(outputs ${COOP_IDL_GEN_DIR}/${name}.h ${COOP_IDL_GEN_DIR}/${name}.cxx
+              ${COOP_IDL_GEN_DIR}/${name}TypeObject.h ${COOP_IDL_GEN_DIR}/${name}TypeObject.cxx)
   if(NOT name IN_LIST COOP_IDL_CONSTANTS_ONLY)
     list(APPEND outputs ${COOP_IDL_GEN_DIR}/${name}PubSubTypes.h
          ${COOP_IDL_GEN_DIR}/${name}PubSubTypes.cxx)
   endif()
   add_custom_command(
     OUTPUT ${outputs}
-    COMMAND ${FASTDDSGEN_EXECUTABLE} -replace -d ${COOP_IDL_GEN_DIR} -t ${COOP_IDL_TMP_DIR}
-            -I ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/${name}.idl
+    COMMAND ${FASTDDSGEN_EXECUTABLE} -replace ${COOP_IDL_GEN_OPTIONS} -d ${COOP_IDL_GEN_DIR}
+            -t ${COOP_IDL_TMP_DIR} -I ${CMAKE_CURRENT_SOURCE_DIR}
+            ${CMAKE_CURRENT_SOURCE_DIR}/${name}.idl
     DEPENDS ${COOP_IDL_FILES}
     WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}
     COMMENT "fastddsgen ${name}.idl"
     VERBATIM)
   list(APPEND COOP_IDL_SOURCES ${outputs})
 endforeach()
+
+# One entry point for all files' type objects. The generated constructors of every message also
+# call their file's register<name>Types(), on each construction; a participant must not rely on
+# that, because discovery reads the factory when an endpoint is created, maybe before any sample
+# was constructed.
+set(COOP_IDL_REGISTER_DECLARATIONS "")
+set(COOP_IDL_REGISTER_CALLS "")
+foreach(name IN LISTS COOP_IDL_NAMES)
+  string(APPEND COOP_IDL_REGISTER_DECLARATIONS "void register${name}Types();\n")
+  string(APPEND COOP_IDL_REGISTER_CALLS "    register${name}Types();\n")
+endforeach()
+configure_file(type_objects.h.in ${COOP_IDL_GEN_DIR}/type_objects.h @ONLY)
+configure_file(type_objects.cxx.in ${COOP_IDL_GEN_DIR}/type_objects.cxx @ONLY)
+list(APPEND COOP_IDL_SOURCES ${COOP_IDL_GEN_DIR}/type_objects.h ${COOP_IDL_GEN_DIR}/type_objects.cxx)
 
 add_library(coop_idl STATIC ${COOP_IDL_SOURCES})
 # Generated code is not ours to fix: no coop_warnings here, and SYSTEM so that consumers

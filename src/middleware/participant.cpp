@@ -7,6 +7,7 @@
 
 #include "coop/middleware/security.hpp"
 #include "coop/middleware/transports.hpp"
+#include "coop/msg/type_objects.h"
 
 namespace coop::dds {
 
@@ -28,14 +29,19 @@ bool hasSharedMemory(const fdds::DomainParticipantQos& qos) {
          });
 }
 
-// The profile's participant QoS with the identity's security files (secure sets) and the
-// override's transport (and its discovery locators) if there is one.
+// The profile's participant QoS, serving type lookups, with the identity's security files
+// (secure sets) and the override's transport (and its discovery locators) if there is one.
 fdds::DomainParticipant* participantFromProfile(int domain_id, const ProfileSelection& p) {
   auto* factory = fdds::DomainParticipantFactory::get_instance();
+  // As create_participant_with_profile does: the default XML file may set the base QoS.
+  factory->load_profiles();
   fdds::DomainParticipantQos qos;
   if (factory->get_participant_qos_from_profile(p.name, qos) != ReturnCode_t::RETCODE_OK) {
     return nullptr;
   }
+  // The server answers tools that ask for the TypeObjects of our types (docs/dynamic_types.md).
+  // Fast DDS 2.9's XML profiles have no element for it.
+  qos.wire_protocol().builtin.typelookup_config.use_server = true;
   if (declaresSecurity(qos)) {
     addSecurityFiles(p, qos);  // the files of this participant's identity
   }
@@ -95,13 +101,8 @@ void applyOverride(const QosOverride& o, Qos& qos) {
 Participant::Participant(int domain_id, const ProfileSelection& profiles)
     : profile_name_(profiles.name), profile_file_(profiles.file), overrides_(profiles.overrides) {
   checkQosOverride(overrides_);
-  const bool secure = profileSetDeclaresSecurity(profiles);
-  identity_ = secure ? profiles.identity : "";
-  participant_ =
-      overrides_.transport.empty() && !secure
-          ? fdds::DomainParticipantFactory::get_instance()->create_participant_with_profile(
-                static_cast<fdds::DomainId_t>(domain_id), profiles.name)
-          : participantFromProfile(domain_id, profiles);
+  identity_ = profileSetDeclaresSecurity(profiles) ? profiles.identity : "";
+  participant_ = participantFromProfile(domain_id, profiles);
   if (participant_ == nullptr) {
     throw ProfileError(profiles.file + ": profile '" + profiles.name +
                        "': Fast DDS could not create a participant from it" + overridesText() +
@@ -142,6 +143,14 @@ fdds::Topic* Participant::topicFor(const std::string& name, fdds::TypeSupport ty
     return it->second;
   }
   if (participant_->find_type(type.get_type_name()).empty()) {
+    // Discovery announces a type's TypeObject (what dynamic-types tools decode samples with)
+    // only if the factory holds it when the endpoint is created: docs/dynamic_types.md.
+    msg::registerTypeObjects();
+    // Discovery carries the type information (the identifiers), not the TypeObject: a Fast DDS
+    // 2.9 participant that lacks our types builds a DynamicType from every TypeObject it
+    // discovers, and crashes on one with an array of structs (PlantStatusMsg). Tools fetch the
+    // TypeObjects from the type lookup server instead.
+    type->auto_fill_type_object(false);
     type.register_type(participant_);
   }
   fdds::Topic* topic =

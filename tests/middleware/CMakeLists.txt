@@ -24,3 +24,14 @@ coop_middleware_test(test_qos_override test_qos_override.cpp)
 # DDS Security of the secure sets: intruders refused, no plaintext on the wire (makes its files
 # with scripts/make_security.sh; the capture needs CAP_NET_RAW, else that test is skipped).
 coop_middleware_test(test_security test_security.cpp)
+
+# The topics through the dynamic-types API: dynamic_subscriber links Fast DDS only (never
+# coop_idl, whose TypeObjects would otherwise be found in its own process) and learns each type
+# from the publisher's participant; docs/dynamic_types.md.
+add_executable(dynamic_subscriber dynamic_subscriber.cpp)
+target_link_libraries(dynamic_subscriber PRIVATE fastrtps fastcdr coop_warnings)
+target_compile_features(dynamic_subscriber PRIVATE cxx_std_17)
+coop_middleware_test(test_dynamic_types test_dynamic_types.cpp)
+target_compile_definitions(test_dynamic_types
+                           PRIVATE COOP_DYNAMIC_SUBSCRIBER="$<TARGET_FILE:dynamic_subscriber>")
+add_dependencies(test_dynamic_types dynamic_subscriber)
