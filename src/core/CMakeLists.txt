@@ -8,7 +8,8 @@ add_library(coop_model STATIC model/phantom_omni.cpp model/grasp.cpp)
 target_link_libraries(coop_model PUBLIC coop_math PRIVATE coop_warnings)
 
 add_library(coop_control STATIC control/communication_graph.cpp control/admittance.cpp
-                                control/ntsm.cpp control/agent_controller.cpp)
+                                control/ntsm.cpp control/agent_controller.cpp
+                                control/load_distribution.cpp)
 target_link_libraries(coop_control PUBLIC coop_model PRIVATE coop_warnings)
 
 add_library(coop_sim STATIC sim/trajectory.cpp sim/cooperative_plant.cpp sim/force_profile.cpp)
@@ -20,7 +21,7 @@ target_link_libraries(coop_scenario PUBLIC coop_control coop_sim yaml-cpp PRIVAT
 
 # The in-process runner and its run folder.
 add_library(coop_run STATIC run/loop_sides.cpp run/closed_loop.cpp run/run_recorder.cpp
-                            run/run_scenario.cpp)
+                            run/run_scenario.cpp run/agent_fault.cpp)
 target_link_libraries(coop_run PUBLIC coop_scenario coop_control coop_sim nlohmann_json::nlohmann_json
                                PRIVATE coop_warnings)
 target_compile_definitions(coop_run PRIVATE COOP_VERSION="${PROJECT_VERSION}")

@@ -41,10 +41,15 @@ namespace {
 
 using JV = PhantomOmni::JointVector;
 
-long allocationsDuringSteps(const CommunicationGraph& graph, std::size_t agent, ControlLaw law) {
+long allocationsDuringSteps(const CommunicationGraph& graph, std::size_t agent, ControlLaw law,
+                            bool agent_2_lost = false) {
   const PhantomOmni arm(test::shippedArm().parameters);
   AgentController<3> controller(arm, graph, test::paperAgentConfig(agent, law));
   controller.reset(graspPointState(test::paperObjectAt(0.0), test::paperGrasps()[agent]));
+  if (agent_2_lost) {
+    // The survivors' pseudo-inverse and the link rule (docs/faults_model.md).
+    EXPECT_TRUE(controller.markAgentLost(1, {}));
+  }
   JV q;
   EXPECT_TRUE(arm.inverseKinematics(Vec3(0.0, 0.05, 0.06), q));
   const std::vector<GraspGeometry> grasps = test::paperGrasps();
@@ -80,6 +85,9 @@ TEST(AgentStep, AllocatesNothing) {
   EXPECT_EQ(allocationsDuringSteps(test::centralizedGraph(), 1, ControlLaw::kAdmittanceNtsm), 0);
   EXPECT_EQ(allocationsDuringSteps(test::centralizedGraph(), 2, ControlLaw::kImpedance), 0);
   EXPECT_EQ(allocationsDuringSteps(test::chainGraph(), 2, ControlLaw::kAdmittanceNtsm), 0);
+  EXPECT_EQ(allocationsDuringSteps(test::centralizedGraph(), 0, ControlLaw::kAdmittanceNtsm, true),
+            0);
+  EXPECT_EQ(allocationsDuringSteps(test::chainGraph(), 2, ControlLaw::kAdmittanceNtsm, true), 0);
 }
 
 }  // namespace

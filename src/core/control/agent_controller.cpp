@@ -27,6 +27,7 @@ AgentController<Dof>::AgentController(const Arm& nominal_arm, const Communicatio
     throw std::invalid_argument(m.str());
   }
   leader_weight_ = graph.leader(i);
+  leader_link_ = nominalLink(leader_weight_);
   if (config_.law == ControlLaw::kImpedance &&
       (leader_weight_ <= 0.0 || !graph.neighbours(i).empty())) {
     std::ostringstream m;
@@ -39,10 +40,11 @@ AgentController<Dof>::AgentController(const Arm& nominal_arm, const Communicatio
     slot_of_agent_[j] = static_cast<int>(neighbours_.size());
     NeighbourSlot slot;
     slot.agent = j;
-    slot.weight = graph.adjacency(i, j);
     neighbours_.push_back(slot);
+    links_.push_back(nominalLink(graph.adjacency(i, j)));
   }
   admittance_inputs_.resize(neighbours_.size());
+  carrying_.assign(n, 1);
 }
 
 template <int Dof>
@@ -71,7 +73,7 @@ template <int Dof>
 bool AgentController<Dof>::setNeighbourReference(std::size_t agent,
                                                  const CartesianState& reference_world) noexcept {
   NeighbourSlot* slot = slotOf(agent);
-  if (slot == nullptr) {
+  if (slot == nullptr || links_[static_cast<std::size_t>(slot - neighbours_.data())].lost) {
     return false;
   }
   slot->reference = reference_world;
@@ -83,7 +85,7 @@ template <int Dof>
 bool AgentController<Dof>::setNeighbourMeasured(std::size_t agent,
                                                 const CartesianState& measured_world) noexcept {
   NeighbourSlot* slot = slotOf(agent);
-  if (slot == nullptr) {
+  if (slot == nullptr || links_[static_cast<std::size_t>(slot - neighbours_.data())].lost) {
     return false;
   }
   slot->measured = measured_world;
@@ -91,10 +93,45 @@ bool AgentController<Dof>::setNeighbourMeasured(std::size_t agent,
   return true;
 }
 
+namespace {
+
+// The last estimate a lost neighbour left, held still: the pose it gave, at rest.
+void holdStill(CartesianState& s) noexcept {
+  s.linear_velocity.setZero();
+  s.angular_velocity.setZero();
+  s.linear_acceleration.setZero();
+  s.angular_acceleration.setZero();
+}
+
+}  // namespace
+
+template <int Dof>
+bool AgentController<Dof>::markAgentLost(std::size_t agent, const AgentLossRule& rule) noexcept {
+  if (agent >= carrying_.size() || agent == config_.agent_index) {
+    return false;
+  }
+  carrying_[agent] = 0;
+  all_carrying_ = false;
+  if (NeighbourSlot* slot = slotOf(agent)) {
+    links_[static_cast<std::size_t>(slot - neighbours_.data())].lost = true;
+    holdStill(slot->reference);
+    holdStill(slot->measured);
+  }
+  applyAgentLossRule(rule, leader_link_, links_);
+  return true;
+}
+
 template <int Dof>
 typename AgentController<Dof>::Vector AgentController<Dof>::objectShare(
     const CartesianState& object_world) const noexcept {
   const Wrench required = requiredObjectWrench(config_.object, object_world);
+  if (!all_carrying_) {
+    // The survivors' grasp matrix and its pseudo-inverse (docs/faults_model.md).
+    const GraspContact contact = Dof == 3 ? GraspContact::kPoint : GraspContact::kRigid;
+    return carrierShare(object_world.orientation, config_.grasps, carrying_, contact, required,
+                        config_.agent_index)
+        .template head<Dof>();
+  }
   if constexpr (Dof == 3) {
     // Point contacts pass force only: the translational grasp matrix [I3 ... I3] of II.E.
     return distributeForce(config_.grasps.size(), required.head<3>());
@@ -109,16 +146,19 @@ typename AgentController<Dof>::Vector AgentController<Dof>::loadFeedforwardWorld
   // Nbar_i^-1 (sum_j a_ij h~_di^j + b_i h_di), over the inputs that have arrived (Eq. 8).
   Vector sum = Vector::Zero();
   double weight = 0.0;
-  if (leader_weight_ > 0.0 && has_desired_object_) {
-    sum += leader_weight_ * objectShare(desired_object_);
-    weight += leader_weight_;
+  const double leader_weight = leader_link_.weight;
+  if (leader_weight > 0.0 && has_desired_object_) {
+    sum += leader_weight * objectShare(desired_object_);
+    weight += leader_weight;
   }
-  for (const NeighbourSlot& s : neighbours_) {
-    if (s.has_measured) {
+  for (std::size_t k = 0; k < neighbours_.size(); ++k) {
+    const NeighbourSlot& s = neighbours_[k];
+    const double link_weight = links_[k].weight;
+    if (s.has_measured && link_weight > 0.0) {
       const CartesianState object =
           estimateObjectFromNeighbour(s.measured, config_.grasps[s.agent]);
-      sum += s.weight * objectShare(object);
-      weight += s.weight;
+      sum += link_weight * objectShare(object);
+      weight += link_weight;
     }
   }
   return weight > 0.0 ? Vector(sum / weight) : Vector(Vector::Zero());
@@ -129,23 +169,24 @@ const AgentStepOutput<Dof>& AgentController<Dof>::step(const JointVector& q,
                                                        const JointVector& qdot,
                                                        double dt) noexcept {
   const GraspGeometry& own_grasp = config_.grasps[config_.agent_index];
-  const bool hears_leader = leader_weight_ > 0.0 && has_desired_object_;
+  const bool hears_leader = leader_link_.weight > 0.0 && has_desired_object_;
   if (hears_leader) {
     desired_world_ = graspPointState(desired_object_, own_grasp);
   }
 
   if (config_.law == ControlLaw::kAdmittanceNtsm) {
     std::size_t count = 0;
-    for (const NeighbourSlot& s : neighbours_) {
-      if (s.has_reference) {
-        admittance_inputs_[count].weight = s.weight;
+    for (std::size_t k = 0; k < neighbours_.size(); ++k) {
+      const NeighbourSlot& s = neighbours_[k];
+      if (s.has_reference && links_[k].weight > 0.0) {
+        admittance_inputs_[count].weight = links_[k].weight;
         admittance_inputs_[count].estimate =
             estimateReferenceFromNeighbour(s.reference, config_.grasps[s.agent], own_grasp);
         ++count;
       }
     }
     AdmittanceInputs in;
-    in.leader_weight = hears_leader ? leader_weight_ : 0.0;
+    in.leader_weight = hears_leader ? leader_link_.weight : 0.0;
     in.desired = desired_world_;
     in.neighbours = admittance_inputs_.data();
     in.neighbour_count = count;
@@ -169,7 +210,8 @@ const AgentStepOutput<Dof>& AgentController<Dof>::step(const JointVector& q,
   const CartesianState reference = frame.stateToFrame(reference_world_);
   actual.orientation = reference.orientation;  // unused by a translational task
   Wrench feedforward_world = Wrench::Zero();
-  feedforward_world.head<Dof>() = loadFeedforwardWorld();
+  load_share_world_ = loadFeedforwardWorld();
+  feedforward_world.head<Dof>() = load_share_world_;
   const Vector feedforward = taskWrench<Dof>(frame.wrenchToFrame(feedforward_world));
 
   if (config_.law == ControlLaw::kAdmittanceNtsm) {

@@ -82,6 +82,7 @@ PlantSide::PlantSide(const Scenario& scenario)
                       " cannot grasp the object at the first waypoint");
   }
   wrench_shares_.assign(scenario.agentCount(), Wrench::Zero());
+  holding_.assign(scenario.agentCount(), 1);
   record_.agents.resize(scenario.agentCount());
 }
 
@@ -97,7 +98,10 @@ void PlantSide::beginStep(std::size_t k) noexcept {
   external_.setZero();
   external_.head<3>() = record_.external_force;
   for (std::size_t i = 0; i < wrench_shares_.size(); ++i) {
-    wrench_shares_[i] = externalWrenchShare(record_.object_actual, grasps_, external_, i);
+    wrench_shares_[i] = all_holding_
+                            ? externalWrenchShare(record_.object_actual, grasps_, external_, i)
+                            : carrierShare(record_.object_actual.orientation, grasps_, holding_,
+                                           GraspContact::kRigid, external_, i);
     AgentRecord& r = record_.agents[i];
     recordAgentPlant(record_.object_desired, grasps_[i], plant_.measurement(i).tip.position, r);
     r.grasp_force = plant_.graspForce(i);
@@ -111,6 +115,12 @@ void PlantSide::endStep(const std::vector<Vec3>& commanded_torque) noexcept {
     record_.agents[i].torque_applied = plant_.appliedTorque(i);
     record_.agents[i].saturated_joints = plant_.saturatedJoints(i);
   }
+}
+
+void PlantSide::releaseGrasp(std::size_t i) noexcept {
+  plant_.releaseGrasp(i);
+  holding_[i] = 0;
+  all_holding_ = false;
 }
 
 Vec3 PlantSide::safeTorque(std::size_t i) const noexcept {
@@ -166,7 +176,7 @@ const AgentStepOutput<3>& AgentSide::step(double t, const AgentMeasurement& m,
       controller_.setNeighbourMeasured(neighbours_[k], sample->measured);
     }
   }
-  if (hears_leader_) {
+  if (controller_.listensToLeader()) {
     controller_.setDesiredObject(desired_object);
   }
   controller_.setExternalWrench(external_wrench);

@@ -8,9 +8,24 @@
 
 namespace coop {
 
+namespace {
+
+nlohmann::json faultsSummary(const RunFaults& faults) {
+  nlohmann::json list = nlohmann::json::array();
+  for (const AgentFault& f : faults.lost_agents) {
+    list.push_back({{"agent", f.agent + 1},
+                    {"time_s", f.time_s},
+                    {"variant", variantName(f.variant)},
+                    {"detection_delay_s", f.detection_delay_s}});
+  }
+  return list;
+}
+
+}  // namespace
+
 nlohmann::json runScenario(const Scenario& scenario, const std::string& folder,
-                           const std::function<void(double)>& progress) {
-  ClosedLoop loop(scenario);
+                           const std::function<void(double)>& progress, const RunFaults& faults) {
+  ClosedLoop loop(scenario, faults);
   RunRecorder recorder(scenario, folder);
   const auto start = std::chrono::steady_clock::now();
   while (!loop.done()) {
@@ -28,8 +43,12 @@ nlohmann::json runScenario(const Scenario& scenario, const std::string& folder,
   }
   const double wall =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  return recorder.finish(
-      wall, {{"dropped_delay_samples", loop.droppedSamples()}, {"mode", "in_process"}});
+  nlohmann::json extra = {{"dropped_delay_samples", loop.droppedSamples()}, {"mode", "in_process"}};
+  if (!faults.lost_agents.empty()) {
+    extra["lost_agents"] = faultsSummary(faults);
+    extra["orphan_hears_leader"] = faults.rule.orphan_hears_leader;
+  }
+  return recorder.finish(wall, extra);
 }
 
 }  // namespace coop

@@ -39,6 +39,7 @@ CooperativePlant::CooperativePlant(const ArmModel<3, 3>& arm, CooperativePlantCo
   agents_.resize(n);
   sensed_.resize(n);
   internal_force_.assign(n, Vec3::Zero());
+  attached_.assign(n, 1);
   const auto rows = static_cast<Eigen::Index>(3 * n);
   mobility_.setZero(rows, rows);
   factorization_ = Eigen::LDLT<Eigen::MatrixXd>(rows);
@@ -108,6 +109,10 @@ void CooperativePlant::buildMobility(const State& s) noexcept {
       if (i == k) {
         block += agents_[i].mobility;
       }
+      if (attached_[i] == 0 || attached_[k] == 0) {
+        // A released arm's row is lambda_i = 0, decoupled from the others.
+        block = i == k ? Mat3(Mat3::Identity()) : Mat3(Mat3::Zero());
+      }
       mobility_.block<3, 3>(static_cast<Eigen::Index>(3 * i), static_cast<Eigen::Index>(3 * k)) =
           block;
     }
@@ -145,7 +150,8 @@ void CooperativePlant::evaluate(const State& s, const Wrench& external_wrench,
                         omega.cross(omega.cross(w.offset_world));
     const Vec3 free_phiddot = w.world_jacobian * w.free_acceleration - object_free +
                               skew(w.offset_world) * object_free_angular;
-    rhs_.segment<3>(static_cast<Eigen::Index>(3 * i)) = w.constraint_bias - free_phiddot;
+    rhs_.segment<3>(static_cast<Eigen::Index>(3 * i)) =
+        attached_[i] != 0 ? Vec3(w.constraint_bias - free_phiddot) : Vec3::Zero();
   }
   multipliers_ = factorization_.solve(rhs_);
 
@@ -204,7 +210,8 @@ void CooperativePlant::project(State& s) noexcept {
     double worst = 0.0;
     for (std::size_t i = 0; i < n; ++i) {
       const Vec3 tip = config_.agents[i].base_frame.pointToWorld(arm_.tipPosition(s.arms[i].q));
-      const Vec3 phi = tip - s.object_position - agents_[i].offset_world;
+      const Vec3 phi = attached_[i] != 0 ? Vec3(tip - s.object_position - agents_[i].offset_world)
+                                         : Vec3::Zero();
       rhs_.segment<3>(static_cast<Eigen::Index>(3 * i)) = phi;
       worst = std::max(worst, phi.cwiseAbs().maxCoeff());
     }
@@ -217,8 +224,9 @@ void CooperativePlant::project(State& s) noexcept {
   for (std::size_t i = 0; i < n; ++i) {
     const AgentWork& w = agents_[i];
     rhs_.segment<3>(static_cast<Eigen::Index>(3 * i)) =
-        w.world_jacobian * s.arms[i].qdot - s.object_velocity +
-        skew(w.offset_world) * s.object_angular_velocity;
+        attached_[i] != 0 ? Vec3(w.world_jacobian * s.arms[i].qdot - s.object_velocity +
+                                 skew(w.offset_world) * s.object_angular_velocity)
+                          : Vec3::Zero();
   }
   applyCorrection(s, false);
 }
@@ -292,6 +300,7 @@ void CooperativePlant::sense(const Wrench& external_wrench) noexcept {
   Vec3 torque_sum = Vec3::Zero();
   Mat3 sum_skew = Mat3::Zero();
   Mat3 sum_skew_skew_t = Mat3::Zero();
+  std::size_t holding = 0;
   for (std::size_t i = 0; i < n; ++i) {
     const AgentWork& w = agents_[i];
     AgentMeasurement& m = sensed_[i];
@@ -309,6 +318,10 @@ void CooperativePlant::sense(const Wrench& external_wrench) noexcept {
     m.tip.angular_velocity = object_.angular_velocity;
     m.tip.angular_acceleration = object_.angular_acceleration;
 
+    if (attached_[i] == 0) {
+      continue;
+    }
+    ++holding;
     const Vec3 f = -w.lambda;
     const Mat3 s = skew(w.offset_world);
     force_sum += f;
@@ -318,11 +331,16 @@ void CooperativePlant::sense(const Wrench& external_wrench) noexcept {
   }
   // f_int = f - G^+ G f with G = [I ...; S(d_i) ...] (6 x 3N): G G^T is 6 x 6.
   Mat6 ggt;
-  ggt << static_cast<double>(n) * Mat3::Identity(), sum_skew.transpose(), sum_skew, sum_skew_skew_t;
+  ggt << static_cast<double>(holding) * Mat3::Identity(), sum_skew.transpose(), sum_skew,
+      sum_skew_skew_t;
   Vec6 moved;
   moved << force_sum, torque_sum;
   const Vec6 y = ggt.completeOrthogonalDecomposition().solve(moved);
   for (std::size_t i = 0; i < n; ++i) {
+    if (attached_[i] == 0) {
+      internal_force_[i].setZero();
+      continue;
+    }
     const Vec3 f = -agents_[i].lambda;
     const Vec3 transmitted = y.head<3>() + skew(agents_[i].offset_world).transpose() * y.tail<3>();
     internal_force_[i] = f - transmitted;
@@ -332,12 +350,21 @@ void CooperativePlant::sense(const Wrench& external_wrench) noexcept {
 double CooperativePlant::constraintViolation() const noexcept {
   double worst = 0.0;
   for (std::size_t i = 0; i < agents_.size(); ++i) {
+    if (attached_[i] == 0) {
+      continue;
+    }
     const Vec3 tip = config_.agents[i].base_frame.pointToWorld(arm_.tipPosition(state_.arms[i].q));
     const Vec3 phi = tip - state_.object_position -
                      state_.object_orientation * config_.agents[i].grasp.offset_object_m;
     worst = std::max(worst, phi.cwiseAbs().maxCoeff());
   }
   return worst;
+}
+
+void CooperativePlant::releaseGrasp(std::size_t i) noexcept {
+  attached_[i] = 0;
+  agents_[i].lambda.setZero();
+  internal_force_[i].setZero();
 }
 
 double CooperativePlant::totalEnergy() const noexcept {

@@ -8,9 +8,11 @@
 #include <vector>
 
 #include "coop/core/control/admittance.hpp"
+#include "coop/core/control/agent_loss.hpp"
 #include "coop/core/control/communication_graph.hpp"
 #include "coop/core/control/decentralized_estimates.hpp"
 #include "coop/core/control/impedance.hpp"
+#include "coop/core/control/load_distribution.hpp"
 #include "coop/core/control/ntsm.hpp"
 #include "coop/core/math/frames.hpp"
 #include "coop/core/model/grasp.hpp"
@@ -70,6 +72,18 @@ class AgentController {
   /// h_ei in the world frame.
   void setExternalWrench(const Wrench& wrench_world) noexcept { external_wrench_ = wrench_world; }
 
+  /// Agent j is lost (docs/faults_model.md): it no longer carries, so the load feed-forward
+  /// splits h_o over the others; if j is a neighbour, its link follows the agent-loss rule and
+  /// its samples are ignored from now on. Returns false, and changes nothing, for an unknown
+  /// agent or this agent itself. Allocates nothing.
+  bool markAgentLost(std::size_t agent, const AgentLossRule& rule) noexcept;
+  /// True when the agent uses the leader's desired object: b_i > 0, or an orphan's fallback.
+  bool listensToLeader() const noexcept { return leader_link_.weight > 0.0; }
+  /// Which agents carry the object, as this agent knows it.
+  const CarrierMask& carriers() const noexcept { return carrying_; }
+  /// The load feed-forward h_ff of the last step (Eq. 8), world frame.
+  const Vector& loadShareWorld() const noexcept { return load_share_world_; }
+
   const AgentStepOutput<Dof>& step(const JointVector& q, const JointVector& qdot,
                                    double dt_s) noexcept;
 
@@ -84,7 +98,6 @@ class AgentController {
  private:
   struct NeighbourSlot {
     std::size_t agent = 0;
-    double weight = 0.0;
     bool has_reference = false;
     bool has_measured = false;
     CartesianState reference;  // X_rj, world
@@ -98,10 +111,14 @@ class AgentController {
   const Arm& arm_;
   AgentControllerConfig config_;
   double leader_weight_;
+  InputLink leader_link_;
   AdmittanceController admittance_;
   NtsmController<Dof> ntsm_;
   ImpedanceController<Dof> impedance_;
   std::vector<NeighbourSlot> neighbours_;
+  std::vector<InputLink> links_;  // parallel to neighbours_
+  CarrierMask carrying_;          // agent index -> carries the object
+  bool all_carrying_ = true;
   std::vector<int> slot_of_agent_;                     // agent index -> slot, -1 if not heard
   std::vector<NeighbourReference> admittance_inputs_;  // scratch, sized once
 
@@ -111,6 +128,7 @@ class AgentController {
   CartesianState reference_world_;
   Wrench external_wrench_ = Wrench::Zero();
   TaskSpaceDynamics<Dof> dynamics_;
+  Vector load_share_world_ = Vector::Zero();
   AgentStepOutput<Dof> output_;
 };
 

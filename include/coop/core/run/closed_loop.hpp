@@ -7,14 +7,16 @@
 #include <cstddef>
 #include <vector>
 
+#include "coop/core/run/agent_fault.hpp"
 #include "coop/core/run/loop_sides.hpp"
 
 namespace coop {
 
 class ClosedLoop {
  public:
-  /// Throws ConfigError when the initial object pose cannot be grasped by some agent.
-  explicit ClosedLoop(const Scenario& scenario);
+  /// Throws ConfigError when the initial object pose cannot be grasped by some agent, or a
+  /// fault does not fit the scenario. Without faults every agent runs to the end.
+  explicit ClosedLoop(const Scenario& scenario, RunFaults faults = {});
 
   /// One control period: sense, control, communicate, integrate. The record describes time t,
   /// the state before the integration.
@@ -33,6 +35,9 @@ class ClosedLoop {
   const CooperativePlant& plant() const noexcept { return plant_.plant(); }
   /// Samples that did not fit in a delay line (its capacity was too small); 0 in a sound run.
   std::size_t droppedSamples() const noexcept { return dropped_samples_; }
+  const AgentSide& agentSide(std::size_t i) const noexcept { return agents_[i]; }
+  /// True from the step at which agent i's controller stopped.
+  bool agentLost(std::size_t i) const noexcept { return lost_[i] != 0; }
 
  private:
   const Scenario& scenario_;
@@ -46,6 +51,17 @@ class ClosedLoop {
   std::vector<Vec3> torques_;
   std::vector<NeighbourSample> outgoing_;
   std::size_t dropped_samples_ = 0;
+
+  // Applies the faults due at the present step: losses first, then detections.
+  void applyFaults() noexcept;
+  struct ScheduledFault {
+    AgentFault fault;
+    std::size_t loss_step = 0;
+    std::size_t detection_step = 0;
+  };
+  std::vector<ScheduledFault> faults_;
+  AgentLossRule rule_;
+  std::vector<std::uint8_t> lost_;  // agent i's controller has stopped
 };
 
 }  // namespace coop

@@ -117,6 +117,9 @@ class PlantSide {
   /// model at the present joint angles [N m].
   Vec3 safeTorque(std::size_t i) const noexcept;
   const Vec3& appliedTorque(std::size_t i) const noexcept { return plant_.appliedTorque(i); }
+  /// Arm i lets go of the object (the release variant of an agent loss): the plant drops its
+  /// constraint and the external wrench is split over the arms that still hold.
+  void releaseGrasp(std::size_t i) noexcept;
 
  private:
   const Scenario& scenario_;
@@ -127,6 +130,8 @@ class PlantSide {
   CooperativePlant plant_;
   std::vector<GraspGeometry> grasps_;
   std::vector<Wrench> wrench_shares_;
+  CarrierMask holding_;  // arm i still holds the object
+  bool all_holding_ = true;
   Wrench external_ = Wrench::Zero();
   StepRecord record_;
 };
@@ -153,6 +158,12 @@ class AgentSide {
   /// The safe action when the agent has no fresh state: gravity compensation of its nominal
   /// arm at the last measured joint angles [N m]. Fills the record's controller part.
   Vec3 safeAction(const AgentMeasurement& measurement, AgentRecord& record) const noexcept;
+  /// Agent j is lost: the controller follows the agent-loss rule (docs/faults_model.md).
+  void agentLost(std::size_t j, const AgentLossRule& rule) noexcept {
+    controller_.markAgentLost(j, rule);
+  }
+  const AgentController<3>& controller() const noexcept { return controller_; }
+  /// b_i > 0 in the graph: the agent subscribes to the leader's desired object.
   bool hearsLeader() const noexcept { return hears_leader_; }
   const std::vector<std::size_t>& neighbours() const noexcept { return neighbours_; }
 

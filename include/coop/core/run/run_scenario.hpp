@@ -6,14 +6,17 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "coop/core/run/agent_fault.hpp"
 #include "coop/core/scenario/scenario.hpp"
 
 namespace coop {
 
 /// Runs the scenario to its end, writing timeseries.csv, scenario.yaml and summary.json into
 /// `folder`; returns the summary. `progress`, if set, is called after every step with the
-/// simulation time [s].
+/// simulation time [s]. `faults`, if any, are injected as the run goes (agent_fault.hpp) and
+/// listed in the summary.
 nlohmann::json runScenario(const Scenario& scenario, const std::string& folder,
-                           const std::function<void(double)>& progress = {});
+                           const std::function<void(double)>& progress = {},
+                           const RunFaults& faults = {});
 
 }  // namespace coop

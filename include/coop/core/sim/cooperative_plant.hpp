@@ -11,6 +11,7 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
 #include <cstddef>
+#include <cstdint>
 #include <vector>
 
 #include "coop/core/math/frames.hpp"
@@ -71,15 +72,23 @@ class CooperativePlant {
   /// Torque after saturation in the last step, and how many joints were at their limit.
   const Vec3& appliedTorque(std::size_t i) const noexcept { return agents_[i].applied_torque; }
   int saturatedJoints(std::size_t i) const noexcept { return agents_[i].saturated_joints; }
-  /// The force arm i's tip applies to the object [N], world frame.
+  /// The force arm i's tip applies to the object [N], world frame (zero once released).
   Vec3 graspForce(std::size_t i) const noexcept { return -agents_[i].lambda; }
   /// The part of the grasp forces that does not move the object: the null-space component of
-  /// the point-contact grasp map G = [I ... I; S(R_o r_1) ... S(R_o r_N)] [N], per agent.
+  /// the point-contact grasp map G = [I ... I; S(R_o r_1) ... S(R_o r_N)] over the arms that hold
+  /// the object [N], per agent (zero for a released arm).
   Vec3 internalForce(std::size_t i) const noexcept { return internal_force_[i]; }
   /// Largest |phi_i| [m] at the present state.
   double constraintViolation() const noexcept;
   /// Kinetic plus potential energy of arms and object [J].
   double totalEnergy() const noexcept;
+
+  /// Arm i lets go of the object (docs/faults_model.md, the release variant): its constraint
+  /// leaves the closed chain from the next step on, and the arm moves freely under its torque
+  /// while the others keep the object. Allocates nothing.
+  void releaseGrasp(std::size_t i) noexcept;
+  /// False once arm i has released its grasp.
+  bool holdsGrasp(std::size_t i) const noexcept { return attached_[i] != 0; }
 
   const CooperativePlantConfig& config() const noexcept { return config_; }
 
@@ -128,6 +137,7 @@ class CooperativePlant {
   std::vector<AgentWork> agents_;
   std::vector<AgentMeasurement> sensed_;
   std::vector<Vec3> internal_force_;
+  std::vector<std::uint8_t> attached_;  // arm i's tip is bound to the object
   State state_;
   CartesianState object_;
   // Scratch, sized once: the 3N x 3N constraint-space mass matrix and its factorization.
