@@ -12,6 +12,14 @@
   Each container runs one participant (participant id 0), so the default range of four ports
   per peer address is enough.
 
+  Receive buffers: at the default socket buffer (net.core.rmem_default, 208 KiB) the readers'
+  sockets overflowed in a 35 s lockstep run (the kernel counts each datagram it drops as
+  RcvbufErrors in /proc/net/snmp of the reader's namespace), and every drop of a reliable
+  sample stalled the lockstep until the writer's next heartbeat. The descriptor asks for
+  4 MiB; the kernel grants at most net.core.rmem_max (4 MiB on the machine this was measured
+  on, 208 KiB on a stock Debian host: raise it there with sysctl net.core.rmem_max=4194304).
+  Measured before and after in docs/containers.md.
+
   Sets:
     container_udp              lockstep (the compose default): reliable, no deadline, as
                                'reliable' in coop.xml.
@@ -23,6 +31,7 @@
     <transport_descriptor>
       <transport_id>coop_udp_hosts</transport_id>
       <type>UDPv4</type>
+      <receiveBufferSize>4194304</receiveBufferSize>
     </transport_descriptor>
   </transport_descriptors>
 
@@ -53,6 +62,12 @@
            recorderWindow). -->
       <historyQos><kind>KEEP_LAST</kind><depth>128</depth></historyQos>
     </topic>
+    <!-- A sample lost on the way is sent again once the writer's heartbeat has made the reader
+         ask for it: 100 ms instead of Fast DDS's 3 s bounds the stall a loss costs the
+         lockstep. -->
+    <times>
+      <heartbeatPeriod><sec>0</sec><nanosec>100000000</nanosec></heartbeatPeriod>
+    </times>
     <qos>
       <reliability><kind>RELIABLE</kind></reliability>
       <durability><kind>VOLATILE</kind></durability>

@@ -4,4 +4,5 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/build.sh -DCOOP_WARNINGS_AS_ERRORS=ON
-ctest --test-dir build -j"$(nproc)" --output-on-failure
+# -LE engine: the test on a real Docker engine (scripts/test_containers.sh) runs apart.
+ctest --test-dir build -j"$(nproc)" --output-on-failure -LE engine

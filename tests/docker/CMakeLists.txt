@@ -10,3 +10,11 @@ add_test(NAME DockerCompose.ServicesRunAsSeparateHostsAndMatchTheInProcessRun
                  --build-dir ${PROJECT_BINARY_DIR})
 set_tests_properties(DockerCompose.ServicesRunAsSeparateHostsAndMatchTheInProcessRun
                      PROPERTIES LABELS "docker;slow" RUN_SERIAL TRUE TIMEOUT 300)
+# The same services on a real Docker engine (scripts/test_containers.sh starts one in a
+# network namespace of its own, builds the image, runs both compose files and checks the root
+# namespace is unchanged). Label `engine`: scripts/test.sh leaves it out; run it with
+#   ctest --test-dir build -L engine --output-on-failure
+add_test(NAME DockerCompose.RunsOnARealEngineAndMatchesTheInProcessRun
+         COMMAND ${PROJECT_SOURCE_DIR}/scripts/test_containers.sh)
+set_tests_properties(DockerCompose.RunsOnARealEngineAndMatchesTheInProcessRun
+                     PROPERTIES LABELS "docker;engine;slow" RUN_SERIAL TRUE TIMEOUT 5400)

@@ -3,7 +3,10 @@
 each service gets a network namespace with the compose file's address on one bridge (itself in
 a namespace of its own, so no packet can leave this machine), and runs its compose command
 with its compose environment. The run must finish, carry its traffic over that bridge (UDP,
-profiles/containers.xml) and write the same time series as `coop run`.
+profiles/containers.xml) and write the same time series as `coop run`. It is a few thousand
+steps long, so that the readers' receive buffers are under the pressure of a real run; the
+UDP datagrams each namespace dropped for a full receive buffer (RcvbufErrors of its
+/proc/net/snmp) are printed.
 
 Needs root (ip netns). Usage: test_compose_netns.py --build-dir BUILD [--seconds S]"""
 
@@ -36,11 +39,19 @@ def compose_services():
     return services
 
 
+def rcvbuf_errors(ns):
+    """The UDP datagrams the namespace dropped because a socket's receive buffer was full."""
+    lines = [line.split() for line in sh("ip", "netns", "exec", ns, "cat", "/proc/net/snmp")
+             .splitlines() if line.startswith("Udp:")]
+    names, values = lines[0], lines[1]
+    return int(values[names.index("RcvbufErrors")])
+
+
 def main():
     p = argparse.ArgumentParser(description=__doc__,
                                 formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--build-dir", required=True)
-    p.add_argument("--seconds", type=float, default=0.5, help="simulated seconds")
+    p.add_argument("--seconds", type=float, default=4.0, help="simulated seconds")
     args = p.parse_args()
     programs = os.path.join(os.path.abspath(args.build_dir), "src", "programs")
     services = compose_services()
@@ -55,11 +66,13 @@ def main():
         sh("ip", "netns", "exec", hub, "ip", "link", "add", "br0", "type", "bridge")
         sh("ip", "netns", "exec", hub, "ip", "link", "set", "br0", "up")
         children = []
+        names = []
         for i, (name, svc) in enumerate(sorted(services.items())):
             address = svc["networks"]["coopnet"]["ipv4_address"]
             ns = f"{tag}_{i}"
             sh("ip", "netns", "add", ns)
             spaces.append(ns)
+            names.append(name)
             sh("ip", "link", "add", f"{tag}v{i}", "netns", ns, "type", "veth", "peer", "name",
                f"{tag}p{i}", "netns", hub)
             sh("ip", "netns", "exec", hub, "ip", "link", "set", f"{tag}p{i}", "master", "br0")
@@ -90,6 +103,8 @@ def main():
             if rc != 0:
                 with open(log.name) as f:
                     failed.append(f"{name} ({rc}): {f.read()[-1500:]}")
+        drops = ", ".join(f"{name} {rcvbuf_errors(ns)}" for name, ns in zip(names, spaces))
+        print(f"test_compose_netns: RcvbufErrors per namespace: {drops}")
         if failed:
             sys.exit("test_compose_netns: services failed:\n" + "\n".join(failed))
         # Frames the bridge forwarded arrive on its ports (br0's own counters see only frames

@@ -1,0 +1,459 @@
+#!/usr/bin/env bash
+# The compose scenario on a real Docker engine that this script starts for itself, inside a
+# network namespace of its own (never the machine's root one), and stops again at exit.
+#
+#   sudo scripts/test_containers.sh [--repeat N] [--short-only|--full-only] [--uid U --gid G]
+#                                   [--commit REV] [--rebuild-base] [--temporary-data-root]
+#                                   [--containers-profile FILE]
+#
+# The image is built from the working tree, or with --commit from that commit alone (exported
+# with git archive), which keeps unfinished edits out of a measurement. --containers-profile
+# mounts FILE over the image's profiles/containers.xml in the UDP runs (to compare a profile
+# without building the image again).
+# Phases (each one timed):
+#   install   docker.io, docker-compose, mmdebstrap if missing, starting no service;
+#   base      debian:12 made with mmdebstrap from this machine's apt sources (no registry is
+#             needed), cached under ${XDG_CACHE_HOME:-~/.cache}/coop-dds and imported;
+#   engine    dockerd in namespace coop-engine-<pid> with its own cgroup mounts, IPC and
+#             /dev/shm; its sockets, pid file and logs in a temporary folder;
+#   build     docker-compose build (two stages); apt in the build reaches the mirror through
+#             docker/apt_proxy.py (a Unix socket across the namespaces, the apt hosts only);
+#   runs      docker-compose.yml (UDP between containers), docker-compose.shm.yml (shared
+#             memory), the four-arm variant and a real-time run, each on a 2 s scenario; then
+#             the full scenario over UDP (--repeat times) and over shared memory. Each run
+#             checks every container's exit code, the exit code of
+#             `up --exit-code-from recorder`, the owner of the results, and (lockstep) that the
+#             time series is byte-identical to `coop run` of the same scenario in the image;
+#             UDP runs report the RcvbufErrors of each container's namespace;
+#   check     the root namespace's links, routes, packet filter rules and forwarding sysctls
+#             are the same as before.
+# Exit 0 when everything passed, 1 otherwise. docs/containers.md describes it.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+repo=$(pwd)
+
+repeat=1
+short_only=0
+full_only=0
+rebuild_base=0
+temporary_data_root=0
+uid=${SUDO_UID:-$(id -u)}
+gid=${SUDO_GID:-$(id -g)}
+commit=""
+containers_profile=""
+usage() { sed -n '5,6p' "$0" | sed 's/^# *//'; }
+while [ $# -gt 0 ]; do
+  case "$1" in
+    --repeat) repeat=$2; shift 2 ;;
+    --short-only) short_only=1; shift ;;
+    --full-only) full_only=1; shift ;;
+    --uid) uid=$2; shift 2 ;;
+    --gid) gid=$2; shift 2 ;;
+    --rebuild-base) rebuild_base=1; shift ;;
+    --commit) commit=$2; shift 2 ;;
+    --containers-profile) containers_profile=$(realpath "$2"); shift 2 ;;
+    --temporary-data-root) temporary_data_root=1; shift ;;
+    -h|--help) usage; exit 0 ;;
+    *) echo "test_containers: error: unknown argument '$1'" >&2; usage >&2; exit 2 ;;
+  esac
+done
+if ! [[ "$repeat" =~ ^[1-9][0-9]*$ ]]; then
+  echo "test_containers: error: --repeat needs a whole number >= 1, got '$repeat'" >&2
+  exit 2
+fi
+if [ "$(id -u)" -ne 0 ]; then
+  echo "test_containers: error: needs root (network namespaces, dockerd)" >&2
+  exit 2
+fi
+
+docker_bin=/usr/bin/docker  # Debian's client (another `docker` may come first on PATH)
+cache=${XDG_CACHE_HOME:-$HOME/.cache}/coop-dds
+base_tar=$cache/debian-12-minbase.tar
+ns=coop-engine-$$
+work=$(mktemp -d /tmp/coop_containers.XXXXXX)
+export DOCKER_HOST=unix://$work/docker.sock
+# Debian's client (docker-compose builds with the `docker` first on PATH).
+mkdir -p "$work/bin"
+ln -s "$docker_bin" "$work/bin/docker"
+export PATH=$work/bin:$PATH
+data_root=$cache/docker-data-root
+[ "$temporary_data_root" -eq 1 ] && data_root=$work/data-root
+results_rel=containers_test
+results=$repo/results/$results_rel
+if [ -n "$commit" ]; then
+  # The commit's files alone; the results still go to the repository's results/.
+  mkdir -p "$work/src" "$repo/results"
+  git -C "$repo" archive --format=tar "$commit" | tar -x -C "$work/src"
+  ln -s "$repo/results" "$work/src/results"
+  log "sources: $(git -C "$repo" rev-parse --short "$commit") (git archive)"
+  cd "$work/src"
+fi
+failures=()
+timings=()
+runs_done=0
+runs_passed=0
+proxy_pids=()
+
+log() { echo "test_containers: $*"; }
+fail() { log "FAIL: $*"; failures+=("$*"); }
+seconds_since() { awk -v a="$1" -v b="$(date +%s.%N)" 'BEGIN { printf "%.1f", b - a }'; }
+
+# Runs "$@" as phase $1 and records how long it took.
+phase() {
+  local name=$1 start took
+  shift
+  start=$(date +%s.%N)
+  "$@"
+  took=$(seconds_since "$start")
+  timings+=("$(printf '%-28s %7s s' "$name" "$took")")
+  log "phase $name: $took s"
+}
+
+# --- install ---------------------------------------------------------------------------------
+install_packages() {
+  local missing=() p
+  for p in docker.io docker-compose mmdebstrap python3-yaml; do
+    dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" ||
+      missing+=("$p")
+  done
+  [ ${#missing[@]} -eq 0 ] && return 0
+  # A policy-rc.d that exits 101 forbids every service start during the installation; keep the
+  # machine's own when it already does so.
+  local policy=/usr/sbin/policy-rc.d placed=0 answer=0
+  [ -x $policy ] && { $policy docker start >/dev/null 2>&1 || answer=$?; }
+  if [ "$answer" != 101 ]; then
+    [ -e $policy ] && mv $policy "$work/policy-rc.d.saved"
+    printf '#!/bin/sh\nexit 101\n' >$policy
+    chmod 755 $policy
+    placed=1
+  fi
+  local before
+  before=$(pgrep -x dockerd || true)
+  log "installing ${missing[*]} (service starts refused by $policy)"
+  DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends "${missing[@]}" \
+    >"$work/apt.log"
+  if [ $placed -eq 1 ]; then
+    rm -f $policy
+    [ -e "$work/policy-rc.d.saved" ] && mv "$work/policy-rc.d.saved" $policy
+  fi
+  if [ "$(pgrep -x dockerd || true)" != "$before" ]; then
+    echo "test_containers: error: installing docker.io started a dockerd; stop it" >&2
+    exit 1
+  fi
+}
+
+# --- the root namespace, before and after ---------------------------------------------------
+root_namespace_state() {
+  echo "## links"; ip -o link show | sed 's/ qlen [0-9]*//'
+  echo "## addresses"; ip -o addr show
+  echo "## routes"; ip route show table all; ip -6 route show table all
+  echo "## rules"; ip rule show; ip -6 rule show
+  if command -v nft >/dev/null; then echo "## nft"; nft list ruleset; fi
+  local save
+  for save in iptables-nft-save ip6tables-nft-save iptables-legacy-save ip6tables-legacy-save; do
+    command -v $save >/dev/null || continue
+    echo "## $save"
+    $save 2>&1 | { grep -v '^#' || true; } | sed 's/\[[0-9]*:[0-9]*\]//'
+  done
+  echo "## sysctls"
+  sysctl net.ipv4.ip_forward net.ipv4.conf.all.forwarding net.ipv4.conf.default.forwarding \
+    net.ipv6.conf.all.forwarding net.ipv6.conf.default.forwarding 2>&1
+  sysctl -a 2>/dev/null | grep -E '^net\.bridge\.' || true
+}
+
+# --- base image -------------------------------------------------------------------------------
+apt_source_files() {
+  local f
+  [ -s /etc/apt/sources.list ] && echo /etc/apt/sources.list
+  for f in /etc/apt/sources.list.d/*.list /etc/apt/sources.list.d/*.sources; do
+    [ -f "$f" ] && echo "$f"
+  done
+  return 0
+}
+
+# The host names of the machine's apt sources (one-line and deb822 styles).
+apt_hosts() {
+  apt_source_files | xargs cat | sed -n -E \
+    -e 's/^[[:space:]]*URIs:[[:space:]]*//p' \
+    -e 's/^[[:space:]]*deb(-src)?[[:space:]]+(\[[^]]*\][[:space:]]+)?([^[:space:]]+).*/\3/p' |
+    tr ' ' '\n' | sed -n -E 's#^[a-z+]+://([^/:]+).*#\1#p' | sort -u
+}
+
+make_base_tar() {
+  if [ -s "$base_tar" ] && [ "$rebuild_base" -eq 0 ]; then
+    log "base: reusing $base_tar"
+    return 0
+  fi
+  mkdir -p "$cache"
+  local sources
+  mapfile -t sources < <(apt_source_files)
+  log "base: mmdebstrap minbase bookworm from ${sources[*]}"
+  mmdebstrap --variant=minbase --quiet --format=tar bookworm "$base_tar.partial.tar" \
+    "${sources[@]}"
+  mv "$base_tar.partial.tar" "$base_tar"
+}
+
+import_base() {
+  if "$docker_bin" image inspect debian:12 >/dev/null 2>&1 && [ "$rebuild_base" -eq 0 ]; then
+    log "base: debian:12 already in the engine"
+    return 0
+  fi
+  # docker import keeps no environment: PATH must be given back, or the Dockerfile's
+  # ENV PATH=...:$PATH loses the system folders.
+  "$docker_bin" import \
+    --change 'ENV PATH=/usr/local/sbin:/usr/local/bin:/usr/sbin:/usr/bin:/sbin:/bin' \
+    --change 'CMD ["bash"]' "$base_tar" debian:12 >/dev/null
+}
+
+# --- the engine -------------------------------------------------------------------------------
+start_engine() {
+  mkdir -p "$data_root" "$work/exec"
+  ip netns add "$ns"
+  ip netns exec "$ns" ip link set lo up
+  # `ip netns exec` mounts a /sys of the namespace, without the cgroup hierarchies: mount them
+  # again (private to this mount namespace) before dockerd starts.
+  ip netns exec "$ns" unshare --ipc --mount --propagation private sh -ec '
+    mount -t tmpfs cgroup_root /sys/fs/cgroup
+    for c in cpu cpuacct cpuset memory devices freezer blkio pids; do
+      mkdir -p /sys/fs/cgroup/$c; mount -t cgroup -o $c cgroup /sys/fs/cgroup/$c
+    done
+    mkdir -p /sys/fs/cgroup/systemd; mount -t cgroup -o none,name=systemd cgroup /sys/fs/cgroup/systemd
+    mount -t tmpfs -o mode=1777,size=1g shm /dev/shm
+    exec dockerd --data-root "$1" --exec-root "$2/exec" --pidfile "$2/dockerd.pid" \
+      -H "unix://$2/docker.sock" --storage-driver overlay2 >"$2/dockerd.log" 2>&1' \
+    sh "$data_root" "$work" &
+  local i
+  for i in $(seq 1 120); do
+    "$docker_bin" version >/dev/null 2>&1 && break
+    sleep 0.5
+  done
+  "$docker_bin" version >/dev/null || { tail -20 "$work/dockerd.log"; return 1; }
+  log "engine: dockerd $(cat "$work/dockerd.pid") in namespace $ns"
+}
+
+stop_engine() {
+  local i pid
+  for pid in "${proxy_pids[@]}"; do kill "$pid" 2>/dev/null || true; done
+  if [ -s "$work/dockerd.pid" ]; then
+    pid=$(cat "$work/dockerd.pid")
+    kill "$pid" 2>/dev/null || true
+    for i in $(seq 1 60); do kill -0 "$pid" 2>/dev/null || break; sleep 0.5; done
+    kill -9 "$pid" 2>/dev/null || true
+  fi
+  wait 2>/dev/null || true
+  ip netns del "$ns" 2>/dev/null || true
+}
+
+cleanup() {
+  local rc=$?
+  stop_engine
+  if [ $rc -eq 0 ]; then
+    rm -rf "$work"
+  else
+    rm -rf "$work/exec"
+    echo "test_containers: logs kept in $work" >&2
+  fi
+  exit $rc
+}
+trap cleanup EXIT
+trap 'exit 130' INT TERM
+
+# apt inside `docker build` reaches the mirror through a relay on the bridge's gateway.
+start_apt_proxy() {
+  local hosts=() h gateway
+  mapfile -t hosts < <(apt_hosts)
+  local allow=()
+  for h in "${hosts[@]}"; do allow+=(--allow "$h"); done
+  /usr/bin/python3 docker/apt_proxy.py serve --socket "$work/apt_proxy.sock" "${allow[@]}" \
+    2>"$work/apt_proxy.log" &
+  proxy_pids+=($!)
+  gateway=$("$docker_bin" network inspect bridge -f '{{(index .IPAM.Config 0).Gateway}}')
+  ip netns exec "$ns" /usr/bin/python3 docker/apt_proxy.py relay --socket "$work/apt_proxy.sock" \
+    --listen "$gateway:3142" 2>>"$work/apt_proxy.log" &
+  proxy_pids+=($!)
+  apt_proxy_url=http://$gateway:3142
+}
+
+# --- image -------------------------------------------------------------------------------------
+build_image() {
+  docker-compose -p coop-udp -f docker/docker-compose.yml build \
+    --build-arg "http_proxy=$apt_proxy_url" >"$work/build.log" 2>&1 ||
+    { tail -40 "$work/build.log"; return 1; }
+  local missing
+  missing=$("$docker_bin" run --rm coop-dds:latest sh -c 'ldd /opt/coop-dds/bin/*' |
+    grep 'not found' || true)
+  [ -z "$missing" ] || fail "the runtime image lacks libraries: $missing"
+  if "$docker_bin" run --rm coop-dds:latest sh -c 'command -v c++ || command -v cmake' \
+      >/dev/null; then
+    fail "the runtime image contains a compiler or cmake"
+  fi
+}
+
+# --- runs --------------------------------------------------------------------------------------
+# Writes a compose file that appends "$@" to every service's command (the short scenario) and,
+# with --containers-profile, mounts that file over the image's profiles/containers.xml.
+extra_arguments_file() {
+  local out=$1
+  shift
+  docker-compose "${compose_files[@]}" config | /usr/bin/python3 -c '
+import sys, yaml
+out, profile, extra = sys.argv[1], sys.argv[2], sys.argv[3:]
+services = yaml.safe_load(sys.stdin)["services"]
+doc = {"services": {}}
+for name, service in services.items():
+    doc["services"][name] = {"command": [str(c) for c in service["command"]] + extra}
+    if profile:
+        doc["services"][name]["volumes"] = [
+            f"{profile}:/opt/coop-dds/profiles/containers.xml:ro"]
+yaml.safe_dump(doc, open(out, "w"))' "$out" "$containers_profile" "$@"
+}
+
+# Samples /proc/<pid>/net/snmp of each running container (its network namespace) until they
+# stop; the last sample of each holds its totals.
+sample_udp_counters() {
+  local project=$1 out=$2 id pid polls=0
+  mkdir -p "$out"
+  while [ $polls -lt 1200 ]; do
+    local running=0
+    polls=$((polls + 1))
+    for id in $(project_containers "$project" -q); do
+      pid=$("$docker_bin" inspect -f '{{.State.Pid}}' "$id" 2>/dev/null || echo 0)
+      [ "$pid" -gt 0 ] || continue
+      running=1
+      grep '^Udp:' "/proc/$pid/net/snmp" >"$out/$id.tmp" 2>/dev/null &&
+        mv "$out/$id.tmp" "$out/$id"
+    done
+    [ $running -eq 0 ] && [ -e "$out/.started" ] && break
+    [ $running -eq 1 ] && touch "$out/.started"
+    sleep 0.5
+  done
+}
+
+project_containers() {  # project_containers PROJECT [-a] -q
+  local project=$1
+  shift
+  "$docker_bin" ps "$@" --filter "label=com.docker.compose.project=$project"
+}
+
+rcvbuf_errors() {  # prints "<service>=<RcvbufErrors>" for every sampled container
+  local dir=$1 id name
+  for id in "$dir"/*; do
+    [ -f "$id" ] || continue
+    name=$("$docker_bin" inspect -f '{{.Name}}' "$(basename "$id")" | sed 's#^/##')
+    awk -v n="$name" 'NR == 1 { for (i = 1; i <= NF; i++) k[i] = $i }
+      NR == 2 { for (i = 1; i <= NF; i++) if (k[i] == "RcvbufErrors") printf "%s=%s ", n, $i }' \
+      "$id"
+  done
+}
+
+# run_case NAME PROJECT LOCKSTEP(0/1) SCENARIO [--set ...]: one compose run with its checks.
+run_case() {
+  local name=$1 project=$2 lockstep=$3 scenario=$4
+  shift 4
+  local run=$results_rel/$name files=("${compose_files[@]}") failures_before=${#failures[@]}
+  export COOP_SCENARIO=$scenario COOP_RUN_NAME=$run COOP_UID=$uid COOP_GID=$gid
+  if [ $# -gt 0 ] || [ -n "$containers_profile" ]; then
+    extra_arguments_file "$work/$name.extra.yml" "$@"
+    files+=(-f "$work/$name.extra.yml")
+  fi
+  local counters=$work/$name.snmp start took rc=0
+  start=$(date +%s.%N)
+  sample_udp_counters "$project" "$counters" &
+  local sampler=$!
+  docker-compose -p "$project" "${files[@]}" up --no-build --exit-code-from recorder \
+    >"$work/$name.log" 2>&1 || rc=$?
+  took=$(seconds_since "$start")
+  wait $sampler || true
+  local id code summary=""
+  for id in $(project_containers "$project" -a -q); do
+    code=$("$docker_bin" inspect -f '{{.State.ExitCode}}' "$id")
+    summary+="$("$docker_bin" inspect -f '{{.Name}}' "$id" | sed 's#^/##')=$code "
+    [ "$code" = 0 ] || fail "$name: container $id exited $code"
+  done
+  [ "$rc" = 0 ] || fail "$name: docker-compose up --exit-code-from recorder exited $rc"
+  local rcvbuf
+  rcvbuf=$(rcvbuf_errors "$counters")
+  docker-compose -p "$project" "${files[@]}" down -v >/dev/null 2>&1 || true
+  local csv=$results/$name/timeseries.csv
+  if [ ! -s "$csv" ]; then
+    fail "$name: no $csv"; tail -30 "$work/$name.log"
+  else
+    [ "$(stat -c %u:%g "$csv")" = "$uid:$gid" ] ||
+      fail "$name: $csv belongs to $(stat -c %u:%g "$csv"), not $uid:$gid"
+    if [ "$lockstep" = 1 ]; then
+      "$docker_bin" run --rm --user "$uid:$gid" -v "$repo/results:/results" coop-dds:latest \
+        coop run "$scenario" "$@" --out "/results/$run.reference" --quiet >/dev/null ||
+        fail "$name: coop run in the image failed"
+      cmp -s "$csv" "$results/$name.reference/timeseries.csv" ||
+        fail "$name: time series differs from coop run"
+    fi
+  fi
+  log "$(printf 'run %-22s %6s s  exit codes: %s up: %s  rows: %s  RcvbufErrors: %s' \
+    "$name" "$took" "$summary" "$rc" \
+    "$([ -s "$csv" ] && echo $(($(wc -l <"$csv") - 1)) || echo 0)" "${rcvbuf:-n/a}")"
+  timings+=("$(printf '%-28s %7s s' "run $name" "$took")")
+  runs_done=$((runs_done + 1))
+  [ ${#failures[@]} -eq "$failures_before" ] && runs_passed=$((runs_passed + 1))
+  unset COOP_SCENARIO COOP_RUN_NAME
+}
+
+udp=(-f docker/docker-compose.yml)
+shm=(-f docker/docker-compose.shm.yml)
+four=(-f docker/docker-compose.yml -f docker/docker-compose.four_arms.yml)
+short=(--set timing.duration_s=2)
+
+short_runs() {
+  compose_files=("${udp[@]}")
+  run_case udp_short coop-udp 1 scenarios/centralized.yaml "${short[@]}"
+  compose_files=("${shm[@]}")
+  run_case shm_short coop-shm 1 scenarios/centralized.yaml "${short[@]}"
+  compose_files=("${four[@]}")
+  run_case four_arms_short coop-four 1 scenarios/four_arms.yaml "${short[@]}"
+  compose_files=("${udp[@]}")
+  export COOP_MODE=realtime COOP_PROFILE=container_udp_best_effort
+  run_case udp_realtime_short coop-udp 0 scenarios/centralized.yaml "${short[@]}"
+  unset COOP_MODE COOP_PROFILE
+}
+
+all_runs() {
+  [ "$full_only" -eq 1 ] || short_runs
+  [ "$short_only" -eq 1 ] && return 0
+  compose_files=("${shm[@]}")
+  run_case shm_full coop-shm 1 scenarios/centralized.yaml
+  local i
+  for i in $(seq 1 "$repeat"); do
+    compose_files=("${udp[@]}")
+    run_case "udp_full_$i" coop-udp 1 scenarios/centralized.yaml
+  done
+}
+
+# --- main --------------------------------------------------------------------------------------
+log "load before: $(uptime)"
+phase install install_packages
+root_namespace_state >"$work/root_before.txt"
+phase mmdebstrap make_base_tar
+phase engine_start start_engine
+phase import_base import_base
+start_apt_proxy
+phase image_build build_image
+log "image sizes: $("$docker_bin" images --format '{{.Repository}}:{{.Tag}} {{.Size}}' |
+  tr '\n' ' ')"
+rm -rf "$results"
+mkdir -p "$results"
+chown "$uid:$gid" "$repo/results" "$results"
+phase runs all_runs
+phase engine_stop stop_engine
+root_namespace_state >"$work/root_after.txt"
+if ! diff -u "$work/root_before.txt" "$work/root_after.txt"; then
+  fail "the root namespace changed (links, routes, rules or sysctls; diff above)"
+else
+  log "root namespace unchanged: $(grep -c . "$work/root_before.txt") lines compared"
+fi
+log "load after: $(uptime)"
+printf 'test_containers: timing %s\n' "${timings[@]}"
+log "runs passed: $runs_passed of $runs_done"
+if [ ${#failures[@]} -gt 0 ]; then
+  printf 'test_containers: failed: %s\n' "${failures[@]}"
+  exit 1
+fi
+log "passed"
