@@ -101,11 +101,14 @@ struct Scenario {
   }
 };
 
-/// Loads and validates a scenario; throws ConfigError "<file>: <key>: <problem>" on missing keys,
-/// wrong types, non-positive gains, alpha not a ratio of adjacent odd numbers in (1, 2), a graph
-/// in which some agent is not reached from the leader, and waypoints outside the workspace.
-/// `overrides` are "dotted.key=value" edits applied to the file before it is read (see
-/// YamlNode::override), for parameter studies from the command line.
+/// Loads and validates a scenario through the parameter tables (scenario.cpp, arm_file.cpp):
+/// throws ConfigError "<file>: <key>: <problem>" on missing keys, wrong types, a value outside
+/// its row's range (named with readable bounds), alpha not a ratio of adjacent odd numbers in
+/// (1, 2), a graph in which some agent is not reached from the leader, more than kMaxRunSteps
+/// steps, and waypoints outside the workspace. The arm is `arm_file` (relative to the scenario
+/// file) or an inline `arm:` mapping. `overrides` are "dotted.key=value" edits applied to the
+/// file before it is read (see YamlNode::override), for parameter studies from the command
+/// line; "arm.<key>" edits the arm file's values.
 Scenario loadScenario(const std::string& path, const std::vector<std::string>& overrides = {});
 
 /// The configuration as the loader reads it, every number exact and the arm inline, with no
@@ -123,9 +126,10 @@ std::uint64_t scenarioDigest(const Scenario& scenario);
 /// The digest as 16 hexadecimal digits.
 std::string digestText(std::uint64_t digest);
 
-/// Most steps a run may have: each is a CSV row of about 2 kB (three agents) and about 40 us of
-/// in-process computing, so 1e7 steps is about 20 GB and several minutes; a longer run is a
-/// typo (control_rate_hz: 1e9) rather than an experiment.
+/// Most steps a run may have. Each step is a CSV row of 1.6 kB with three agents (2.1 kB with
+/// four) and, in process, took 0.33 ms on the loaded 2-core test machine (tests/core
+/// test_replay: 600 steps in 0.196 s), so 1e7 steps is 16 GB and about an hour; a longer run
+/// is a typo (control_rate_hz: 1e9 gives 3.5e10 steps) rather than an experiment.
 constexpr double kMaxRunSteps = 1e7;
 
 /// Every row of the scenario's tables (key, unit, range, reason), for documentation and tests.
