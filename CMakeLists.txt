@@ -16,6 +16,7 @@ endif()
 option(COOP_WARNINGS_AS_ERRORS "Treat compiler warnings as errors (CI builds)" OFF)
 option(COOP_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(COOP_BUILD_BENCHMARKS "Build the Google Benchmark targets" ON)
+option(COOP_FUZZ "Build the libFuzzer targets of tests/fuzz (clang; see scripts/fuzz.sh)" OFF)
 
 # Warnings apply to the project's own targets only, never to generated code.
 add_library(coop_warnings INTERFACE)
@@ -23,6 +24,14 @@ target_compile_options(coop_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow
                                                -Wnon-virtual-dtor -Wold-style-cast)
 if(COOP_WARNINGS_AS_ERRORS)
   target_compile_options(coop_warnings INTERFACE -Werror)
+endif()
+
+if(COOP_FUZZ)
+  # Everything is instrumented for coverage and checked by the sanitizers (undefined behaviour
+  # aborts); only the fuzz targets link libFuzzer's main.
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all
+                      -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
 endif()
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
@@ -39,4 +48,9 @@ if(COOP_BUILD_TESTS)
   enable_testing()
   find_package(GTest REQUIRED)
   add_subdirectory(tests)
+endif()
+# The fuzz targets (COOP_FUZZ), or their replay tests in a normal build.
+if(COOP_FUZZ OR COOP_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests/fuzz)
 endif()
