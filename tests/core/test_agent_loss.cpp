@@ -264,7 +264,8 @@ TEST(AgentLossController, AnOrphanOfTheChainTurnsToTheLeaderAndIgnoresTheLostAge
   EXPECT_TRUE(a.controller.markAgentLost(1, {}));
   EXPECT_TRUE(a.controller.listensToLeader());
   EXPECT_FALSE(a.controller.setNeighbourReference(1, graspPointState(a.object, a.grasps[1])));
-  // It now tracks the leader's desired grasp point: shift the object and the reference follows.
+  // From here on it tracks the leader's desired grasp point: shift the object and the reference
+  // follows.
   CartesianState moved = a.object;
   moved.position += Vec3(0.005, 0.0, 0.0);
   for (int k = 0; k < 3000; ++k) {
