@@ -89,20 +89,38 @@ void printTable(const std::vector<RunResult>& runs) {
 
 // ---- coop launch -------------------------------------------------------------------------
 
+// --plot and --plot-format of `coop run` and `coop launch`.
+struct FigureArgs {
+  bool plot = false;
+  std::string format;  // png, pdf or svg; given alone it implies --plot
+
+  bool wanted() const { return plot || !format.empty(); }
+};
+
+void addFigureOptions(CLI::App* cmd, FigureArgs& f, const char* what) {
+  cmd->add_flag("--plot", f.plot, what);
+  cmd->add_option("--plot-format", f.format,
+                  "File format of the figures: png, pdf or svg (default png); implies --plot")
+      ->check(CLI::IsMember({"png", "pdf", "svg"}));
+}
+
 // Draws each run folder's figures with scripts/plot_run.py (Debian's interpreter, which has
 // python3-matplotlib, whatever else is first on PATH).
-// One call per folder: given several, the script draws only their comparison, into --out.
-void plot(const std::vector<RunResult>& runs) {
+// One call per folder: given several, the script also draws their comparison (into an --out).
+void plot(const std::vector<RunResult>& runs, const FigureArgs& figures) {
+  const std::string format =
+      figures.format.empty() ? "png" : figures.format;  // checked: safe in a shell
   for (const RunResult& r : runs) {
     const std::string command = "/usr/bin/python3 '" + std::string(COOP_SOURCE_DIR) +
-                                "/scripts/plot_run.py' '" + r.folder + "'";
+                                "/scripts/plot_run.py' --format " + format + " '" + r.folder + "'";
     if (std::system(command.c_str()) != 0) {
       throw std::runtime_error("drawing the figures failed (" + command + ")");
     }
   }
 }
 
-int launch(const coop::runtime::NodeCli& cli, std::string out, bool in_process, bool figures) {
+int launch(const coop::runtime::NodeCli& cli, std::string out, bool in_process,
+           const FigureArgs& figures) {
   const coop::Scenario scenario = coop::loadScenario(cli.scenario, cli.overrides);
   if (out.empty()) {
     out = "results/" + scenario.name + "_dds";
@@ -132,8 +150,8 @@ int launch(const coop::runtime::NodeCli& cli, std::string out, bool in_process, 
   std::ifstream in(out + "/summary.json");
   RunResult result{scenario.name, out, nlohmann::json::parse(in)};
   printTable({result});
-  if (figures) {
-    plot({result});
+  if (figures.wanted()) {
+    plot({result}, figures);
   }
   return 0;
 }
@@ -145,14 +163,14 @@ struct RunArgs {
   std::vector<std::string> overrides;
   std::string out;
   bool quiet = false;
-  bool figures = false;
+  FigureArgs figures;
 };
 
 struct LaunchArgs {
   coop::runtime::NodeCli node;
   std::string out;
   bool in_process = false;
-  bool figures = false;
+  FigureArgs figures;
 };
 
 struct ExperimentArgs {
@@ -214,8 +232,7 @@ CLI::App* addRunCommand(CLI::App& app, RunArgs& a) {
                   "scenario.yaml)")
       ->allow_extra_args(false);
   cmd->add_flag("--quiet", a.quiet, "No progress line");
-  cmd->add_flag("--plot", a.figures,
-                "Draw each run's figures into its folder (scripts/plot_run.py)");
+  addFigureOptions(cmd, a.figures, "Draw each run's figures into its folder (scripts/plot_run.py)");
   return cmd;
 }
 
@@ -227,8 +244,7 @@ CLI::App* addLaunchCommand(CLI::App& app, LaunchArgs& a) {
       "--in-process); stops them all on Ctrl-C or when one fails.");
   a.node.add(*cmd, false);
   cmd->add_option("--out", a.out, "Run folder (default results/<name>_dds)");
-  cmd->add_flag("--plot", a.figures,
-                "Draw the run's figures into its folder (scripts/plot_run.py)");
+  addFigureOptions(cmd, a.figures, "Draw the run's figures into its folder (scripts/plot_run.py)");
   cmd->add_flag("--in-process", a.in_process,
                 "Every participant as a thread of this process (intraprocess delivery)");
   return cmd;
@@ -267,8 +283,8 @@ void runScenarios(const RunArgs& a) {
     results.push_back(runOne(scenario, folder, a.quiet));
   }
   printTable(results);
-  if (a.figures) {
-    plot(results);
+  if (a.figures.wanted()) {
+    plot(results, a.figures);
   }
 }
 
