@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <cstring>
 
+#include "coop/middleware/wire_type.hpp"
 #include "coop/msg/agentPubSubTypes.h"
 #include "coop/msg/objectPubSubTypes.h"
 #include "coop/msg/plantPubSubTypes.h"
@@ -30,7 +31,7 @@ bool deserialize(const std::uint8_t* bytes, std::size_t size, typename PubSub::t
     std::memcpy(payload.data, bytes, size);
   }
   payload.length = static_cast<std::uint32_t>(size);
-  PubSub type;
+  coop::dds::WireType<PubSub> type;
   return type.deserialize(&payload, &sample);
 }
 

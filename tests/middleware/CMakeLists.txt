@@ -21,6 +21,8 @@ coop_middleware_test(test_loopback test_loopback.cpp)
 coop_middleware_test(test_qos_profiles test_qos_profiles.cpp)
 coop_middleware_test(test_threads test_threads.cpp)
 coop_middleware_test(test_qos_override test_qos_override.cpp)
+# The type support refuses a sample Fast CDR cannot read (found by tests/fuzz).
+coop_middleware_test(test_wire_type test_wire_type.cpp)
 # DDS Security of the secure sets: intruders refused, no plaintext on the wire (makes its files
 # with scripts/make_security.sh; the capture needs CAP_NET_RAW, else that test is skipped).
 coop_middleware_test(test_security test_security.cpp)

@@ -29,6 +29,7 @@
 
 #include "coop/middleware/profiles.hpp"
 #include "coop/middleware/timing.hpp"
+#include "coop/middleware/wire_type.hpp"
 
 namespace coop::dds {
 
@@ -192,7 +193,7 @@ class Participant {
 
   template <typename PubSub>
   Writer<PubSub> writer(const std::string& topic_name) {
-    fdds::Topic* topic = topicFor(topic_name, fdds::TypeSupport(new PubSub()));
+    fdds::Topic* topic = topicFor(topic_name, fdds::TypeSupport(new WireType<PubSub>()));
     auto status = std::make_unique<WriterStatus>();
     fdds::DataWriter* w = publisher_->create_datawriter(topic, writerQos(topic_name), status.get());
     check(w != nullptr, "data writer", topic_name);
@@ -203,7 +204,7 @@ class Participant {
 
   template <typename PubSub>
   Reader<PubSub> reader(const std::string& topic_name) {
-    fdds::Topic* topic = topicFor(topic_name, fdds::TypeSupport(new PubSub()));
+    fdds::Topic* topic = topicFor(topic_name, fdds::TypeSupport(new WireType<PubSub>()));
     auto status = std::make_unique<ReaderStatus>();
     const fdds::DataReaderQos qos = readerQos(topic_name);
     status->topic = topic_name;

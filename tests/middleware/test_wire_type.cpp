@@ -1,0 +1,108 @@
+// A sample whose CDR encapsulation header Fast CDR does not know is refused by the reader, and
+// the process lives on. Found by the wire fuzz target (tests/fuzz/regressions/wire): the
+// generated deserialize let Fast CDR's BadParamException out of the reader's take.
+
+#include <fastcdr/exceptions/Exception.h>
+#include <gtest/gtest.h>
+
+#include <string>
+
+#include "coop/middleware/participant.hpp"
+#include "coop/middleware/transports.hpp"
+#include "coop/middleware/wire_type.hpp"
+#include "coop/msg/agentPubSubTypes.h"
+#include "loopback_support.hpp"
+
+namespace coop::dds {
+namespace {
+
+using eprosima::fastrtps::rtps::SerializedPayload_t;
+constexpr std::uint32_t kCorruptAgentId = 666;
+
+// Serializes as the generated type does; a sample from agent 666 goes out with an encapsulation
+// kind byte of 0x80, which Fast CDR does not know.
+class CorruptingAgentStateType : public msg::AgentStateMsgPubSubType {
+ public:
+  bool serialize(void* data, SerializedPayload_t* payload) override {
+    const bool ok = msg::AgentStateMsgPubSubType::serialize(data, payload);
+    if (static_cast<msg::AgentStateMsg*>(data)->header().agent_id() == kCorruptAgentId) {
+      payload->data[1] = 0x80;
+    }
+    return ok;
+  }
+};
+
+SerializedPayload_t serialized(msg::AgentStateMsg& sample) {
+  msg::AgentStateMsgPubSubType type;
+  SerializedPayload_t payload(type.getSerializedSizeProvider(&sample)());
+  EXPECT_TRUE(type.serialize(&sample, &payload));
+  return payload;
+}
+
+TEST(WireType, RefusesAnUnknownEncapsulationThatTheGeneratedTypeThrowsOn) {
+  msg::AgentStateMsg sample;
+  sample.header().agent_id(7);
+  for (const std::uint8_t byte_1 : {0x80, 0xff}) {
+    SerializedPayload_t payload = serialized(sample);
+    payload.data[1] = byte_1;
+    msg::AgentStateMsg out;
+    msg::AgentStateMsgPubSubType generated;
+    EXPECT_THROW(generated.deserialize(&payload, &out), eprosima::fastcdr::exception::Exception)
+        << "Fast CDR accepts encapsulation byte " << int(byte_1) << ": this guard is not needed";
+    WireType<msg::AgentStateMsgPubSubType> wire;
+    EXPECT_FALSE(wire.deserialize(&payload, &out)) << int(byte_1);
+  }
+  SerializedPayload_t nonzero_first = serialized(sample);
+  nonzero_first.data[0] = 0x01;
+  msg::AgentStateMsg out;
+  EXPECT_FALSE(WireType<msg::AgentStateMsgPubSubType>().deserialize(&nonzero_first, &out));
+}
+
+TEST(WireType, DeserializesAValidPayloadAsTheGeneratedTypeDoes) {
+  msg::AgentStateMsg sample;
+  sample.header().agent_id(7);
+  sample.joints().joint_count(3);
+  sample.joints().position()[2] = 0.25;
+  SerializedPayload_t payload = serialized(sample);
+  msg::AgentStateMsg out;
+  ASSERT_TRUE(WireType<msg::AgentStateMsgPubSubType>().deserialize(&payload, &out));
+  EXPECT_TRUE(out == sample);
+}
+
+TEST(WireType, AReaderDropsASampleWithAnUnknownEncapsulationAndTakesTheNext) {
+  fdds::DataWriterQos writer_qos = fdds::DATAWRITER_QOS_DEFAULT;
+  fdds::DataReaderQos reader_qos = fdds::DATAREADER_QOS_DEFAULT;
+  writer_qos.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;
+  reader_qos.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;
+  fdds::DomainParticipantQos qos =
+      configureTransport(Transport::kUdpLoopback, writer_qos, reader_qos);
+  const int domain = test::testDomain();
+  qos.wire_protocol().participant_id = 0;
+  Participant sender(domain, qos, writer_qos, reader_qos);
+  qos.wire_protocol().participant_id = 1;
+  Participant receiver(domain, qos, writer_qos, reader_qos);
+  const std::string topic = test::testTopic();
+  Writer<CorruptingAgentStateType> writer = sender.writer<CorruptingAgentStateType>(topic);
+  Reader<msg::AgentStateMsgPubSubType> reader =
+      receiver.reader<msg::AgentStateMsgPubSubType>(topic);
+  ASSERT_TRUE(
+      test::waitUntil([&] { return writer.matched() == 1 && reader.matched() == 1; }, 10.0));
+
+  msg::AgentStateMsg bad;
+  bad.header().agent_id(kCorruptAgentId);
+  ASSERT_TRUE(writer.write(bad));
+  ASSERT_TRUE(writer.waitForAcknowledgments(5.0));
+  msg::AgentStateMsg good;
+  good.header().agent_id(3);
+  ASSERT_TRUE(writer.write(good));
+  ASSERT_TRUE(writer.waitForAcknowledgments(5.0));
+
+  // Both samples are in the reader's history; the take skips the one it cannot deserialize.
+  msg::AgentStateMsg taken;
+  ASSERT_EQ(reader.take(taken), TakeStatus::kTaken);
+  EXPECT_EQ(taken.header().agent_id(), 3u);
+  EXPECT_EQ(reader.take(taken), TakeStatus::kNoSample);
+}
+
+}  // namespace
+}  // namespace coop::dds
