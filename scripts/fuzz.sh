@@ -69,7 +69,7 @@ cmake --build "$build" -j"$(nproc)" --target $binaries
 
 # The value of a libFuzzer "stat::<name>: value" line, or of "<name>: value" in its last status line.
 stat() { grep -o "stat::$1: *[0-9]*" "$2" | tail -1 | grep -o '[0-9]*$' || echo "?"; }
-status_field() { grep -E '^#[0-9]+' "$2" | tail -1 | grep -oE "$1: *[0-9/]+b?" | awk '{print $2}' || echo "?"; }
+status_field() { grep -E '^#[0-9]+' "$2" | tail -1 | grep -oE "$1: *[0-9/]+[KMG]?b?" | awk '{print $2}' || echo "?"; }
 
 failed=0
 summary=""
