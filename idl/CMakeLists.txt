@@ -49,17 +49,18 @@ foreach(name IN LISTS COOP_IDL_NAMES)
     COMMAND ${FASTDDSGEN_EXECUTABLE} -replace ${COOP_IDL_GEN_OPTIONS} -d ${COOP_IDL_GEN_DIR}
             -t ${COOP_IDL_TMP_DIR} -I ${CMAKE_CURRENT_SOURCE_DIR}
             ${CMAKE_CURRENT_SOURCE_DIR}/${name}.idl
-    DEPENDS ${COOP_IDL_FILES}
+    COMMAND ${CMAKE_COMMAND} -DFILE=${COOP_IDL_GEN_DIR}/${name}.cxx -DNAME=${name} -P
+            ${CMAKE_CURRENT_SOURCE_DIR}/strip_constructor_registration.cmake
+    DEPENDS ${COOP_IDL_FILES} ${CMAKE_CURRENT_SOURCE_DIR}/strip_constructor_registration.cmake
     WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}
     COMMENT "fastddsgen ${name}.idl"
     VERBATIM)
   list(APPEND COOP_IDL_SOURCES ${outputs})
 endforeach()
 
-# One entry point for all files' type objects. The generated constructors of every message also
-# call their file's register<name>Types(), on each construction; a participant must not rely on
-# that, because discovery reads the factory when an endpoint is created, maybe before any sample
-# was constructed.
+# One entry point for all files' type objects, called before the first topic: discovery reads the
+# factory when an endpoint is created. (The generated constructors' own calls are stripped, see
+# strip_constructor_registration.cmake.)
 set(COOP_IDL_REGISTER_DECLARATIONS "")
 set(COOP_IDL_REGISTER_CALLS "")
 foreach(name IN LISTS COOP_IDL_NAMES)
