@@ -5,6 +5,7 @@
 #include <cmath>
 #include <thread>
 
+#include "coop/core/run/finite_check.hpp"
 #include "coop/runtime/handshake.hpp"
 #include "coop/runtime/middleware_report.hpp"
 
@@ -32,7 +33,7 @@ AgentNode::AgentNode(const Scenario& s, const Options& o, std::size_t agent)
       nominal_(s.arm.parameters),
       side_(s, nominal_, graph_, agent),
       scheduling_(s, o, NodeRole::kAgent, "coop_agent " + std::to_string(agent + 1)),
-      participant_(o.domain, o.profiles.as("agent_" + std::to_string(agent + 1))),
+      participant_(o.domain, o.profiles),
       state_(participant_.reader<msg::AgentStateMsgPubSubType>(topics_.agentState(agent))),
       wrench_(participant_.reader<msg::ExternalWrenchMsgPubSubType>(topics_.externalWrench(agent))),
       reference_(participant_.writer<msg::ReferenceStateMsgPubSubType>(topics_.reference(agent))),
@@ -96,7 +97,8 @@ void AgentNode::connect() {
       me_, o_, [this] { return matchedEverything(); },
       [] { return std::string("the simulator, the recorder or a neighbour"); });
   announceReady(
-      ready_, i_ + 1, [this](double wait_s) { return state_.waitForData(wait_s); }, me_, o_);
+      ready_, i_ + 1, scenarioDigest(s_),
+      [this](double wait_s) { return state_.waitForData(wait_s); }, me_, o_);
 }
 
 // Step k's outputs: the reference (with the measured state) for the neighbours and the
@@ -112,9 +114,14 @@ void AgentNode::publish(std::uint64_t k, const AgentMeasurement& m, const Vec3& 
   command_.write(command_msg_);
 }
 
+// A torque that is not finite is not sent: the node stops on it (fault_), naming the step.
 void AgentNode::stepAndPublish(std::uint64_t k, const AgentMeasurement& m) noexcept {
-  const AgentStepOutput<3>& out = side_.step(stepTime(s_, static_cast<std::size_t>(k)), m,
-                                             desired_object_, wrench_value_, record_);
+  const double t = stepTime(s_, static_cast<std::size_t>(k));
+  const AgentStepOutput<3>& out = side_.step(t, m, desired_object_, wrench_value_, record_);
+  if (const NonFinite bad = nonFiniteTorque(out.joint_torque, i_)) {
+    fault_ = me_ + ": the run stopped at " + describeNonFinite(bad, k, t) + ", not sent";
+    return;
+  }
   publish(k, m, out.joint_torque, out.status);
 }
 
@@ -195,6 +202,9 @@ Advance AgentNode::lockstepAdvance() noexcept {
   }
   wrench_value_ = wrench_inbox_.value();
   stepAndPublish(k, state_inbox_.value());
+  if (!fault_.empty()) {
+    return Advance::kFailed;
+  }
   state_inbox_.consume();
   wrench_inbox_.consume();
   next_ = k + 1;
@@ -382,6 +392,9 @@ nlohmann::json AgentNode::runRealTime() {
     }
     jitter_.add(1e6 * timer.waitNext());
     realTimePeriod(k, timer.currentDeadline() + window);
+    if (!fault_.empty()) {  // a torque that is not finite: stopped, not sent
+      throw RuntimeError(fault_);
+    }
   }
   nlohmann::json stats{{"wake_up_jitter_us", jitter_.summary()},
                        {"compute_us", compute_.summary()},

@@ -5,6 +5,7 @@
 #include <sstream>
 #include <thread>
 
+#include "coop/core/scenario/scenario.hpp"
 #include "coop/middleware/profiles.hpp"
 
 namespace coop::runtime {
@@ -15,6 +16,11 @@ using Clock = std::chrono::steady_clock;
 Clock::time_point after(double seconds) {
   return Clock::now() +
          std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(seconds));
+}
+
+// Node ids of the ready topic: 0 the recorder, i agent i.
+std::string nodeName(std::size_t id) {
+  return id == 0 ? "the recorder" : "agent " + std::to_string(id);
 }
 
 }  // namespace
@@ -36,9 +42,10 @@ void waitForDiscovery(const std::string& node, const Options& o, const std::func
 }
 
 void announceReady(dds::Writer<msg::RecorderProgressMsgPubSubType>& ready, std::size_t node_id,
-                   const std::function<bool(double)>& started, const std::string& who,
-                   const Options& o) {
+                   std::uint64_t scenario_digest, const std::function<bool(double)>& started,
+                   const std::string& who, const Options& o) {
   msg::RecorderProgressMsg m;
+  m.scenario_digest(scenario_digest);
   const auto deadline = after(o.discovery_timeout_s);
   for (;;) {
     codec::stamp(m.header(), node_id, 0, 0.0, msg::FRAME_WORLD);
@@ -54,7 +61,7 @@ void announceReady(dds::Writer<msg::RecorderProgressMsgPubSubType>& ready, std::
 }
 
 void awaitReady(dds::Reader<msg::RecorderProgressMsgPubSubType>& ready, std::size_t count,
-                const Options& o) {
+                std::uint64_t scenario_digest, const Options& o) {
   std::vector<bool> heard(count, false);
   std::size_t heard_count = 0;
   msg::RecorderProgressMsg m;
@@ -62,6 +69,12 @@ void awaitReady(dds::Reader<msg::RecorderProgressMsgPubSubType>& ready, std::siz
   while (heard_count < count) {
     while (ready.take(m) == dds::TakeStatus::kTaken) {
       const std::size_t id = m.header().agent_id();
+      if (id < count && m.scenario_digest() != scenario_digest) {
+        throw RuntimeError("simulator: " + nodeName(id) + " loaded another scenario (digest " +
+                           digestText(m.scenario_digest()) + ", the simulator's " +
+                           digestText(scenario_digest) +
+                           "): every node must load the same file with the same --set values");
+      }
       if (id < count && !heard[id]) {
         heard[id] = true;
         ++heard_count;
@@ -70,7 +83,7 @@ void awaitReady(dds::Reader<msg::RecorderProgressMsgPubSubType>& ready, std::siz
     if (Clock::now() > deadline || o.stopRequested()) {
       std::string missing;
       for (std::size_t id = 0; id < count; ++id) {
-        missing += heard[id] ? "" : (id == 0 ? " the recorder" : " agent " + std::to_string(id));
+        missing += heard[id] ? "" : " " + nodeName(id);
       }
       throw RuntimeError("simulator: not every node announced itself ready (missing:" + missing +
                          ")");

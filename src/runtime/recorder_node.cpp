@@ -31,7 +31,7 @@ RecorderNode::RecorderNode(const Scenario& s, const Options& o)
       n_(s.agentCount()),
       topics_{o.topic_prefix},
       scheduling_(s, o, NodeRole::kRecorder, "coop_recorder"),
-      participant_(o.domain, o.profiles.as("recorder")),
+      participant_(o.domain, o.profiles),
       status_(participant_.reader<msg::PlantStatusMsgPubSubType>(topics_.plantStatus())),
       progress_(
           participant_.writer<msg::RecorderProgressMsgPubSubType>(topics_.recorderProgress())),
@@ -78,7 +78,8 @@ void RecorderNode::connect() {
       "recorder", o_, [this] { return matchedEverything(); },
       [] { return std::string("the simulator or an agent"); });
   announceReady(
-      ready_, 0, [this](double wait_s) { return status_.waitForData(wait_s); }, "recorder", o_);
+      ready_, 0, scenarioDigest(s_), [this](double wait_s) { return status_.waitForData(wait_s); },
+      "recorder", o_);
 }
 
 void RecorderNode::compose(const codec::PlantStatus& plant, std::size_t k) noexcept {

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <thread>
 
+#include "coop/core/run/finite_check.hpp"
 #include "coop/runtime/handshake.hpp"
 #include "coop/runtime/middleware_report.hpp"
 
@@ -27,7 +28,7 @@ SimulatorNode::SimulatorNode(const Scenario& s, const Options& o)
       n_(s.agentCount()),
       topics_{o.topic_prefix},
       scheduling_(s, o, NodeRole::kSimulator, "coop_simulator"),
-      participant_(o.domain, o.profiles.as("simulator")),
+      participant_(o.domain, o.profiles),
       desired_(participant_.writer<msg::ObjectStateMsgPubSubType>(topics_.objectDesired())),
       object_(participant_.writer<msg::ObjectStateMsgPubSubType>(topics_.objectState())),
       status_(participant_.writer<msg::PlantStatusMsgPubSubType>(topics_.plantStatus())),
@@ -89,7 +90,7 @@ void SimulatorNode::connect() {
   checkMode(o_, true);
   waitForDiscovery(
       "simulator", o_, [this] { return matchedEverything(); }, [this] { return unmatched(); });
-  awaitReady(ready_, n_ + 1, o_);  // the recorder is 0, the agents 1 .. N
+  awaitReady(ready_, n_ + 1, scenarioDigest(s_), o_);  // the recorder is 0, the agents 1 .. N
 }
 
 // Step k begins: the desired object, each h_ei and each state at t_k go out, in that order, so
@@ -218,6 +219,10 @@ Advance SimulatorNode::lockstepAdvance() noexcept {
     inbox_[i].consume();
   }
   plant_.endStep(torques_);
+  if (const NonFinite bad = firstNonFinite(plant_.record())) {
+    fault_ = "simulator: the run stopped at " + describeNonFinite(bad, k, stepTime(s_, k));
+    return Advance::kFailed;
+  }
   publishStatus(k);
   next_ = k + 1;
   if (k + 1 < total_) {
@@ -303,6 +308,10 @@ void SimulatorNode::realTimeStep(std::size_t k, double period_start_s) noexcept 
     safe_steps_[i] += safe ? 1 : 0;
   }
   plant_.endStep(torques_);
+  if (const NonFinite bad = firstNonFinite(plant_.record())) {  // runRealTime stops on it
+    fault_ = "simulator: the run stopped at " + describeNonFinite(bad, k, stepTime(s_, k));
+    return;
+  }
   publishStatus(k);
   // Compute time excludes the wait for the agents' answers, which is the agents' time.
   const double elapsed = dds::monotonicSeconds() - woke;
@@ -319,6 +328,9 @@ nlohmann::json SimulatorNode::runRealTime() {
     }
     jitter_.add(1e6 * timer.waitNext());
     realTimeStep(k, timer.currentDeadline());
+    if (!fault_.empty()) {
+      throw RuntimeError(fault_);
+    }
   }
   nlohmann::json deadline_missed = nlohmann::json::array();
   for (std::size_t i = 0; i < n_; ++i) {

@@ -181,6 +181,7 @@ inline void fill(msg::PlantStatusMsg& m, ValueSource& s) {
 
 inline void fill(msg::RecorderProgressMsg& m, ValueSource& s) {
   fill(m.header(), s);
+  m.scenario_digest(s.u64());
 }
 
 }  // namespace coop::msg::test

@@ -110,7 +110,10 @@ class FakeAgents {
       std::function<bool(std::size_t agent, std::uint64_t k, msg::JointTorqueCommandMsg& command)>;
 
   FakeAgents(const Scenario& s, const Options& o)
-      : n_(s.agentCount()), topics_{o.topic_prefix}, peer_(o.domain, o.profiles) {
+      : n_(s.agentCount()),
+        digest_(scenarioDigest(s)),
+        topics_{o.topic_prefix},
+        peer_(o.domain, o.profiles) {
     for (std::size_t i = 0; i < n_; ++i) {
       // Two readers per state: the agent's and the recorder's, as the simulator expects.
       state_.push_back(peer_.reader<msg::AgentStateMsgPubSubType>(topics_.agentState(i)));
@@ -136,6 +139,7 @@ class FakeAgents {
   /// state until `steps` have gone by or `timeout_s`.
   void serve(std::uint64_t steps, const Answer& answer, double timeout_s = 30.0) {
     msg::RecorderProgressMsg ready;
+    ready.scenario_digest(digest_);
     const auto deadline =
         std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
     while (!state_[0].waitForData(0.005) && std::chrono::steady_clock::now() < deadline) {
@@ -165,6 +169,7 @@ class FakeAgents {
 
  private:
   std::size_t n_;
+  std::uint64_t digest_;  // of the scenario they say they loaded
   Topics topics_;
   dds::Participant peer_;
   std::vector<dds::Reader<msg::AgentStateMsgPubSubType>> state_;

@@ -243,6 +243,31 @@ TEST_P(FakePeers, RealTimeSimulatorHoldsThenReplacesASilentAgentsCommand) {
   EXPECT_LT(safe[0].get<int>(), 30) << "agent 1 answered every step";
 }
 
+// Nodes started with different --set values do not run together: the simulator refuses the
+// first that says ready with another scenario's digest, naming it and both digests.
+TEST_P(FakePeers, TheSimulatorRefusesANodeThatLoadedAnotherScenario) {
+  const Scenario& s = scenario({"timing.duration_s=0.3"});
+  const Scenario other = loadScenario(std::string(COOP_SOURCE_DIR) + "/scenarios/centralized.yaml",
+                                      {"timing.duration_s=0.3", "object.mass_kg=0.12"});
+  ASSERT_NE(scenarioDigest(other), scenarioDigest(s));
+  const Options o = options(Mode::kLockstep);
+  test::FakeAgents agents(other, o);
+  start([&s, o] { return runSimulator(s, o); });
+  for (int k = 0; k < 100 && !finished_; ++k) {  // says ready until the simulator answers
+    agents.serve(
+        1, [](std::size_t, std::uint64_t, msg::JointTorqueCommandMsg&) { return true; }, 0.1);
+  }
+  join();
+  // Whichever node's ready arrives first is named (the fake ones all carry the other digest).
+  EXPECT_NE(error_.find(" loaded another scenario (digest " + digestText(scenarioDigest(other)) +
+                        ", the simulator's " + digestText(scenarioDigest(s)) + ")"),
+            std::string::npos)
+      << error_;
+  EXPECT_TRUE(error_.rfind("simulator: the recorder ", 0) == 0 ||
+              error_.rfind("simulator: agent ", 0) == 0)
+      << error_;
+}
+
 INSTANTIATE_TEST_SUITE_P(Transports, FakePeers, ::testing::Values("shared_memory", "udp"),
                          [](const auto& param) { return std::string(param.param); });
 

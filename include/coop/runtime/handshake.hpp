@@ -21,15 +21,18 @@ namespace coop::runtime {
 void waitForDiscovery(const std::string& node, const Options& o, const std::function<bool()>& ready,
                       const std::function<std::string()>& missing);
 
-/// Announces `node_id` ready every few milliseconds until `started()` says its first input
-/// has arrived; throws when the simulator does not start within the discovery timeout.
+/// Announces `node_id` ready, with the digest of the scenario it loaded (scenarioDigest), every
+/// few milliseconds until `started()` says its first input has arrived; throws when the
+/// simulator does not start within the discovery timeout.
 void announceReady(dds::Writer<msg::RecorderProgressMsgPubSubType>& ready, std::size_t node_id,
-                   const std::function<bool(double)>& started, const std::string& who,
-                   const Options& o);
+                   std::uint64_t scenario_digest, const std::function<bool(double)>& started,
+                   const std::string& who, const Options& o);
 
-/// The simulator's side: waits until every id of 0 .. count - 1 has said ready.
+/// The simulator's side: waits until every id of 0 .. count - 1 has said ready. Throws, naming
+/// the node and both digests, when one loaded another scenario than `scenario_digest` (another
+/// file, or other --set values): nodes that disagree on a parameter must not run together.
 void awaitReady(dds::Reader<msg::RecorderProgressMsgPubSubType>& ready, std::size_t count,
-                const Options& o);
+                std::uint64_t scenario_digest, const Options& o);
 
 /// Steps the simulator may run ahead of the recorder in lockstep: half the profile's history
 /// depth, so no sample of the window is pushed out of a KEEP_LAST history. Throws naming the
