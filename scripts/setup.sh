@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Installs the Debian 12 packages coop-dds needs, only those missing. Sourced or run by the other
-# scripts; safe to run again.
+# scripts; safe to run again. Extra package names given as arguments are installed too (the test
+# command adds the fuzzing compiler).
 set -euo pipefail
 
 packages=(
@@ -10,6 +11,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   python3 python3-matplotlib python3-numpy python3-yaml
   rt-tests stress-ng iproute2 procps clang-format docker-compose
+  "$@"
 )
 
 missing=()

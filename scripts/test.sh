@@ -3,13 +3,10 @@
 # (the slow paper-case tests included).
 set -euo pipefail
 cd "$(dirname "$0")/.."
+bash scripts/setup.sh clang libclang-rt-14-dev  # the fuzzing pass below
 bash scripts/build.sh -DCOOP_WARNINGS_AS_ERRORS=ON
 # -LE engine: the test on a real Docker engine (scripts/test_containers.sh) runs apart.
 ctest --test-dir build -j"$(nproc)" --output-on-failure -LE engine
 # A short fuzzing pass (docs/fuzzing.md): the clang build in build-fuzz/, 10 s per target. The
 # seeds and regressions also replay in the ctest run above (label fuzz), with or without clang.
-if command -v clang++ >/dev/null; then
-  bash scripts/fuzz.sh --seconds 10
-else
-  echo "test.sh: note: clang++ not installed, the fuzzing pass is skipped"
-fi
+bash scripts/fuzz.sh --seconds 10
