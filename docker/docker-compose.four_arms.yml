@@ -13,7 +13,6 @@ services:
     user: "${COOP_UID:-0}:${COOP_GID:-0}"
     cap_add: [SYS_NICE]
     ulimits:
-      rtprio: 99
       memlock: -1
     environment:
       FASTRTPS_DEFAULT_PROFILES_FILE: /opt/coop-dds/profiles/containers.xml

@@ -24,8 +24,9 @@
 #
 # Every container exits by itself when the run is over; the recorder writes results/<name>/
 # on the host (the run folder of `coop run`: timeseries.csv, scenario.yaml, summary.json).
-# Real time: SYS_NICE and the rtprio and memlock limits let the nodes raise their loop to
-# SCHED_FIFO and lock their memory, as root or as COOP_UID.
+# Real time: SYS_NICE lets a node that runs as root (COOP_UID=0) raise its loop to SCHED_FIFO;
+# memlock lets it lock its memory. No rtprio limit is set: an engine whose own hard limit is
+# lower refuses to start every container that asks for one.
 # tests/docker/test_compose_netns.py runs these very services in network namespaces, with
 # these addresses, commands and environment, and checks the result against `coop run`;
 # scripts/test_containers.sh runs them on a Docker engine of its own.
@@ -37,7 +38,6 @@ x-node: &node
   user: "${COOP_UID:-0}:${COOP_GID:-0}"
   cap_add: [SYS_NICE]
   ulimits:
-    rtprio: 99
     memlock: -1
   environment:
     FASTRTPS_DEFAULT_PROFILES_FILE: /opt/coop-dds/profiles/containers.xml

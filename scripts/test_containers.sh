@@ -363,7 +363,10 @@ run_case() {
   docker-compose -p "$project" "${files[@]}" up --no-build --exit-code-from recorder \
     >"$work/$name.log" 2>&1 || rc=$?
   took=$(seconds_since "$start")
-  wait $sampler || true
+  # Every container has exited with `up`: the last samples hold the totals. Stop the sampler
+  # rather than wait for it, since it polls for minutes when no container ever started.
+  kill "$sampler" 2>/dev/null || true
+  wait "$sampler" 2>/dev/null || true
   local id code summary=""
   for id in $(project_containers "$project" -a -q); do
     code=$("$docker_bin" inspect -f '{{.State.ExitCode}}' "$id")
