@@ -196,6 +196,8 @@ nlohmann::json Participant::readerReport() const {
                       {"latency_budget_us", r->latency_budget_us},
                       {"budget_violations", r->budget_violations},
                       {"samples_lost", r->samples_lost.load()},
+                      {"samples_rejected", r->samples_rejected},
+                      {"liveliness_lost", r->liveliness_lost.load()},
                       {"deadline_missed", r->deadline_missed.load()}});
   }
   return report;

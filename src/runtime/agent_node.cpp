@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <thread>
 
 #include "coop/core/run/finite_check.hpp"
@@ -33,7 +34,7 @@ AgentNode::AgentNode(const Scenario& s, const Options& o, std::size_t agent)
       nominal_(s.arm.parameters),
       side_(s, nominal_, graph_, agent),
       scheduling_(s, o, NodeRole::kAgent, "coop_agent " + std::to_string(agent + 1)),
-      participant_(o.domain, o.profiles),
+      participant_(o.domain, o.profiles.as("agent_" + std::to_string(agent + 1))),
       state_(participant_.reader<msg::AgentStateMsgPubSubType>(topics_.agentState(agent))),
       wrench_(participant_.reader<msg::ExternalWrenchMsgPubSubType>(topics_.externalWrench(agent))),
       reference_(participant_.writer<msg::ReferenceStateMsgPubSubType>(topics_.reference(agent))),
@@ -76,6 +77,11 @@ AgentNode::AgentNode(const Scenario& s, const Options& o, std::size_t agent)
     }
     released_.assign(neighbours_.size(), -1);
   }
+  // Without states for this long the safe action goes out; the simulator counts as lost after
+  // that much silence once its lease lapsed, or after the step timeout whatever it says.
+  stale_s_ = static_cast<double>(s.realtime.stale_periods * s.realtime.sensor_period_steps) *
+             s.controlPeriod();
+  simulator_ = PeerWatch({o.step_timeout_s, stale_s_});
   origin_s_ = dds::monotonicSeconds();
   scheduling_.participantReady();
 }
@@ -221,39 +227,58 @@ nlohmann::json AgentNode::runLockstep() {
   for (auto& r : neighbours_) {
     r.onData(pump.notifier());
   }
-  pump.runUntil(
-      {[this] { return static_cast<std::uint64_t>(next_); }, [this] { return fault_; },
-       [this] { return me_ + ": waiting for its inputs of step " + std::to_string(next_); }},
-      o_.step_timeout_s, o_.stop);
+  pump.runUntil({[this] { return static_cast<std::uint64_t>(next_); }, [this] { return fault_; },
+                 [this] {
+                   // The state first: without it the simulator is what is missing (stopped or
+                   // lost).
+                   const std::string k = std::to_string(next_);
+                   return me_ + (state_inbox_.ready()
+                                     ? ": waiting for its inputs of step " + k
+                                     : ": no state of step " + k + " from the simulator");
+                 }},
+                o_.step_timeout_s, o_.stop);
   pump.close();
   return nlohmann::json::object();
 }
 
 // ---- real time -----------------------------------------------------------------------------
 
-// The newest external wrench, desired object and neighbour references; a sample the codec
-// refuses is counted and the last good value kept.
+// Real time: a sample is used when the codec takes it and it is of this run (its sender's id, a
+// step within the run); otherwise it is counted, per topic, and the last good value kept.
+template <typename Reader>
+bool AgentNode::accepted(Reader& reader, codec::Decoded decoded, const msg::Header& h,
+                         std::size_t sender) noexcept {
+  const bool ok = decoded == codec::Decoded::kOk &&
+                  codec::checkOrigin(h, sender, total_) == codec::Decoded::kOk;
+  if (!ok) {
+    reader.countRejected();
+    ++rejected_;
+  }
+  return ok;
+}
+
+// The newest external wrench, desired object and neighbour references.
 void AgentNode::drainSideInputs() noexcept {
   Wrench h;
   while (wrench_.take(wrench_msg_) == dds::TakeStatus::kTaken) {
-    const bool ok = codec::decodeWrench(wrench_msg_, h) == codec::Decoded::kOk;
-    wrench_value_ = ok ? h : wrench_value_;
-    rejected_ += ok ? 0 : 1;
+    if (accepted(wrench_, codec::decodeWrench(wrench_msg_, h), wrench_msg_.header(), i_)) {
+      wrench_value_ = h;
+    }
   }
   CartesianState d;
   for (auto& reader : desired_) {
     while (reader.take(desired_msg_) == dds::TakeStatus::kTaken) {
-      const bool ok = codec::decodeObject(desired_msg_, d) == codec::Decoded::kOk;
-      desired_object_ = ok ? d : desired_object_;
-      rejected_ += ok ? 0 : 1;
+      if (accepted(reader, codec::decodeObject(desired_msg_, d), desired_msg_.header(), 0)) {
+        desired_object_ = d;
+      }
     }
   }
   NeighbourSample sample;
   const double now_s = dds::monotonicSeconds() - origin_s_;
   for (std::size_t c = 0; c < neighbours_.size(); ++c) {
     while (neighbours_[c].take(neighbour_msg_) == dds::TakeStatus::kTaken) {
-      if (codec::decodeReference(neighbour_msg_, sample) != codec::Decoded::kOk) {
-        ++rejected_;
+      if (!accepted(neighbours_[c], codec::decodeReference(neighbour_msg_, sample),
+                    neighbour_msg_.header(), side_.neighbours()[c])) {
         continue;
       }
       const auto step = static_cast<std::int64_t>(neighbour_msg_.header().sequence());
@@ -288,10 +313,15 @@ bool AgentNode::awaitState(std::uint64_t k, double until_s) noexcept {
   AgentMeasurement m;
   for (;;) {
     while (state_.take(state_msg_) == dds::TakeStatus::kTaken) {
-      if (codec::decodeState(state_msg_, m) != codec::Decoded::kOk) {
-        ++rejected_;
+      const double now = dds::monotonicSeconds();
+      if (!accepted(state_, codec::decodeState(state_msg_, m), state_msg_.header(), i_)) {
         continue;
       }
+      if (!stateInRange(state_msg_.header())) {
+        ++states_ahead_;
+        continue;
+      }
+      simulator_.heard(now);
       state_latency_.add(codec::ageUs(state_msg_.header()));
       measurement_ = m;
       newest_state_ = static_cast<std::int64_t>(state_msg_.header().sequence());
@@ -310,6 +340,40 @@ bool AgentNode::awaitState(std::uint64_t k, double until_s) noexcept {
       return newest_state_ > handled_;
     }
   }
+}
+
+// A state more than the stale limit ahead of this agent's period is set aside: one from a
+// rogue writer would end the agent's run early or move its schedule. The periods run on the
+// clock, so an agent that fell behind catches up and takes the simulator's states again.
+bool AgentNode::stateInRange(const msg::Header& h) const noexcept {
+  if (newest_state_ < 0) {
+    return true;  // the first state sets the schedule
+  }
+  const auto stale_steps = static_cast<std::uint64_t>(s_.realtime.stale_periods) *
+                           static_cast<std::uint64_t>(s_.realtime.sensor_period_steps);
+  return h.sequence() <= period_ + stale_steps + 1;
+}
+
+// The simulator is lost (peer_watch.hpp) unless the run is at its end anyway: then its last
+// states are what stopped.
+bool AgentNode::simulatorLost(std::uint64_t k) noexcept {
+  const double now = dds::monotonicSeconds();
+  simulator_.update(now, state_.liveness());
+  const auto stale_steps = static_cast<std::uint64_t>(stale_s_ / s_.controlPeriod());
+  return simulator_.lost() && k + stale_steps + 1 < total_;
+}
+
+std::string AgentNode::describeSimulatorLoss() const {
+  const double quiet_ms = 1e3 * (simulator_.lostAtS() - simulator_.lastHeardS());
+  char text[320];
+  std::snprintf(text, sizeof text,
+                "%s: simulator lost (%s): no state since t=%.3f s (step %lld), %.1f ms before "
+                "the loss was found; its safe action was sent for %llu periods",
+                me_.c_str(), describe(simulator_.sign()),
+                stepTime(s_, static_cast<std::size_t>(std::max<std::int64_t>(newest_state_, 0))),
+                static_cast<long long>(newest_state_), quiet_ms,
+                static_cast<unsigned long long>(safe_periods_));
+  return text;
 }
 
 // A sensor rate below the control rate: the simulator publishes every `stride` steps, and
@@ -337,6 +401,7 @@ void AgentNode::heldSamplePeriod(std::uint64_t k, double wait_until_s) noexcept 
 // periods the arm gets gravity compensation (the safe action), which is counted.
 void AgentNode::realTimePeriod(std::uint64_t k, double wait_until_s) noexcept {
   const double woke = dds::monotonicSeconds();
+  period_ = k;
   if (s_.realtime.sensor_period_steps > 1) {
     heldSamplePeriod(k, wait_until_s);
     recordPeriod(woke);
@@ -386,6 +451,9 @@ nlohmann::json AgentNode::runRealTime() {
     if (o_.stopRequested()) {
       throw RuntimeError(me_ + ": stopped");
     }
+    if (simulatorLost(k)) {
+      throw RuntimeError(describeSimulatorLoss());
+    }
     if (schedule_moved_) {
       timer.rebase(dds::monotonicAt(step0_s_ + phase));
       schedule_moved_ = false;
@@ -403,6 +471,7 @@ nlohmann::json AgentNode::runRealTime() {
                        {"answered_in_period", answered_in_period_},
                        {"late_states", late_states_},
                        {"samples_rejected", rejected_},
+                       {"states_ahead", states_ahead_},
                        {"injected_delay_overflow", injected_overflow_},
                        {"injected_delay_held_ms", injected_hold_ms_.summary()},
                        {"state_deadline_missed", state_.deadlineMissed()}};

@@ -35,6 +35,9 @@ const char* describe(Decoded d) noexcept {
       return "a non-finite or malformed sample on the wire (a number that is not finite)";
     case Decoded::kMalformed:
       return "a non-finite or malformed sample on the wire (a count or kind out of range)";
+    case Decoded::kOutOfRange:
+      return "a sample on the wire that is not of this run (a step beyond it, or another agent's "
+             "id)";
   }
   return "unknown";
 }
@@ -142,6 +145,10 @@ double ageUs(const msg::Header& h) noexcept {
   return 1e6 * (static_cast<double>(now.tv_sec - h.wall_stamp().sec()) +
                 1e-9 * (static_cast<double>(now.tv_nsec) -
                         static_cast<double>(h.wall_stamp().nanosec())));
+}
+
+Decoded checkOrigin(const msg::Header& h, std::size_t agent_id, std::uint64_t steps) noexcept {
+  return h.agent_id() == agent_id && h.sequence() < steps ? Decoded::kOk : Decoded::kOutOfRange;
 }
 
 void encodeState(const AgentMeasurement& m, const Vec3& applied_torque,

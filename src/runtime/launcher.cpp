@@ -62,9 +62,16 @@ std::string describeExit(int status) {
   return "stopped";
 }
 
+bool failed(int status) {
+  return !(WIFEXITED(status) && WEXITSTATUS(status) == 0);
+}
+
 // Watches the children until all have ended: the first failure, or a stop request, sends
-// every other one SIGTERM, and SIGKILL 5 s later. Returns the number of failures.
-int supervise(std::vector<Child>& children, const std::atomic<bool>* stop) {
+// every other one SIGTERM, and SIGKILL 5 s later. Returns the number of failures. `spare`
+// names a child whose failure is reported but stops nobody (the recorder in real time, where
+// the carry matters more than its record); it is counted in `spared`.
+int supervise(std::vector<Child>& children, const std::atomic<bool>* stop, const std::string& spare,
+              bool& spared) {
   int failures = 0;
   bool stopping = false;
   auto deadline = Clock::time_point::max();
@@ -92,10 +99,18 @@ int supervise(std::vector<Child>& children, const std::atomic<bool>* stop) {
         continue;
       }
       c.running = false;
-      if (WIFEXITED(status) && WEXITSTATUS(status) == 0) {
+      if (!failed(status)) {
         continue;
       }
       ++failures;
+      if (!stopping && c.name == spare) {
+        spared = true;
+        std::fprintf(stderr,
+                     "coop launch: %s (pid %d) %s; real time: the run goes on without it (no "
+                     "summary.json; timeseries.csv ends where it stopped)\n",
+                     c.name.c_str(), c.pid, describeExit(status).c_str());
+        continue;
+      }
       if (!stopping) {
         std::fprintf(stderr, "coop launch: %s (pid %d) %s; stopping the others\n", c.name.c_str(),
                      c.pid, describeExit(status).c_str());
@@ -145,7 +160,16 @@ int launchProcesses(const Scenario& scenario, const LaunchPlan& plan) {
   std::fprintf(stderr, "coop launch: started %zu processes (%s, profile %s, domain %d)\n",
                children.size(), plan.mode.c_str(),
                plan.profile.empty() ? "default" : plan.profile.c_str(), plan.domain);
-  if (supervise(children, plan.stop) != 0) {
+  bool recorder_lost = false;
+  const int failures =
+      supervise(children, plan.stop, plan.mode == "realtime" ? "recorder" : "", recorder_lost);
+  if (recorder_lost && failures == 1) {
+    std::fprintf(stderr,
+                 "coop launch: the simulator and every agent finished; the run has no record "
+                 "(the recorder was lost): their statistics are in %s\n",
+                 stats_dir.c_str());
+  }
+  if (failures != 0) {
     return 1;
   }
   nlohmann::json agents = nlohmann::json::array();

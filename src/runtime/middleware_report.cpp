@@ -28,6 +28,8 @@ struct KindTotals {
   double budget_us = 0.0;
   std::uint64_t violations = 0;
   std::uint64_t lost = 0;
+  std::uint64_t rejected = 0;
+  std::uint64_t liveliness_lost = 0;
   std::uint64_t deadline_missed = 0;
   int readers = 0;
 };
@@ -40,6 +42,9 @@ void fold(const nlohmann::json& readers, std::map<std::string, KindTotals>& kind
     k.budget_us = std::max(k.budget_us, r.at("latency_budget_us").get<double>());
     k.violations += r.at("budget_violations").get<std::uint64_t>();
     k.lost += r.at("samples_lost").get<std::uint64_t>();
+    // Absent from the statistics of an older node program.
+    k.rejected += r.value("samples_rejected", std::uint64_t{0});
+    k.liveliness_lost += r.value("liveliness_lost", std::uint64_t{0});
     k.deadline_missed += r.at("deadline_missed").get<std::uint64_t>();
     ++k.readers;
   }
@@ -55,6 +60,8 @@ nlohmann::json toJson(const std::map<std::string, KindTotals>& kinds) {
                  {"latency_budget_us", k.budget_us},
                  {"budget_violations", k.violations},
                  {"samples_lost", k.lost},
+                 {"samples_rejected", k.rejected},
+                 {"liveliness_lost", k.liveliness_lost},
                  {"deadline_missed", k.deadline_missed},
                  {"readers", k.readers}};
   }

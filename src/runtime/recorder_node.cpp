@@ -31,7 +31,7 @@ RecorderNode::RecorderNode(const Scenario& s, const Options& o)
       n_(s.agentCount()),
       topics_{o.topic_prefix},
       scheduling_(s, o, NodeRole::kRecorder, "coop_recorder"),
-      participant_(o.domain, o.profiles),
+      participant_(o.domain, o.profiles.as("recorder")),
       status_(participant_.reader<msg::PlantStatusMsgPubSubType>(topics_.plantStatus())),
       progress_(
           participant_.writer<msg::RecorderProgressMsgPubSubType>(topics_.recorderProgress())),
@@ -197,21 +197,44 @@ void RecorderNode::runLockstep() {
 
 // The newest state, reference and command of each agent; false until every agent's first
 // reference and command are in (before that there is nothing to record).
+// A sample is kept when the codec takes it and it is of this run; a refused one is counted
+// per topic, and the newest good sample stays (decoding goes to a scratch value first).
+template <typename Reader>
+bool RecorderNode::keep(Reader& reader, codec::Decoded decoded, const msg::Header& h,
+                        std::size_t sender) noexcept {
+  const bool ok = decoded == codec::Decoded::kOk &&
+                  codec::checkOrigin(h, sender, total_) == codec::Decoded::kOk;
+  if (!ok) {
+    reader.countRejected();
+    ++rejected_;
+  }
+  return ok;
+}
+
 bool RecorderNode::takeNewestAgentSamples() noexcept {
   bool complete = true;
+  AgentMeasurement state;
+  NeighbourSample reference;
+  codec::Command command;
   for (std::size_t i = 0; i < n_; ++i) {
     while (state_[i].take(state_msg_) == dds::TakeStatus::kTaken) {
-      rejected_ += codec::decodeState(state_msg_, states_[i]) == codec::Decoded::kOk ? 0 : 1;
+      if (keep(state_[i], codec::decodeState(state_msg_, state), state_msg_.header(), i)) {
+        states_[i] = state;
+      }
     }
     while (reference_[i].take(reference_msg_) == dds::TakeStatus::kTaken) {
-      const bool ok = codec::decodeReference(reference_msg_, references_[i]) == codec::Decoded::kOk;
-      rejected_ += ok ? 0 : 1;
-      heard_[i] |= ok ? 1 : 0;
+      if (keep(reference_[i], codec::decodeReference(reference_msg_, reference),
+               reference_msg_.header(), i)) {
+        references_[i] = reference;
+        heard_[i] |= 1;
+      }
     }
     while (command_[i].take(command_msg_) == dds::TakeStatus::kTaken) {
-      const bool ok = codec::decodeCommand(command_msg_, commands_[i]) == codec::Decoded::kOk;
-      rejected_ += ok ? 0 : 1;
-      heard_[i] |= ok ? 2 : 0;
+      if (keep(command_[i], codec::decodeCommand(command_msg_, command), command_msg_.header(),
+               i)) {
+        commands_[i] = command;
+        heard_[i] |= 2;
+      }
     }
     complete = complete && heard_[i] == 3;
   }
@@ -235,12 +258,12 @@ void RecorderNode::runRealTime() {
       status_.waitForData(0.01);
       continue;
     }
-    last_status = Clock::now();
     const auto k = static_cast<std::size_t>(status_msg_.header().sequence());
-    if (codec::decodePlantStatus(status_msg_, plant_status_) != codec::Decoded::kOk) {
-      ++rejected_;
+    if (!keep(status_, codec::decodePlantStatus(status_msg_, plant_status_), status_msg_.header(),
+              0)) {
       continue;
     }
+    last_status = Clock::now();
     if (takeNewestAgentSamples()) {
       compose(plant_status_, k);
       write();

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdio>
+#include <limits>
 #include <thread>
 
 #include "coop/core/run/finite_check.hpp"
@@ -28,7 +30,7 @@ SimulatorNode::SimulatorNode(const Scenario& s, const Options& o)
       n_(s.agentCount()),
       topics_{o.topic_prefix},
       scheduling_(s, o, NodeRole::kSimulator, "coop_simulator"),
-      participant_(o.domain, o.profiles),
+      participant_(o.domain, o.profiles.as("simulator")),
       desired_(participant_.writer<msg::ObjectStateMsgPubSubType>(topics_.objectDesired())),
       object_(participant_.writer<msg::ObjectStateMsgPubSubType>(topics_.objectState())),
       status_(participant_.writer<msg::PlantStatusMsgPubSubType>(topics_.plantStatus())),
@@ -45,7 +47,8 @@ SimulatorNode::SimulatorNode(const Scenario& s, const Options& o)
       compute_(total_),
       safe_steps_(n_, 0),
       in_period_(n_, 0),
-      rejected_(n_, 0) {
+      rejected_(n_, 0),
+      ahead_(n_, 0) {
   for (std::size_t i = 0; i < n_; ++i) {
     state_.push_back(participant_.writer<msg::AgentStateMsgPubSubType>(topics_.agentState(i)));
     wrench_.push_back(
@@ -59,6 +62,13 @@ SimulatorNode::SimulatorNode(const Scenario& s, const Options& o)
     inbox_.emplace_back(command_[i], codec::decodeCommand,
                         "simulator: command of agent " + std::to_string(i + 1));
   }
+  const double stale_s = s.realtime.stale_periods * s.controlPeriod();
+  for (std::size_t i = 0; i < n_; ++i) {
+    agents_watched_.push_back(
+        {"agent " + std::to_string(i + 1), PeerWatch({o.step_timeout_s, stale_s}), -1, -1});
+  }
+  recorder_watched_ = {"recorder", PeerWatch({std::numeric_limits<double>::infinity(), stale_s}),
+                       -1, -1};
   scheduling_.participantReady();
 }
 
@@ -140,7 +150,9 @@ void SimulatorNode::finishWrites() noexcept {
     w.waitForAcknowledgments(kFinalAckTimeoutS);
   }
   const double until = dds::monotonicSeconds() + o_.step_timeout_s;
-  while (status_.matched() > 0 && dds::monotonicSeconds() < until && !o_.stopRequested()) {
+  // A lost recorder stays matched until discovery drops it: nothing to wait for.
+  while (status_.matched() > 0 && !recorder_watched_.watch.lost() &&
+         dds::monotonicSeconds() < until && !o_.stopRequested()) {
     std::this_thread::sleep_for(std::chrono::milliseconds(2));
   }
 }
@@ -259,13 +271,23 @@ nlohmann::json SimulatorNode::runLockstep() {
 
 // ---- real time -----------------------------------------------------------------------------
 
+// A command is used when the codec takes it, it comes from its agent and it answers a state
+// already published (step k or before); otherwise it is counted (refused, or ahead) and the
+// last good one held.
 void SimulatorNode::takeCommands(std::size_t i, std::uint64_t k, double published_s) noexcept {
   codec::Command c;
   while (command_[i].take(command_msg_) == dds::TakeStatus::kTaken) {
-    if (codec::decodeCommand(command_msg_, c) != codec::Decoded::kOk) {
-      ++rejected_[i];  // refused; the last good command stays held
+    if (codec::decodeCommand(command_msg_, c) != codec::Decoded::kOk ||
+        codec::checkOrigin(command_msg_.header(), i, total_) != codec::Decoded::kOk) {
+      ++rejected_[i];
+      command_[i].countRejected();
       continue;
     }
+    if (c.for_step > k) {  // an agent's safe action on its own clock while this step was late
+      ++ahead_[i];
+      continue;
+    }
+    agents_watched_[i].watch.heard(dds::monotonicSeconds());
     holds_[i].accept(c.for_step, c.torque);
     if (c.for_step == k) {
       ++in_period_[i];
@@ -319,9 +341,48 @@ void SimulatorNode::realTimeStep(std::size_t k, double period_start_s) noexcept 
   overruns_ += elapsed > s_.controlPeriod() ? 1 : 0;
 }
 
+// Each node's first loss and return, by step; the run goes on without a lost node (its arm on
+// the safe torque, by CommandHold's rule).
+void SimulatorNode::watchPeers(std::uint64_t k) noexcept {
+  const double now = dds::monotonicSeconds();
+  auto judge = [now, k](Watched& w, const dds::WriterLiveness& writer) {
+    const PeerChange change = w.watch.update(now, writer);
+    if (change == PeerChange::kLost && w.lost_step < 0) {
+      w.lost_step = static_cast<std::int64_t>(k);
+    } else if (change == PeerChange::kBack && w.back_step < 0) {
+      w.back_step = static_cast<std::int64_t>(k);
+    }
+  };
+  for (std::size_t i = 0; i < n_; ++i) {
+    judge(agents_watched_[i], command_[i].liveness());
+  }
+  judge(recorder_watched_, progress_.liveness());
+}
+
+nlohmann::json SimulatorNode::peerReport() const {
+  nlohmann::json lost = nlohmann::json::array();
+  auto add = [&](const Watched& w) {
+    if (w.lost_step >= 0) {
+      lost.push_back({{"node", w.node},
+                      {"lost_at_step", w.lost_step},
+                      {"lost_at_t_s", stepTime(s_, static_cast<std::size_t>(w.lost_step))},
+                      {"back_at_step", w.back_step},
+                      {"losses", w.watch.losses()},
+                      {"lost_at_end", w.watch.lost()},
+                      {"sign", describe(w.watch.sign())}});
+    }
+  };
+  for (const Watched& w : agents_watched_) {
+    add(w);
+  }
+  add(recorder_watched_);
+  return lost;
+}
+
 // Step k starts at t0 + k dt on the wall clock.
 nlohmann::json SimulatorNode::runRealTime() {
   dds::PeriodicTimer timer(s_.controlPeriod(), dds::monotonicIn(0.1));
+  recorder_watched_.watch.heard(dds::monotonicSeconds());  // it said ready: present from here
   for (std::size_t k = 0; k < total_; ++k) {
     if (o_.stopRequested()) {
       throw RuntimeError("simulator: stopped at step " + std::to_string(k));
@@ -331,6 +392,24 @@ nlohmann::json SimulatorNode::runRealTime() {
     if (!fault_.empty()) {
       throw RuntimeError(fault_);
     }
+    watchPeers(k);
+  }
+  for (const Watched& w : agents_watched_) {
+    if (w.lost_step >= 0) {
+      std::fprintf(stderr,
+                   "simulator: %s lost at step %lld (t=%.3f s, %s); its arm was held on "
+                   "the safe torque\n",
+                   w.node.c_str(), static_cast<long long>(w.lost_step),
+                   stepTime(s_, static_cast<std::size_t>(w.lost_step)), describe(w.watch.sign()));
+    }
+  }
+  if (recorder_watched_.lost_step >= 0) {
+    std::fprintf(stderr,
+                 "simulator: the recorder was lost at step %lld (t=%.3f s, %s); the run "
+                 "went on without it\n",
+                 static_cast<long long>(recorder_watched_.lost_step),
+                 stepTime(s_, static_cast<std::size_t>(recorder_watched_.lost_step)),
+                 describe(recorder_watched_.watch.sign()));
   }
   nlohmann::json deadline_missed = nlohmann::json::array();
   for (std::size_t i = 0; i < n_; ++i) {
@@ -342,6 +421,8 @@ nlohmann::json SimulatorNode::runRealTime() {
                        {"safe_torque_steps", safe_steps_},
                        {"commands_in_period", in_period_},
                        {"commands_rejected", rejected_},
+                       {"commands_ahead", ahead_},
+                       {"peers_lost", peerReport()},
                        {"command_deadline_missed", deadline_missed}};
   stats.update(scheduling_.report());
   return stats;

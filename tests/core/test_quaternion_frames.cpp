@@ -94,8 +94,8 @@ TEST(FrameTransform, RoundTripsPointsVectorsOrientationsStatesAndWrenches) {
 }
 
 TEST(FrameTransform, PaperBasesSeeTheNominalGraspAtTheSamePoint) {
-  // Section IV.A bases and grasps with docs/model.md section 3 frames: every agent sees its grasp on
-  // the object at (0, 0.05, 0.06) m, so one nominal joint configuration serves all three.
+  // Section IV.A bases and grasps with docs/model.md section 3 frames: every agent sees its grasp
+  // on the object at (0, 0.05, 0.06) m, so one nominal joint configuration serves all three.
   const double r = 0.05;
   const Vec3 bases[3] = {Vec3(0, -2 * r, 0), Vec3(std::sqrt(3.0) * r, r, 0),
                          Vec3(-std::sqrt(3.0) * r, r, 0)};

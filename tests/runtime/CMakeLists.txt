@@ -14,6 +14,8 @@ coop_runtime_test(test_command_line)
 target_compile_definitions(test_command_line PRIVATE COOP_VERSION="${PROJECT_VERSION}")
 add_dependencies(test_command_line coop coop_simulator coop_agent coop_recorder)
 gtest_discover_tests(test_command_line PROPERTIES LABELS runtime DISCOVERY_TIMEOUT 30)
+coop_runtime_test(test_peer_watch)
+gtest_discover_tests(test_peer_watch PROPERTIES LABELS runtime DISCOVERY_TIMEOUT 30)
 coop_runtime_test(test_lockstep_parts)
 gtest_discover_tests(test_lockstep_parts PROPERTIES LABELS runtime DISCOVERY_TIMEOUT 30)
 coop_runtime_test(test_experiment_file)
@@ -43,3 +45,9 @@ coop_runtime_test(test_experiment_run)
 add_dependencies(test_experiment_run coop coop_simulator coop_agent coop_recorder)
 gtest_discover_tests(test_experiment_run PROPERTIES LABELS slow RUN_SERIAL TRUE
                                                     DISCOVERY_TIMEOUT 30)
+
+# Faults of a running carry (docs/faults.md): rogue samples, nodes killed mid-run.
+coop_runtime_test(test_faults_realtime)
+add_dependencies(test_faults_realtime coop coop_simulator coop_agent coop_recorder)
+gtest_discover_tests(test_faults_realtime PROPERTIES LABELS slow RUN_SERIAL TRUE
+                                                     DISCOVERY_TIMEOUT 30)

@@ -7,6 +7,7 @@
 
 #include "../core/test_support.hpp"
 #include "../middleware/loopback_support.hpp"
+#include "coop/core/run/finite_check.hpp"
 #include "coop/core/run/run_scenario.hpp"
 #include "coop/middleware/profiles.hpp"
 #include "coop/runtime/runtime.hpp"
@@ -48,6 +49,43 @@ void expectIdentical(const std::string& name, const std::vector<std::string>& ov
 
 TEST(LockstepRuntime, CentralizedRunIsBitIdenticalToTheInProcessRun) {
   expectIdentical("centralized", {});
+}
+
+// Within every range, but unstable at 1 kHz (see test_replay.cpp): over DDS the run stops at
+// the step the in-process run stops at, naming it (the first node to meet the non-finite number
+// says so: an agent that will not send a torque, or a node refusing the sample on the wire).
+TEST(LockstepRuntime, ADivergingRunStopsAtTheStepTheInProcessRunStopsAt) {
+  const Scenario s = loadScenario(
+      std::string(COOP_SOURCE_DIR) + "/scenarios/centralized.yaml",
+      {"timing.duration_s=1", "admittance.inertia=[1e-6, 1e-6, 1e-6, 1e-6, 1e-6, 1e-6]",
+       "admittance.stiffness=[1e5, 1e5, 1e5, 1e5, 1e5, 1e5]",
+       "external_force.pulses.0.start_s=0.1"});
+  const std::string base = std::string(COOP_TEST_TMP_DIR) + "/" + dds::test::testTopic();
+  auto stepOf = [](const std::string& error) {  // the digits after the first "at step "
+    const std::size_t at = error.find("at step ");
+    if (at == std::string::npos) {
+      return std::string("(none)");
+    }
+    const std::size_t from = at + 8;
+    return error.substr(from, error.find_first_not_of("0123456789", from) - from);
+  };
+  std::string in_process;
+  try {
+    runScenario(s, base + "/in_process");
+  } catch (const NonFiniteError& e) {
+    in_process = e.what();
+  }
+  ASSERT_NE(in_process.find("is not finite"), std::string::npos) << in_process;
+  runtime::Options o = lockstepOptions(base + "/dds", "reliable");
+  o.step_timeout_s = 2;  // the nodes that wait for the stopped agent give up sooner
+  std::string over_dds;
+  try {
+    runtime::runInOneProcess(s, o);
+  } catch (const std::exception& e) {
+    over_dds = e.what();
+  }
+  EXPECT_NE(over_dds.find("not finite"), std::string::npos) << over_dds;
+  EXPECT_EQ(stepOf(over_dds), stepOf(in_process)) << over_dds << "\n" << in_process;
 }
 
 TEST(LockstepRuntime, BestEffortLockstepIsBitIdenticalToo) {

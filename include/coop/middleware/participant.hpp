@@ -69,6 +69,15 @@ class ReaderStatus final : public fdds::DataReaderListener {
   void on_sample_lost(fdds::DataReader*, const fdds::SampleLostStatus& s) override {
     samples_lost.store(static_cast<std::uint64_t>(s.total_count));
   }
+  /// A matched writer's liveliness lapsed (its lease passed without an assertion: the writer's
+  /// process is gone or stalled) or came back. Only with a finite liveliness lease.
+  void on_liveliness_changed(fdds::DataReader*, const fdds::LivelinessChangedStatus& s) override {
+    alive_writers.store(s.alive_count);
+    not_alive_writers.store(s.not_alive_count);
+    if (s.not_alive_count_change > 0) {
+      liveliness_lost.fetch_add(static_cast<std::uint64_t>(s.not_alive_count_change));
+    }
+  }
   /// A taken sample's timing, on the wall clock (one host, or synchronized clocks): its
   /// one-way latency (writer's source timestamp to the reader's reception) and its age when
   /// taken, which adds the taking thread's own schedule and is what the controller acts on. The
@@ -91,6 +100,10 @@ class ReaderStatus final : public fdds::DataReaderListener {
   std::atomic<int> matched{0};
   std::atomic<std::uint64_t> deadline_missed{0};
   std::atomic<std::uint64_t> samples_lost{0};
+  std::atomic<int> alive_writers{0};
+  std::atomic<int> not_alive_writers{0};
+  std::atomic<std::uint64_t> liveliness_lost{0};  // lapses seen over the run
+  std::uint64_t samples_rejected = 0;  // counted by the taking thread: its codec refused them
   std::string topic;
   double latency_budget_us = 0.0;  // 0: none declared
   LatencyHistogram one_way;        // source timestamp to reception [us]
@@ -99,6 +112,13 @@ class ReaderStatus final : public fdds::DataReaderListener {
   /// Called from Fast DDS's delivering thread (the writer's own, for intraprocess delivery)
   /// when a sample arrives. Set it before any sample can flow; it must not block.
   std::function<void()> on_data;
+};
+
+/// What a reader knows of the writers it matched: how many, and their liveliness.
+struct WriterLiveness {
+  int matched = 0;
+  int alive = 0;      // writers whose lease is current
+  int not_alive = 0;  // matched writers whose lease lapsed
 };
 
 /// What a take found. Fast DDS waits a bounded time for its history's lock; a take it gives up
@@ -169,6 +189,14 @@ class Reader {
   }
   int matched() const noexcept { return status_->matched.load(); }
   std::uint64_t deadlineMissed() const noexcept { return status_->deadline_missed.load(); }
+  WriterLiveness liveness() const noexcept {
+    return {status_->matched.load(), status_->alive_writers.load(),
+            status_->not_alive_writers.load()};
+  }
+  /// The caller refused a taken sample (its validation failed): counted per topic in the
+  /// reader report. From the taking thread only.
+  void countRejected() noexcept { ++status_->samples_rejected; }
+  std::uint64_t rejected() const noexcept { return status_->samples_rejected; }
   /// See ReaderStatus::on_data.
   void onData(std::function<void()> callback) { status_->on_data = std::move(callback); }
   fdds::DataReader* raw() const noexcept { return reader_; }
@@ -220,7 +248,8 @@ class Participant {
 
   /// Every reader's timing: [{"topic", "kind", "one_way_us" (summary), "histogram",
   /// "age_at_take_us" (summary), "age_histogram",
-  /// "latency_budget_us", "budget_violations", "samples_lost", "deadline_missed"}]. After the
+  /// "latency_budget_us", "budget_violations", "samples_lost", "samples_rejected",
+  /// "liveliness_lost", "deadline_missed"}]. After the
   /// run (the counts are read without the taking threads' synchronization).
   nlohmann::json readerReport() const;
 

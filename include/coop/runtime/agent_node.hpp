@@ -23,6 +23,7 @@
 #include "coop/runtime/event_pump.hpp"
 #include "coop/runtime/inbox.hpp"
 #include "coop/runtime/options.hpp"
+#include "coop/runtime/peer_watch.hpp"
 #include "coop/runtime/scheduling.hpp"
 
 namespace coop::runtime {
@@ -55,6 +56,12 @@ class AgentNode {
   void drainSideInputs() noexcept;
   void releaseInjected(std::size_t channel, double now_s) noexcept;
   bool awaitState(std::uint64_t k, double until_s) noexcept;
+  bool stateInRange(const msg::Header& h) const noexcept;
+  template <typename Reader>
+  bool accepted(Reader& reader, codec::Decoded decoded, const msg::Header& h,
+                std::size_t sender) noexcept;
+  bool simulatorLost(std::uint64_t k) noexcept;
+  std::string describeSimulatorLoss() const;
   void realTimePeriod(std::uint64_t k, double wait_until_s) noexcept;
   void heldSamplePeriod(std::uint64_t k, double wait_until_s) noexcept;
   void recordPeriod(double woke_s) noexcept;
@@ -116,6 +123,10 @@ class AgentNode {
   std::uint64_t safe_periods_ = 0;
   std::uint64_t answered_in_period_ = 0;  // periods whose own state was computed in time
   std::uint64_t late_states_ = 0;         // states that came after the period's wait
+  std::uint64_t period_ = 0;              // the period running
+  std::uint64_t states_ahead_ = 0;        // states too far ahead of it, set aside
+  double stale_s_ = 0.0;                  // the stale limit: the safe action from this age on
+  PeerWatch simulator_;                   // its states: the simulator lost (docs/faults.md)
   // realtime.injected_delay: each neighbour's samples held for their wall-clock delay.
   struct HeldReference {
     NeighbourSample sample;

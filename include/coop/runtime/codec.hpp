@@ -21,8 +21,9 @@ namespace coop::runtime::codec {
 /// Why a sample was refused.
 enum class Decoded {
   kOk,
-  kNonFinite,  // a number is NaN or infinite, or a quaternion is not of unit length
-  kMalformed,  // a count or an enumeration is out of its range
+  kNonFinite,   // a number is NaN or infinite, or a quaternion is not of unit length
+  kMalformed,   // a count or an enumeration is out of its range
+  kOutOfRange,  // well formed, but not of this run: a step beyond it, another agent's id
 };
 const char* describe(Decoded d) noexcept;
 
@@ -55,6 +56,10 @@ void stamp(msg::Header& h, std::size_t agent_id, std::uint64_t step, double sim_
            msg::FrameKind frame) noexcept;
 /// Now minus the header's wall stamp [us].
 double ageUs(const msg::Header& h) noexcept;
+/// The header's place in the run: written by agent `agent_id` (0-based; 0 on the simulator's
+/// shared topics) for a step below `steps`. kOutOfRange otherwise. The real-time nodes check it
+/// after decoding; lockstep checks each step number against the one it awaits.
+Decoded checkOrigin(const msg::Header& h, std::size_t agent_id, std::uint64_t steps) noexcept;
 
 // ---- messages --------------------------------------------------------------------------------
 void encodeState(const AgentMeasurement& m, const Vec3& applied_torque,

@@ -43,15 +43,17 @@ class LockstepInbox {
         return taken == dds::TakeStatus::kLockTimeout ? StepInput::kBusy : StepInput::kNotYet;
       }
       received_ = message_.header().sequence();
-      if (received_ < k) {
-        continue;
-      }
       if (received_ > k) {
         return StepInput::kOutOfOrder;
       }
+      // An older step's sample is skipped, but decoded first: a bad sample stops the run
+      // whatever step it claims (value_ is not ready, so decoding into it changes nothing).
       decoded_ = decode_(message_, value_);
       if (decoded_ != codec::Decoded::kOk) {
         return StepInput::kMalformed;
+      }
+      if (received_ < k) {
+        continue;
       }
       ready_ = true;
       return StepInput::kReady;
@@ -71,7 +73,9 @@ class LockstepInbox {
              std::to_string(k);
     }
     if (outcome == StepInput::kMalformed) {
-      return what_ + " at step " + std::to_string(k) + ": " + codec::describe(decoded_) +
+      const std::string claimed =
+          received_ == k ? "" : " (a sample stamped step " + std::to_string(received_) + ")";
+      return what_ + " at step " + std::to_string(k) + claimed + ": " + codec::describe(decoded_) +
              "; refusing it";
     }
     return what_ + ": step " + std::to_string(k) + " not there";

@@ -20,7 +20,9 @@ nlohmann::json nodeMiddlewareReport(const dds::Participant& participant,
 
 /// The run's part from the nodes' parts, keyed "simulator", "agent_<i>", "recorder" (absent ones
 /// are skipped): {"topics": {kind: {"one_way_us", "histogram", "latency_budget_us",
-/// "budget_violations", "samples_lost", "deadline_missed", "readers"}}, "nodes": {node: usage}}.
+/// "budget_violations", "samples_lost", "samples_rejected" (refused by the codec or the range
+/// checks), "liveliness_lost" (writer lapses), "deadline_missed", "readers"}}, "nodes": {node:
+/// usage}}.
 /// Topics fold the readers of the control path (simulator and agents); the recorder, which
 /// runs below them and takes late by design, is listed apart under "recorder_topics".
 nlohmann::json summarizeMiddleware(const nlohmann::json& nodes);

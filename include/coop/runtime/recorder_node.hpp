@@ -48,6 +48,9 @@ class RecorderNode {
   void runLockstep();
 
   // Real time.
+  template <typename Reader>
+  bool keep(Reader& reader, codec::Decoded decoded, const msg::Header& h,
+            std::size_t sender) noexcept;
   bool takeNewestAgentSamples() noexcept;
   void runRealTime();
 

@@ -20,6 +20,7 @@
 #include "coop/runtime/event_pump.hpp"
 #include "coop/runtime/inbox.hpp"
 #include "coop/runtime/options.hpp"
+#include "coop/runtime/peer_watch.hpp"
 #include "coop/runtime/scheduling.hpp"
 
 namespace coop::runtime {
@@ -54,6 +55,8 @@ class SimulatorNode {
   void realTimeStep(std::size_t k, double period_start_s) noexcept;
   void collectCommands(std::uint64_t k, double answer_by_s) noexcept;
   void takeCommands(std::size_t i, std::uint64_t k, double published_s) noexcept;
+  void watchPeers(std::uint64_t k) noexcept;
+  nlohmann::json peerReport() const;
   nlohmann::json runRealTime();
 
   const Scenario& s_;
@@ -104,7 +107,19 @@ class SimulatorNode {
   std::vector<std::uint64_t> safe_steps_;
   std::vector<std::uint64_t> in_period_;  // step k's command taken inside step k's window
   std::vector<std::uint64_t> rejected_;   // commands the codec refused (kept the last good)
+  std::vector<std::uint64_t> ahead_;      // commands for a step not yet begun, dropped
   std::uint64_t overruns_ = 0;
+  // The other nodes (peer_watch.hpp): each agent by its commands, the recorder by its progress
+  // topic's liveliness (it writes nothing there in real time). The run goes on without them;
+  // the step of each first loss and return is reported.
+  struct Watched {
+    std::string node;
+    PeerWatch watch;
+    std::int64_t lost_step = -1;
+    std::int64_t back_step = -1;
+  };
+  std::vector<Watched> agents_watched_;
+  Watched recorder_watched_;
 };
 
 }  // namespace coop::runtime

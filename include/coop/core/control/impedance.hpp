@@ -1,6 +1,6 @@
 #pragma once
-// The impedance baseline of section IV.B in its standard form (docs/model.md section 1), which gives
-// M_d e'' + D_d e' + K_d e = h_e on the nominal model:
+// The impedance baseline of section IV.B in its standard form (docs/model.md section 1), which
+// gives M_d e'' + D_d e' + K_d e = h_e on the nominal model:
 //   u = -h_e + Cbar xdot + Gbar + Mbar (xddot_d - M_d^-1 (D_d (xdot - xdot_d) + K_d (x - x_d)
 //       - h_e)) + h_d
 

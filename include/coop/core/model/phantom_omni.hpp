@@ -71,8 +71,8 @@ class PhantomOmni final : public ArmModel<3, 3> {
   JointVector gravityAt(const Trig& t) const noexcept;
 
   PhantomOmniParameters parameters_;
-  // Closed-form coefficients of M and G (docs/model.md section 3), already multiplied by the dynamics
-  // scale.
+  // Closed-form coefficients of M and G (docs/model.md section 3), already multiplied by the
+  // dynamics scale.
   double b1_, b2_, b3_, b4_, m22_, m33_;
   double gravity_q2_, gravity_q3_;  // G2 = gravity_q2_ cos q2, G3 = gravity_q3_ sin q3
 };

@@ -1,0 +1,117 @@
+#pragma once
+// The loss of a remote node, judged from what one of this node's readers sees of that node's
+// writer: valid samples that keep coming, the writer's liveliness (a lease Fast DDS checks; the
+// real-time profile sets give it a few tens of control periods) and the match itself. Any node
+// can watch any other through the reader of one of its topics: an agent the simulator (its
+// state), the simulator the recorder (its progress topic) and each agent (its command), an
+// agent a neighbour (its reference). Polled from the node's own loop; no allocation, no throw.
+//
+// The rule: a node is lost when no valid sample came from it for `silence_s`, or when its
+// writer's lease lapsed or its match went and no valid sample came for `grace_s`. The grace
+// keeps a lease that lapses under load while samples still flow from counting as a loss; a
+// rejected sample is not a sample from the node (it may come from another writer).
+
+#include <cstdint>
+#include <limits>
+
+#include "coop/middleware/participant.hpp"
+
+namespace coop::runtime {
+
+/// What one poll of a watch found.
+enum class PeerChange {
+  kNone,
+  kLost,  // the node is lost from this poll on
+  kBack,  // a valid sample came from a node counted lost
+};
+
+/// Why a node was counted lost.
+enum class LossSign {
+  kNone,
+  kSilent,          // no valid sample for silence_s
+  kLivelinessLost,  // the writer's lease lapsed, and nothing came for grace_s
+  kUnmatched,       // the writer is gone (it left, or discovery dropped it), nothing for grace_s
+};
+
+inline const char* describe(LossSign s) noexcept {
+  switch (s) {
+    case LossSign::kSilent:
+      return "silent";
+    case LossSign::kLivelinessLost:
+      return "liveliness lost";
+    case LossSign::kUnmatched:
+      return "unmatched";
+    case LossSign::kNone:
+      break;
+  }
+  return "present";
+}
+
+struct PeerLimits {
+  /// Lost after this long without a valid sample [s]; infinity for a node that writes nothing
+  /// in the phase watched (the recorder in real time), judged by liveliness and match only.
+  double silence_s = std::numeric_limits<double>::infinity();
+  /// A lapsed lease or a lost match counts once nothing came for this long [s].
+  double grace_s = 0.0;
+};
+
+class PeerWatch {
+ public:
+  explicit PeerWatch(PeerLimits limits = {}) noexcept : limits_(limits) {}
+
+  /// A valid sample from the node at now_s [s, any one clock]; the first one starts the watch
+  /// (a node not yet heard is the handshake's to wait for, not a loss).
+  void heard(double now_s) noexcept {
+    started_ = true;
+    last_heard_s_ = now_s;
+  }
+
+  /// Judges the node at now_s from what the reader reports of its writer.
+  PeerChange update(double now_s, const dds::WriterLiveness& writer) noexcept {
+    if (!started_) {
+      return PeerChange::kNone;
+    }
+    if (lost_) {
+      if (last_heard_s_ > lost_at_s_) {
+        lost_ = false;
+        sign_ = LossSign::kNone;
+        return PeerChange::kBack;
+      }
+      return PeerChange::kNone;
+    }
+    const double quiet = now_s - last_heard_s_;
+    const bool past_grace = quiet > limits_.grace_s;
+    sign_ = quiet > limits_.silence_s            ? LossSign::kSilent
+            : past_grace && writer.not_alive > 0 ? LossSign::kLivelinessLost
+            : past_grace && writer.matched == 0  ? LossSign::kUnmatched
+                                                 : LossSign::kNone;
+    if (sign_ == LossSign::kNone) {
+      return PeerChange::kNone;
+    }
+    lost_ = true;
+    lost_at_s_ = now_s;
+    ++losses_;
+    return PeerChange::kLost;
+  }
+
+  bool lost() const noexcept { return lost_; }
+  bool started() const noexcept { return started_; }
+  /// Why the node is lost (kNone while present).
+  LossSign sign() const noexcept { return sign_; }
+  double lastHeardS() const noexcept { return last_heard_s_; }
+  /// When the latest loss was found [s, the caller's clock].
+  double lostAtS() const noexcept { return lost_at_s_; }
+  std::uint64_t losses() const noexcept { return losses_; }
+  const PeerLimits& limits() const noexcept { return limits_; }
+
+ private:
+  PeerLimits limits_;
+  bool started_ = false;
+  bool lost_ = false;
+  LossSign sign_ = LossSign::kNone;
+  double last_heard_s_ = 0.0;
+  double lost_at_s_ = 0.0;
+  std::uint64_t losses_ = 0;
+};
+
+}  // namespace coop::runtime

@@ -1,0 +1,126 @@
+// The parts of the fault rules that need no DDS: when a watched node counts as lost and back
+// (peer_watch.hpp), what the codec calls a sample of another run, and a lockstep inbox that
+// refuses a bad sample whatever step it claims.
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <deque>
+#include <limits>
+#include <string>
+
+#include "coop/runtime/codec.hpp"
+#include "coop/runtime/inbox.hpp"
+#include "coop/runtime/peer_watch.hpp"
+
+namespace coop::runtime {
+namespace {
+
+constexpr dds::WriterLiveness kAlive{1, 1, 0};
+constexpr dds::WriterLiveness kLapsed{1, 0, 1};
+constexpr dds::WriterLiveness kGone{0, 0, 0};
+
+TEST(PeerWatch, ANodeNotYetHeardIsNeverLost) {
+  PeerWatch w({1.0, 0.003});
+  EXPECT_EQ(w.update(100.0, kGone), PeerChange::kNone);
+  EXPECT_FALSE(w.lost());
+}
+
+TEST(PeerWatch, SilenceAloneLosesANodeAfterItsLimit) {
+  PeerWatch w({1.0, 0.003});
+  w.heard(10.0);
+  EXPECT_EQ(w.update(10.999, kAlive), PeerChange::kNone) << "within the silence limit";
+  EXPECT_EQ(w.update(11.001, kAlive), PeerChange::kLost);
+  EXPECT_EQ(w.sign(), LossSign::kSilent);
+  EXPECT_DOUBLE_EQ(w.lostAtS(), 11.001);
+  EXPECT_EQ(w.update(11.5, kAlive), PeerChange::kNone) << "a loss is reported once";
+  EXPECT_TRUE(w.lost());
+}
+
+TEST(PeerWatch, ALapsedLeaseCountsOnlyAfterTheGraceWithoutSamples) {
+  PeerWatch w({1.0, 0.003});
+  w.heard(10.0);
+  EXPECT_EQ(w.update(10.002, kLapsed), PeerChange::kNone) << "samples came within the grace";
+  w.heard(10.0025);
+  EXPECT_EQ(w.update(10.004, kLapsed), PeerChange::kNone);
+  EXPECT_EQ(w.update(10.006, kLapsed), PeerChange::kLost);
+  EXPECT_EQ(w.sign(), LossSign::kLivelinessLost);
+  EXPECT_DOUBLE_EQ(w.lastHeardS(), 10.0025);
+}
+
+TEST(PeerWatch, AnUnmatchedWriterCountsAfterTheGrace) {
+  PeerWatch w({1.0, 0.003});
+  w.heard(10.0);
+  EXPECT_EQ(w.update(10.002, kGone), PeerChange::kNone);
+  EXPECT_EQ(w.update(10.004, kGone), PeerChange::kLost);
+  EXPECT_EQ(w.sign(), LossSign::kUnmatched);
+}
+
+TEST(PeerWatch, ASampleAfterTheLossBringsTheNodeBack) {
+  PeerWatch w({1.0, 0.003});
+  w.heard(10.0);
+  ASSERT_EQ(w.update(10.01, kLapsed), PeerChange::kLost);
+  EXPECT_EQ(w.update(10.02, kAlive), PeerChange::kNone) << "liveliness alone is no sample";
+  w.heard(10.03);
+  EXPECT_EQ(w.update(10.03, kAlive), PeerChange::kBack);
+  EXPECT_FALSE(w.lost());
+  EXPECT_EQ(w.sign(), LossSign::kNone);
+  ASSERT_EQ(w.update(10.05, kGone), PeerChange::kLost);
+  EXPECT_EQ(w.losses(), 2u);
+}
+
+TEST(PeerWatch, WithoutASilenceLimitOnlyLivelinessOrTheMatchLoseANode) {
+  PeerWatch w({std::numeric_limits<double>::infinity(), 0.003});
+  w.heard(0.0);
+  EXPECT_EQ(w.update(1e6, kAlive), PeerChange::kNone);
+  EXPECT_EQ(w.update(1e6, kLapsed), PeerChange::kLost);
+}
+
+TEST(Codec, ASampleOfAnotherAgentOrBeyondTheRunIsOutOfRange) {
+  msg::Header h;
+  codec::stamp(h, 1, 99, 0.099, msg::FRAME_WORLD);
+  EXPECT_EQ(codec::checkOrigin(h, 1, 100), codec::Decoded::kOk);
+  EXPECT_EQ(codec::checkOrigin(h, 2, 100), codec::Decoded::kOutOfRange) << "another agent's";
+  EXPECT_EQ(codec::checkOrigin(h, 1, 99), codec::Decoded::kOutOfRange) << "beyond the run";
+  EXPECT_NE(std::string(codec::describe(codec::Decoded::kOutOfRange)).find("not of this run"),
+            std::string::npos);
+}
+
+struct QueueReader {
+  using Message = msg::JointTorqueCommandMsg;
+  std::deque<Message> queue;
+  dds::TakeStatus take(Message& m) {
+    if (queue.empty()) {
+      return dds::TakeStatus::kNoSample;
+    }
+    m = queue.front();
+    queue.pop_front();
+    return dds::TakeStatus::kTaken;
+  }
+  void send(std::uint64_t step, double torque) {
+    Message m;
+    codec::encodeCommand({Vec3::Constant(torque), step, AgentStepStatus::kOk}, 0, m);
+    m.header().sequence(step);
+    queue.push_back(m);
+  }
+};
+
+// A rogue sample with an old step number is not skipped unread: lockstep stops on it, naming
+// the step awaited and the one the sample claims.
+TEST(LockstepInbox, RefusesANonFiniteSampleThatClaimsAnOlderStep) {
+  QueueReader r;
+  LockstepInbox<QueueReader, codec::Command> inbox(r, codec::decodeCommand, "command of agent 1");
+  r.send(0, 0.1);
+  ASSERT_EQ(inbox.poll(0), StepInput::kReady);
+  inbox.consume();
+  r.send(0, std::nan(""));
+  r.send(1, 0.2);
+  std::string fault;
+  EXPECT_EQ(pollStep(inbox, 1, fault), StepInput::kMalformed);
+  EXPECT_NE(fault.find("command of agent 1 at step 1 (a sample stamped step 0)"), std::string::npos)
+      << fault;
+  EXPECT_NE(fault.find("non-finite"), std::string::npos) << fault;
+}
+
+}  // namespace
+}  // namespace coop::runtime
