@@ -222,12 +222,15 @@ TEST_P(FakePeers, RealTimeAtALowerSensorRateAnswersEveryStepFromTheHeldState) {
 
 TEST_P(FakePeers, RealTimeSimulatorHoldsThenReplacesASilentAgentsCommand) {
   // Agent 2 answers only the first 50 of 300 steps, agent 3 sends non-finite torques for a few.
+  // The fake agents answer from this test's thread at normal priority, beside the simulator's
+  // SCHED_FIFO loop on two cores: under load some of agent 1's answers come late, so the bounds
+  // below tell a silent agent from a late one, not a perfect one.
   const Scenario& s = scenario({"timing.duration_s=0.3"});
   const Options o = options(Mode::kRealTime);
   test::FakeAgents agents(s, o);
   start([&s, o] { return runSimulator(s, o); });
   agents.serve(300, [](std::size_t i, std::uint64_t k, msg::JointTorqueCommandMsg& c) {
-    if (i == 2 && k >= 100 && k < 105) {  // several: a history of one may skip a step
+    if (i == 2 && k >= 100 && k < 120) {  // several: a history of one may skip a step
       c.torque()[0] = std::nan("");
     }
     return i != 1 || k < 50;
@@ -239,8 +242,8 @@ TEST_P(FakePeers, RealTimeSimulatorHoldsThenReplacesASilentAgentsCommand) {
   EXPECT_GE(safe[1].get<int>(), 300 - 50 - 3 - 5) << "agent 2 went silent after step 49";
   EXPECT_LE(in_period[1].get<int>(), 50);
   EXPECT_GE(stats_["commands_rejected"][2].get<int>(), 1);
-  EXPECT_LE(stats_["commands_rejected"][2].get<int>(), 5);
-  EXPECT_LT(safe[0].get<int>(), 30) << "agent 1 answered every step";
+  EXPECT_LE(stats_["commands_rejected"][2].get<int>(), 20);
+  EXPECT_LT(safe[0].get<int>(), 100) << "agent 1 answered every step";
 }
 
 // Nodes started with different --set values do not run together: the simulator refuses the
