@@ -78,6 +78,9 @@ ln -s "$docker_bin" "$work/bin/docker"
 export PATH=$work/bin:$PATH
 data_root=$cache/docker-data-root
 [ "$temporary_data_root" -eq 1 ] && data_root=$work/data-root
+log() { echo "test_containers: $*"; }
+fail() { log "FAIL: $*"; failures+=("$*"); }
+seconds_since() { awk -v a="$1" -v b="$(date +%s.%N)" 'BEGIN { printf "%.1f", b - a }'; }
 results_rel=containers_test
 results=$repo/results/$results_rel
 if [ -n "$commit" ]; then
@@ -94,9 +97,6 @@ runs_done=0
 runs_passed=0
 proxy_pids=()
 
-log() { echo "test_containers: $*"; }
-fail() { log "FAIL: $*"; failures+=("$*"); }
-seconds_since() { awk -v a="$1" -v b="$(date +%s.%N)" 'BEGIN { printf "%.1f", b - a }'; }
 
 # Runs "$@" as phase $1 and records how long it took.
 phase() {
