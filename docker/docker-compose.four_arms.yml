@@ -12,8 +12,6 @@ services:
     working_dir: /opt/coop-dds
     user: "${COOP_UID:-0}:${COOP_GID:-0}"
     cap_add: [SYS_NICE]
-    ulimits:
-      memlock: -1
     environment:
       FASTRTPS_DEFAULT_PROFILES_FILE: /opt/coop-dds/profiles/containers.xml
     command: [coop_agent, "${COOP_SCENARIO:?set COOP_SCENARIO to a four-arm scenario, e.g. scenarios/four_arms.yaml}",

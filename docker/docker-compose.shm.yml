@@ -17,8 +17,6 @@ x-node: &node
   ipc: host
   user: "${COOP_UID:-0}:${COOP_GID:-0}"
   cap_add: [SYS_NICE]
-  ulimits:
-    memlock: -1
   environment:
     FASTRTPS_DEFAULT_PROFILES_FILE: /opt/coop-dds/profiles/coop.xml
 
