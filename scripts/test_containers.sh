@@ -4,12 +4,13 @@
 #
 #   sudo scripts/test_containers.sh [--repeat N] [--short-only|--full-only] [--uid U --gid G]
 #                                   [--commit REV] [--rebuild-base] [--temporary-data-root]
-#                                   [--containers-profile FILE]
+#                                   [--containers-profile FILE] [--keep-logs]
 #
 # The image is built from the working tree, or with --commit from that commit alone (exported
 # with git archive), which keeps unfinished edits out of a measurement. --containers-profile
 # mounts FILE over the image's profiles/containers.xml in the UDP runs (to compare a profile
-# without building the image again).
+# without building the image again). --keep-logs keeps the work folder (every container's log)
+# when the test passes too; it is always kept when it fails.
 # Phases (each one timed):
 #   install   docker.io, docker-compose, mmdebstrap if missing, starting no service;
 #   base      debian:12 made with mmdebstrap from this machine's apt sources (no registry is
@@ -41,7 +42,8 @@ uid=${SUDO_UID:-$(id -u)}
 gid=${SUDO_GID:-$(id -g)}
 commit=""
 containers_profile=""
-usage() { sed -n '5,6p' "$0" | sed 's/^# *//'; }
+keep_logs=0
+usage() { sed -n '5,7p' "$0" | sed 's/^# *//'; }
 while [ $# -gt 0 ]; do
   case "$1" in
     --repeat) repeat=$2; shift 2 ;;
@@ -53,6 +55,7 @@ while [ $# -gt 0 ]; do
     --commit) commit=$2; shift 2 ;;
     --containers-profile) containers_profile=$(realpath "$2"); shift 2 ;;
     --temporary-data-root) temporary_data_root=1; shift ;;
+    --keep-logs) keep_logs=1; shift ;;
     -h|--help) usage; exit 0 ;;
     *) echo "test_containers: error: unknown argument '$1'" >&2; usage >&2; exit 2 ;;
   esac
@@ -247,7 +250,7 @@ stop_engine() {
 cleanup() {
   local rc=$?
   stop_engine
-  if [ $rc -eq 0 ]; then
+  if [ $rc -eq 0 ] && [ "$keep_logs" -eq 0 ]; then
     rm -rf "$work"
   else
     rm -rf "$work/exec"
@@ -338,7 +341,7 @@ project_containers() {  # project_containers PROJECT [-a] -q
 rcvbuf_errors() {  # prints "<service>=<RcvbufErrors>" for every sampled container
   local dir=$1 id name
   for id in "$dir"/*; do
-    [ -f "$id" ] || continue
+    [ -f "$id" ] && [ "${id%.tmp}" = "$id" ] || continue  # not a sample being written
     name=$("$docker_bin" inspect -f '{{.Name}}' "$(basename "$id")" | sed 's#^/##')
     awk -v n="$name" 'NR == 1 { for (i = 1; i <= NF; i++) k[i] = $i }
       NR == 2 { for (i = 1; i <= NF; i++) if (k[i] == "RcvbufErrors") printf "%s=%s ", n, $i }' \
