@@ -1,25 +1,32 @@
-# Real-time limits for the services of docker-compose.yml or docker-compose.shm.yml, on an
-# engine allowed to grant them: locked memory without limit (mlockall) and SCHED_FIFO
-# priorities up to 99. Add it after the base file:
+# Real time for the services of docker-compose.yml or docker-compose.shm.yml: each node may lock
+# its memory and raise its loop (and the DDS threads it creates) to SCHED_FIFO. Add it after the
+# base file, with the nodes running as root:
 #
-#   COOP_MODE=realtime COOP_PROFILE=container_udp_best_effort docker-compose -p coop-udp \
-#     -f docker/docker-compose.yml -f docker/docker-compose.realtime.yml up --exit-code-from recorder
+#   COOP_UID=0 COOP_GID=0 COOP_MODE=realtime COOP_PROFILE=container_udp_best_effort \
+#     docker-compose -p coop-udp -f docker/docker-compose.yml -f docker/docker-compose.realtime.yml \
+#     up --exit-code-from recorder
 #
-# The base files ask for neither: runc raises a container's limits from the engine's own, and an
-# engine whose hard limits are lower (no CAP_SYS_RESOURCE, as in a VM or a rootless engine)
-# refuses to start any container that asks ("error setting rlimit type 8", RLIMIT_MEMLOCK, or
-# type 14, RLIMIT_RTPRIO: operation not permitted). Without them a node runs on: it warns that
-# mlockall failed, and one refused SCHED_FIFO runs at normal priority and says so.
-# With the four-arm file, give agent_4 the same block.
+# - IPC_LOCK and SYS_NICE let root in the container call mlockall and take SCHED_FIFO whatever
+#   its resource limits say.
+# - cpu_rt_runtime: on a kernel with real-time group scheduling (cgroup v1 and
+#   CONFIG_RT_GROUP_SCHED, as Debian's), a container's cgroup has no real-time time of its own,
+#   and SCHED_FIFO is refused (EPERM) even to root with SYS_NICE. Each service gets a share of
+#   every second here; the engine must hold their sum, which dockerd is given with
+#   `--cpu-rt-runtime=750000` (scripts/test_containers.sh does so). Where the file does not
+#   exist (cgroup v2), drop these lines.
+# - A user other than root also needs `ulimits: {memlock: -1, rtprio: 99}`, which an engine
+#   without CAP_SYS_RESOURCE cannot grant: runc then refuses to start the container ("error
+#   setting rlimit type 8" or "type 14": operation not permitted).
+# With the four-arm file, give agent_4 the agents' block as well.
 
 x-realtime: &realtime
   cap_add: [SYS_NICE, IPC_LOCK]
-  ulimits:
-    memlock: -1
-    rtprio: 99
+  cpu_rt_runtime: 100000  # [us] of SCHED_FIFO time per second (cpu.rt_period_us, 1 s)
 
 services:
-  simulator: *realtime
+  simulator:
+    <<: *realtime
+    cpu_rt_runtime: 200000  # the plant and every agent's topics
   agent_1: *realtime
   agent_2: *realtime
   agent_3: *realtime

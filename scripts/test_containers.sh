@@ -209,6 +209,12 @@ import_base() {
 }
 
 # --- the engine -------------------------------------------------------------------------------
+# With real-time group scheduling (cgroup v1), the engine's cgroup needs real-time time of its
+# own to hand to the containers of docker-compose.realtime.yml (the sum of their shares).
+engine_rt_runtime() {
+  [ -e /sys/fs/cgroup/cpu/cpu.rt_runtime_us ] && echo "--cpu-rt-runtime=750000" || true
+}
+
 start_engine() {
   mkdir -p "$data_root" "$work/exec"
   ip netns add "$ns"
@@ -223,8 +229,8 @@ start_engine() {
     mkdir -p /sys/fs/cgroup/systemd; mount -t cgroup -o none,name=systemd cgroup /sys/fs/cgroup/systemd
     mount -t tmpfs -o mode=1777,size=1g shm /dev/shm
     exec dockerd --data-root "$1" --exec-root "$2/exec" --pidfile "$2/dockerd.pid" \
-      -H "unix://$2/docker.sock" --storage-driver overlay2 >"$2/dockerd.log" 2>&1' \
-    sh "$data_root" "$work" &
+      -H "unix://$2/docker.sock" --storage-driver overlay2 $3 >"$2/dockerd.log" 2>&1' \
+    sh "$data_root" "$work" "$(engine_rt_runtime)" &
   local i
   for i in $(seq 1 120); do
     "$docker_bin" version >/dev/null 2>&1 && break
@@ -415,10 +421,31 @@ short_runs() {
   run_case shm_short coop-shm 1 scenarios/centralized.yaml "${short[@]}"
   compose_files=("${four[@]}")
   run_case four_arms_short coop-four 1 scenarios/four_arms.yaml "${short[@]}"
-  compose_files=("${udp[@]}")
+  realtime_run udp_realtime_short
+}
+
+# Real time over UDP with docker-compose.realtime.yml, the nodes as root: every node must get
+# SCHED_FIFO; the object's error against its desired trajectory and the replaced commands are
+# reported (lockstep's byte identity does not apply).
+realtime_run() {
+  local name=$1 saved_uid=$uid saved_gid=$gid
+  compose_files=("${udp[@]}" -f docker/docker-compose.realtime.yml)
   export COOP_MODE=realtime COOP_PROFILE=container_udp_best_effort
-  run_case udp_realtime_short coop-udp 0 scenarios/centralized.yaml "${short[@]}"
+  uid=0 gid=0
+  run_case "$name" coop-udp 0 scenarios/centralized.yaml "${short[@]}"
+  uid=$saved_uid gid=$saved_gid
   unset COOP_MODE COOP_PROFILE
+  if grep -q "SCHED_FIFO .* refused\|mlockall failed" "$work/$name.log"; then
+    fail "$name: a node was refused SCHED_FIFO or mlockall: $(grep -m1 "refused\|mlockall" "$work/$name.log")"
+  fi
+  local summary=$results/$name/summary.json
+  [ -s "$summary" ] && log "$name: $(/usr/bin/python3 -c '
+import json, sys
+s = json.load(open(sys.argv[1]))
+print("object RMS vs desired %.2f mm, max %.2f mm; stale command steps %d; rows %d of %d"
+      % (1e3 * s["object"]["object_rms_vs_desired_m"], 1e3 * s["object"]["object_max_vs_desired_m"],
+         s["stale_command_steps"], s["steps_recorded"], s["steps_expected"]))
+' "$summary")"
 }
 
 all_runs() {
