@@ -12,7 +12,7 @@
 #   CONFIG_RT_GROUP_SCHED, as Debian's), a container's cgroup has no real-time time of its own,
 #   and SCHED_FIFO is refused (EPERM) even to root with SYS_NICE. Each service gets a share of
 #   every second here; the engine must hold their sum, which dockerd is given with
-#   `--cpu-rt-runtime=750000` (scripts/test_containers.sh does so). Where the file does not
+#   `--cpu-rt-runtime=900000` (scripts/test_containers.sh does so). Where the file does not
 #   exist (cgroup v2), drop these lines.
 # - A user other than root also needs `ulimits: {memlock: -1, rtprio: 99}`, which an engine
 #   without CAP_SYS_RESOURCE cannot grant: runc then refuses to start the container ("error
@@ -26,8 +26,10 @@ x-realtime: &realtime
 services:
   simulator:
     <<: *realtime
-    cpu_rt_runtime: 200000  # the plant and every agent's topics
+    cpu_rt_runtime: 250000  # the plant, and every agent's command in
   agent_1: *realtime
   agent_2: *realtime
   agent_3: *realtime
-  recorder: *realtime
+  recorder:
+    <<: *realtime
+    cpu_rt_runtime: 300000  # every topic of the run in

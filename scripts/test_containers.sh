@@ -212,7 +212,7 @@ import_base() {
 # With real-time group scheduling (cgroup v1), the engine's cgroup needs real-time time of its
 # own to hand to the containers of docker-compose.realtime.yml (the sum of their shares).
 engine_rt_runtime() {
-  [ -e /sys/fs/cgroup/cpu/cpu.rt_runtime_us ] && echo "--cpu-rt-runtime=750000" || true
+  [ -e /sys/fs/cgroup/cpu/cpu.rt_runtime_us ] && echo "--cpu-rt-runtime=900000" || true
 }
 
 start_engine() {

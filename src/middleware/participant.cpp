@@ -87,6 +87,10 @@ void applyOverride(const QosOverride& o, Qos& qos) {
   if (o.deadline_s > 0.0 && qos.deadline().period != eprosima::fastrtps::c_TimeInfinite) {
     qos.deadline().period = eprosima::fastrtps::Duration_t(o.deadline_s);
   }
+  if (o.without_liveliness) {
+    qos.liveliness().lease_duration = eprosima::fastrtps::c_TimeInfinite;
+    qos.liveliness().announcement_period = eprosima::fastrtps::c_TimeInfinite;
+  }
   if (!o.transport.empty()) {
     if (o.transport == "data_sharing") {
       qos.data_sharing().automatic();
@@ -239,6 +243,7 @@ std::string Participant::overridesText() const {
   add("deadline_s", std::to_string(overrides_.deadline_s), overrides_.deadline_s > 0.0);
   add("drop_data_percent", std::to_string(overrides_.drop_data_percent),
       overrides_.drop_data_percent >= 0);
+  add("liveliness", "none", overrides_.without_liveliness);
   return text;
 }
 

@@ -365,14 +365,16 @@ bool AgentNode::simulatorLost(std::uint64_t k) noexcept {
 
 std::string AgentNode::describeSimulatorLoss() const {
   const double quiet_ms = 1e3 * (simulator_.lostAtS() - simulator_.lastHeardS());
-  char text[320];
+  const dds::WriterLiveness w = state_.liveness();
+  char text[400];
   std::snprintf(text, sizeof text,
                 "%s: simulator lost (%s): no state since t=%.3f s (step %lld), %.1f ms before "
-                "the loss was found; its safe action was sent for %llu periods",
+                "the loss was found; its safe action was sent for %llu periods (state writers: "
+                "%d matched, %d alive, %d not alive)",
                 me_.c_str(), describe(simulator_.sign()),
                 stepTime(s_, static_cast<std::size_t>(std::max<std::int64_t>(newest_state_, 0))),
                 static_cast<long long>(newest_state_), quiet_ms,
-                static_cast<unsigned long long>(safe_periods_));
+                static_cast<unsigned long long>(safe_periods_), w.matched, w.alive, w.not_alive);
   return text;
 }
 

@@ -73,6 +73,7 @@ void writeStats(const Options& o, const nlohmann::json& stats) {
 nlohmann::json runInOneProcess(const Scenario& s, const Options& options) {
   Options o = options;
   o.in_one_process = true;
+  o.profiles.overrides.without_liveliness = true;  // the nodes share this process's fate
   std::mutex failure_lock;
   std::string failure;
   nlohmann::json summary;

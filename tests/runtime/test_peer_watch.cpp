@@ -48,6 +48,17 @@ TEST(PeerWatch, ALapsedLeaseCountsOnlyAfterTheGraceWithoutSamples) {
   EXPECT_DOUBLE_EQ(w.lastHeardS(), 10.0025);
 }
 
+// A second writer of the topic (a rogue that stopped, or a node's earlier incarnation) whose
+// lease lapsed is not the node's loss while the node's own writer lives: only silence is.
+TEST(PeerWatch, AnotherWritersLapsedLeaseIsNotALossWhileOneWriterLives) {
+  PeerWatch w({1.0, 0.003});
+  w.heard(10.0);
+  constexpr dds::WriterLiveness kOneOfTwoLapsed{2, 1, 1};
+  EXPECT_EQ(w.update(10.010, kOneOfTwoLapsed), PeerChange::kNone);
+  EXPECT_EQ(w.update(11.5, kOneOfTwoLapsed), PeerChange::kLost);
+  EXPECT_EQ(w.sign(), LossSign::kSilent);
+}
+
 TEST(PeerWatch, AnUnmatchedWriterCountsAfterTheGrace) {
   PeerWatch w({1.0, 0.003});
   w.heard(10.0);

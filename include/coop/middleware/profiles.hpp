@@ -26,10 +26,15 @@ struct QosOverride {
   /// -1: the plain UDPv4 transport; 0 .. 100: Fast DDS's test UDPv4 transport, dropping each
   /// data message with that probability [%] (udp_loopback only).
   int drop_data_percent = -1;
+  /// No liveliness lease on any topic. For participants that share one process: they share its
+  /// fate, so a lease only costs wake-ups, and Fast DDS 2.9 deadlocks creating a writer with a
+  /// lease beside another participant of the same process (the liveliness protocols of the two
+  /// lock each other's discovery mutex over intraprocess delivery).
+  bool without_liveliness = false;
 
   bool any() const noexcept {
     return !transport.empty() || !reliability.empty() || history_depth > 0 || deadline_s > 0.0 ||
-           drop_data_percent >= 0;
+           drop_data_percent >= 0 || without_liveliness;
   }
 };
 

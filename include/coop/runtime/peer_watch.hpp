@@ -1,15 +1,16 @@
 #pragma once
 // The loss of a remote node, judged from what one of this node's readers sees of that node's
 // writer: valid samples that keep coming, the writer's liveliness (a lease Fast DDS checks; the
-// real-time profile sets give it a few tens of control periods) and the match itself. Any node
-// can watch any other through the reader of one of its topics: an agent the simulator (its
+// real-time profile sets give the state and command links 20 control periods) and the match itself.
+// Any node can watch any other through the reader of one of its topics: an agent the simulator (its
 // state), the simulator the recorder (its progress topic) and each agent (its command), an
 // agent a neighbour (its reference). Polled from the node's own loop; no allocation, no throw.
 //
 // The rule: a node is lost when no valid sample came from it for `silence_s`, or when its
-// writer's lease lapsed or its match went and no valid sample came for `grace_s`. The grace
-// keeps a lease that lapses under load while samples still flow from counting as a loss; a
-// rejected sample is not a sample from the node (it may come from another writer).
+// writer's lease lapsed (no matched writer of the topic is alive) or its match went, and no
+// valid sample came for `grace_s`. The grace keeps a lease that lapses under load while samples
+// still flow from counting as a loss; a rejected sample is not a sample from the node (it may
+// come from another writer), and neither is another writer's lapsed lease while one lives.
 
 #include <cstdint>
 #include <limits>
@@ -81,10 +82,10 @@ class PeerWatch {
     }
     const double quiet = now_s - last_heard_s_;
     const bool past_grace = quiet > limits_.grace_s;
-    sign_ = quiet > limits_.silence_s            ? LossSign::kSilent
-            : past_grace && writer.not_alive > 0 ? LossSign::kLivelinessLost
-            : past_grace && writer.matched == 0  ? LossSign::kUnmatched
-                                                 : LossSign::kNone;
+    sign_ = quiet > limits_.silence_s                                 ? LossSign::kSilent
+            : past_grace && writer.not_alive > 0 && writer.alive == 0 ? LossSign::kLivelinessLost
+            : past_grace && writer.matched == 0                       ? LossSign::kUnmatched
+                                                                      : LossSign::kNone;
     if (sign_ == LossSign::kNone) {
       return PeerChange::kNone;
     }
