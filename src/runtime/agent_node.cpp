@@ -120,11 +120,14 @@ void AgentNode::publish(std::uint64_t k, const AgentMeasurement& m, const Vec3& 
   command_.write(command_msg_);
 }
 
-// A torque that is not finite is not sent: the node stops on it (fault_), naming the step.
+// A torque or a reference that is not finite is not sent: the node stops on it (fault_),
+// naming the step.
 void AgentNode::stepAndPublish(std::uint64_t k, const AgentMeasurement& m) noexcept {
   const double t = stepTime(s_, static_cast<std::size_t>(k));
   const AgentStepOutput<3>& out = side_.step(t, m, desired_object_, wrench_value_, record_);
-  if (const NonFinite bad = nonFiniteTorque(out.joint_torque, i_)) {
+  NonFinite bad = nonFiniteTorque(out.joint_torque, i_);
+  bad = bad ? bad : nonFiniteReference(side_.outgoing(m).reference, i_);
+  if (bad) {
     fault_ = me_ + ": the run stopped at " + describeNonFinite(bad, k, t) + ", not sent";
     return;
   }

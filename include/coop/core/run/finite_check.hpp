@@ -23,9 +23,10 @@ struct NonFinite {
 
 // firstNonFinite(step): the first non-finite number of a step's record: the object's desired
 // and actual state, then each agent's tip, commanded and applied joint torque, reference and
-// desired state and grasp forces. nonFiniteTorque: an agent's own check of the torque it
-// computed, before it sends it. Both allocation-free, for the real-time loops.
-// describeNonFinite: "step 12 (t = 0.012 s): agent 2 commanded joint torque is not finite (nan)".
+// desired state and grasp forces. nonFiniteTorque, nonFiniteReference: an agent's own checks of
+// the torque and the reference it computed, before it sends them. Both allocation-free, for the
+// real-time loops. describeNonFinite: "step 12 (t = 0.012 s): agent 2 commanded joint torque is not
+// finite (nan)".
 namespace finite_detail {
 
 // Records the first non-finite entry of `values` as `quantity`; false when one is found.
@@ -83,6 +84,16 @@ inline NonFinite nonFiniteTorque(const Vec3& torque_n_m, std::size_t agent) noex
   using namespace finite_detail;
   NonFinite bad;
   finite(torque_n_m, "commanded joint torque", static_cast<int>(agent), bad);
+  return bad;
+}
+
+/// An agent's check of its reference before it sends it: in lockstep a neighbour or the
+/// recorder would refuse it, but the recorder may lag a few steps behind the others, and the
+/// run must stop at this step, as the in-process run does.
+inline NonFinite nonFiniteReference(const CartesianState& reference, std::size_t agent) noexcept {
+  using namespace finite_detail;
+  NonFinite bad;
+  finiteState(reference, "reference pose", "reference velocity", static_cast<int>(agent), bad);
   return bad;
 }
 
