@@ -14,9 +14,8 @@
 #   every second here; the engine must hold their sum, which dockerd is given with
 #   `--cpu-rt-runtime=900000` (scripts/test_containers.sh does so). Where the file does not
 #   exist (cgroup v2), drop these lines.
-# - A user other than root also needs `ulimits: {memlock: -1, rtprio: 99}`, which an engine
-#   without CAP_SYS_RESOURCE cannot grant: runc then refuses to start the container ("error
-#   setting rlimit type 8" or "type 14": operation not permitted).
+# - A user other than root also needs resource limits: docker-compose.realtime-limits.yml, which
+#   only an engine with CAP_SYS_RESOURCE can grant.
 # With the four-arm file, give agent_4 the agents' block as well.
 
 x-realtime: &realtime

@@ -8,6 +8,11 @@ foreach(compose docker-compose.yml docker-compose.shm.yml)
            COMMAND docker-compose -f ${PROJECT_SOURCE_DIR}/docker/${compose}
                    -f ${PROJECT_SOURCE_DIR}/docker/docker-compose.realtime.yml config -q)
   set_tests_properties(DockerCompose.Validates/${compose}+realtime PROPERTIES LABELS docker)
+  add_test(NAME DockerCompose.Validates/${compose}+realtime+limits
+           COMMAND docker-compose -f ${PROJECT_SOURCE_DIR}/docker/${compose}
+                   -f ${PROJECT_SOURCE_DIR}/docker/docker-compose.realtime.yml
+                   -f ${PROJECT_SOURCE_DIR}/docker/docker-compose.realtime-limits.yml config -q)
+  set_tests_properties(DockerCompose.Validates/${compose}+realtime+limits PROPERTIES LABELS docker)
 endforeach()
 add_test(NAME DockerCompose.ServicesRunAsSeparateHostsAndMatchTheInProcessRun
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_compose_netns.py
