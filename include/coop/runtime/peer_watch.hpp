@@ -4,7 +4,8 @@
 // a profile declares one; no shipped set does yet, docs/faults.md says why) and the match
 // itself. Any node can watch any other through the reader of one of its topics: an agent the
 // simulator (its state), the simulator the recorder (its progress topic) and each agent (its
-// command), an agent a neighbour (its reference). Polled from the node's own loop; no allocation, no throw.
+// command), an agent a neighbour (its reference). Polled from the node's own loop; no allocation,
+// no throw.
 //
 // The rule: a node is lost when no valid sample came from it for `silence_s`, or when its
 // writer's lease lapsed (no matched writer of the topic is alive) or its match went, and no
