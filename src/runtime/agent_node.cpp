@@ -251,13 +251,7 @@ nlohmann::json AgentNode::runLockstep() {
 template <typename Reader>
 bool AgentNode::accepted(Reader& reader, codec::Decoded decoded, const msg::Header& h,
                          std::size_t sender) noexcept {
-  const bool ok = decoded == codec::Decoded::kOk &&
-                  codec::checkOrigin(h, sender, total_) == codec::Decoded::kOk;
-  if (!ok) {
-    reader.countRejected();
-    ++rejected_;
-  }
-  return ok;
+  return codec::keepTaken(reader, decoded, h, sender, total_, rejected_);
 }
 
 // The newest external wrench, desired object and neighbour references.

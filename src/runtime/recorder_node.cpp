@@ -195,21 +195,15 @@ void RecorderNode::runLockstep() {
 
 // ---- real time -----------------------------------------------------------------------------
 
-// The newest state, reference and command of each agent; false until every agent's first
-// reference and command are in (before that there is nothing to record).
-// A sample is kept when the codec takes it and it is of this run; a refused one is counted
-// per topic, and the newest good sample stays (decoding goes to a scratch value first).
+// A taken sample is kept or counted as refused (codec::keepTaken).
 template <typename Reader>
 bool RecorderNode::keep(Reader& reader, codec::Decoded decoded, const msg::Header& h,
                         std::size_t sender) noexcept {
-  const bool ok = decoded == codec::Decoded::kOk &&
-                  codec::checkOrigin(h, sender, total_) == codec::Decoded::kOk;
-  if (!ok) {
-    reader.countRejected();
-    ++rejected_;
-  }
-  return ok;
+  return codec::keepTaken(reader, decoded, h, sender, total_, rejected_);
 }
+
+// The newest state, reference and command of each agent; false until every agent's first
+// reference and command are in (before that there is nothing to record).
 
 bool RecorderNode::takeNewestAgentSamples() noexcept {
   bool complete = true;

@@ -60,6 +60,19 @@ double ageUs(const msg::Header& h) noexcept;
 /// shared topics) for a step below `steps`. kOutOfRange otherwise. The real-time nodes check it
 /// after decoding; lockstep checks each step number against the one it awaits.
 Decoded checkOrigin(const msg::Header& h, std::size_t agent_id, std::uint64_t steps) noexcept;
+/// Real time: a taken sample is kept when it decoded and is of this run (checkOrigin); a
+/// refused one is counted on its reader (per topic) and in `rejected` (per node). The decoding
+/// went to a scratch value, so the newest good sample stays.
+template <typename Reader>
+bool keepTaken(Reader& reader, Decoded decoded, const msg::Header& h, std::size_t sender,
+               std::uint64_t steps, std::uint64_t& rejected) noexcept {
+  const bool ok = decoded == Decoded::kOk && checkOrigin(h, sender, steps) == Decoded::kOk;
+  if (!ok) {
+    reader.countRejected();
+    ++rejected;
+  }
+  return ok;
+}
 
 // ---- messages --------------------------------------------------------------------------------
 void encodeState(const AgentMeasurement& m, const Vec3& applied_torque,
