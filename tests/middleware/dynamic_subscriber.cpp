@@ -33,6 +33,7 @@
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
 #include <fastdds/dds/subscriber/Subscriber.hpp>
 #include <fastdds/dds/topic/Topic.hpp>
+#include <functional>
 #include <iomanip>
 #include <iostream>
 #include <map>
@@ -55,6 +56,8 @@ struct Discovered {
   bool type_information_seen = false;
   types::DynamicType_ptr type;  // set once the type can be decoded
   std::string type_name;
+  /// Asks again for the TypeObjects not yet received (called with `mutex` held).
+  std::function<void()> ask_again;
 };
 
 /// The complete-type identifiers `id` refers to, directly or as the element of a plain array or
@@ -107,7 +110,9 @@ std::string describe(const types::TypeObject& object, std::vector<types::TypeIde
 /// types, which nest structs two and more levels deep (docs/dynamic_types.md).
 class TypeListener final : public fdds::DomainParticipantListener {
  public:
-  TypeListener(std::string topic, Discovered& out) : topic_(std::move(topic)), out_(out) {}
+  TypeListener(std::string topic, Discovered& out) : topic_(std::move(topic)), out_(out) {
+    out_.ask_again = [this] { askAgain(); };
+  }
 
   void on_type_information_received(fdds::DomainParticipant* participant,
                                     const eprosima::fastrtps::string_255 topic_name,
@@ -150,6 +155,24 @@ class TypeListener final : public fdds::DomainParticipantListener {
       asked_.push_back(id);
     }
     requests_.push_back(participant_->get_types(seq));
+  }
+
+  // A request sent before the TypeLookup endpoints of the two participants matched is lost
+  // (they are volatile): the identifiers asked for and not received are asked for again.
+  void askAgain() {
+    if (!started_ || out_.type != nullptr) {
+      return;
+    }
+    std::vector<types::TypeIdentifier> missing;
+    for (const auto& id : asked_) {
+      if (std::find(known_.begin(), known_.end(), id) == known_.end()) {
+        missing.push_back(id);
+      }
+    }
+    if (!missing.empty()) {
+      types::TypeIdentifierSeq seq(missing.begin(), missing.end());
+      requests_.push_back(participant_->get_types(seq));
+    }
   }
 
   void received(const types::TypeIdentifier& id, const types::TypeObject& object) {
@@ -346,10 +369,20 @@ bool parseArguments(int argc, char** argv, Arguments& a) {
 
 /// Waits for the type, then reads one sample of it and prints it. Returns the exit status.
 int readOneSample(fdds::DomainParticipant& participant, const Arguments& a, Discovered& found) {
-  const auto deadline =
-      std::chrono::steady_clock::now() + std::chrono::duration<double>(a.timeout_s);
+  using Clock = std::chrono::steady_clock;
+  const Clock::time_point deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                                                        std::chrono::duration<double>(a.timeout_s));
   std::unique_lock<std::mutex> lock(found.mutex);
-  if (!found.changed.wait_until(lock, deadline, [&found] { return found.type != nullptr; })) {
+  const auto has_type = [&found] { return found.type != nullptr; };
+  while (!has_type() && Clock::now() < deadline) {
+    const Clock::time_point retry_at = std::min(
+        deadline,
+        Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::seconds(1)));
+    if (!found.changed.wait_until(lock, retry_at, has_type) && found.ask_again) {
+      found.ask_again();
+    }
+  }
+  if (!has_type()) {
     std::cerr << "dynamic_subscriber: no type for topic '" << a.topic << "' within " << a.timeout_s
               << " s (type information "
               << (found.type_information_seen ? "received" : "never received") << ")\n";
