@@ -236,6 +236,9 @@ void YamlNode::allowOnly(const std::vector<std::string>& known) const {
     fail("", "expected a mapping, found " + describe(node_));
   }
   for (const auto& entry : node_) {
+    if (!entry.first.IsScalar()) {  // a YAML complex key ("? ...") names no parameter
+      fail("", "expected plain names as keys, found a key that is " + describe(entry.first));
+    }
     const std::string key = entry.first.as<std::string>();
     if (std::find(known.begin(), known.end(), key) == known.end()) {
       std::string list;
