@@ -9,6 +9,7 @@
 #include "coop/core/run/finite_check.hpp"
 #include "coop/runtime/handshake.hpp"
 #include "coop/runtime/middleware_report.hpp"
+#include "coop/runtime/state_schedule.hpp"
 
 namespace coop::runtime {
 namespace {
@@ -339,16 +340,18 @@ bool AgentNode::awaitState(std::uint64_t k, double until_s) noexcept {
   }
 }
 
-// A state more than the stale limit ahead of this agent's period is set aside: one from a
-// rogue writer would end the agent's run early or move its schedule. The periods run on the
-// clock, so an agent that fell behind catches up and takes the simulator's states again.
+// A state more than the stale limit ahead of this agent's period, and ahead of the
+// simulator's schedule, is set aside (state_schedule.hpp): one from a rogue writer would end the
+// agent's run early or move its schedule.
 bool AgentNode::stateInRange(const msg::Header& h) const noexcept {
   if (newest_state_ < 0) {
     return true;  // the first state sets the schedule
   }
   const auto stale_steps = static_cast<std::uint64_t>(s_.realtime.stale_periods) *
                            static_cast<std::uint64_t>(s_.realtime.sensor_period_steps);
-  return h.sequence() <= period_ + stale_steps + 1;
+  const double published_s = dds::monotonicOfWallClock(codec::decode(h.wall_stamp()));
+  return runtime::stateInRange(h.sequence(), published_s, period_,
+                               {step0_s_, s_.controlPeriod(), stale_steps});
 }
 
 // The simulator is lost (peer_watch.hpp) unless the run is at its end anyway: then its last
@@ -366,12 +369,14 @@ std::string AgentNode::describeSimulatorLoss() const {
   char text[400];
   std::snprintf(text, sizeof text,
                 "%s: simulator lost (%s): no state since t=%.3f s (step %lld), %.1f ms before "
-                "the loss was found; its safe action was sent for %llu periods (state writers: "
-                "%d matched, %d alive, %d not alive)",
+                "the loss was found; its safe action was sent for %llu periods, %llu states were "
+                "set aside as ahead of the schedule (state writers: %d matched, %d alive, %d "
+                "not alive)",
                 me_.c_str(), describe(simulator_.sign()),
                 stepTime(s_, static_cast<std::size_t>(std::max<std::int64_t>(newest_state_, 0))),
                 static_cast<long long>(newest_state_), quiet_ms,
-                static_cast<unsigned long long>(safe_periods_), w.matched, w.alive, w.not_alive);
+                static_cast<unsigned long long>(safe_periods_),
+                static_cast<unsigned long long>(states_ahead_), w.matched, w.alive, w.not_alive);
   return text;
 }
 

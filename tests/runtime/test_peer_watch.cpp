@@ -1,6 +1,7 @@
 // The parts of the fault rules that need no DDS: when a watched node counts as lost and back
 // (peer_watch.hpp), what the codec calls a sample of another run, and a lockstep inbox that
-// refuses a bad sample whatever step it claims.
+// refuses a bad sample whatever step it claims, and which states an agent takes as the
+// simulator's (state_schedule.hpp).
 
 #include <gtest/gtest.h>
 
@@ -12,6 +13,7 @@
 #include "coop/runtime/codec.hpp"
 #include "coop/runtime/inbox.hpp"
 #include "coop/runtime/peer_watch.hpp"
+#include "coop/runtime/state_schedule.hpp"
 
 namespace coop::runtime {
 namespace {
@@ -131,6 +133,32 @@ TEST(LockstepInbox, RefusesANonFiniteSampleThatClaimsAnOlderStep) {
   EXPECT_NE(fault.find("command of agent 1 at step 1 (a sample stamped step 0)"), std::string::npos)
       << fault;
   EXPECT_NE(fault.find("non-finite"), std::string::npos) << fault;
+}
+
+// ---- the simulator's schedule (state_schedule.hpp) -----------------------------------------
+
+// 1 kHz, step 0 published at t = 100 s, a stale limit of 3 steps.
+const StateSchedule kSchedule{100.0, 1e-3, 3};
+
+TEST(StateSchedule, AStateWithinTheStaleLimitAheadOfThePeriodIsInRange) {
+  // Published early (a clock offset), still within period + stale + 1.
+  EXPECT_TRUE(stateInRange(504, 0.0, 500, kSchedule));
+  EXPECT_TRUE(stateInRange(10, 0.0, 500, kSchedule)) << "a late state is not ahead";
+}
+
+TEST(StateSchedule, AnAgentThatFellBehindTakesTheSimulatorsStatesAgain) {
+  // The agent's thread stalled: it is in period 500 while the simulator published step 900 at
+  // its time on the schedule (t = 100.9 s, 0.2 ms late).
+  EXPECT_TRUE(stateInRange(900, 100.9002, 500, kSchedule));
+  // Up to the stale limit earlier than the schedule (clock offsets between hosts).
+  EXPECT_TRUE(stateInRange(900, 100.897, 500, kSchedule));
+}
+
+TEST(StateSchedule, AStateClaimingAStepTheScheduleHasNotReachedIsSetAside) {
+  // At t = 100.5 s (step 500 on the schedule) a writer claims step 900.
+  EXPECT_FALSE(stateInRange(900, 100.5, 500, kSchedule));
+  // Just beyond the stale limit before its step's time.
+  EXPECT_FALSE(stateInRange(900, 100.8969, 500, kSchedule));
 }
 
 }  // namespace
