@@ -16,12 +16,13 @@ add_library(coop_sim STATIC sim/trajectory.cpp sim/cooperative_plant.cpp sim/for
 target_link_libraries(coop_sim PUBLIC coop_model PRIVATE coop_warnings)
 
 add_library(coop_scenario STATIC scenario/yaml_reader.cpp scenario/arm_file.cpp
-                                 scenario/scenario.cpp scenario/schema.cpp)
+                                 scenario/scenario.cpp scenario/schema.cpp
+                                 scenario/faults.cpp)
 target_link_libraries(coop_scenario PUBLIC coop_control coop_sim yaml-cpp PRIVATE coop_warnings)
 
 # The in-process runner and its run folder.
 add_library(coop_run STATIC run/loop_sides.cpp run/closed_loop.cpp run/run_recorder.cpp
-                            run/run_scenario.cpp run/agent_fault.cpp)
+                            run/run_scenario.cpp)
 target_link_libraries(coop_run PUBLIC coop_scenario coop_control coop_sim nlohmann_json::nlohmann_json
                                PRIVATE coop_warnings)
 target_compile_definitions(coop_run PRIVATE COOP_VERSION="${PROJECT_VERSION}")

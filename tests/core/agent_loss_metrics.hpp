@@ -65,7 +65,7 @@ inline double maxInternalForce(const ClosedLoop& loop) {
 }
 
 inline LossMetrics measureLoss(const Scenario& scenario, const RunFaults& faults) {
-  ClosedLoop baseline(scenario);
+  ClosedLoop baseline(scenario, RunFaults{});
   ClosedLoop faulted(scenario, faults);
   const double t_loss = faults.lost_agents.front().time_s;
   const double weight_n = scenario.object.mass_kg * -scenario.object.gravity_m_s2.z();

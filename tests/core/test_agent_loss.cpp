@@ -277,6 +277,23 @@ TEST(AgentLossController, AnOrphanOfTheChainTurnsToTheLeaderAndIgnoresTheLostAge
             1e-5);
 }
 
+TEST(AgentLossController, AnAgentHeardAgainCarriesItsShareAndItsLinkIsBack) {
+  HeldAgent a(test::chainGraph(), 2);  // agent 3 hears agent 2 only
+  a.controller.setDesiredObject(a.object);
+  EXPECT_FALSE(a.controller.markAgentBack(1, {})) << "not lost";
+  ASSERT_TRUE(a.controller.markAgentLost(1, {}));
+  ASSERT_TRUE(a.controller.listensToLeader());
+  EXPECT_TRUE(a.controller.markAgentBack(1, {}));
+  EXPECT_FALSE(a.controller.listensToLeader()) << "the orphan's fallback is over";
+  EXPECT_EQ(a.controller.carriers(), CarrierMask(3, 1)) << "every agent carries again";
+  EXPECT_TRUE(a.controller.setNeighbourReference(1, graspPointState(a.object, a.grasps[1])));
+  EXPECT_TRUE(a.controller.setNeighbourMeasured(1, graspPointState(a.object, a.grasps[1])));
+  a.step();
+  EXPECT_NEAR(a.controller.loadShareWorld().z(),
+              weightOf(test::paperAgentConfig(0, ControlLaw::kAdmittanceNtsm).object).z() / 3.0,
+              1e-12);
+}
+
 TEST(AgentLossController, WithoutTheLeaderAnOrphanSettlesOnTheLastEstimateHeldStill) {
   HeldAgent a(test::chainGraph(), 2);
   CartesianState last = graspPointState(a.object, a.grasps[1]);
@@ -326,7 +343,7 @@ TEST(AgentFaultConfig, EveryBadFaultIsNamedWithItsField) {
 
 TEST(AgentFaultRun, AFaultedRunIsBitIdenticalToTheFaultFreeOneUntilTheLoss) {
   const Scenario s = shipped("decentralized", {"timing.duration_s=0.8"});
-  ClosedLoop clean(s);
+  ClosedLoop clean(s, RunFaults{});
   ClosedLoop faulted(s, test::agentLost(1, 0.5, AgentFault::Variant::kHold, 0.005));
   bool differs_after = false;
   while (!clean.done()) {

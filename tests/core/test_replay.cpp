@@ -22,8 +22,9 @@ std::string tmp(const std::string& relative) {
 
 std::vector<std::string> shippedScenarios() {
   std::vector<std::string> paths;
-  for (const auto& entry : std::filesystem::directory_iterator(test::sourcePath("scenarios"))) {
-    if (entry.path().extension() == ".yaml") {
+  for (const auto& entry :
+       std::filesystem::recursive_directory_iterator(test::sourcePath("scenarios"))) {
+    if (entry.path().extension() == ".yaml" && entry.path().parent_path().filename() != "arms") {
       paths.push_back(entry.path().string());
     }
   }
@@ -37,10 +38,14 @@ TEST(Replay, ARunFolderReplaysByteForByteFromWhereverItIsMoved) {
       "timing.duration_s=0.6", "plant.coulomb_smoothing_rad_s=0.02", "object.mass_kg=0.11",
       "arm.plant_model_error_scale=0.85", "external_force.pulses.0.start_s=0.1"};
   const std::vector<std::string> paths = shippedScenarios();
-  ASSERT_GE(paths.size(), 4u);
+  ASSERT_GE(paths.size(), 8u) << "the paper's cases, four arms and scenarios/faults";
   for (const std::string& path : paths) {
     const std::string name = std::filesystem::path(path).stem().string();
-    const Scenario original = loadScenario(path, overrides);
+    std::vector<std::string> edits = overrides;
+    if (path.find("/faults/") != std::string::npos) {
+      edits.push_back("faults.lost_agents.0.time_s=0.3");  // within the shortened run
+    }
+    const Scenario original = loadScenario(path, edits);
     const std::string first = tmp("replay/" + name + "/first");
     runScenario(original, first);
     // The folder moves somewhere else (no arms/ beside it) before it is replayed.

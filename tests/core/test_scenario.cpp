@@ -189,6 +189,64 @@ TEST(Scenario, RefusesAMissingFileAndAMissingArmFile) {
   }
 }
 
+TEST(Scenario, AFaultScenarioExtendsItsBaseAndDeclaresTheLostAgent) {
+  const Scenario base = loadScenario(scenarioPath("four_arms.yaml"));
+  const Scenario s = loadScenario(scenarioPath("faults/four_arms_release.yaml"));
+  EXPECT_EQ(s.name, "four_arms_release");
+  EXPECT_EQ(s.agentCount(), 4u) << "the base's agents";
+  EXPECT_EQ(s.arm.parameters.l1_m, base.arm.parameters.l1_m)
+      << "the base's arm_file, found from the base";
+  ASSERT_EQ(s.faults.lost_agents.size(), 1u);
+  EXPECT_EQ(s.faults.lost_agents[0].agent, 1u) << "agent 2, 0-based";
+  EXPECT_EQ(s.faults.lost_agents[0].variant, AgentFault::Variant::kRelease);
+  EXPECT_DOUBLE_EQ(s.faults.lost_agents[0].time_s, 5.0);
+  EXPECT_TRUE(base.faults.lost_agents.empty());
+  // The recorded configuration has the fault and loads back to it.
+  const std::string text = canonicalScenarioYaml(s);
+  EXPECT_NE(text.find("lost_agents"), std::string::npos) << text;
+  EXPECT_EQ(canonicalScenarioYaml(base).find("faults"), std::string::npos)
+      << "a scenario without faults writes no section";
+}
+
+TEST(Scenario, RefusesABadFaultNamingItsField) {
+  const std::string fault = scenarioPath("faults/three_arms_hold.yaml");
+  const auto error = [&](const std::string& edit) {
+    try {
+      loadScenario(fault, {edit});
+    } catch (const ConfigError& e) {
+      return std::string(e.what());
+    }
+    return std::string("(loaded without error)");
+  };
+  EXPECT_NE(error("faults.lost_agents.0.agent=4")
+                .find("three_arms_hold.yaml: faults.lost_agents[0].agent: 4 is not an agent"),
+            std::string::npos)
+      << error("faults.lost_agents.0.agent=4");
+  EXPECT_NE(error("faults.lost_agents.0.time_s=40").find("faults.lost_agents[0].time_s: 40"),
+            std::string::npos)
+      << error("faults.lost_agents.0.time_s=40");
+  EXPECT_NE(error("faults.lost_agents.0.variant=drop").find("variant"), std::string::npos)
+      << error("faults.lost_agents.0.variant=drop");
+}
+
+TEST(Scenario, AnExtendsCycleOrAMissingBaseIsNamed) {
+  const std::string dir = std::string(COOP_TEST_TMP_DIR) + "/extends";
+  std::filesystem::create_directories(dir);
+  std::ofstream(dir + "/a.yaml") << "extends: b.yaml\nname: a\n";
+  std::ofstream(dir + "/b.yaml") << "extends: a.yaml\nname: b\n";
+  std::ofstream(dir + "/c.yaml") << "extends: missing.yaml\nname: c\n";
+  for (const auto& [file, needle] : {std::pair<std::string, std::string>{"a.yaml", "a cycle?"},
+                                     {"c.yaml", "missing.yaml: cannot be opened"}}) {
+    try {
+      loadScenario(dir + "/" + file);
+      ADD_FAILURE() << file << " loaded";
+    } catch (const ConfigError& e) {
+      EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find(file + ": extends:"), std::string::npos) << e.what();
+    }
+  }
+}
+
 TEST(Scenario, EffectiveConfigurationRecordsTheResolvedValues) {
   const Scenario s = loadScenario(scenarioPath("decentralized.yaml"), {"timing.duration_s=5"});
   const std::string yaml = effectiveScenarioYaml(s);

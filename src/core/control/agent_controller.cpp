@@ -1,5 +1,6 @@
 #include "coop/core/control/agent_controller.hpp"
 
+#include <algorithm>
 #include <sstream>
 #include <stdexcept>
 
@@ -116,6 +117,20 @@ bool AgentController<Dof>::markAgentLost(std::size_t agent, const AgentLossRule&
     links_[static_cast<std::size_t>(slot - neighbours_.data())].lost = true;
     holdStill(slot->reference);
     holdStill(slot->measured);
+  }
+  applyAgentLossRule(rule, leader_link_, links_);
+  return true;
+}
+
+template <int Dof>
+bool AgentController<Dof>::markAgentBack(std::size_t agent, const AgentLossRule& rule) noexcept {
+  if (agent >= carrying_.size() || carrying_[agent] != 0) {
+    return false;
+  }
+  carrying_[agent] = 1;
+  all_carrying_ = std::all_of(carrying_.begin(), carrying_.end(), [](auto c) { return c != 0; });
+  if (NeighbourSlot* slot = slotOf(agent)) {
+    links_[static_cast<std::size_t>(slot - neighbours_.data())].lost = false;
   }
   applyAgentLossRule(rule, leader_link_, links_);
   return true;

@@ -24,8 +24,9 @@ nlohmann::json faultsSummary(const RunFaults& faults) {
 }  // namespace
 
 nlohmann::json runScenario(const Scenario& scenario, const std::string& folder,
-                           const std::function<void(double)>& progress, const RunFaults& faults) {
-  ClosedLoop loop(scenario, faults);
+                           const std::function<void(double)>& progress) {
+  const RunFaults& faults = scenario.faults;
+  ClosedLoop loop(scenario);
   RunRecorder recorder(scenario, folder);
   const auto start = std::chrono::steady_clock::now();
   while (!loop.done()) {

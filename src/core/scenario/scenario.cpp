@@ -175,6 +175,9 @@ const Field<RealTime> kRealTime[] = {
      AT(answer_window)},
     {"stale_periods", "", closed(1, 1000, "an input a second old at 1 kHz is stale"),
      AT(stale_periods)},
+    {"agent_lost_after_s", "s",
+     positiveUpTo(60.0, "a minute of silence is a lost agent at any rate"), AT(agent_lost_after_s),
+     nullptr, true},
     {"sensor_rate_hz", "Hz", closed(1.0, 1e5, "at most the control rate (checked after)"),
      AT(sensor_rate_hz)},
     {"simulator_priority", "", closed(1, 99, kPriority), AT(simulator_priority)},
@@ -187,6 +190,37 @@ const Field<RealTime> kRealTime[] = {
 };
 
 #undef AT
+
+// One entry of faults.lost_agents, as the file has it (the agent numbered from 1).
+struct LostAgentRow {
+  int agent = 0;
+  double time_s = 0.0;
+  AgentFault::Variant variant = AgentFault::Variant::kHold;
+  double detection_delay_s = 0.0;
+};
+
+#define AT(member) COOP_SCHEMA_AT(LostAgentRow, member)
+
+constexpr const char* kVariants[] = {"hold", "release", nullptr};
+const Field<LostAgentRow> kLostAgent[] = {
+    {"agent", "", closed(1, 8, "an agent of the scenario, numbered from 1 (checked after)"),
+     AT(agent)},
+    {"time_s", "s", closed(0.0, 3600.0, "within the run (checked after)"), AT(time_s)},
+    {"variant", "", {}, COOP_SCHEMA_ENUM(LostAgentRow, variant), kVariants},
+    {"detection_delay_s", "s", closed(0.0, 60.0, "in process only; over DDS it is measured"),
+     AT(detection_delay_s), nullptr, true},
+};
+
+#undef AT
+
+const Field<RunFaults> kFaults[] = {
+    {"orphan_hears_leader",
+     "",
+     {},
+     COOP_SCHEMA_AT(RunFaults, rule.orphan_hears_leader),
+     nullptr,
+     true},
+};
 
 Quat fromXyzAngles(const Vec3& angles_rad) {
   return quaternionFromZyx(angles_rad.z(), angles_rad.y(), angles_rad.x());
@@ -368,6 +402,23 @@ void loadRealTime(const YamlNode& root, Scenario& s) {
   }
 }
 
+// The optional `faults:` section: its rows, then validateFaults across them and the run.
+void loadFaults(const YamlNode& root, Scenario& s) {
+  if (!root.has("faults")) {
+    return;
+  }
+  const YamlNode f = root.child("faults");
+  schema::readSection(f, kFaults, s.faults, {"lost_agents"});
+  const YamlNode list = f.child("lost_agents");
+  for (std::size_t k = 0; k < list.sequenceSize(); ++k) {
+    LostAgentRow row;
+    schema::readSection(list.element(k), kLostAgent, row);
+    s.faults.lost_agents.push_back(
+        {static_cast<std::size_t>(row.agent - 1), row.time_s, row.variant, row.detection_delay_s});
+  }
+  validateFaults(s.faults, s);
+}
+
 // The arm: `arm_file` (relative to the scenario file) or an inline `arm:`; the `arm.`
 // overrides of an arm file edit its tree.
 void loadArm(const YamlNode& root, Scenario& s, const std::vector<std::string>& arm_overrides) {
@@ -412,12 +463,60 @@ std::vector<std::string> applyOverrides(YamlNode& root, const std::vector<std::s
   return arm;
 }
 
+// `base` with `top` laid over it: a mapping into a mapping, key by key; anything else replaces.
+void layOver(YAML::Node base, const YAML::Node& top, const std::string& file) {
+  for (const auto& entry : top) {
+    if (!entry.first.IsScalar()) {
+      throw ConfigError(file + ": a key must be a plain word, found a complex key");
+    }
+    const std::string key = entry.first.as<std::string>();
+    YAML::Node below = base[key];
+    if (entry.second.IsMap() && below.IsMap()) {
+      layOver(below, entry.second, file);
+    } else {
+      base[key] = YAML::Clone(entry.second);
+    }
+  }
+}
+
+// The file's tree; with `extends: PATH` (relative to the file) the tree of that scenario with
+// this file's keys laid over it, so a variant names only what it changes. An `arm_file` that
+// comes from the base stays the base's file.
+YamlNode loadScenarioTree(const std::string& path, int depth = 0) {
+  YamlNode top = YamlNode::loadFile(path);
+  if (!top.has("extends")) {
+    return top;
+  }
+  if (depth >= 8) {
+    top.fail("extends", "more than 8 scenarios extend each other (a cycle?)");
+  }
+  const std::filesystem::path dir = std::filesystem::path(path).parent_path();
+  const std::string base_path = (dir / top.text("extends")).lexically_normal().string();
+  YamlNode base = [&] {
+    try {
+      return loadScenarioTree(base_path, depth + 1);
+    } catch (const ConfigError& e) {
+      top.fail("extends", e.what());
+    }
+  }();
+  YAML::Node tree = YAML::Clone(base.raw());
+  if (tree["arm_file"] && !top.has("arm_file") && !top.has("arm")) {
+    const std::filesystem::path arm =
+        std::filesystem::path(base_path).parent_path() / tree["arm_file"].as<std::string>();
+    tree["arm_file"] = arm.lexically_normal().lexically_relative(dir.empty() ? "." : dir).string();
+  }
+  YAML::Node own = YAML::Clone(top.raw());
+  own.remove("extends");
+  layOver(tree, own, path);
+  return YamlNode(tree, path, "");
+}
+
 // Every section through its table, in the file's order; then the values derived from them.
 void readTables(const YamlNode& root, Scenario& s) {
   schema::readSection(
       root, kRoot, s,
       {"arm_file", "arm", "timing", "plant", "object", "agents", "graph", "admittance", "ntsm",
-       "trajectory", "external_force", "communication_delay", "realtime"});
+       "trajectory", "external_force", "communication_delay", "realtime", "faults"});
   schema::readSection(root.child("timing"), kTiming, s);
   schema::readSection(root.child("plant"), kPlant, s);
   schema::readSection(root.child("object"), kObject, s);
@@ -441,7 +540,7 @@ void readTables(const YamlNode& root, Scenario& s) {
 }  // namespace
 
 Scenario loadScenario(const std::string& path, const std::vector<std::string>& overrides) {
-  YamlNode root = YamlNode::loadFile(path);
+  YamlNode root = loadScenarioTree(path);
   const std::vector<std::string> arm_overrides = applyOverrides(root, overrides);
   Scenario s;
   s.path = path;
@@ -452,6 +551,7 @@ Scenario loadScenario(const std::string& path, const std::vector<std::string>& o
   checkGraph(root, s);
   loadRealTime(root, s);
   checkWorkspace(root, s);
+  loadFaults(root, s);
   return s;
 }
 
@@ -512,6 +612,23 @@ void emitLists(YAML::Emitter& out, const Scenario& s) {
   out << YAML::EndSeq << YAML::EndMap;
 }
 
+// Only a scenario with faults has the section: the others' text (and digest) is unchanged.
+void emitFaults(YAML::Emitter& out, const RunFaults& faults) {
+  if (faults.lost_agents.empty()) {
+    return;
+  }
+  out << YAML::Key << "faults" << YAML::Value << YAML::BeginMap;
+  schema::emitFields(out, kFaults, faults);
+  out << YAML::Key << "lost_agents" << YAML::Value << YAML::BeginSeq;
+  for (const AgentFault& f : faults.lost_agents) {
+    const LostAgentRow row{static_cast<int>(f.agent + 1), f.time_s, f.variant, f.detection_delay_s};
+    out << YAML::Flow << YAML::BeginMap;
+    schema::emitFields(out, kLostAgent, row);
+    out << YAML::EndMap;
+  }
+  out << YAML::EndSeq << YAML::EndMap;
+}
+
 constexpr std::uint64_t kFnvOffset = 14695981039346656037ull;
 constexpr std::uint64_t kFnvPrime = 1099511628211ull;
 
@@ -531,7 +648,9 @@ std::string canonicalScenarioYaml(const Scenario& s) {
   out << YAML::Key << "realtime" << YAML::Value << YAML::BeginMap;
   schema::emitFields(out, kRealTime, s.realtime);
   emitDelay(out, "injected_delay", s.realtime.injected_delay);
-  out << YAML::EndMap << YAML::EndMap;
+  out << YAML::EndMap;
+  emitFaults(out, s.faults);
+  out << YAML::EndMap;
   return std::string(out.c_str()) + "\n";
 }
 
@@ -576,7 +695,8 @@ std::vector<schema::RowDescription> scenarioSchema() {
         schema::describe(kPulse, "external_force.pulses[k]."),
         schema::describe(kDelayEnabled, "communication_delay."),
         schema::describe(kDelay, "communication_delay."), schema::describe(kRealTime, "realtime."),
-        schema::describe(kDelay, "realtime.injected_delay.")}) {
+        schema::describe(kDelay, "realtime.injected_delay."), schema::describe(kFaults, "faults."),
+        schema::describe(kLostAgent, "faults.lost_agents[k].")}) {
     rows.insert(rows.end(), part.begin(), part.end());
   }
   return rows;

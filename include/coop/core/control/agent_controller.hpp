@@ -77,6 +77,10 @@ class AgentController {
   /// its samples are ignored from now on. Returns false, and changes nothing, for an unknown
   /// agent or this agent itself. Allocates nothing.
   bool markAgentLost(std::size_t agent, const AgentLossRule& rule) noexcept;
+  /// Agent j, lost, is heard again (it rejoined, or its silence was a stall): it carries its
+  /// share again and its link is back at its nominal weight. Returns false, and changes
+  /// nothing, for an agent that is not lost. Allocates nothing.
+  bool markAgentBack(std::size_t agent, const AgentLossRule& rule) noexcept;
   /// True when the agent uses the leader's desired object: b_i > 0, or an orphan's fallback.
   bool listensToLeader() const noexcept { return leader_link_.weight > 0.0; }
   /// Which agents carry the object, as this agent knows it.

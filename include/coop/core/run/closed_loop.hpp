@@ -15,8 +15,10 @@ namespace coop {
 class ClosedLoop {
  public:
   /// Throws ConfigError when the initial object pose cannot be grasped by some agent, or a
-  /// fault does not fit the scenario. Without faults every agent runs to the end.
-  explicit ClosedLoop(const Scenario& scenario, RunFaults faults = {});
+  /// fault does not fit the scenario. Without faults every agent runs to the end. The first
+  /// injects the scenario's own faults; the second these instead (the fault studies).
+  explicit ClosedLoop(const Scenario& scenario) : ClosedLoop(scenario, scenario.faults) {}
+  ClosedLoop(const Scenario& scenario, RunFaults faults);
 
   /// One control period: sense, control, communicate, integrate. The record describes time t,
   /// the state before the integration.

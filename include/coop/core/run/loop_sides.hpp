@@ -162,6 +162,10 @@ class AgentSide {
   void agentLost(std::size_t j, const AgentLossRule& rule) noexcept {
     controller_.markAgentLost(j, rule);
   }
+  /// Agent j, lost, is heard again: it carries its share again.
+  void agentBack(std::size_t j, const AgentLossRule& rule) noexcept {
+    controller_.markAgentBack(j, rule);
+  }
   const AgentController<3>& controller() const noexcept { return controller_; }
   /// b_i > 0 in the graph: the agent subscribes to the leader's desired object.
   bool hearsLeader() const noexcept { return hears_leader_; }

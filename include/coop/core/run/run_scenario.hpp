@@ -13,10 +13,9 @@ namespace coop {
 
 /// Runs the scenario to its end, writing timeseries.csv, scenario.yaml and summary.json into
 /// `folder`; returns the summary. `progress`, if set, is called after every step with the
-/// simulation time [s]. `faults`, if any, are injected as the run goes (agent_fault.hpp) and
-/// listed in the summary.
+/// simulation time [s]. The scenario's faults, if any, are injected as the run goes
+/// (agent_fault.hpp) and listed in the summary.
 nlohmann::json runScenario(const Scenario& scenario, const std::string& folder,
-                           const std::function<void(double)>& progress = {},
-                           const RunFaults& faults = {});
+                           const std::function<void(double)>& progress = {});
 
 }  // namespace coop

@@ -14,6 +14,7 @@
 #include "coop/core/model/grasp.hpp"
 #include "coop/core/model/object.hpp"
 #include "coop/core/scenario/arm_file.hpp"
+#include "coop/core/scenario/faults.hpp"
 #include "coop/core/sim/delay_line.hpp"
 #include "coop/core/sim/force_profile.hpp"
 #include "coop/core/sim/trajectory.hpp"
@@ -75,9 +76,12 @@ struct Scenario {
     /// How a node's Fast DDS threads get its priority: created from the node's real-time
     /// thread (they inherit it), or each set after the participant exists.
     enum class ThreadPriority { kInherit, kSetAfter };
-    double agent_phase = 0.0;     // agents wake this long after the simulator's period starts
-    double answer_window = 0.0;   // the simulator takes commands this long after publishing
-    int stale_periods = 0;        // inputs older than this trigger the safe action
+    double agent_phase = 0.0;    // agents wake this long after the simulator's period starts
+    double answer_window = 0.0;  // the simulator takes commands this long after publishing
+    int stale_periods = 0;       // inputs older than this trigger the safe action
+    /// An agent silent this long is lost to the simulator and to the other agents, who then
+    /// share its load (docs/faults_model.md); a sample from it later brings it back.
+    double agent_lost_after_s = 0.05;
     double sensor_rate_hz = 0.0;  // the sensor topics' rate: the control rate / a whole number
     /// The simulator publishes the sensor topics (state, external wrench) every this many
     /// control steps (from sensor_rate_hz); the agents still run every step on the newest.
@@ -93,6 +97,9 @@ struct Scenario {
     std::vector<int> agent_cpus;
     std::vector<int> recorder_cpus;
   } realtime;
+
+  /// Agents lost mid-carry (the optional `faults:` section); none by default.
+  RunFaults faults;
 
   double controlPeriod() const noexcept { return 1.0 / control_rate_hz; }
   std::size_t agentCount() const noexcept { return agents.size(); }

@@ -1,8 +1,9 @@
-#include "coop/core/run/agent_fault.hpp"
+#include "coop/core/scenario/faults.hpp"
 
 #include <cmath>
 #include <sstream>
 
+#include "coop/core/scenario/scenario.hpp"
 #include "coop/core/scenario/yaml_reader.hpp"
 
 namespace coop {
@@ -50,11 +51,6 @@ void validateFaults(const RunFaults& faults, const Scenario& scenario) {
     fail(scenario, faults.lost_agents.size() - 1, "agent",
          "every agent would be lost; at least one must carry the object");
   }
-}
-
-std::size_t firstStepAtOrAfter(const Scenario& scenario, double time_s) noexcept {
-  // The tolerance keeps a time that is a whole number of periods on its own step.
-  return static_cast<std::size_t>(std::ceil(time_s * scenario.control_rate_hz - 1e-9));
 }
 
 }  // namespace coop
