@@ -106,6 +106,8 @@ realtime:                       # `coop launch --mode realtime` only (docs/bench
                                 # 0.9 periods of its publication, older ones held (0.8 left
                                 # 0.6-1.5 % of them out; docs/benchmarks.md, Real time under load)
   stale_periods: 3              # an input older than 3 periods triggers the safe action
+  agent_lost_after_s: 0.05      # an agent silent for 50 periods is lost to the others, who
+                                # share its load (docs/faults_model.md); heard again, it is back
   sensor_rate_hz: 1000          # the simulator's state and external wrench publications; a whole
                                 # fraction of the control rate (experiments go down to 100); the
                                 # agents still run at the control rate on the newest sample

@@ -1,7 +1,7 @@
-# Agent 2 lost mid-carry (hold variant) in ../centralized.yaml: at t = 5 s, while the object rests at
-# the second waypoint (4.33 to 6.33 s), agent 2's controller stops. Over DDS (`coop launch
-# --mode realtime`) its process is killed (SIGKILL) and the others find the loss by its
-# silence; in process (`coop run`) the survivors apply the rule detection_delay_s later.
+# Agent 2 lost mid-carry (hold variant) in ../centralized.yaml: at t = 5 s, while the object
+# rests at the second waypoint (4.33 to 6.33 s), agent 2's controller stops. Over DDS
+# (`coop launch --mode realtime`) its process is killed (SIGKILL) and the others find the loss
+# by its silence; in process (`coop run`) the survivors apply the rule detection_delay_s later.
 # The lost arm keeps its grasp, on the drive's safe torque (gravity compensation).
 # The rule, the equations and the measured outcome: docs/faults_model.md.
 

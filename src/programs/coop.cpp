@@ -128,6 +128,7 @@ int launch(const coop::runtime::NodeCli& cli, std::string out, bool in_process,
   coop::runtime::Options options = cli.options(coop::runtime::defaultProfilesFile(), in_process);
   options.out_dir = out;
   options.stop = &coop::runtime::stopFlag();
+  coop::runtime::checkFaultsRunnable(scenario, options);
   const std::set<std::string> segments_before = coop::dds::sharedMemorySegments();
   int rc = 0;
   if (in_process) {

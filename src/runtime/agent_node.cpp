@@ -1,11 +1,14 @@
 #include "coop/runtime/agent_node.hpp"
 
+#include <signal.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <thread>
 
+#include "coop/core/run/agent_fault.hpp"
 #include "coop/core/run/finite_check.hpp"
 #include "coop/runtime/handshake.hpp"
 #include "coop/runtime/middleware_report.hpp"
@@ -83,11 +86,48 @@ AgentNode::AgentNode(const Scenario& s, const Options& o, std::size_t agent)
   stale_s_ = static_cast<double>(s.realtime.stale_periods * s.realtime.sensor_period_steps) *
              s.controlPeriod();
   simulator_ = PeerWatch({o.step_timeout_s, stale_s_});
+  if (o.mode == Mode::kRealTime) {
+    prepareAgentWatch();
+  }
   origin_s_ = dds::monotonicSeconds();
   scheduling_.participantReady();
 }
 
+// Real time: a reader for every other agent's references that is not a neighbour's (those
+// are read anyway), and the desired object for an agent that could become an orphan hearing
+// the leader: both exist before any fault.
+void AgentNode::prepareAgentWatch() {
+  const double lost_after = s_.realtime.agent_lost_after_s;
+  agents_watched_.assign(n_, WatchedAgent{PeerWatch({lost_after, lost_after})});
+  reader_of_agent_.assign(n_, nullptr);
+  const std::vector<std::size_t>& near = side_.neighbours();
+  for (std::size_t j = 0; j < n_; ++j) {
+    if (j != i_ && std::find(near.begin(), near.end(), j) == near.end()) {
+      watch_readers_.push_back(
+          participant_.reader<msg::ReferenceStateMsgPubSubType>(topics_.reference(j)));
+      watch_reader_agent_.push_back(j);
+    }
+  }
+  for (std::size_t c = 0; c < near.size(); ++c) {
+    reader_of_agent_[near[c]] = &neighbours_[c];
+  }
+  for (std::size_t c = 0; c < watch_readers_.size(); ++c) {
+    reader_of_agent_[watch_reader_agent_[c]] = &watch_readers_[c];
+  }
+  if (!side_.hearsLeader() && !near.empty() && s_.faults.rule.orphan_hears_leader) {
+    desired_.push_back(participant_.reader<msg::ObjectStateMsgPubSubType>(topics_.objectDesired()));
+  }
+  if (const AgentFault* f = faultOf(s_.faults, i_)) {
+    own_fault_step_ = static_cast<std::int64_t>(firstStepAtOrAfter(s_, f->time_s));
+  }
+}
+
 bool AgentNode::matchedEverything() const {
+  for (const auto& r : watch_readers_) {
+    if (r.matched() < 1) {
+      return false;
+    }
+  }
   for (const auto& r : neighbours_) {
     if (r.matched() < 1) {
       return false;
@@ -272,13 +312,15 @@ void AgentNode::drainSideInputs() noexcept {
     }
   }
   NeighbourSample sample;
-  const double now_s = dds::monotonicSeconds() - origin_s_;
+  const double mono_s = dds::monotonicSeconds();
+  const double now_s = mono_s - origin_s_;
   for (std::size_t c = 0; c < neighbours_.size(); ++c) {
     while (neighbours_[c].take(neighbour_msg_) == dds::TakeStatus::kTaken) {
       if (!accepted(neighbours_[c], codec::decodeReference(neighbour_msg_, sample),
                     neighbour_msg_.header(), side_.neighbours()[c])) {
         continue;
       }
+      heardAgent(side_.neighbours()[c], mono_s);
       const auto step = static_cast<std::int64_t>(neighbour_msg_.header().sequence());
       if (injected_.empty()) {
         side_.receive(side_.neighbours()[c], stepTime(s_, static_cast<std::size_t>(step)), sample);
@@ -288,6 +330,76 @@ void AgentNode::drainSideInputs() noexcept {
     }
     releaseInjected(c, now_s);
   }
+  drainWatchedAgents(mono_s);
+}
+
+void AgentNode::heardAgent(std::size_t j, double now_s) noexcept {
+  if (!agents_watched_.empty()) {
+    agents_watched_[j].watch.heard(now_s);
+  }
+}
+
+// The references of the agents that are not neighbours: only that they came, and were valid.
+void AgentNode::drainWatchedAgents(double now_s) noexcept {
+  NeighbourSample sample;
+  for (std::size_t c = 0; c < watch_readers_.size(); ++c) {
+    const std::size_t j = watch_reader_agent_[c];
+    while (watch_readers_[c].take(neighbour_msg_) == dds::TakeStatus::kTaken) {
+      if (accepted(watch_readers_[c], codec::decodeReference(neighbour_msg_, sample),
+                   neighbour_msg_.header(), j)) {
+        heardAgent(j, now_s);
+      }
+    }
+  }
+}
+
+// Every other agent judged once a period (peer_watch.hpp): one found lost no longer carries in
+// this agent's load share and its link follows the agent-loss rule; heard again, it is back.
+void AgentNode::watchAgents(std::uint64_t k) noexcept {
+  const double now = dds::monotonicSeconds();
+  for (std::size_t j = 0; j < agents_watched_.size(); ++j) {
+    if (j == i_) {
+      continue;
+    }
+    WatchedAgent& w = agents_watched_[j];
+    const PeerChange change = w.watch.update(now, reader_of_agent_[j]->liveness());
+    if (change == PeerChange::kLost) {
+      side_.agentLost(j, s_.faults.rule);
+      w.lost_step = w.lost_step < 0 ? static_cast<std::int64_t>(k) : w.lost_step;
+    } else if (change == PeerChange::kBack) {
+      side_.agentBack(j, s_.faults.rule);
+      w.back_step = w.back_step < 0 ? static_cast<std::int64_t>(k) : w.back_step;
+    }
+  }
+}
+
+// The scenario's fault for this agent: the process dies as `kill -9` would end it, with no
+// goodbye on the wire, so the others find the loss as they would a real one.
+void AgentNode::dieOnItsFault(std::uint64_t k) noexcept {
+  if (own_fault_step_ < 0 || static_cast<std::int64_t>(k) < own_fault_step_) {
+    return;
+  }
+  std::fprintf(stderr, "%s: killed at step %llu (t=%.3f s), as the scenario's faults declare\n",
+               me_.c_str(), static_cast<unsigned long long>(k), stepTime(s_, k));
+  std::fflush(stderr);
+  raise(SIGKILL);
+}
+
+nlohmann::json AgentNode::agentLossReport() const {
+  nlohmann::json lost = nlohmann::json::array();
+  for (std::size_t j = 0; j < agents_watched_.size(); ++j) {
+    const WatchedAgent& w = agents_watched_[j];
+    if (w.lost_step >= 0) {
+      lost.push_back({{"agent", j + 1},
+                      {"lost_at_step", w.lost_step},
+                      {"lost_at_t_s", stepTime(s_, static_cast<std::size_t>(w.lost_step))},
+                      {"back_at_step", w.back_step},
+                      {"losses", w.watch.losses()},
+                      {"lost_at_end", w.watch.lost()},
+                      {"sign", describe(w.watch.sign())}});
+    }
+  }
+  return lost;
 }
 
 // The newest neighbour sample whose injected delay has passed, once (the controller uses the
@@ -455,6 +567,7 @@ nlohmann::json AgentNode::runRealTime() {
     if (o_.stopRequested()) {
       throw RuntimeError(me_ + ": stopped");
     }
+    dieOnItsFault(k);
     if (simulatorLost(k)) {
       throw RuntimeError(describeSimulatorLoss());
     }
@@ -464,6 +577,7 @@ nlohmann::json AgentNode::runRealTime() {
     }
     jitter_.add(1e6 * timer.waitNext());
     realTimePeriod(k, timer.currentDeadline() + window);
+    watchAgents(k);
     if (!fault_.empty()) {  // a torque that is not finite: stopped, not sent
       throw RuntimeError(fault_);
     }
@@ -476,6 +590,7 @@ nlohmann::json AgentNode::runRealTime() {
                        {"late_states", late_states_},
                        {"samples_rejected", rejected_},
                        {"states_ahead", states_ahead_},
+                       {"agents_lost", agentLossReport()},
                        {"injected_delay_overflow", injected_overflow_},
                        {"injected_delay_held_ms", injected_hold_ms_.summary()},
                        {"state_deadline_missed", state_.deadlineMissed()}};

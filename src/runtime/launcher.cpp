@@ -5,6 +5,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstring>
@@ -66,12 +67,18 @@ bool failed(int status) {
   return !(WIFEXITED(status) && WEXITSTATUS(status) == 0);
 }
 
+// What the launcher tolerates in real time, where the carry matters more than its record: the
+// recorder's failure (reported, counted as a failure, stops nobody) and the SIGKILL of an agent
+// the scenario's faults kill (reported, not a failure).
+struct Tolerated {
+  std::string spare;                      // the recorder in real time; empty: none
+  std::vector<std::string> killed_agents;  // "agent 2", ...
+  bool spared = false;                     // the spare failed
+};
+
 // Watches the children until all have ended: the first failure, or a stop request, sends
-// every other one SIGTERM, and SIGKILL 5 s later. Returns the number of failures. `spare`
-// names a child whose failure is reported but stops nobody (the recorder in real time, where
-// the carry matters more than its record); it is counted in `spared`.
-int supervise(std::vector<Child>& children, const std::atomic<bool>* stop, const std::string& spare,
-              bool& spared) {
+// every other one SIGTERM, and SIGKILL 5 s later. Returns the number of failures.
+int supervise(std::vector<Child>& children, const std::atomic<bool>* stop, Tolerated& tolerated) {
   int failures = 0;
   bool stopping = false;
   auto deadline = Clock::time_point::max();
@@ -102,9 +109,18 @@ int supervise(std::vector<Child>& children, const std::atomic<bool>* stop, const
       if (!failed(status)) {
         continue;
       }
+      const auto& killed = tolerated.killed_agents;
+      if (!stopping && WIFSIGNALED(status) && WTERMSIG(status) == SIGKILL &&
+          std::find(killed.begin(), killed.end(), c.name) != killed.end()) {
+        std::fprintf(stderr,
+                     "coop launch: %s (pid %d) %s, as the scenario's faults declare; real time: "
+                     "the others carry on without it\n",
+                     c.name.c_str(), c.pid, describeExit(status).c_str());
+        continue;
+      }
       ++failures;
-      if (!stopping && c.name == spare) {
-        spared = true;
+      if (!stopping && c.name == tolerated.spare) {
+        tolerated.spared = true;
         std::fprintf(stderr,
                      "coop launch: %s (pid %d) %s; real time: the run goes on without it (no "
                      "summary.json; timeseries.csv ends where it stopped)\n",
@@ -160,10 +176,15 @@ int launchProcesses(const Scenario& scenario, const LaunchPlan& plan) {
   std::fprintf(stderr, "coop launch: started %zu processes (%s, profile %s, domain %d)\n",
                children.size(), plan.mode.c_str(),
                plan.profile.empty() ? "default" : plan.profile.c_str(), plan.domain);
-  bool recorder_lost = false;
-  const int failures =
-      supervise(children, plan.stop, plan.mode == "realtime" ? "recorder" : "", recorder_lost);
-  if (recorder_lost && failures == 1) {
+  Tolerated tolerated;
+  if (plan.mode == "realtime") {
+    tolerated.spare = "recorder";
+    for (const AgentFault& f : scenario.faults.lost_agents) {
+      tolerated.killed_agents.push_back("agent " + std::to_string(f.agent + 1));
+    }
+  }
+  const int failures = supervise(children, plan.stop, tolerated);
+  if (tolerated.spared && failures == 1) {
     std::fprintf(stderr,
                  "coop launch: the simulator and every agent finished; the run has no record "
                  "(the recorder was lost): their statistics are in %s\n",
@@ -174,7 +195,10 @@ int launchProcesses(const Scenario& scenario, const LaunchPlan& plan) {
   }
   nlohmann::json agents = nlohmann::json::array();
   for (std::size_t i = 0; i < scenario.agentCount(); ++i) {
-    agents.push_back(readJson(agentStats(i)));
+    const nlohmann::json stats = readJson(agentStats(i));
+    agents.push_back(stats.is_null() && faultOf(scenario.faults, i) != nullptr
+                         ? nlohmann::json{{"killed_by_the_scenario", i + 1}}
+                         : stats);
   }
   mergeRuntimeStats(plan.out_dir, {{"processes", "one per participant"},
                                    {"simulator", readJson(stats_dir + "/simulator.json")},

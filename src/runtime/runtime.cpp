@@ -19,7 +19,24 @@ nlohmann::json runSimulator(const Scenario& s, const Options& o) {
   return node.run();
 }
 
+void checkFaultsRunnable(const Scenario& s, const Options& o) {
+  if (s.faults.lost_agents.empty()) {
+    return;
+  }
+  const std::string what = s.path + ": faults.lost_agents kills agent " +
+                           std::to_string(s.faults.lost_agents[0].agent + 1) + " mid-run; ";
+  if (o.mode != Mode::kRealTime) {
+    throw RuntimeError(what +
+                       "lockstep stops on a lost node: use --mode realtime, or `coop run` for "
+                       "the in-process fault");
+  }
+  if (o.in_one_process) {
+    throw RuntimeError(what + "with --in-process the kill would end every node: drop it");
+  }
+}
+
 nlohmann::json runAgent(const Scenario& s, const Options& o, std::size_t agent) {
+  checkFaultsRunnable(s, o);
   AgentNode node(s, o, agent);
   node.connect();
   return node.run();

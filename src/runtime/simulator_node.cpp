@@ -63,9 +63,13 @@ SimulatorNode::SimulatorNode(const Scenario& s, const Options& o)
                         "simulator: command of agent " + std::to_string(i + 1));
   }
   const double stale_s = s.realtime.stale_periods * s.controlPeriod();
+  // Real time: an agent silent for agent_lost_after_s is lost (its arm is on the safe torque
+  // from the stale limit on, whatever this says); lockstep waits for it up to the step timeout.
+  const double agent_silence_s =
+      o.mode == Mode::kRealTime ? s.realtime.agent_lost_after_s : o.step_timeout_s;
   for (std::size_t i = 0; i < n_; ++i) {
     agents_watched_.push_back(
-        {"agent " + std::to_string(i + 1), PeerWatch({o.step_timeout_s, stale_s}), -1, -1});
+        {"agent " + std::to_string(i + 1), PeerWatch({agent_silence_s, stale_s}), -1, -1});
   }
   recorder_watched_ = {"recorder", PeerWatch({std::numeric_limits<double>::infinity(), stale_s}),
                        -1, -1};
@@ -352,9 +356,17 @@ void SimulatorNode::watchPeers(std::uint64_t k) noexcept {
     } else if (change == PeerChange::kBack && w.back_step < 0) {
       w.back_step = static_cast<std::int64_t>(k);
     }
+    return change;
   };
   for (std::size_t i = 0; i < n_; ++i) {
-    judge(agents_watched_[i], command_[i].liveness());
+    const AgentFault* fault = faultOf(s_.faults, i);
+    if (judge(agents_watched_[i], command_[i].liveness()) == PeerChange::kLost &&
+        fault != nullptr && fault->variant == AgentFault::Variant::kRelease &&
+        agents_watched_[i].released_step < 0) {
+      // The release variant: the arm's gripper lets go once its controller is found lost.
+      plant_.releaseGrasp(i);
+      agents_watched_[i].released_step = static_cast<std::int64_t>(k);
+    }
   }
   judge(recorder_watched_, progress_.liveness());
 }
@@ -367,6 +379,7 @@ nlohmann::json SimulatorNode::peerReport() const {
                       {"lost_at_step", w.lost_step},
                       {"lost_at_t_s", stepTime(s_, static_cast<std::size_t>(w.lost_step))},
                       {"back_at_step", w.back_step},
+                      {"released_at_step", w.released_step},
                       {"losses", w.watch.losses()},
                       {"lost_at_end", w.watch.lost()},
                       {"sign", describe(w.watch.sign())}});
@@ -396,11 +409,11 @@ nlohmann::json SimulatorNode::runRealTime() {
   }
   for (const Watched& w : agents_watched_) {
     if (w.lost_step >= 0) {
-      std::fprintf(stderr,
-                   "simulator: %s lost at step %lld (t=%.3f s, %s); its arm was held on "
-                   "the safe torque\n",
+      std::fprintf(stderr, "simulator: %s lost at step %lld (t=%.3f s, %s); its arm %s\n",
                    w.node.c_str(), static_cast<long long>(w.lost_step),
-                   stepTime(s_, static_cast<std::size_t>(w.lost_step)), describe(w.watch.sign()));
+                   stepTime(s_, static_cast<std::size_t>(w.lost_step)), describe(w.watch.sign()),
+                   w.released_step >= 0 ? "let go of the object (the release variant)"
+                                        : "was held on the safe torque");
     }
   }
   if (recorder_watched_.lost_step >= 0) {

@@ -61,6 +61,12 @@ class AgentNode {
   bool accepted(Reader& reader, codec::Decoded decoded, const msg::Header& h,
                 std::size_t sender) noexcept;
   bool simulatorLost(std::uint64_t k) noexcept;
+  void prepareAgentWatch();
+  void heardAgent(std::size_t j, double now_s) noexcept;
+  void drainWatchedAgents(double now_s) noexcept;
+  void watchAgents(std::uint64_t k) noexcept;
+  void dieOnItsFault(std::uint64_t k) noexcept;
+  nlohmann::json agentLossReport() const;
   std::string describeSimulatorLoss() const;
   void realTimePeriod(std::uint64_t k, double wait_until_s) noexcept;
   void heldSamplePeriod(std::uint64_t k, double wait_until_s) noexcept;
@@ -127,6 +133,18 @@ class AgentNode {
   std::uint64_t states_ahead_ = 0;        // states too far ahead of it, set aside
   double stale_s_ = 0.0;                  // the stale limit: the safe action from this age on
   PeerWatch simulator_;                   // its states: the simulator lost (docs/faults.md)
+  // Real time: every other agent, by its references (docs/faults_model.md). An agent lost
+  // stops carrying in this agent's load share; heard again, it is back.
+  struct WatchedAgent {
+    PeerWatch watch;
+    std::int64_t lost_step = -1;  // the first loss found
+    std::int64_t back_step = -1;  // the first return after it
+  };
+  std::vector<WatchedAgent> agents_watched_;        // per agent index; this one's unused
+  std::vector<NeighbourReader> watch_readers_;      // the agents that are not neighbours
+  std::vector<std::size_t> watch_reader_agent_;     // the agent of each
+  std::vector<NeighbourReader*> reader_of_agent_;   // per agent index: the reader watching it
+  std::int64_t own_fault_step_ = -1;                // the scenario kills this agent here
   // realtime.injected_delay: each neighbour's samples held for their wall-clock delay.
   struct HeldReference {
     NeighbourSample sample;

@@ -23,7 +23,8 @@ struct LaunchPlan {
 /// Returns 0 when every participant finished cleanly, 1 otherwise (each failure named on
 /// stderr). Children get SIGTERM if the launcher dies, so none outlives it. In real time a lost
 /// recorder stops nobody: the others finish the run, and the launcher still returns 1 (the run
-/// folder has no summary). Any other failure stops every participant (docs/faults.md).
+/// folder has no summary); an agent the scenario's faults kill (SIGKILL) is expected and stops
+/// nobody either. Any other failure stops every participant (docs/faults.md).
 int launchProcesses(const Scenario& scenario, const LaunchPlan& plan);
 
 }  // namespace coop::runtime

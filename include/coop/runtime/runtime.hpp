@@ -25,6 +25,11 @@ void writeStats(const Options& options, const nlohmann::json& stats);
 nlohmann::json mergeRuntimeStats(const std::string& out_dir, const nlohmann::json& runtime_stats);
 
 /// All nodes as threads of this process (intraprocess delivery); returns the summary.
+/// Throws RuntimeError, naming the scenario, unless its faults can run with these options: an
+/// agent killed mid-run needs real time (lockstep stops on a lost node) and a process per node
+/// (the kill would end every node of one process).
+void checkFaultsRunnable(const Scenario& scenario, const Options& options);
+
 nlohmann::json runInOneProcess(const Scenario& scenario, const Options& options);
 
 }  // namespace coop::runtime

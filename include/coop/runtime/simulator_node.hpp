@@ -117,6 +117,7 @@ class SimulatorNode {
     PeerWatch watch;
     std::int64_t lost_step = -1;
     std::int64_t back_step = -1;
+    std::int64_t released_step = -1;  // the release variant: when the arm let go
   };
   std::vector<Watched> agents_watched_;
   Watched recorder_watched_;
