@@ -11,6 +11,10 @@ int main(int argc, char** argv) {
   cli.add(app);
   int agent = 0;
   app.add_option("--agent", agent, "Agent number, 1 .. N")->required()->check(CLI::Range(1, 1000));
+  bool rejoin = false;
+  app.add_flag("--rejoin", rejoin,
+               "Join a running real-time run, after this agent was lost: start from the arm's "
+               "present state and take the share back over the fault's rejoin_ramp_s");
   if (const auto rc = coop::programs::parse(app, argc, argv, "coop_agent")) {
     return *rc;
   }
@@ -18,6 +22,7 @@ int main(int argc, char** argv) {
   return reportErrors("coop_agent", [&] {
     Options o = cli.options(defaultProfilesFile());
     o.stop = &stopFlag();
+    o.rejoin = rejoin;
     const coop::Scenario s = coop::loadScenario(o.scenario_path, o.overrides);
     writeStats(o, runAgent(s, o, static_cast<std::size_t>(agent - 1)));
   });

@@ -117,8 +117,11 @@ void AgentNode::prepareAgentWatch() {
   if (!side_.hearsLeader() && !near.empty() && s_.faults.rule.orphan_hears_leader) {
     desired_.push_back(participant_.reader<msg::ObjectStateMsgPubSubType>(topics_.objectDesired()));
   }
+  rejoin_ramp_steps_ = std::llround(AgentFault{}.rejoin_ramp_s * s_.control_rate_hz);
   if (const AgentFault* f = faultOf(s_.faults, i_)) {
-    own_fault_step_ = static_cast<std::int64_t>(firstStepAtOrAfter(s_, f->time_s));
+    // Started again to rejoin, the agent is past its fault.
+    own_fault_step_ = o_.rejoin ? -1 : static_cast<std::int64_t>(firstStepAtOrAfter(s_, f->time_s));
+    rejoin_ramp_steps_ = std::llround(f->rejoin_ramp_s * s_.control_rate_hz);
   }
 }
 
@@ -172,7 +175,19 @@ void AgentNode::stepAndPublish(std::uint64_t k, const AgentMeasurement& m) noexc
     fault_ = me_ + ": the run stopped at " + describeNonFinite(bad, k, t) + ", not sent";
     return;
   }
-  publish(k, m, out.joint_torque, out.status);
+  publish(k, m, rejoinBlend(k, m, out.joint_torque), out.status);
+}
+
+// A rejoined agent takes its share back smoothly: from the safe torque its arm had while it was
+// lost (gravity compensation) to its controller's, linearly over rejoin_ramp_s.
+Vec3 AgentNode::rejoinBlend(std::uint64_t k, const AgentMeasurement& m,
+                            const Vec3& torque) const noexcept {
+  const auto since = static_cast<std::int64_t>(k) - rejoined_at_;
+  if (rejoined_at_ < 0 || since >= rejoin_ramp_steps_) {
+    return torque;
+  }
+  const double r = static_cast<double>(since) / static_cast<double>(rejoin_ramp_steps_);
+  return (1.0 - r) * nominal_.gravity(m.q_rad) + r * torque;
 }
 
 // Leaves last: after the recorder and the simulator, the readers of its command (bounded by
@@ -365,7 +380,10 @@ void AgentNode::watchAgents(std::uint64_t k) noexcept {
     const PeerChange change = w.watch.update(now, reader_of_agent_[j]->liveness());
     if (change == PeerChange::kLost) {
       side_.agentLost(j, s_.faults.rule);
-      w.lost_step = w.lost_step < 0 ? static_cast<std::int64_t>(k) : w.lost_step;
+      if (w.lost_step < 0) {
+        w.lost_step = static_cast<std::int64_t>(k);
+        w.lost_sign = w.watch.sign();
+      }
     } else if (change == PeerChange::kBack) {
       side_.agentBack(j, s_.faults.rule);
       w.back_step = w.back_step < 0 ? static_cast<std::int64_t>(k) : w.back_step;
@@ -396,7 +414,7 @@ nlohmann::json AgentNode::agentLossReport() const {
                       {"back_at_step", w.back_step},
                       {"losses", w.watch.losses()},
                       {"lost_at_end", w.watch.lost()},
-                      {"sign", describe(w.watch.sign())}});
+                      {"sign", describe(w.lost_sign)}});
     }
   }
   return lost;
@@ -559,6 +577,14 @@ nlohmann::json AgentNode::runRealTime() {
   const double dt = s_.controlPeriod();
   const double phase = s_.realtime.agent_phase * dt;
   const auto first = static_cast<std::uint64_t>(newest_state_);
+  if (o_.rejoin) {
+    // Joining a running carry: the reference starts where the arm's grasp point is now, so the
+    // tracking error starts at zero rather than at the run's initial pose.
+    side_.resetReference(measurement_.tip);
+    rejoined_at_ = newest_state_;
+    std::fprintf(stderr, "%s: rejoined the run at step %llu (t=%.3f s)\n", me_.c_str(),
+                 static_cast<unsigned long long>(first), stepTime(s_, first));
+  }
   dds::PeriodicTimer timer(dt, dds::monotonicAt(step0_s_ + phase));
   timer.seek(first);
   const double window = (s_.realtime.answer_window - s_.realtime.agent_phase) * dt;
@@ -591,6 +617,7 @@ nlohmann::json AgentNode::runRealTime() {
                        {"samples_rejected", rejected_},
                        {"states_ahead", states_ahead_},
                        {"agents_lost", agentLossReport()},
+                       {"rejoined_at_step", rejoined_at_},
                        {"injected_delay_overflow", injected_overflow_},
                        {"injected_delay_held_ms", injected_hold_ms_.summary()},
                        {"state_deadline_missed", state_.deadlineMissed()}};

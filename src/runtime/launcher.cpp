@@ -11,9 +11,11 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 #include <thread>
+#include <utility>
 
 #include "coop/runtime/runtime.hpp"
 
@@ -26,6 +28,10 @@ struct Child {
   std::string name;
   pid_t pid = -1;
   bool running = true;
+  /// Started again with `--rejoin` this long after the scenario's kill (0: never).
+  double rejoin_after_s = 0.0;
+  std::function<pid_t()> restart;
+  Clock::time_point restart_at = Clock::time_point::max();
 };
 
 pid_t spawn(const std::string& program, const std::vector<std::string>& args) {
@@ -71,7 +77,7 @@ bool failed(int status) {
 // recorder's failure (reported, counted as a failure, stops nobody) and the SIGKILL of an agent
 // the scenario's faults kill (reported, not a failure).
 struct Tolerated {
-  std::string spare;                      // the recorder in real time; empty: none
+  std::string spare;                       // the recorder in real time; empty: none
   std::vector<std::string> killed_agents;  // "agent 2", ...
   bool spared = false;                     // the spare failed
 };
@@ -98,6 +104,14 @@ int supervise(std::vector<Child>& children, const std::atomic<bool>* stop, Toler
     any_running = false;
     for (Child& c : children) {
       int status = 0;
+      if (!c.running && !stopping && Clock::now() >= c.restart_at) {
+        c.restart_at = Clock::time_point::max();
+        c.pid = c.restart();
+        c.running = true;
+        std::fprintf(stderr, "coop launch: %s started again (pid %d) to rejoin the run\n",
+                     c.name.c_str(), c.pid);
+      }
+      any_running = any_running || c.restart_at != Clock::time_point::max();
       if (!c.running) {
         continue;
       }
@@ -116,6 +130,11 @@ int supervise(std::vector<Child>& children, const std::atomic<bool>* stop, Toler
                      "coop launch: %s (pid %d) %s, as the scenario's faults declare; real time: "
                      "the others carry on without it\n",
                      c.name.c_str(), c.pid, describeExit(status).c_str());
+        if (c.rejoin_after_s > 0.0) {
+          c.restart_at = Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                                            std::chrono::duration<double>(c.rejoin_after_s));
+          c.rejoin_after_s = 0.0;  // once
+        }
         continue;
       }
       ++failures;
@@ -160,7 +179,10 @@ int launchProcesses(const Scenario& scenario, const LaunchPlan& plan) {
                    const std::vector<std::string>& extra) {
     std::vector<std::string> args = plan.arguments;
     args.insert(args.end(), extra.begin(), extra.end());
-    children.push_back({name, spawn((here / program).string(), args), true});
+    Child child;
+    child.name = name;
+    child.pid = spawn((here / program).string(), args);
+    children.push_back(std::move(child));
   };
   const std::string stats_dir = plan.out_dir + "/runtime";
   std::filesystem::create_directories(stats_dir);
@@ -169,8 +191,18 @@ int launchProcesses(const Scenario& scenario, const LaunchPlan& plan) {
   };
   start("recorder", "coop_recorder", {"--out", plan.out_dir});
   for (std::size_t i = 0; i < scenario.agentCount(); ++i) {
-    start("agent " + std::to_string(i + 1), "coop_agent",
-          {"--agent", std::to_string(i + 1), "--stats-out", agentStats(i)});
+    const std::vector<std::string> extra{"--agent", std::to_string(i + 1), "--stats-out",
+                                         agentStats(i)};
+    start("agent " + std::to_string(i + 1), "coop_agent", extra);
+    const AgentFault* fault = faultOf(scenario.faults, i);
+    if (plan.mode == "realtime" && fault != nullptr && fault->rejoin_after_s > 0.0) {
+      std::vector<std::string> args = plan.arguments;
+      args.insert(args.end(), extra.begin(), extra.end());
+      args.push_back("--rejoin");
+      const std::string program = (here / "coop_agent").string();
+      children.back().rejoin_after_s = fault->rejoin_after_s;
+      children.back().restart = [program, args] { return spawn(program, args); };
+    }
   }
   start("simulator", "coop_simulator", {"--stats-out", stats_dir + "/simulator.json"});
   std::fprintf(stderr, "coop launch: started %zu processes (%s, profile %s, domain %d)\n",

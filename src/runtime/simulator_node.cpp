@@ -353,6 +353,7 @@ void SimulatorNode::watchPeers(std::uint64_t k) noexcept {
     const PeerChange change = w.watch.update(now, writer);
     if (change == PeerChange::kLost && w.lost_step < 0) {
       w.lost_step = static_cast<std::int64_t>(k);
+      w.lost_sign = w.watch.sign();
     } else if (change == PeerChange::kBack && w.back_step < 0) {
       w.back_step = static_cast<std::int64_t>(k);
     }
@@ -382,7 +383,7 @@ nlohmann::json SimulatorNode::peerReport() const {
                       {"released_at_step", w.released_step},
                       {"losses", w.watch.losses()},
                       {"lost_at_end", w.watch.lost()},
-                      {"sign", describe(w.watch.sign())}});
+                      {"sign", describe(w.lost_sign)}});
     }
   };
   for (const Watched& w : agents_watched_) {
@@ -409,11 +410,13 @@ nlohmann::json SimulatorNode::runRealTime() {
   }
   for (const Watched& w : agents_watched_) {
     if (w.lost_step >= 0) {
-      std::fprintf(stderr, "simulator: %s lost at step %lld (t=%.3f s, %s); its arm %s\n",
-                   w.node.c_str(), static_cast<long long>(w.lost_step),
-                   stepTime(s_, static_cast<std::size_t>(w.lost_step)), describe(w.watch.sign()),
-                   w.released_step >= 0 ? "let go of the object (the release variant)"
-                                        : "was held on the safe torque");
+      std::fprintf(
+          stderr, "simulator: %s lost at step %lld (t=%.3f s, %s); its arm %s%s\n", w.node.c_str(),
+          static_cast<long long>(w.lost_step), stepTime(s_, static_cast<std::size_t>(w.lost_step)),
+          describe(w.lost_sign),
+          w.released_step >= 0 ? "let go of the object (the release variant)"
+                               : "was held on the safe torque",
+          w.back_step >= 0 ? ("; back at step " + std::to_string(w.back_step)).c_str() : "");
     }
   }
   if (recorder_watched_.lost_step >= 0) {

@@ -44,6 +44,9 @@ TEST(Replay, ARunFolderReplaysByteForByteFromWhereverItIsMoved) {
     std::vector<std::string> edits = overrides;
     if (path.find("/faults/") != std::string::npos) {
       edits.push_back("faults.lost_agents.0.time_s=0.3");  // within the shortened run
+      if (name.find("rejoin") != std::string::npos) {
+        edits.push_back("faults.lost_agents.0.rejoin_after_s=0");  // in process: no restart
+      }
     }
     const Scenario original = loadScenario(path, edits);
     const std::string first = tmp("replay/" + name + "/first");

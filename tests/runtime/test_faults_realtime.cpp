@@ -22,6 +22,7 @@
 #include <map>
 #include <memory>
 #include <regex>
+#include <sstream>
 #include <string>
 #include <thread>
 
@@ -58,15 +59,24 @@ nlohmann::json readJson(const std::string& path) {
 
 // One run's names: domain, topic prefix, run folder, and the arguments every node is given.
 struct NodeRun {
-  explicit NodeRun(const char* mode, const char* profile_set, std::vector<std::string> overrides)
+  explicit NodeRun(const char* mode, const char* profile_set, std::vector<std::string> overrides,
+                   const std::string& scenario = kDecentralized)
       : domain(dds::test::testDomain()), prefix(dds::test::testTopic()), profile(profile_set) {
     std::string name = prefix;
     std::replace(name.begin(), name.end(), '/', '_');
     out = std::string(COOP_TEST_TMP_DIR) + "/" + name;
     std::filesystem::remove_all(out);
-    args = {
-        kDecentralized,         "--mode",         mode,   "--profile",      profile_set, "--domain",
-        std::to_string(domain), "--topic-prefix", prefix, "--step-timeout", "2"};
+    args = {scenario,
+            "--mode",
+            mode,
+            "--profile",
+            profile_set,
+            "--domain",
+            std::to_string(domain),
+            "--topic-prefix",
+            prefix,
+            "--step-timeout",
+            "2"};
     for (const std::string& o : overrides) {
       args.insert(args.end(), {"--set", o});
     }
@@ -504,6 +514,148 @@ TEST(NodesLost, LockstepStopsWhenTheRecorderIsLost) {
   EXPECT_NE(o.exit_code, 0);
   EXPECT_NE(o.output.find("recorder (pid"), std::string::npos) << o.output;
   EXPECT_NE(o.output.find("stopping the others"), std::string::npos) << o.output;
+}
+
+// ---- an agent lost mid-carry (docs/faults_model.md) ----------------------------------------
+
+// The largest fall of the object below where it should be [m] at or after t_s, from the run's
+// time series (object_desired_z_m - object_actual_z_m).
+double largestDropAfter(const std::string& csv_path, double t_s) {
+  std::ifstream in(csv_path);
+  std::string line;
+  std::getline(in, line);
+  std::vector<std::string> names;
+  for (std::size_t a = 0, b; a <= line.size(); a = b + 1) {
+    b = std::min(line.find(',', a), line.size());
+    names.push_back(line.substr(a, b - a));
+  }
+  const auto column = [&](const std::string& name) {
+    return static_cast<std::size_t>(std::find(names.begin(), names.end(), name) - names.begin());
+  };
+  const std::size_t desired = column("object_desired_z_m");
+  const std::size_t actual = column("object_actual_z_m");
+  double drop = -1.0;  // no row after t_s
+  while (std::getline(in, line)) {
+    std::vector<double> v;
+    std::stringstream row(line);
+    for (std::string cell; std::getline(row, cell, ',');) {
+      v.push_back(std::atof(cell.c_str()));
+    }
+    if (v.size() == names.size() && v[0] >= t_s) {
+      drop = std::max(drop, v[desired] - v[actual]);
+    }
+  }
+  return drop;
+}
+
+// Four arms, centralized, agent 2's process killed at 5 s and its gripper let go: the launcher
+// expects the kill, the simulator and the three survivors find it by its silence, the
+// survivors take its share, and the object stays carried to the end (the target: a drop under
+// 5 mm).
+TEST(AgentLost, FourArmsCarryOnWhenAgentTwoIsKilledAndLetsGo) {
+  NodeRun run("realtime", "shm_best_effort", {"timing.duration_s=6.5"},
+              std::string(COOP_SOURCE_DIR) + "/scenarios/faults/four_arms_release.yaml");
+  const Outcome o = launch(run);
+  ASSERT_EQ(o.exit_code, 0) << o.output;
+  EXPECT_NE(o.output.find("agent 2: killed at step 5000"), std::string::npos) << o.output;
+  EXPECT_NE(o.output.find("as the scenario's faults declare; real time: the others carry on"),
+            std::string::npos)
+      << o.output;
+  const nlohmann::json summary = readJson(run.out + "/summary.json");
+  const nlohmann::json& rt = summary["runtime"];
+  ASSERT_EQ(rt["simulator"]["peers_lost"].size(), 1u) << rt["simulator"]["peers_lost"].dump();
+  const nlohmann::json& lost = rt["simulator"]["peers_lost"][0];
+  EXPECT_EQ(lost["node"], "agent 2");
+  // Found after agent_lost_after_s (50 ms) of silence; the bound leaves a loaded machine 0.5 s.
+  const int found = lost["lost_at_step"].get<int>();
+  EXPECT_GE(found, 5040) << lost.dump();
+  EXPECT_LT(found, 5500) << lost.dump();
+  EXPECT_EQ(lost["released_at_step"].get<int>(), found) << "the release variant lets go then";
+  EXPECT_EQ(rt["agents"][1]["killed_by_the_scenario"], 2) << rt["agents"][1].dump();
+  for (int i : {0, 2, 3}) {
+    const nlohmann::json& seen = rt["agents"][i]["agents_lost"];
+    ASSERT_EQ(seen.size(), 1u) << "agent " << i + 1 << ": " << seen.dump();
+    EXPECT_EQ(seen[0]["agent"], 2);
+    EXPECT_LT(seen[0]["lost_at_step"].get<int>(), 5500) << seen.dump();
+    EXPECT_TRUE(seen[0]["lost_at_end"].get<bool>());
+  }
+  const double drop = largestDropAfter(run.out + "/timeseries.csv", 5.0);
+  EXPECT_GE(drop, -0.005) << "no rows after the loss";
+  EXPECT_LT(drop, 0.005) << "the object fell by more than 5 mm";
+  std::printf("agent 2 killed at step 5000: found at step %d; largest drop after it %.3f mm\n",
+              found, 1e3 * drop);
+}
+
+// The largest change of arm `arm`'s applied torque from one step to the next [N m] over
+// [from_s, to_s), from the run's time series.
+double largestTorqueStep(const std::string& csv_path, int arm, double from_s, double to_s) {
+  std::ifstream in(csv_path);
+  std::string line;
+  std::getline(in, line);
+  std::vector<std::string> names;
+  std::stringstream header(line);
+  for (std::string name; std::getline(header, name, ',');) {
+    names.push_back(name);
+  }
+  std::vector<std::size_t> columns;
+  for (int j = 1; j <= 3; ++j) {
+    const std::string name =
+        "a" + std::to_string(arm) + "_tau_applied_" + std::to_string(j) + "_n_m";
+    columns.push_back(
+        static_cast<std::size_t>(std::find(names.begin(), names.end(), name) - names.begin()));
+  }
+  double largest = 0.0;
+  std::vector<double> previous;
+  while (std::getline(in, line)) {
+    std::vector<double> v;
+    std::stringstream row(line);
+    for (std::string cell; std::getline(row, cell, ',');) {
+      v.push_back(std::atof(cell.c_str()));
+    }
+    if (v.size() != names.size()) {
+      continue;
+    }
+    if (!previous.empty() && v[0] >= from_s && v[0] < to_s) {
+      for (std::size_t c : columns) {
+        largest = std::max(largest, std::abs(v[c] - previous[c]));
+      }
+    }
+    previous = v;
+  }
+  return largest;
+}
+
+// Agent 2 killed at 5 s and started again 1 s later with --rejoin: it joins the running carry,
+// the simulator and the others count it back, and its arm's torque takes the share back
+// without a step (the ramp's per-step change stays within the bound of docs/faults_model.md).
+TEST(AgentLost, AKilledAgentRestartedRejoinsTheCarryWithoutATorqueStep) {
+  NodeRun run("realtime", "shm_best_effort",
+              {"timing.duration_s=9", "faults.lost_agents.0.rejoin_after_s=1"},
+              std::string(COOP_SOURCE_DIR) + "/scenarios/faults/four_arms_rejoin.yaml");
+  const Outcome o = launch(run);
+  ASSERT_EQ(o.exit_code, 0) << o.output;
+  EXPECT_NE(o.output.find("agent 2 started again"), std::string::npos) << o.output;
+  const nlohmann::json rt = readJson(run.out + "/summary.json")["runtime"];
+  const int rejoined = rt["agents"][1]["rejoined_at_step"].get<int>();
+  // 1 s after the kill, plus the new process's start and discovery (0.2 s here, more loaded).
+  EXPECT_GT(rejoined, 6000) << rt["agents"][1].dump();
+  EXPECT_LT(rejoined, 8500) << rt["agents"][1].dump();
+  ASSERT_EQ(rt["simulator"]["peers_lost"].size(), 1u);
+  EXPECT_GE(rt["simulator"]["peers_lost"][0]["back_at_step"].get<int>(), rejoined);
+  for (int i : {0, 2, 3}) {
+    const nlohmann::json& seen = rt["agents"][i]["agents_lost"];
+    ASSERT_EQ(seen.size(), 1u) << seen.dump();
+    EXPECT_GE(seen[0]["back_at_step"].get<int>(), rejoined) << seen.dump();
+    EXPECT_FALSE(seen[0]["lost_at_end"].get<bool>());
+  }
+  const std::string csv = run.out + "/timeseries.csv";
+  const double t_rejoin = 1e-3 * rejoined;
+  const double ramp_step = largestTorqueStep(csv, 2, t_rejoin, t_rejoin + 1.0);
+  // Without the ramp the share comes back in one step of about 0.04 N m (the kill's own step,
+  // the other way); the ramp spreads it over 500 steps.
+  EXPECT_LT(ramp_step, 0.005) << "arm 2's torque jumped on rejoining";
+  std::printf("rejoined at step %d; arm 2's largest torque step over the next second %.5f N m\n",
+              rejoined, ramp_step);
 }
 
 }  // namespace

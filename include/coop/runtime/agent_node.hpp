@@ -66,6 +66,7 @@ class AgentNode {
   void drainWatchedAgents(double now_s) noexcept;
   void watchAgents(std::uint64_t k) noexcept;
   void dieOnItsFault(std::uint64_t k) noexcept;
+  Vec3 rejoinBlend(std::uint64_t k, const AgentMeasurement& m, const Vec3& torque) const noexcept;
   nlohmann::json agentLossReport() const;
   std::string describeSimulatorLoss() const;
   void realTimePeriod(std::uint64_t k, double wait_until_s) noexcept;
@@ -139,12 +140,15 @@ class AgentNode {
     PeerWatch watch;
     std::int64_t lost_step = -1;  // the first loss found
     std::int64_t back_step = -1;  // the first return after it
+    LossSign lost_sign = LossSign::kNone;
   };
-  std::vector<WatchedAgent> agents_watched_;        // per agent index; this one's unused
-  std::vector<NeighbourReader> watch_readers_;      // the agents that are not neighbours
-  std::vector<std::size_t> watch_reader_agent_;     // the agent of each
-  std::vector<NeighbourReader*> reader_of_agent_;   // per agent index: the reader watching it
-  std::int64_t own_fault_step_ = -1;                // the scenario kills this agent here
+  std::vector<WatchedAgent> agents_watched_;       // per agent index; this one's unused
+  std::vector<NeighbourReader> watch_readers_;     // the agents that are not neighbours
+  std::vector<std::size_t> watch_reader_agent_;    // the agent of each
+  std::vector<NeighbourReader*> reader_of_agent_;  // per agent index: the reader watching it
+  std::int64_t own_fault_step_ = -1;               // the scenario kills this agent here
+  std::int64_t rejoined_at_ = -1;                  // --rejoin: the first step after it
+  std::int64_t rejoin_ramp_steps_ = 0;             // its torque blend to the controller's
   // realtime.injected_delay: each neighbour's samples held for their wall-clock delay.
   struct HeldReference {
     NeighbourSample sample;

@@ -31,6 +31,7 @@ struct Options {
   std::string stats_file;       // if set, the node writes its timing statistics there (JSON)
   const std::atomic<bool>* stop = nullptr;  // set by a signal handler: end cleanly
   bool in_one_process = false;  // set by runInOneProcess: every node a thread of one process
+  bool rejoin = false;          // agent: join a running real-time run (it was lost, and restarted)
   /// Recorder: called with each recorded step's time [s], from the recorder's thread.
   std::function<void(double)> on_recorded;
 

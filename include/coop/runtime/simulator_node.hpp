@@ -117,7 +117,8 @@ class SimulatorNode {
     PeerWatch watch;
     std::int64_t lost_step = -1;
     std::int64_t back_step = -1;
-    std::int64_t released_step = -1;  // the release variant: when the arm let go
+    std::int64_t released_step = -1;       // the release variant: when the arm let go
+    LossSign lost_sign = LossSign::kNone;  // why it was counted lost the first time
   };
   std::vector<Watched> agents_watched_;
   Watched recorder_watched_;

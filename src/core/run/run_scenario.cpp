@@ -26,6 +26,14 @@ nlohmann::json faultsSummary(const RunFaults& faults) {
 nlohmann::json runScenario(const Scenario& scenario, const std::string& folder,
                            const std::function<void(double)>& progress) {
   const RunFaults& faults = scenario.faults;
+  for (const AgentFault& f : faults.lost_agents) {
+    if (f.rejoin_after_s > 0.0) {
+      throw ConfigError(scenario.path + ": faults.lost_agents: agent " +
+                        std::to_string(f.agent + 1) +
+                        " rejoins (rejoin_after_s), which only a distributed run does: `coop "
+                        "launch --mode realtime`");
+    }
+  }
   ClosedLoop loop(scenario);
   RunRecorder recorder(scenario, folder);
   const auto start = std::chrono::steady_clock::now();

@@ -41,6 +41,10 @@ void validateFaults(const RunFaults& faults, const Scenario& scenario) {
       m << f.time_s << " must lie in [0, " << scenario.duration_s << ") s, the run";
       fail(scenario, k, "time_s", m.str());
     }
+    if (f.rejoin_after_s > 0.0 && f.variant == AgentFault::Variant::kRelease) {
+      fail(scenario, k, "rejoin_after_s",
+           "a released arm cannot grasp again: rejoining needs the hold variant");
+    }
     if (!std::isfinite(f.detection_delay_s) || f.detection_delay_s < 0.0) {
       std::ostringstream m;
       m << f.detection_delay_s << " must be finite and non-negative [s]";

@@ -197,6 +197,8 @@ struct LostAgentRow {
   double time_s = 0.0;
   AgentFault::Variant variant = AgentFault::Variant::kHold;
   double detection_delay_s = 0.0;
+  double rejoin_after_s = 0.0;
+  double rejoin_ramp_s = 0.5;
 };
 
 #define AT(member) COOP_SCHEMA_AT(LostAgentRow, member)
@@ -209,6 +211,10 @@ const Field<LostAgentRow> kLostAgent[] = {
     {"variant", "", {}, COOP_SCHEMA_ENUM(LostAgentRow, variant), kVariants},
     {"detection_delay_s", "s", closed(0.0, 60.0, "in process only; over DDS it is measured"),
      AT(detection_delay_s), nullptr, true},
+    {"rejoin_after_s", "s", closed(0.0, 3600.0, "within the longest run; 0: stays lost"),
+     AT(rejoin_after_s), nullptr, true},
+    {"rejoin_ramp_s", "s", closed(0.0, 60.0, "a share taken back over at most a minute"),
+     AT(rejoin_ramp_s), nullptr, true},
 };
 
 #undef AT
@@ -413,8 +419,9 @@ void loadFaults(const YamlNode& root, Scenario& s) {
   for (std::size_t k = 0; k < list.sequenceSize(); ++k) {
     LostAgentRow row;
     schema::readSection(list.element(k), kLostAgent, row);
-    s.faults.lost_agents.push_back(
-        {static_cast<std::size_t>(row.agent - 1), row.time_s, row.variant, row.detection_delay_s});
+    s.faults.lost_agents.push_back({static_cast<std::size_t>(row.agent - 1), row.time_s,
+                                    row.variant, row.detection_delay_s, row.rejoin_after_s,
+                                    row.rejoin_ramp_s});
   }
   validateFaults(s.faults, s);
 }
@@ -621,7 +628,8 @@ void emitFaults(YAML::Emitter& out, const RunFaults& faults) {
   schema::emitFields(out, kFaults, faults);
   out << YAML::Key << "lost_agents" << YAML::Value << YAML::BeginSeq;
   for (const AgentFault& f : faults.lost_agents) {
-    const LostAgentRow row{static_cast<int>(f.agent + 1), f.time_s, f.variant, f.detection_delay_s};
+    const LostAgentRow row{static_cast<int>(f.agent + 1), f.time_s,         f.variant,
+                           f.detection_delay_s,           f.rejoin_after_s, f.rejoin_ramp_s};
     out << YAML::Flow << YAML::BeginMap;
     schema::emitFields(out, kLostAgent, row);
     out << YAML::EndMap;

@@ -162,6 +162,10 @@ class AgentSide {
   void agentLost(std::size_t j, const AgentLossRule& rule) noexcept {
     controller_.markAgentLost(j, rule);
   }
+  /// Restarts the controller's reference at `reference_world` (an agent rejoining a carry).
+  void resetReference(const CartesianState& reference_world) noexcept {
+    controller_.reset(reference_world);
+  }
   /// Agent j, lost, is heard again: it carries its share again.
   void agentBack(std::size_t j, const AgentLossRule& rule) noexcept {
     controller_.markAgentBack(j, rule);

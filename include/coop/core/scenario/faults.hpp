@@ -21,6 +21,11 @@ struct AgentFault {
   /// In process: the survivors apply the rule this long after time_s. Over DDS the detection
   /// is what the middleware finds (realtime.agent_lost_after_s of silence), measured.
   double detection_delay_s = 0.0;
+  /// Over DDS: the launcher starts the agent again this long after its kill, and it rejoins the
+  /// running carry (`coop_agent --rejoin`); 0: it stays lost.
+  double rejoin_after_s = 0.0;
+  /// The rejoined agent's torque moves from the safe torque to its controller's over this long.
+  double rejoin_ramp_s = 0.5;
 };
 
 struct RunFaults {
