@@ -141,11 +141,39 @@ bool AgentNode::matchedEverything() const {
          command_.matched() >= 2 && ready_.matched() >= 1;
 }
 
+// What discovery has not matched yet, for the error after the discovery timeout.
+std::string AgentNode::describeUnmatched() const {
+  std::string missing;
+  const auto want = [&missing](const std::string& what, int matched, int needed) {
+    if (matched < needed) {
+      missing += (missing.empty() ? "" : ", ") + what + " (" + std::to_string(matched) + " of " +
+                 std::to_string(needed) + " matched)";
+    }
+  };
+  want("its state from the simulator", state_.matched(), 1);
+  want("its external wrench from the simulator", wrench_.matched(), 1);
+  if (!desired_.empty()) {
+    want("the desired object from the simulator", desired_[0].matched(), 1);
+  }
+  for (std::size_t c = 0; c < neighbours_.size(); ++c) {
+    want("the reference of agent " + std::to_string(side_.neighbours()[c] + 1),
+         neighbours_[c].matched(), 1);
+  }
+  for (std::size_t c = 0; c < watch_readers_.size(); ++c) {
+    want("the reference of agent " + std::to_string(watch_reader_agent_[c] + 1),
+         watch_readers_[c].matched(), 1);
+  }
+  want("readers of its reference (the recorder and the agents hearing it)", reference_.matched(),
+       hearers_ + 1);
+  want("readers of its command (the simulator and the recorder)", command_.matched(), 2);
+  want("the simulator's ready reader", ready_.matched(), 1);
+  return missing.empty() ? "nothing (matched just now)" : missing;
+}
+
 void AgentNode::connect() {
   checkMode(o_);
   waitForDiscovery(
-      me_, o_, [this] { return matchedEverything(); },
-      [] { return std::string("the simulator, the recorder or a neighbour"); });
+      me_, o_, [this] { return matchedEverything(); }, [this] { return describeUnmatched(); });
   announceReady(
       ready_, i_ + 1, scenarioDigest(s_),
       [this](double wait_s) { return state_.waitForData(wait_s); }, me_, o_);
@@ -385,7 +413,10 @@ void AgentNode::watchAgents(std::uint64_t k) noexcept {
         w.lost_sign = w.watch.sign();
       }
     } else if (change == PeerChange::kBack) {
-      side_.agentBack(j, s_.faults.rule);
+      // The share comes back over the rejoining agent's own ramp (rejoinBlend).
+      const AgentFault* fault = faultOf(s_.faults, j);
+      side_.agentBack(j, s_.faults.rule,
+                      fault != nullptr ? fault->rejoin_ramp_s : AgentFault{}.rejoin_ramp_s);
       w.back_step = w.back_step < 0 ? static_cast<std::int64_t>(k) : w.back_step;
     }
   }

@@ -630,16 +630,17 @@ double largestTorqueStep(const std::string& csv_path, int arm, double from_s, do
 // without a step (the ramp's per-step change stays within the bound of docs/faults_model.md).
 TEST(AgentLost, AKilledAgentRestartedRejoinsTheCarryWithoutATorqueStep) {
   NodeRun run("realtime", "shm_best_effort",
-              {"timing.duration_s=9", "faults.lost_agents.0.rejoin_after_s=1"},
+              {"timing.duration_s=14", "faults.lost_agents.0.rejoin_after_s=1"},
               std::string(COOP_SOURCE_DIR) + "/scenarios/faults/four_arms_rejoin.yaml");
   const Outcome o = launch(run);
   ASSERT_EQ(o.exit_code, 0) << o.output;
   EXPECT_NE(o.output.find("agent 2 started again"), std::string::npos) << o.output;
   const nlohmann::json rt = readJson(run.out + "/summary.json")["runtime"];
   const int rejoined = rt["agents"][1]["rejoined_at_step"].get<int>();
-  // 1 s after the kill, plus the new process's start and discovery (0.2 s here, more loaded).
+  // 1 s after the kill, plus the new process's start and discovery: 0.6 to 1.2 s on an idle
+  // machine, more than 3 s with a build beside it.
   EXPECT_GT(rejoined, 6000) << rt["agents"][1].dump();
-  EXPECT_LT(rejoined, 8500) << rt["agents"][1].dump();
+  EXPECT_LT(rejoined, 13500) << rt["agents"][1].dump();
   ASSERT_EQ(rt["simulator"]["peers_lost"].size(), 1u);
   EXPECT_GE(rt["simulator"]["peers_lost"][0]["back_at_step"].get<int>(), rejoined);
   for (int i : {0, 2, 3}) {
@@ -654,6 +655,11 @@ TEST(AgentLost, AKilledAgentRestartedRejoinsTheCarryWithoutATorqueStep) {
   // Without the ramp the share comes back in one step of about 0.04 N m (the kill's own step,
   // the other way); the ramp spreads it over 500 steps.
   EXPECT_LT(ramp_step, 0.005) << "arm 2's torque jumped on rejoining";
+  // The others hand the share back over the same ramp: without it arm 1's torque stepped by
+  // 0.032 N m when it counted agent 2 back (measured).
+  for (int arm : {1, 3, 4}) {
+    EXPECT_LT(largestTorqueStep(csv, arm, t_rejoin, t_rejoin + 1.0), 0.005) << "arm " << arm;
+  }
   std::printf("rejoined at step %d; arm 2's largest torque step over the next second %.5f N m\n",
               rejoined, ramp_step);
 }

@@ -62,6 +62,7 @@ class AgentNode {
                 std::size_t sender) noexcept;
   bool simulatorLost(std::uint64_t k) noexcept;
   void prepareAgentWatch();
+  std::string describeUnmatched() const;
   void heardAgent(std::size_t j, double now_s) noexcept;
   void drainWatchedAgents(double now_s) noexcept;
   void watchAgents(std::uint64_t k) noexcept;

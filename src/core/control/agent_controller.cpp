@@ -46,6 +46,7 @@ AgentController<Dof>::AgentController(const Arm& nominal_arm, const Communicatio
   }
   admittance_inputs_.resize(neighbours_.size());
   carrying_.assign(n, 1);
+  carrying_before_.assign(n, 1);
 }
 
 template <int Dof>
@@ -123,10 +124,14 @@ bool AgentController<Dof>::markAgentLost(std::size_t agent, const AgentLossRule&
 }
 
 template <int Dof>
-bool AgentController<Dof>::markAgentBack(std::size_t agent, const AgentLossRule& rule) noexcept {
+bool AgentController<Dof>::markAgentBack(std::size_t agent, const AgentLossRule& rule,
+                                         double ramp_s) noexcept {
   if (agent >= carrying_.size() || carrying_[agent] != 0) {
     return false;
   }
+  std::copy(carrying_.begin(), carrying_.end(), carrying_before_.begin());  // same size: no heap
+  ramp_total_s_ = ramp_s;
+  ramp_left_s_ = ramp_s;
   carrying_[agent] = 1;
   all_carrying_ = std::all_of(carrying_.begin(), carrying_.end(), [](auto c) { return c != 0; });
   if (NeighbourSlot* slot = slotOf(agent)) {
@@ -136,14 +141,29 @@ bool AgentController<Dof>::markAgentBack(std::size_t agent, const AgentLossRule&
   return true;
 }
 
+// While an agent that came back takes its share again, the share moves linearly from the one
+// without it to the one with it (its own torque ramps the same way), so that no arm's
+// feed-forward steps.
 template <int Dof>
 typename AgentController<Dof>::Vector AgentController<Dof>::objectShare(
     const CartesianState& object_world) const noexcept {
   const Wrench required = requiredObjectWrench(config_.object, object_world);
-  if (!all_carrying_) {
+  const Vector now = shareOver(carrying_, all_carrying_, object_world, required);
+  if (ramp_left_s_ <= 0.0) {
+    return now;
+  }
+  const double r = 1.0 - ramp_left_s_ / ramp_total_s_;
+  return (1.0 - r) * shareOver(carrying_before_, false, object_world, required) + r * now;
+}
+
+template <int Dof>
+typename AgentController<Dof>::Vector AgentController<Dof>::shareOver(
+    const CarrierMask& carrying, bool all_carrying, const CartesianState& object_world,
+    const Wrench& required) const noexcept {
+  if (!all_carrying) {
     // The survivors' grasp matrix and its pseudo-inverse (docs/faults_model.md).
     const GraspContact contact = Dof == 3 ? GraspContact::kPoint : GraspContact::kRigid;
-    return carrierShare(object_world.orientation, config_.grasps, carrying_, contact, required,
+    return carrierShare(object_world.orientation, config_.grasps, carrying, contact, required,
                         config_.agent_index)
         .template head<Dof>();
   }
@@ -226,6 +246,7 @@ const AgentStepOutput<Dof>& AgentController<Dof>::step(const JointVector& q,
   actual.orientation = reference.orientation;  // unused by a translational task
   Wrench feedforward_world = Wrench::Zero();
   load_share_world_ = loadFeedforwardWorld();
+  ramp_left_s_ = std::max(0.0, ramp_left_s_ - dt);
   feedforward_world.head<Dof>() = load_share_world_;
   const Vector feedforward = taskWrench<Dof>(frame.wrenchToFrame(feedforward_world));
 

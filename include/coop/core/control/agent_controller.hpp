@@ -78,9 +78,10 @@ class AgentController {
   /// agent or this agent itself. Allocates nothing.
   bool markAgentLost(std::size_t agent, const AgentLossRule& rule) noexcept;
   /// Agent j, lost, is heard again (it rejoined, or its silence was a stall): it carries its
-  /// share again and its link is back at its nominal weight. Returns false, and changes
-  /// nothing, for an agent that is not lost. Allocates nothing.
-  bool markAgentBack(std::size_t agent, const AgentLossRule& rule) noexcept;
+  /// share again and its link is back at its nominal weight. The load share moves to the new
+  /// split over `ramp_s` (0: at once). Returns false, and changes nothing, for an agent that is
+  /// not lost. Allocates nothing.
+  bool markAgentBack(std::size_t agent, const AgentLossRule& rule, double ramp_s = 0.0) noexcept;
   /// True when the agent uses the leader's desired object: b_i > 0, or an orphan's fallback.
   bool listensToLeader() const noexcept { return leader_link_.weight > 0.0; }
   /// Which agents carry the object, as this agent knows it.
@@ -110,6 +111,8 @@ class AgentController {
 
   Vector loadFeedforwardWorld() const noexcept;
   Vector objectShare(const CartesianState& object_world) const noexcept;
+  Vector shareOver(const CarrierMask& carrying, bool all_carrying,
+                   const CartesianState& object_world, const Wrench& required) const noexcept;
   NeighbourSlot* slotOf(std::size_t agent) noexcept;
 
   const Arm& arm_;
@@ -123,7 +126,10 @@ class AgentController {
   std::vector<InputLink> links_;  // parallel to neighbours_
   CarrierMask carrying_;          // agent index -> carries the object
   bool all_carrying_ = true;
-  std::vector<int> slot_of_agent_;                     // agent index -> slot, -1 if not heard
+  CarrierMask carrying_before_;     // the carriers before an agent came back, for the ramp
+  double ramp_total_s_ = 0.0;       // markAgentBack's ramp
+  double ramp_left_s_ = 0.0;        // > 0 while the share moves to the new split
+  std::vector<int> slot_of_agent_;  // agent index -> slot, -1 if not heard
   std::vector<NeighbourReference> admittance_inputs_;  // scratch, sized once
 
   bool has_desired_object_ = false;

@@ -166,9 +166,9 @@ class AgentSide {
   void resetReference(const CartesianState& reference_world) noexcept {
     controller_.reset(reference_world);
   }
-  /// Agent j, lost, is heard again: it carries its share again.
-  void agentBack(std::size_t j, const AgentLossRule& rule) noexcept {
-    controller_.markAgentBack(j, rule);
+  /// Agent j, lost, is heard again: it carries its share again, taken back over `ramp_s`.
+  void agentBack(std::size_t j, const AgentLossRule& rule, double ramp_s) noexcept {
+    controller_.markAgentBack(j, rule, ramp_s);
   }
   const AgentController<3>& controller() const noexcept { return controller_; }
   /// b_i > 0 in the graph: the agent subscribes to the leader's desired object.
