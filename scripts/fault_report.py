@@ -19,6 +19,11 @@ Over the time after the loss (the scenario's faults.lost_agents[0].time_s):
   internal peak largest internal (null-space) force of an arm still holding [N] (baseline)
   detection     when the simulator and the survivors found the agent lost, after the kill [ms]
                 (runtime statistics of summary.json; absent in process)
+
+A run whose lost agent rejoined (faults.lost_agents[0].rejoin_after_s) gets a second table: the
+step it rejoined, the largest step-to-step change of each arm's applied torque over the second
+after it against the largest over [1 s, loss) of the same run, and the object's peak error over
+that second (the baseline's over the same second in brackets).
 """
 
 import argparse
@@ -93,6 +98,36 @@ def internal_peak(rows, t_loss, arms):
     return peak
 
 
+def torque_step(rows, arm, t0, t1):
+    """Largest step-to-step change of arm's applied torque over [t0, t1) [N m]."""
+    largest, previous = 0.0, None
+    for r in rows:
+        tau = [float(r[f"a{arm}_tau_applied_{j}_n_m"]) for j in (1, 2, 3)]
+        t = float(r["time_s"])
+        if previous is not None and t0 <= t < t1:
+            largest = max(largest, max(abs(a - b) for a, b in zip(tau, previous)))
+        previous = tau
+    return largest
+
+
+def rejoin_metrics(rows, baseline_rows, summary, lost, n, dt, t_loss):
+    agents = (summary.get("runtime") or {}).get("agents") or []
+    stats = agents[lost - 1] if len(agents) >= lost and isinstance(agents[lost - 1], dict) else {}
+    step = stats.get("rejoined_at_step", -1)
+    if step is None or step < 0:
+        return None
+    t0 = step * dt
+    window = lambda rs: [r for r in rs if t0 <= float(r["time_s"]) < t0 + 1.0]
+    err = lambda r, p: dist(vec(r, p + "_actual"), vec(r, p + "_desired"))
+    return {
+        "rejoined_at_s": t0,
+        "torque_step_n_m": {a: torque_step(rows, a, t0, t0 + 1.0) for a in range(1, n + 1)},
+        "normal_torque_step_n_m": {a: torque_step(rows, a, 1.0, t_loss) for a in range(1, n + 1)},
+        "peak_error_mm": 1e3 * max(err(r, "object") for r in window(rows)),
+        "baseline_peak_error_mm": 1e3 * max(err(r, "object") for r in window(baseline_rows)),
+    }
+
+
 def detection_ms(summary, lost_agent, loss_step, dt):
     """(simulator, earliest survivor, latest survivor) detection delays [ms], or None."""
     rt = summary.get("runtime")
@@ -150,6 +185,7 @@ def measure(baseline_rows, folder):
         "internal_peak_n": internal_peak(rows, t_loss, holding),
         "baseline_internal_peak_n": internal_peak(baseline_rows, t_loss, holding),
         "detection_ms": detection_ms(summary, lost, round(t_loss / dt), dt),
+        "rejoin": rejoin_metrics(rows, baseline_rows, summary, lost, n, dt, t_loss),
     }
 
 
@@ -180,6 +216,19 @@ def main():
               f"{text(r['final_error_mm'])} | {text(r['full_load_s'])} | "
               f"{text(r['internal_peak_n'])} ({text(r['baseline_internal_peak_n'])}) | "
               f"{text(r['detection_ms'])} |")
+    rejoined = [r for r in rows if r["rejoin"]]
+    if rejoined:
+        print()
+        print("| run | rejoined at [s] | largest torque step per step after it, arm 1 .. N "
+              "[mN m] (before the loss) | peak error in that second [mm] (no fault) |")
+        print("|---|---|---|---|")
+        for r in rejoined:
+            j = r["rejoin"]
+            steps = ", ".join(f"{1e3 * j['torque_step_n_m'][a]:.2f} "
+                              f"({1e3 * j['normal_torque_step_n_m'][a]:.2f})"
+                              for a in sorted(j["torque_step_n_m"]))
+            print(f"| {r['run']} | {j['rejoined_at_s']:.3f} | {steps} | "
+                  f"{j['peak_error_mm']:.3f} ({j['baseline_peak_error_mm']:.3f}) |")
     if args.json:
         with open(args.json, "w") as f:
             json.dump(rows, f, indent=2)
