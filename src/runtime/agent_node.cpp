@@ -125,20 +125,17 @@ void AgentNode::prepareAgentWatch() {
   }
 }
 
+// The readers that only watch other agents are not waited for: a watch starts when its agent
+// is first heard (an agent that never comes is the handshake's to find).
 bool AgentNode::matchedEverything() const {
-  for (const auto& r : watch_readers_) {
-    if (r.matched() < 1) {
-      return false;
-    }
-  }
   for (const auto& r : neighbours_) {
     if (r.matched() < 1) {
       return false;
     }
   }
   return state_.matched() >= 1 && wrench_.matched() >= 1 &&
-         (desired_.empty() || desired_[0].matched() >= 1) && reference_.matched() >= hearers_ + 1 &&
-         command_.matched() >= 2 && ready_.matched() >= 1;
+         (desired_inbox_.empty() || desired_[0].matched() >= 1) &&
+         reference_.matched() >= hearers_ + 1 && command_.matched() >= 2 && ready_.matched() >= 1;
 }
 
 // What discovery has not matched yet, for the error after the discovery timeout.
@@ -152,16 +149,12 @@ std::string AgentNode::describeUnmatched() const {
   };
   want("its state from the simulator", state_.matched(), 1);
   want("its external wrench from the simulator", wrench_.matched(), 1);
-  if (!desired_.empty()) {
+  if (!desired_inbox_.empty()) {
     want("the desired object from the simulator", desired_[0].matched(), 1);
   }
   for (std::size_t c = 0; c < neighbours_.size(); ++c) {
     want("the reference of agent " + std::to_string(side_.neighbours()[c] + 1),
          neighbours_[c].matched(), 1);
-  }
-  for (std::size_t c = 0; c < watch_readers_.size(); ++c) {
-    want("the reference of agent " + std::to_string(watch_reader_agent_[c] + 1),
-         watch_readers_[c].matched(), 1);
   }
   want("readers of its reference (the recorder and the agents hearing it)", reference_.matched(),
        hearers_ + 1);

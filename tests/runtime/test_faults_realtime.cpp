@@ -288,13 +288,19 @@ TEST(RoguePublisher, RealTimeRefusesItsSamplesCountsThemPerTopicAndCompletes) {
   EXPECT_GT(rt["simulator"]["commands_rejected"][0].get<int>(), 0);
   EXPECT_EQ(rt["simulator"]["commands_rejected"][1].get<int>(), 0);
   EXPECT_GT(rt["agents"][2]["samples_rejected"].get<int>(), 0);
-  EXPECT_EQ(rt["agents"][0]["samples_rejected"].get<int>(), 0);
+  // Agent 1 watches agent 2 through its references too (every agent watches every other one):
+  // it refuses the rogue's. Agent 2 reads nothing the rogue writes.
+  EXPECT_GT(rt["agents"][0]["samples_rejected"].get<int>(), 0);
+  EXPECT_EQ(rt["agents"][1]["samples_rejected"].get<int>(), 0);
   // The carry went on: the object followed, and no node was counted lost. The bound says it
   // went on, not how well (docs/benchmarks.md measures that): under load the rogue's stolen
   // history slots and the nodes' late periods add up (23.7 mm RMS seen in CI with a build
   // beside it; a lost grip leaves the object metres off).
   EXPECT_LT(summary["object"]["object_rms_vs_desired_m"].get<double>(), 0.05);
   EXPECT_TRUE(rt["simulator"]["peers_lost"].empty()) << rt["simulator"]["peers_lost"].dump();
+  for (const nlohmann::json& agent : rt["agents"]) {
+    EXPECT_TRUE(agent["agents_lost"].empty()) << agent.dump();
+  }
   std::printf("rogue: %llu samples per topic; refused: command %d, reference %d, state %d\n",
               static_cast<unsigned long long>(sent),
               topics["command"]["samples_rejected"].get<int>(),
