@@ -5,6 +5,10 @@
 #include <cmath>
 
 namespace coop::runtime::codec {
+
+// A scenario that loads is one the wire carries.
+static_assert(msg::MAX_AGENTS == kMaxAgents, "idl/bounds.idl MAX_AGENTS and coop::kMaxAgents");
+
 namespace {
 
 constexpr std::uint32_t kJoints = 3;  // the Phantom Omni's

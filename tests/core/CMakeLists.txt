@@ -25,6 +25,7 @@ coop_core_test(test_agent_allocations SOURCES test_agent_allocations.cpp LIBRARI
 coop_core_test(test_cooperative_plant SOURCES test_cooperative_plant.cpp LIBRARIES coop_control coop_sim coop_scenario)
 coop_core_test(test_scenario SOURCES test_scenario.cpp LIBRARIES coop_scenario)
 coop_core_test(test_paper_cases SOURCES test_paper_cases.cpp LIBRARIES coop_run LABELS slow)
+coop_core_test(test_rings SOURCES test_rings.cpp LIBRARIES coop_run LABELS slow)
 coop_core_test(test_agent_loss SOURCES test_agent_loss.cpp LIBRARIES coop_run)
 coop_core_test(test_agent_loss_runs SOURCES test_agent_loss_runs.cpp LIBRARIES coop_run LABELS slow)
 coop_core_test(test_replay SOURCES test_replay.cpp LIBRARIES coop_run)

@@ -24,9 +24,9 @@ constexpr std::size_t kWirePrefixBytes = 2;
 inline WireKind wireKind(std::uint8_t byte) noexcept {
   return static_cast<WireKind>(byte % static_cast<std::uint8_t>(WireKind::kCount));
 }
-/// 1 .. MAX_AGENTS (8), as a scenario's agent count.
+/// 1 .. MAX_AGENTS (24), as a scenario's agent count.
 inline std::size_t wireAgentCount(std::uint8_t byte) noexcept {
-  return static_cast<std::size_t>(byte % 8) + 1;
+  return static_cast<std::size_t>(byte % 24) + 1;
 }
 
 }  // namespace coop::fuzz

@@ -205,8 +205,8 @@ struct LostAgentRow {
 
 constexpr const char* kVariants[] = {"hold", "release", nullptr};
 const Field<LostAgentRow> kLostAgent[] = {
-    {"agent", "", closed(1, 8, "an agent of the scenario, numbered from 1 (checked after)"),
-     AT(agent)},
+    {"agent", "",
+     closed(1, kMaxAgents, "an agent of the scenario, numbered from 1 (checked after)"), AT(agent)},
     {"time_s", "s", closed(0.0, 3600.0, "within the run (checked after)"), AT(time_s)},
     {"variant", "", {}, COOP_SCHEMA_ENUM(LostAgentRow, variant), kVariants},
     {"detection_delay_s", "s", closed(0.0, 60.0, "in process only; over DDS it is measured"),
@@ -253,8 +253,9 @@ std::string readable(double v) {
 void loadAgents(const YamlNode& root, Scenario& s) {
   const YamlNode list = root.child("agents");
   const std::size_t n = list.sequenceSize();
-  if (n == 0 || n > 8) {
-    root.fail("agents", "expected 1 to 8 agents, found " + std::to_string(n));
+  if (n == 0 || n > kMaxAgents) {
+    root.fail("agents", "expected 1 to " + std::to_string(kMaxAgents) + " agents, found " +
+                            std::to_string(n));
   }
   for (std::size_t i = 0; i < n; ++i) {
     ScenarioAgent agent;

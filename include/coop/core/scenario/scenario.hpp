@@ -133,6 +133,11 @@ std::uint64_t scenarioDigest(const Scenario& scenario);
 /// The digest as 16 hexadecimal digits.
 std::string digestText(std::uint64_t digest);
 
+/// Most agents a scenario may have: the bound of the IDL's fixed arrays (idl/bounds.idl
+/// MAX_AGENTS, which the runtime checks against this), so that a run over DDS carries every
+/// scenario that loads.
+constexpr std::size_t kMaxAgents = 24;
+
 /// Most steps a run may have. Each step is a CSV row of 1.6 kB with three agents (2.1 kB with
 /// four) and, in process, took 0.33 ms on the loaded 2-core test machine (tests/core
 /// test_replay: 600 steps in 0.196 s), so 1e7 steps is 16 GB and about an hour; a longer run
