@@ -235,8 +235,10 @@ TEST(Scenario, AnExtendsCycleOrAMissingBaseIsNamed) {
   std::ofstream(dir + "/a.yaml") << "extends: b.yaml\nname: a\n";
   std::ofstream(dir + "/b.yaml") << "extends: a.yaml\nname: b\n";
   std::ofstream(dir + "/c.yaml") << "extends: missing.yaml\nname: c\n";
+  std::ofstream(dir + "/d.yaml") << "extends: /dev/zero\nname: d\n";  // would never end
   for (const auto& [file, needle] : {std::pair<std::string, std::string>{"a.yaml", "a cycle?"},
-                                     {"c.yaml", "missing.yaml: cannot be opened"}}) {
+                                     {"c.yaml", "missing.yaml: cannot be opened"},
+                                     {"d.yaml", "/dev/zero is not a file"}}) {
     try {
       loadScenario(dir + "/" + file);
       ADD_FAILURE() << file << " loaded";
