@@ -439,10 +439,9 @@ Nodes startNodes(const NodeRun& run, std::size_t agents) {
 }
 
 // The node programs as the launcher starts them, without it: the agents' own reaction is what
-// is tested. The bound: the lease (20 ms) and the stale limit (3 ms) with liveliness, the step
-// timeout (2 s here) without; the agents are given that and 2 s to leave DDS.
-// Disabled: fails on the shipped profiles, which declare no liveliness lease (docs/faults.md).
-TEST(NodesLost, DISABLED_RealTimeAgentsExitWithSimulatorLostWithinTheBound) {
+// is tested. The bound: the step timeout (2 s here) of silence, as the shipped profiles declare
+// no liveliness lease (docs/faults.md); the agents are given that and 2 s to leave DDS.
+TEST(NodesLost, RealTimeAgentsExitWithSimulatorLostWithinTheBound) {
   NodeRun run("realtime", "shm_best_effort", {"timing.duration_s=20"});
   Rogue watcher(run);  // only to see the run under way
   Nodes nodes = startNodes(run, 3);
@@ -463,10 +462,11 @@ TEST(NodesLost, DISABLED_RealTimeAgentsExitWithSimulatorLostWithinTheBound) {
                           "[0-9]+\\), ([0-9.]+) ms before the loss was found");
     std::smatch m;
     ASSERT_TRUE(std::regex_search(log, m, said)) << log;
-    // The lease, not the step timeout, found it: within the lease and the stale limit, with
-    // a margin for the lease timer on this VM.
-    EXPECT_EQ(m[1].str(), "liveliness lost") << log;
-    EXPECT_LT(std::stod(m[2].str()), 200.0) << log;
+    // Its silence found it: the step timeout, and at most a period or two more (the agent
+    // judges the simulator once a period).
+    EXPECT_EQ(m[1].str(), "silent") << log;
+    EXPECT_GE(std::stod(m[2].str()), 2000.0) << log;
+    EXPECT_LT(std::stod(m[2].str()), 2500.0) << log;
     std::printf("agent %zu: exited %.3f s after the kill; %s ms of silence when found\n", i + 1,
                 took, m[2].str().c_str());
   }
@@ -474,9 +474,12 @@ TEST(NodesLost, DISABLED_RealTimeAgentsExitWithSimulatorLostWithinTheBound) {
   EXPECT_NE(waitFor(nodes.recorder, 30.0), -1);
 }
 
-// Disabled: fails on the shipped profiles, which declare no liveliness lease (docs/faults.md).
+// The simulator finds the recorder lost by the silence of its heartbeat (the step timeout, 2 s
+// here), and the run goes on.
+// Disabled: with the shared-memory set, two agents spun at 100 % of a core (SCHED_FIFO) after a
+// recorder was killed and never exited, starving the machine (seen once; docs/faults.md).
 TEST(NodesLost, DISABLED_RealTimeRunGoesOnWithoutItsRecorderAndReportsTheLoss) {
-  NodeRun run("realtime", "shm_best_effort", {"timing.duration_s=4"});
+  NodeRun run("realtime", "shm_best_effort", {"timing.duration_s=6"});
   Rogue watcher(run);
   const Outcome o = launch(run, [&](pid_t) {
     ASSERT_GE(watcher.waitForTheRun(30.0), 0) << "the run never started";
@@ -491,19 +494,21 @@ TEST(NodesLost, DISABLED_RealTimeRunGoesOnWithoutItsRecorderAndReportsTheLoss) {
   // The simulator ran every step and says when it lost the recorder.
   const nlohmann::json sim = readJson(run.out + "/runtime/simulator.json");
   ASSERT_FALSE(sim.is_null()) << o.output;
-  EXPECT_EQ(sim["steps"].get<int>(), 4000);
+  EXPECT_EQ(sim["steps"].get<int>(), 6000);
   ASSERT_EQ(sim["peers_lost"].size(), 1u) << sim["peers_lost"].dump();
   const nlohmann::json& lost = sim["peers_lost"][0];
   EXPECT_EQ(lost["node"], "recorder");
-  EXPECT_GT(lost["lost_at_t_s"].get<double>(), 0.5);
-  EXPECT_LT(lost["lost_at_t_s"].get<double>(), 3.5);
+  // Killed about 1 s into the run, found 2 s of silence later.
+  EXPECT_GT(lost["lost_at_t_s"].get<double>(), 2.5);
+  EXPECT_LT(lost["lost_at_t_s"].get<double>(), 5.5);
+  EXPECT_EQ(lost["sign"], "silent");
   for (int i = 1; i <= 3; ++i) {
     const nlohmann::json agent =
         readJson(run.out + "/runtime/agent_" + std::to_string(i) + ".json");
-    EXPECT_GT(agent["answered_in_period"].get<int>(), 3600) << agent.dump();
+    EXPECT_GT(agent["answered_in_period"].get<int>(), 5400) << agent.dump();
   }
   EXPECT_FALSE(std::filesystem::exists(run.out + "/summary.json"));
-  std::printf("recorder lost at t=%.3f s (%s); the launch took %.2f s for a 4 s run\n",
+  std::printf("recorder lost at t=%.3f s (%s); the launch took %.2f s for a 6 s run\n",
               lost["lost_at_t_s"].get<double>(), lost["sign"].get<std::string>().c_str(), o.took_s);
 }
 
