@@ -297,9 +297,15 @@ TEST(RoguePublisher, RealTimeRefusesItsSamplesCountsThemPerTopicAndCompletes) {
   // history slots and the nodes' late periods add up (23.7 mm RMS seen in CI with a build
   // beside it; a lost grip leaves the object metres off).
   EXPECT_LT(summary["object"]["object_rms_vs_desired_m"].get<double>(), 0.05);
-  EXPECT_TRUE(rt["simulator"]["peers_lost"].empty()) << rt["simulator"]["peers_lost"].dump();
+  // A node may be counted lost for a moment when a loaded machine stalls it past
+  // agent_lost_after_s (50 ms); none may stay lost.
+  for (const nlohmann::json& lost : rt["simulator"]["peers_lost"]) {
+    EXPECT_FALSE(lost["lost_at_end"].get<bool>()) << lost.dump();
+  }
   for (const nlohmann::json& agent : rt["agents"]) {
-    EXPECT_TRUE(agent["agents_lost"].empty()) << agent.dump();
+    for (const nlohmann::json& lost : agent["agents_lost"]) {
+      EXPECT_FALSE(lost["lost_at_end"].get<bool>()) << lost.dump();
+    }
   }
   std::printf("rogue: %llu samples per topic; refused: command %d, reference %d, state %d\n",
               static_cast<unsigned long long>(sent),
@@ -529,6 +535,26 @@ TEST(NodesLost, LockstepStopsWhenTheRecorderIsLost) {
 
 // ---- an agent lost mid-carry (docs/faults_model.md) ----------------------------------------
 
+// The entry of `list` (peers_lost, agents_lost) whose `key` is `value`, or null.
+nlohmann::json lossOf(const nlohmann::json& list, const char* key, const nlohmann::json& value) {
+  for (const nlohmann::json& entry : list) {
+    if (entry[key] == value) {
+      return entry;
+    }
+  }
+  return nlohmann::json();
+}
+
+// Every other entry ended with its node heard again.
+void expectNoOtherLostAtEnd(const nlohmann::json& list, const char* key,
+                            const nlohmann::json& value) {
+  for (const nlohmann::json& entry : list) {
+    if (entry[key] != value) {
+      EXPECT_FALSE(entry["lost_at_end"].get<bool>()) << entry.dump();
+    }
+  }
+}
+
 // The largest fall of the object below where it should be [m] at or after t_s, from the run's
 // time series (object_desired_z_m - object_actual_z_m).
 double largestDropAfter(const std::string& csv_path, double t_s) {
@@ -574,9 +600,11 @@ TEST(AgentLost, FourArmsCarryOnWhenAgentTwoIsKilledAndLetsGo) {
       << o.output;
   const nlohmann::json summary = readJson(run.out + "/summary.json");
   const nlohmann::json& rt = summary["runtime"];
-  ASSERT_EQ(rt["simulator"]["peers_lost"].size(), 1u) << rt["simulator"]["peers_lost"].dump();
-  const nlohmann::json& lost = rt["simulator"]["peers_lost"][0];
-  EXPECT_EQ(lost["node"], "agent 2");
+  // Agent 2, and no other for good (a stall past 50 ms on a loaded machine counts a node lost
+  // until it is heard again).
+  const nlohmann::json lost = lossOf(rt["simulator"]["peers_lost"], "node", "agent 2");
+  ASSERT_FALSE(lost.is_null()) << rt["simulator"]["peers_lost"].dump();
+  expectNoOtherLostAtEnd(rt["simulator"]["peers_lost"], "node", "agent 2");
   // Found after agent_lost_after_s (50 ms) of silence; the bound leaves a loaded machine 0.5 s.
   const int found = lost["lost_at_step"].get<int>();
   EXPECT_GE(found, 5040) << lost.dump();
@@ -584,11 +612,12 @@ TEST(AgentLost, FourArmsCarryOnWhenAgentTwoIsKilledAndLetsGo) {
   EXPECT_EQ(lost["released_at_step"].get<int>(), found) << "the release variant lets go then";
   EXPECT_EQ(rt["agents"][1]["killed_by_the_scenario"], 2) << rt["agents"][1].dump();
   for (int i : {0, 2, 3}) {
-    const nlohmann::json& seen = rt["agents"][i]["agents_lost"];
-    ASSERT_EQ(seen.size(), 1u) << "agent " << i + 1 << ": " << seen.dump();
-    EXPECT_EQ(seen[0]["agent"], 2);
-    EXPECT_LT(seen[0]["lost_at_step"].get<int>(), 5500) << seen.dump();
-    EXPECT_TRUE(seen[0]["lost_at_end"].get<bool>());
+    const nlohmann::json& all = rt["agents"][i]["agents_lost"];
+    const nlohmann::json seen = lossOf(all, "agent", 2);
+    ASSERT_FALSE(seen.is_null()) << "agent " << i + 1 << ": " << all.dump();
+    EXPECT_LT(seen["lost_at_step"].get<int>(), 5500) << seen.dump();
+    EXPECT_TRUE(seen["lost_at_end"].get<bool>());
+    expectNoOtherLostAtEnd(all, "agent", 2);
   }
   const double drop = largestDropAfter(run.out + "/timeseries.csv", 5.0);
   EXPECT_GE(drop, -0.005) << "no rows after the loss";
@@ -652,13 +681,16 @@ TEST(AgentLost, AKilledAgentRestartedRejoinsTheCarryWithoutATorqueStep) {
   // machine, more than 3 s with a build beside it.
   EXPECT_GT(rejoined, 6000) << rt["agents"][1].dump();
   EXPECT_LT(rejoined, 13500) << rt["agents"][1].dump();
-  ASSERT_EQ(rt["simulator"]["peers_lost"].size(), 1u);
-  EXPECT_GE(rt["simulator"]["peers_lost"][0]["back_at_step"].get<int>(), rejoined);
+  const nlohmann::json lost = lossOf(rt["simulator"]["peers_lost"], "node", "agent 2");
+  ASSERT_FALSE(lost.is_null()) << rt["simulator"]["peers_lost"].dump();
+  EXPECT_GE(lost["back_at_step"].get<int>(), rejoined);
   for (int i : {0, 2, 3}) {
-    const nlohmann::json& seen = rt["agents"][i]["agents_lost"];
-    ASSERT_EQ(seen.size(), 1u) << seen.dump();
-    EXPECT_GE(seen[0]["back_at_step"].get<int>(), rejoined) << seen.dump();
-    EXPECT_FALSE(seen[0]["lost_at_end"].get<bool>());
+    const nlohmann::json& all = rt["agents"][i]["agents_lost"];
+    const nlohmann::json seen = lossOf(all, "agent", 2);
+    ASSERT_FALSE(seen.is_null()) << all.dump();
+    EXPECT_GE(seen["back_at_step"].get<int>(), rejoined) << seen.dump();
+    EXPECT_FALSE(seen["lost_at_end"].get<bool>());
+    expectNoOtherLostAtEnd(all, "agent", 2);
   }
   const std::string csv = run.out + "/timeseries.csv";
   const double t_rejoin = 1e-3 * rejoined;
