@@ -555,30 +555,46 @@ void expectNoOtherLostAtEnd(const nlohmann::json& list, const char* key,
   }
 }
 
-// The largest fall of the object below where it should be [m] at or after t_s, from the run's
-// time series (object_desired_z_m - object_actual_z_m).
-double largestDropAfter(const std::string& csv_path, double t_s) {
+// A run's timeseries.csv: its column names and its complete rows.
+struct TimeSeries {
+  std::vector<std::string> names;
+  std::vector<std::vector<double>> rows;
+  std::size_t column(const std::string& name) const {
+    return static_cast<std::size_t>(std::find(names.begin(), names.end(), name) - names.begin());
+  }
+};
+
+TimeSeries readTimeSeries(const std::string& csv_path) {
+  TimeSeries ts;
   std::ifstream in(csv_path);
   std::string line;
   std::getline(in, line);
-  std::vector<std::string> names;
-  for (std::size_t a = 0, b; a <= line.size(); a = b + 1) {
-    b = std::min(line.find(',', a), line.size());
-    names.push_back(line.substr(a, b - a));
+  std::stringstream header(line);
+  for (std::string name; std::getline(header, name, ',');) {
+    ts.names.push_back(name);
   }
-  const auto column = [&](const std::string& name) {
-    return static_cast<std::size_t>(std::find(names.begin(), names.end(), name) - names.begin());
-  };
-  const std::size_t desired = column("object_desired_z_m");
-  const std::size_t actual = column("object_actual_z_m");
-  double drop = -1.0;  // no row after t_s
   while (std::getline(in, line)) {
     std::vector<double> v;
     std::stringstream row(line);
     for (std::string cell; std::getline(row, cell, ',');) {
       v.push_back(std::atof(cell.c_str()));
     }
-    if (v.size() == names.size() && v[0] >= t_s) {
+    if (v.size() == ts.names.size()) {
+      ts.rows.push_back(std::move(v));
+    }
+  }
+  return ts;
+}
+
+// The largest fall of the object below where it should be [m] at or after t_s
+// (object_desired_z_m - object_actual_z_m); -1 when no row is that late.
+double largestDropAfter(const std::string& csv_path, double t_s) {
+  const TimeSeries ts = readTimeSeries(csv_path);
+  const std::size_t desired = ts.column("object_desired_z_m");
+  const std::size_t actual = ts.column("object_actual_z_m");
+  double drop = -1.0;
+  for (const std::vector<double>& v : ts.rows) {
+    if (v[0] >= t_s) {
       drop = std::max(drop, v[desired] - v[actual]);
     }
   }
@@ -629,38 +645,19 @@ TEST(AgentLost, FourArmsCarryOnWhenAgentTwoIsKilledAndLetsGo) {
 // The largest change of arm `arm`'s applied torque from one step to the next [N m] over
 // [from_s, to_s), from the run's time series.
 double largestTorqueStep(const std::string& csv_path, int arm, double from_s, double to_s) {
-  std::ifstream in(csv_path);
-  std::string line;
-  std::getline(in, line);
-  std::vector<std::string> names;
-  std::stringstream header(line);
-  for (std::string name; std::getline(header, name, ',');) {
-    names.push_back(name);
-  }
+  const TimeSeries ts = readTimeSeries(csv_path);
   std::vector<std::size_t> columns;
   for (int j = 1; j <= 3; ++j) {
-    const std::string name =
-        "a" + std::to_string(arm) + "_tau_applied_" + std::to_string(j) + "_n_m";
     columns.push_back(
-        static_cast<std::size_t>(std::find(names.begin(), names.end(), name) - names.begin()));
+        ts.column("a" + std::to_string(arm) + "_tau_applied_" + std::to_string(j) + "_n_m"));
   }
   double largest = 0.0;
-  std::vector<double> previous;
-  while (std::getline(in, line)) {
-    std::vector<double> v;
-    std::stringstream row(line);
-    for (std::string cell; std::getline(row, cell, ',');) {
-      v.push_back(std::atof(cell.c_str()));
-    }
-    if (v.size() != names.size()) {
-      continue;
-    }
-    if (!previous.empty() && v[0] >= from_s && v[0] < to_s) {
+  for (std::size_t r = 1; r < ts.rows.size(); ++r) {
+    if (ts.rows[r][0] >= from_s && ts.rows[r][0] < to_s) {
       for (std::size_t c : columns) {
-        largest = std::max(largest, std::abs(v[c] - previous[c]));
+        largest = std::max(largest, std::abs(ts.rows[r][c] - ts.rows[r - 1][c]));
       }
     }
-    previous = v;
   }
   return largest;
 }
