@@ -344,9 +344,15 @@ TEST(BadSamples, AStretchOfBadStatesGivesTheSafeActionThenTheAgentAnswersAgain) 
   o.topic_prefix = dds::test::testTopic();
   o.discovery_timeout_s = 10;
   o.step_timeout_s = 3;
-  // Centralized: agent 1's reference goes to the recorder only, which the fake plays.
-  const Scenario s = loadScenario(std::string(COOP_SOURCE_DIR) + "/scenarios/centralized.yaml",
-                                  {"timing.duration_s=0.08", "realtime.stale_periods=5"});
+  // Centralized: agent 1's reference goes to the recorder only, which the fake plays. At
+  // 200 Hz: this thread, at normal priority beside the agent's SCHED_FIFO threads, takes 1-2 ms
+  // to write a step's three samples on a loaded VM, and at 1 kHz it fell behind the agent's
+  // schedule by more than the stale limit, so the safe action (rightly) went on.
+  const Scenario s = loadScenario(
+      std::string(COOP_SOURCE_DIR) + "/scenarios/centralized.yaml",
+      {"timing.control_rate_hz=200", "realtime.sensor_rate_hz=200", "timing.duration_s=0.4",
+       "realtime.stale_periods=5"});
+  const auto period = std::chrono::microseconds(static_cast<long>(1e6 * s.controlPeriod()));
   runtime::test::FakeSimulator sim(s, o, 0);
   nlohmann::json stats;
   std::string error;
@@ -378,7 +384,7 @@ TEST(BadSamples, AStretchOfBadStatesGivesTheSafeActionThenTheAgentAnswersAgain) 
   };
   const auto first = Clock::now();
   for (std::uint64_t k = 0; k < 80; ++k) {
-    std::this_thread::sleep_until(first + std::chrono::milliseconds(k));
+    std::this_thread::sleep_until(first + static_cast<long>(k) * period);
     sim.sendStep(k, [k](msg::AgentStateMsg& m) {
       if (k >= 10 && k < 30) {
         m.joints().velocity()[0] = std::numeric_limits<double>::infinity();
