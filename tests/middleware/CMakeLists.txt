@@ -18,6 +18,7 @@ function(coop_middleware_test name)
 endfunction()
 
 coop_middleware_test(test_loopback test_loopback.cpp)
+coop_middleware_test(test_reader_wait test_reader_wait.cpp)
 coop_middleware_test(test_qos_profiles test_qos_profiles.cpp)
 coop_middleware_test(test_threads test_threads.cpp)
 coop_middleware_test(test_qos_override test_qos_override.cpp)

@@ -348,10 +348,9 @@ TEST(BadSamples, AStretchOfBadStatesGivesTheSafeActionThenTheAgentAnswersAgain) 
   // 200 Hz: this thread, at normal priority beside the agent's SCHED_FIFO threads, takes 1-2 ms
   // to write a step's three samples on a loaded VM, and at 1 kHz it fell behind the agent's
   // schedule by more than the stale limit, so the safe action (rightly) went on.
-  const Scenario s = loadScenario(
-      std::string(COOP_SOURCE_DIR) + "/scenarios/centralized.yaml",
-      {"timing.control_rate_hz=200", "realtime.sensor_rate_hz=200", "timing.duration_s=0.4",
-       "realtime.stale_periods=5"});
+  const Scenario s = loadScenario(std::string(COOP_SOURCE_DIR) + "/scenarios/centralized.yaml",
+                                  {"timing.control_rate_hz=200", "realtime.sensor_rate_hz=200",
+                                   "timing.duration_s=0.4", "realtime.stale_periods=5"});
   const auto period = std::chrono::microseconds(static_cast<long>(1e6 * s.controlPeriod()));
   runtime::test::FakeSimulator sim(s, o, 0);
   nlohmann::json stats;

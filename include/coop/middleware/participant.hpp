@@ -5,7 +5,10 @@
 
 #include <time.h>
 
+#include <algorithm>
 #include <atomic>
+#include <chrono>
+#include <condition_variable>
 #include <cstdint>
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
@@ -23,6 +26,7 @@
 #include <functional>
 #include <map>
 #include <memory>
+#include <mutex>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -52,6 +56,11 @@ class WriterStatus final : public fdds::DataWriterListener {
 class ReaderStatus final : public fdds::DataReaderListener {
  public:
   void on_data_available(fdds::DataReader*) override {
+    {
+      std::lock_guard<std::mutex> lock(arrival_mutex);
+      ++arrivals;
+    }
+    arrival.notify_all();
     if (on_data) {
       on_data();
     }
@@ -112,6 +121,13 @@ class ReaderStatus final : public fdds::DataReaderListener {
   /// Called from Fast DDS's delivering thread (the writer's own, for intraprocess delivery)
   /// when a sample arrives. Set it before any sample can flow; it must not block.
   std::function<void()> on_data;
+  /// Samples delivered so far (guarded by arrival_mutex), signalled on `arrival`; and their
+  /// count when a take last found the reader empty (the taking thread's). Reader::waitForData
+  /// waits on these rather than on Fast DDS's unread count, which drifts (Reader::waitForData).
+  std::uint64_t arrivals = 0;
+  std::mutex arrival_mutex;
+  std::condition_variable arrival;
+  std::uint64_t arrivals_when_empty = 0;
 };
 
 /// What a reader knows of the writers it matched: how many, and their liveliness.
@@ -162,6 +178,7 @@ class Reader {
   /// unregistered instance are skipped).
   TakeStatus take(Message& sample) noexcept {
     fdds::SampleInfo info;
+    const std::uint64_t arrived = arrivals();  // before the take: a later one wakes the wait
     for (;;) {
       const ReturnCode_t rc = reader_->take_next_sample(&sample, &info);
       if (rc == ReturnCode_t::RETCODE_OK) {
@@ -171,7 +188,11 @@ class Reader {
         }
         continue;
       }
-      return rc == ReturnCode_t::RETCODE_TIMEOUT ? TakeStatus::kLockTimeout : TakeStatus::kNoSample;
+      if (rc == ReturnCode_t::RETCODE_TIMEOUT) {
+        return TakeStatus::kLockTimeout;
+      }
+      status_->arrivals_when_empty = arrived;
+      return TakeStatus::kNoSample;
     }
   }
   /// Takes every unread sample, keeping the newest in `sample`; true when one was taken. A lock
@@ -183,12 +204,25 @@ class Reader {
     }
     return any;
   }
-  /// Blocks up to timeout_s for an unread sample.
+  /// Blocks up to timeout_s until a sample may be there to take: one arrived after the last
+  /// take that found the reader empty (at once if none was tried since the last arrival). Not
+  /// Fast DDS's wait_for_unread_message: with data sharing and two writers on a topic of depth
+  /// one, 2.9.1's unread count stays above zero with nothing left to take, and that wait
+  /// returns at once for good, so a loop waiting on it spins (tests/middleware/
+  /// test_reader_wait.cpp). True when a sample arrived.
   bool waitForData(double timeout_s) noexcept {
-    return reader_->wait_for_unread_message(eprosima::fastrtps::Duration_t(timeout_s));
+    std::unique_lock<std::mutex> lock(status_->arrival_mutex);
+    return status_->arrival.wait_for(
+        lock, std::chrono::duration<double>(std::max(0.0, timeout_s)),
+        [this] { return status_->arrivals != status_->arrivals_when_empty; });
   }
   int matched() const noexcept { return status_->matched.load(); }
   std::uint64_t deadlineMissed() const noexcept { return status_->deadline_missed.load(); }
+  /// Samples delivered to this reader so far.
+  std::uint64_t arrivals() const noexcept {
+    std::lock_guard<std::mutex> lock(status_->arrival_mutex);
+    return status_->arrivals;
+  }
   WriterLiveness liveness() const noexcept {
     return {status_->matched.load(), status_->alive_writers.load(),
             status_->not_alive_writers.load()};

@@ -1,0 +1,83 @@
+// Reader::waitForData blocks until a sample arrives after a take found the reader empty, over
+// each transport. Fast DDS 2.9's own wait (wait_for_unread_message) trusts an unread count that
+// drifts from the history when two writers share a topic of history depth one: it then returns
+// at once with nothing to take, and a real-time loop that waits on it spins (docs/realtime.md,
+// "A wait that does not wait").
+
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <string>
+
+#include "coop/middleware/participant.hpp"
+#include "coop/middleware/transports.hpp"
+#include "coop/msg/headerPubSubTypes.h"
+#include "loopback_support.hpp"
+
+namespace coop::dds {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double secondsSince(Clock::time_point start) {
+  return std::chrono::duration<double>(Clock::now() - start).count();
+}
+
+class ReaderWait : public ::testing::TestWithParam<Transport> {};
+
+// Two writers of a newest-sample-only topic, a burst from each with the reader not taking, then
+// a drain: the wait must then block for its timeout, and end early when a sample comes.
+TEST_P(ReaderWait, BlocksOnceDrainedWhateverTwoWritersLeftInTheHistory) {
+  const Transport transport = GetParam();
+  fdds::DataWriterQos writer_qos = fdds::DATAWRITER_QOS_DEFAULT;
+  fdds::DataReaderQos reader_qos = fdds::DATAREADER_QOS_DEFAULT;
+  writer_qos.reliability().kind = fdds::BEST_EFFORT_RELIABILITY_QOS;
+  reader_qos.reliability().kind = fdds::BEST_EFFORT_RELIABILITY_QOS;
+  writer_qos.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
+  writer_qos.history().depth = 1;
+  reader_qos.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
+  reader_qos.history().depth = 1;
+  fdds::DomainParticipantQos qos = configureTransport(transport, writer_qos, reader_qos);
+  const int domain = test::testDomain();
+  qos.wire_protocol().participant_id = 0;
+  Participant first(domain, qos, writer_qos, reader_qos);
+  qos.wire_protocol().participant_id = 1;
+  Participant second(domain, qos, writer_qos, reader_qos);
+  qos.wire_protocol().participant_id = 2;
+  Participant receiver(domain, qos, writer_qos, reader_qos);
+  const std::string topic = test::testTopic();
+  Writer<msg::HeaderPubSubType> a = first.writer<msg::HeaderPubSubType>(topic);
+  Writer<msg::HeaderPubSubType> b = second.writer<msg::HeaderPubSubType>(topic);
+  Reader<msg::HeaderPubSubType> reader = receiver.reader<msg::HeaderPubSubType>(topic);
+  ASSERT_TRUE(test::waitUntil(
+      [&] { return a.matched() == 1 && b.matched() == 1 && reader.matched() == 2; }, 10.0))
+      << "no discovery over " << transportName(transport);
+
+  msg::Header h;
+  for (std::uint64_t k = 0; k < 500; ++k) {
+    h.sequence(k);
+    a.write(h);
+    b.write(h);
+  }
+  ASSERT_TRUE(reader.waitForData(5.0)) << "nothing arrived over " << transportName(transport);
+  std::this_thread::sleep_for(std::chrono::milliseconds(100));  // the burst is in
+  while (reader.take(h) == TakeStatus::kTaken) {
+  }
+  const auto start = Clock::now();
+  EXPECT_FALSE(reader.waitForData(0.1)) << "woke with nothing to take";
+  EXPECT_GE(secondsSince(start), 0.09) << "did not wait";
+
+  a.write(h);
+  ASSERT_TRUE(reader.waitForData(5.0)) << "the next sample did not wake it";
+  EXPECT_EQ(reader.take(h), TakeStatus::kTaken);
+}
+
+INSTANTIATE_TEST_SUITE_P(Transports, ReaderWait,
+                         ::testing::Values(Transport::kIntraprocess, Transport::kDataSharing,
+                                           Transport::kSharedMemory, Transport::kUdpLoopback),
+                         [](const ::testing::TestParamInfo<Transport>& param_info) {
+                           return std::string(transportName(param_info.param));
+                         });
+
+}  // namespace
+}  // namespace coop::dds
