@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 
 #include "coop/runtime/handshake.hpp"
 #include "coop/runtime/middleware_report.hpp"
@@ -261,6 +262,13 @@ void RecorderNode::runRealTime() {
     if (takeNewestAgentSamples()) {
       compose(plant_status_, k);
       write();
+    }
+    // A heartbeat on the progress topic, ten times a second: the simulator finds a lost
+    // recorder by its silence (docs/faults.md, Recorder lost); nothing waits on it in real time.
+    if (k >= next_heartbeat_) {
+      codec::stamp(progress_msg_.header(), 0, k, record_.time_s, msg::FRAME_WORLD);
+      progress_.write(progress_msg_);
+      next_heartbeat_ = k + static_cast<std::size_t>(std::ceil(0.1 * s_.control_rate_hz));
     }
     if (k + 1 >= total_) {
       break;

@@ -71,8 +71,11 @@ SimulatorNode::SimulatorNode(const Scenario& s, const Options& o)
     agents_watched_.push_back(
         {"agent " + std::to_string(i + 1), PeerWatch({agent_silence_s, stale_s}), -1, -1});
   }
-  recorder_watched_ = {"recorder", PeerWatch({std::numeric_limits<double>::infinity(), stale_s}),
-                       -1, -1};
+  // Real time: the recorder's heartbeat (its progress, ten times a second) missing for the step
+  // timeout is its loss; in lockstep its progress is part of the barrier.
+  const double recorder_silence_s =
+      o.mode == Mode::kRealTime ? o.step_timeout_s : std::numeric_limits<double>::infinity();
+  recorder_watched_ = {"recorder", PeerWatch({recorder_silence_s, stale_s}), -1, -1};
   scheduling_.participantReady();
 }
 
@@ -368,6 +371,9 @@ void SimulatorNode::watchPeers(std::uint64_t k) noexcept {
       plant_.releaseGrasp(i);
       agents_watched_[i].released_step = static_cast<std::int64_t>(k);
     }
+  }
+  while (progress_.take(progress_msg_) == dds::TakeStatus::kTaken) {
+    recorder_watched_.watch.heard(now);  // the recorder's heartbeat
   }
   judge(recorder_watched_, progress_.liveness());
 }

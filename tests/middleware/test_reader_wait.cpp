@@ -1,8 +1,8 @@
 // Reader::waitForData blocks until a sample arrives after a take found the reader empty, over
 // each transport. Fast DDS 2.9's own wait (wait_for_unread_message) trusts an unread count that
 // drifts from the history when two writers share a topic of history depth one: it then returns
-// at once with nothing to take, and a real-time loop that waits on it spins (docs/realtime.md,
-// "A wait that does not wait").
+// at once with nothing to take, and a real-time loop that waits on it spins (docs/runtime.md,
+// Design notes).
 
 #include <gtest/gtest.h>
 

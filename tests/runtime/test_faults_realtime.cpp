@@ -487,9 +487,7 @@ TEST(NodesLost, RealTimeAgentsExitWithSimulatorLostWithinTheBound) {
 
 // The simulator finds the recorder lost by the silence of its heartbeat (the step timeout, 2 s
 // here), and the run goes on.
-// Disabled: with the shared-memory set, two agents spun at 100 % of a core (SCHED_FIFO) after a
-// recorder was killed and never exited, starving the machine (seen once; docs/faults.md).
-TEST(NodesLost, DISABLED_RealTimeRunGoesOnWithoutItsRecorderAndReportsTheLoss) {
+TEST(NodesLost, RealTimeRunGoesOnWithoutItsRecorderAndReportsTheLoss) {
   NodeRun run("realtime", "shm_best_effort", {"timing.duration_s=6"});
   Rogue watcher(run);
   const Outcome o = launch(run, [&](pid_t) {

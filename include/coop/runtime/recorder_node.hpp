@@ -95,6 +95,7 @@ class RecorderNode {
   msg::JointTorqueCommandMsg command_msg_;
   codec::PlantStatus plant_status_;
   std::vector<std::uint8_t> heard_;  // 1: an agent's first reference is in, 2: its command
+  std::size_t next_heartbeat_ = 0;   // real time: the next step to write progress at
 };
 
 }  // namespace coop::runtime
