@@ -405,12 +405,14 @@ void AgentNode::watchAgents(std::uint64_t k) noexcept {
         w.lost_step = static_cast<std::int64_t>(k);
         w.lost_sign = w.watch.sign();
       }
+      w.last_lost_step = static_cast<std::int64_t>(k);
     } else if (change == PeerChange::kBack) {
       // The share comes back over the rejoining agent's own ramp (rejoinBlend).
       const AgentFault* fault = faultOf(s_.faults, j);
       side_.agentBack(j, s_.faults.rule,
                       fault != nullptr ? fault->rejoin_ramp_s : AgentFault{}.rejoin_ramp_s);
       w.back_step = w.back_step < 0 ? static_cast<std::int64_t>(k) : w.back_step;
+      w.last_back_step = static_cast<std::int64_t>(k);
     }
   }
 }
@@ -436,6 +438,8 @@ nlohmann::json AgentNode::agentLossReport() const {
                       {"lost_at_step", w.lost_step},
                       {"lost_at_t_s", stepTime(s_, static_cast<std::size_t>(w.lost_step))},
                       {"back_at_step", w.back_step},
+                      {"last_lost_at_step", w.last_lost_step},
+                      {"last_back_at_step", w.last_back_step},
                       {"losses", w.watch.losses()},
                       {"lost_at_end", w.watch.lost()},
                       {"sign", describe(w.lost_sign)}});

@@ -27,7 +27,11 @@ const char* policyName(int policy) {
 
 NodeScheduling::NodeScheduling(const Scenario& s, const Options& o, NodeRole role, std::string who)
     : active_(o.mode == Mode::kRealTime),
-      set_after_(s.realtime.participant_threads == Scenario::RealTime::ThreadPriority::kSetAfter),
+      // An agent joining a running carry sets up at normal priority (set_after): its start
+      // (mlockall's prefault, the participant's segments) at SCHED_FIFO took a core from the
+      // running nodes for about 20 ms, and they sent their safe torque.
+      set_after_(s.realtime.participant_threads == Scenario::RealTime::ThreadPriority::kSetAfter ||
+                 o.rejoin),
       scheduling_(schedulingOf(s.realtime, role)),
       who_(std::move(who)) {
   if (!active_) {

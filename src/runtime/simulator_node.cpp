@@ -348,17 +348,20 @@ void SimulatorNode::realTimeStep(std::size_t k, double period_start_s) noexcept 
   overruns_ += elapsed > s_.controlPeriod() ? 1 : 0;
 }
 
-// Each node's first loss and return, by step; the run goes on without a lost node (its arm on
+// Each node's first and latest loss and return, by step; the run goes on without a lost node (its arm on
 // the safe torque, by CommandHold's rule).
 void SimulatorNode::watchPeers(std::uint64_t k) noexcept {
   const double now = dds::monotonicSeconds();
   auto judge = [now, k](Watched& w, const dds::WriterLiveness& writer) {
     const PeerChange change = w.watch.update(now, writer);
-    if (change == PeerChange::kLost && w.lost_step < 0) {
-      w.lost_step = static_cast<std::int64_t>(k);
-      w.lost_sign = w.watch.sign();
-    } else if (change == PeerChange::kBack && w.back_step < 0) {
-      w.back_step = static_cast<std::int64_t>(k);
+    const auto step = static_cast<std::int64_t>(k);
+    if (change == PeerChange::kLost) {
+      w.lost_sign = w.lost_step < 0 ? w.watch.sign() : w.lost_sign;
+      w.lost_step = w.lost_step < 0 ? step : w.lost_step;
+      w.last_lost_step = step;
+    } else if (change == PeerChange::kBack) {
+      w.back_step = w.back_step < 0 ? step : w.back_step;
+      w.last_back_step = step;
     }
     return change;
   };
@@ -386,6 +389,8 @@ nlohmann::json SimulatorNode::peerReport() const {
                       {"lost_at_step", w.lost_step},
                       {"lost_at_t_s", stepTime(s_, static_cast<std::size_t>(w.lost_step))},
                       {"back_at_step", w.back_step},
+                      {"last_lost_at_step", w.last_lost_step},
+                      {"last_back_at_step", w.last_back_step},
                       {"released_at_step", w.released_step},
                       {"losses", w.watch.losses()},
                       {"lost_at_end", w.watch.lost()},

@@ -668,9 +668,13 @@ double largestTorqueStep(const std::string& csv_path, int arm, double from_s, do
 // Agent 2 killed at 5 s and started again 1 s later with --rejoin: it joins the running carry,
 // the simulator and the others count it back, and its arm's torque takes the share back
 // without a step (the ramp's per-step change stays within the bound of docs/faults_model.md).
+// At 500 Hz: four arms at 1 kHz keep this 2-core VM's SCHED_FIFO time near the kernel's 95 %
+// cap, and its throttling stops every node for up to 50 ms once a second (docs/benchmarks.md,
+// N arms); the safe torque those stalls give is a torque step that is not the rejoin's.
 TEST(AgentLost, AKilledAgentRestartedRejoinsTheCarryWithoutATorqueStep) {
   NodeRun run("realtime", "shm_best_effort",
-              {"timing.duration_s=14", "faults.lost_agents.0.rejoin_after_s=1"},
+              {"timing.duration_s=14", "timing.control_rate_hz=500", "realtime.sensor_rate_hz=500",
+               "faults.lost_agents.0.rejoin_after_s=1"},
               std::string(COOP_SOURCE_DIR) + "/scenarios/faults/four_arms_rejoin.yaml");
   const Outcome o = launch(run);
   ASSERT_EQ(o.exit_code, 0) << o.output;
@@ -679,24 +683,26 @@ TEST(AgentLost, AKilledAgentRestartedRejoinsTheCarryWithoutATorqueStep) {
   const int rejoined = rt["agents"][1]["rejoined_at_step"].get<int>();
   // 1 s after the kill, plus the new process's start and discovery: 0.6 to 1.2 s on an idle
   // machine, more than 3 s with a build beside it.
-  EXPECT_GT(rejoined, 6000) << rt["agents"][1].dump();
-  EXPECT_LT(rejoined, 13500) << rt["agents"][1].dump();
+  const double dt = 1.0 / 500.0;
+  EXPECT_GT(rejoined * dt, 6.0) << rt["agents"][1].dump();
+  EXPECT_LT(rejoined * dt, 13.5) << rt["agents"][1].dump();
   const nlohmann::json lost = lossOf(rt["simulator"]["peers_lost"], "node", "agent 2");
   ASSERT_FALSE(lost.is_null()) << rt["simulator"]["peers_lost"].dump();
-  EXPECT_GE(lost["back_at_step"].get<int>(), rejoined);
+  // The latest return: a loaded machine may count an agent lost for a moment before the kill.
+  EXPECT_GE(lost["last_back_at_step"].get<int>(), rejoined) << lost.dump();
   for (int i : {0, 2, 3}) {
     const nlohmann::json& all = rt["agents"][i]["agents_lost"];
     const nlohmann::json seen = lossOf(all, "agent", 2);
     ASSERT_FALSE(seen.is_null()) << all.dump();
-    EXPECT_GE(seen["back_at_step"].get<int>(), rejoined) << seen.dump();
+    EXPECT_GE(seen["last_back_at_step"].get<int>(), rejoined) << seen.dump();
     EXPECT_FALSE(seen["lost_at_end"].get<bool>());
     expectNoOtherLostAtEnd(all, "agent", 2);
   }
   const std::string csv = run.out + "/timeseries.csv";
-  const double t_rejoin = 1e-3 * rejoined;
+  const double t_rejoin = rejoined * dt;
   const double ramp_step = largestTorqueStep(csv, 2, t_rejoin, t_rejoin + 1.0);
   // Without the ramp the share comes back in one step of about 0.04 N m (the kill's own step,
-  // the other way); the ramp spreads it over 500 steps.
+  // the other way); the ramp spreads it over 0.5 s.
   EXPECT_LT(ramp_step, 0.005) << "arm 2's torque jumped on rejoining";
   // The others hand the share back over the same ramp: without it arm 1's torque stepped by
   // 0.032 N m when it counted agent 2 back (measured).

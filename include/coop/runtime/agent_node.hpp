@@ -141,6 +141,8 @@ class AgentNode {
     PeerWatch watch;
     std::int64_t lost_step = -1;  // the first loss found
     std::int64_t back_step = -1;  // the first return after it
+    std::int64_t last_lost_step = -1;  // the latest loss, and the latest return
+    std::int64_t last_back_step = -1;
     LossSign lost_sign = LossSign::kNone;
   };
   std::vector<WatchedAgent> agents_watched_;       // per agent index; this one's unused

@@ -3,7 +3,8 @@
 // thread that carries its samples (its loop, Fast DDS's receive, delivery and event threads)
 // at the node's SCHED_FIFO priority and CPUs. Either the node's thread enters real time before
 // its participant exists, so Fast DDS's threads inherit it (inherit), or each thread the
-// participant started is set afterwards (set_after). In lockstep nothing changes.
+// participant started is set afterwards (set_after; always for an agent started with --rejoin,
+// which joins a running carry). In lockstep nothing changes.
 
 #include <nlohmann/json.hpp>
 #include <set>

@@ -111,12 +111,14 @@ class SimulatorNode {
   std::uint64_t overruns_ = 0;
   // The other nodes (peer_watch.hpp): each agent by its commands, the recorder by its progress
   // topic's liveliness (it writes nothing there in real time). The run goes on without them;
-  // the step of each first loss and return is reported.
+  // the steps of each first and latest loss and return are reported.
   struct Watched {
     std::string node;
     PeerWatch watch;
     std::int64_t lost_step = -1;
     std::int64_t back_step = -1;
+    std::int64_t last_lost_step = -1;  // the latest loss, and the latest return
+    std::int64_t last_back_step = -1;
     std::int64_t released_step = -1;       // the release variant: when the arm let go
     LossSign lost_sign = LossSign::kNone;  // why it was counted lost the first time
   };
