@@ -348,8 +348,8 @@ void SimulatorNode::realTimeStep(std::size_t k, double period_start_s) noexcept 
   overruns_ += elapsed > s_.controlPeriod() ? 1 : 0;
 }
 
-// Each node's first and latest loss and return, by step; the run goes on without a lost node (its arm on
-// the safe torque, by CommandHold's rule).
+// Each node's first and latest loss and return, by step; the run goes on without a lost node (its
+// arm on the safe torque, by CommandHold's rule).
 void SimulatorNode::watchPeers(std::uint64_t k) noexcept {
   const double now = dds::monotonicSeconds();
   auto judge = [now, k](Watched& w, const dds::WriterLiveness& writer) {

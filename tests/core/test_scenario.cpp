@@ -189,6 +189,28 @@ TEST(Scenario, RefusesAMissingFileAndAMissingArmFile) {
   }
 }
 
+// A device or a directory where a file belongs is refused by name (/dev/zero would be read
+// forever).
+TEST(Scenario, ADeviceOrADirectoryWhereAFileBelongsIsNamed) {
+  for (const char* path : {"/dev/zero", "/tmp"}) {
+    try {
+      loadScenario(path);
+      ADD_FAILURE() << path << " loaded";
+    } catch (const ConfigError& e) {
+      EXPECT_NE(std::string(e.what()).find(std::string(path) + " is not a file"), std::string::npos)
+          << e.what();
+    }
+    try {
+      loadScenario(scenarioPath("centralized.yaml"), {std::string("arm_file=") + path});
+      ADD_FAILURE() << "arm_file " << path << " loaded";
+    } catch (const ConfigError& e) {
+      EXPECT_NE(std::string(e.what()).find("arm_file: " + std::string(path) + " is not a file"),
+                std::string::npos)
+          << e.what();
+    }
+  }
+}
+
 TEST(Scenario, AFaultScenarioExtendsItsBaseAndDeclaresTheLostAgent) {
   const Scenario base = loadScenario(scenarioPath("four_arms.yaml"));
   const Scenario s = loadScenario(scenarioPath("faults/four_arms_release.yaml"));

@@ -500,11 +500,6 @@ YamlNode loadScenarioTree(const std::string& path, int depth = 0) {
   }
   const std::filesystem::path dir = std::filesystem::path(path).parent_path();
   const std::string base_path = (dir / top.text("extends")).lexically_normal().string();
-  std::error_code ignored;
-  if (std::filesystem::exists(base_path, ignored) &&
-      !std::filesystem::is_regular_file(base_path, ignored)) {
-    top.fail("extends", base_path + " is not a file");  // a directory, a device, a pipe
-  }
   YamlNode base = [&] {
     try {
       return loadScenarioTree(base_path, depth + 1);

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
@@ -24,6 +25,11 @@ std::string describe(const YAML::Node& value) {
 }  // namespace
 
 YamlNode YamlNode::loadFile(const std::string& path) {
+  // A directory, a device or a pipe: /dev/zero would be read forever.
+  std::error_code ignored;
+  if (std::filesystem::exists(path, ignored) && !std::filesystem::is_regular_file(path, ignored)) {
+    throw ConfigError(path + " is not a file");
+  }
   std::ifstream probe(path);
   if (!probe) {
     throw ConfigError(path + ": cannot be opened (missing or unreadable)");
