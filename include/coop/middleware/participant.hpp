@@ -10,6 +10,7 @@
 #include <chrono>
 #include <condition_variable>
 #include <cstdint>
+#include <exception>
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
@@ -51,6 +52,7 @@ class WriterStatus final : public fdds::DataWriterListener {
   }
   std::atomic<int> matched{0};
   std::atomic<std::uint64_t> deadline_missed{0};
+  mutable std::atomic<std::uint64_t> write_failures{0};  // Writer::write caught Fast DDS throwing
 };
 
 class ReaderStatus final : public fdds::DataReaderListener {
@@ -150,7 +152,19 @@ class Writer {
  public:
   using Message = typename PubSub::type;
   Writer(fdds::DataWriter* writer, const WriterStatus* status) : writer_(writer), status_(status) {}
-  bool write(Message& sample) noexcept { return writer_->write(&sample); }
+  /// False when Fast DDS did not take the sample. It throws when a shared-memory lock's owner
+  /// died: a data-sharing reader killed while it held its notification mutex leaves that locked
+  /// (Fast DDS 2.9.1), and the writer's next sample times out on it. That is counted, and the
+  /// writer goes on, rather than ending its process from a noexcept path.
+  bool write(Message& sample) noexcept {
+    try {
+      return writer_->write(&sample);
+    } catch (const std::exception&) {
+      status_->write_failures.fetch_add(1);
+      return false;
+    }
+  }
+  std::uint64_t writeFailures() const noexcept { return status_->write_failures.load(); }
   int matched() const noexcept { return status_->matched.load(); }
   std::uint64_t deadlineMissed() const noexcept { return status_->deadline_missed.load(); }
   /// Reliable writers: blocks up to timeout_s until every matched reader has acknowledged what
