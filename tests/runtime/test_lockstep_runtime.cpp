@@ -95,8 +95,13 @@ TEST(LockstepRuntime, BestEffortLockstepIsBitIdenticalToo) {
 
 // The delayed chain (delay lines, the II.G and II.H estimates, the ordering of neighbour
 // samples) over each way a sample can travel: intraprocess (every node a thread of this
-// process), shared memory and UDP loopback (a process per node, through `coop launch`).
+// process), shared memory, UDP loopback and shared memory with DDS Security (a process per
+// node, through `coop launch`; the security files made for the test's own topic prefix).
 class LockstepTransports : public ::testing::TestWithParam<const char*> {};
+
+const char* profileFor(const std::string& transport) {
+  return transport == "udp" ? "udp_reliable" : transport == "secure" ? "secure" : "reliable";
+}
 
 TEST_P(LockstepTransports, DelayedChainIsBitIdenticalToTheInProcessRun) {
   const std::string transport = GetParam();
@@ -108,10 +113,19 @@ TEST_P(LockstepTransports, DelayedChainIsBitIdenticalToTheInProcessRun) {
   if (transport == "intraprocess") {
     runtime::runInOneProcess(s, lockstepOptions(base + "/dds", "lockstep_best_effort"));
   } else {
+    std::string security;
+    if (transport == "secure") {
+      const std::string make = std::string(COOP_SOURCE_DIR) +
+                               "/scripts/make_security.sh --agents 3 --days 2 --out '" + base +
+                               "/security' --topic-prefix '" + dds::test::testTopic() + "' > '" +
+                               base + ".security.log' 2>&1";
+      ASSERT_EQ(std::system(make.c_str()), 0) << readFile(base + ".security.log");
+      security = " --security-dir '" + base + "/security' --discovery-timeout 120";
+    }
     const std::string command =
         std::string(COOP_BINARY) + " launch " + COOP_SOURCE_DIR +
         "/scenarios/decentralized.yaml --set timing.duration_s=6 --profile " +
-        (transport == "udp" ? "udp_reliable" : "reliable") + " --out '" + base + "/dds' --domain " +
+        profileFor(transport) + security + " --out '" + base + "/dds' --domain " +
         std::to_string(dds::test::testDomain()) + " --topic-prefix '" + dds::test::testTopic() +
         "' > '" + base + ".log' 2>&1";
     ASSERT_EQ(std::system(command.c_str()), 0) << readFile(base + ".log");
@@ -123,7 +137,7 @@ TEST_P(LockstepTransports, DelayedChainIsBitIdenticalToTheInProcessRun) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Transports, LockstepTransports,
-                         ::testing::Values("intraprocess", "shared_memory", "udp"),
+                         ::testing::Values("intraprocess", "shared_memory", "udp", "secure"),
                          [](const auto& param) { return std::string(param.param); });
 
 }  // namespace
