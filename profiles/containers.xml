@@ -25,6 +25,8 @@
                                'reliable' in coop.xml.
     container_udp_best_effort  real time: best effort, newest sample only, 5 ms deadline, as
                                'shm_best_effort' in coop.xml.
+    container_ds               container_udp discovering through two discovery servers (no
+                               peer list): docker/docker-compose.discovery-server.yml.
 -->
 <profiles xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
   <transport_descriptors>
@@ -129,6 +131,69 @@
       <durability><kind>VOLATILE</kind></durability>
       <deadline><period><sec>0</sec><nanosec>5000000</nanosec></period></deadline>
       <latencyBudget><duration><sec>0</sec><nanosec>2000000</nanosec></duration></latencyBudget>
+      <data_sharing><kind>OFF</kind></data_sharing>
+    </qos>
+  </data_reader>
+
+  <!-- container_ds ========================================================================= -->
+  <!-- container_udp with discovery through two discovery servers instead of initial peers: each
+       participant is a CLIENT of both (fast-discovery-server -i 0 on 172.28.0.30 and -i 1 on
+       172.28.0.31, docker/docker-compose.discovery-server.yml) and sends its announcements to
+       them only; each server hands every client the others. Either server alone is enough, so
+       losing one does not stop a run. The prefixes are the ones fast-discovery-server gives
+       server ids 0 and 1. -->
+  <participant profile_name="container_ds">
+    <rtps>
+      <builtin>
+        <discovery_config>
+          <discoveryProtocol>CLIENT</discoveryProtocol>
+          <discoveryServersList>
+            <RemoteServer prefix="44.53.00.5f.45.50.52.4f.53.49.4d.41">
+              <metatrafficUnicastLocatorList>
+                <locator><udpv4><address>172.28.0.30</address><port>11811</port></udpv4></locator>
+              </metatrafficUnicastLocatorList>
+            </RemoteServer>
+            <RemoteServer prefix="44.53.01.5f.45.50.52.4f.53.49.4d.41">
+              <metatrafficUnicastLocatorList>
+                <locator><udpv4><address>172.28.0.31</address><port>11811</port></udpv4></locator>
+              </metatrafficUnicastLocatorList>
+            </RemoteServer>
+          </discoveryServersList>
+        </discovery_config>
+        <metatrafficUnicastLocatorList><locator/></metatrafficUnicastLocatorList>
+      </builtin>
+      <defaultUnicastLocatorList><locator/></defaultUnicastLocatorList>
+      <userTransports>
+        <transport_id>coop_udp_hosts</transport_id>
+      </userTransports>
+      <useBuiltinTransports>false</useBuiltinTransports>
+    </rtps>
+  </participant>
+  <data_writer profile_name="container_ds.writer">
+    <topic>
+      <!-- The simulator runs up to depth / 2 steps ahead of the recorder (src/runtime/handshake.cpp,
+           recorderWindow). -->
+      <historyQos><kind>KEEP_LAST</kind><depth>128</depth></historyQos>
+    </topic>
+    <!-- A sample lost on the way is sent again once the writer's heartbeat has made the reader
+         ask for it: 100 ms instead of Fast DDS's 3 s bounds the stall a loss costs the
+         lockstep. -->
+    <times>
+      <heartbeatPeriod><sec>0</sec><nanosec>100000000</nanosec></heartbeatPeriod>
+    </times>
+    <qos>
+      <reliability><kind>RELIABLE</kind></reliability>
+      <durability><kind>VOLATILE</kind></durability>
+      <data_sharing><kind>OFF</kind></data_sharing>
+    </qos>
+  </data_writer>
+  <data_reader profile_name="container_ds.reader">
+    <topic>
+      <historyQos><kind>KEEP_LAST</kind><depth>128</depth></historyQos>
+    </topic>
+    <qos>
+      <reliability><kind>RELIABLE</kind></reliability>
+      <durability><kind>VOLATILE</kind></durability>
       <data_sharing><kind>OFF</kind></data_sharing>
     </qos>
   </data_reader>

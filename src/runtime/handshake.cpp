@@ -27,6 +27,7 @@ std::string nodeName(std::size_t id) {
 
 void waitForDiscovery(const std::string& node, const Options& o, const std::function<bool()>& ready,
                       const std::function<std::string()>& missing) {
+  const auto start = Clock::now();
   const auto deadline = after(o.discovery_timeout_s);
   while (!ready()) {
     if (o.stopRequested()) {
@@ -39,6 +40,10 @@ void waitForDiscovery(const std::string& node, const Options& o, const std::func
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(2));
   }
+  // One line per node: what tests/docker/test_compose_netns.py compares between discovery
+  // through initial peers and through the discovery server.
+  std::fprintf(stderr, "%s: discovery complete after %.3f s\n", node.c_str(),
+               std::chrono::duration<double>(Clock::now() - start).count());
 }
 
 void announceReady(dds::Writer<msg::RecorderProgressMsgPubSubType>& ready, std::size_t node_id,

@@ -19,6 +19,18 @@ add_test(NAME DockerCompose.ServicesRunAsSeparateHostsAndMatchTheInProcessRun
                  --build-dir ${PROJECT_BINARY_DIR})
 set_tests_properties(DockerCompose.ServicesRunAsSeparateHostsAndMatchTheInProcessRun
                      PROPERTIES LABELS "docker;slow" RUN_SERIAL TRUE TIMEOUT 300)
+# Discovery through two discovery servers (docker-compose.discovery-server.yml, the
+# container_ds set, no peer list); the first server is killed during the run.
+add_test(NAME DockerCompose.Validates/docker-compose.yml+discovery-server
+         COMMAND docker-compose -f ${PROJECT_SOURCE_DIR}/docker/docker-compose.yml
+                 -f ${PROJECT_SOURCE_DIR}/docker/docker-compose.discovery-server.yml config -q)
+set_tests_properties(DockerCompose.Validates/docker-compose.yml+discovery-server
+                     PROPERTIES LABELS docker ENVIRONMENT COOP_PROFILE=container_ds)
+add_test(NAME DockerCompose.DiscoveryServersWithOneLostMatchTheInProcessRun
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_compose_netns.py
+                 --build-dir ${PROJECT_BINARY_DIR} --discovery-server)
+set_tests_properties(DockerCompose.DiscoveryServersWithOneLostMatchTheInProcessRun
+                     PROPERTIES LABELS "docker;slow" RUN_SERIAL TRUE TIMEOUT 300)
 # The same services on a real Docker engine (scripts/test_containers.sh starts one in a
 # network namespace of its own, builds the image, runs both compose files and checks the root
 # namespace is unchanged). Label `engine`: scripts/test.sh leaves it out; run it with

@@ -6,16 +6,24 @@ with its compose environment. The run must finish, carry its traffic over that b
 profiles/containers.xml) and write the same time series as `coop run`. It is a few thousand
 steps long, so that the readers' receive buffers are under the pressure of a real run; the
 UDP datagrams each namespace dropped for a full receive buffer (RcvbufErrors of its
-/proc/net/snmp) are printed.
+/proc/net/snmp) are printed, and how long each node's discovery took.
 
-Needs root (ip netns). Usage: test_compose_netns.py --build-dir BUILD [--seconds S]"""
+--discovery-server adds docker/docker-compose.discovery-server.yml (two discovery servers, the
+container_ds profile set: no peer list); the first server is killed --kill-server-after seconds
+after every node's discovery, during the run, and the run must still finish and match.
+
+Needs root (ip netns). Usage: test_compose_netns.py --build-dir BUILD [--seconds S]
+    [--discovery-server [--kill-server-after S]]"""
 
 import argparse
 import filecmp
 import os
+import re
+import shutil
 import subprocess
 import sys
 import tempfile
+import time
 
 import yaml
 
@@ -30,9 +38,15 @@ def sh(*cmd, check=True):
     return done.stdout
 
 
-def compose_services():
-    text = sh("docker-compose", "-f", os.path.join(ROOT, "docker", "docker-compose.yml"),
-              "config")
+def compose_services(extra_files, env):
+    files = []
+    for name in ["docker-compose.yml"] + extra_files:
+        files += ["-f", os.path.join(ROOT, "docker", name)]
+    done = subprocess.run(["docker-compose", *files, "config"], capture_output=True, text=True,
+                          env=env)
+    if done.returncode != 0:
+        sys.exit(f"test_compose_netns: docker-compose config failed: {done.stderr.strip()}")
+    text = done.stdout
     services = yaml.safe_load(text)["services"]
     if not services:
         sys.exit("test_compose_netns: docker-compose.yml defines no services")
@@ -47,66 +61,145 @@ def rcvbuf_errors(ns):
     return int(values[names.index("RcvbufErrors")])
 
 
+def add_host(tag, hub, i, address):
+    """Namespace i with `address` on a veth whose other end is a port of the hub's bridge."""
+    ns = f"{tag}_{i}"
+    sh("ip", "netns", "add", ns)
+    sh("ip", "link", "add", f"{tag}v{i}", "netns", ns, "type", "veth", "peer", "name",
+       f"{tag}p{i}", "netns", hub)
+    sh("ip", "netns", "exec", hub, "ip", "link", "set", f"{tag}p{i}", "master", "br0")
+    sh("ip", "netns", "exec", hub, "ip", "link", "set", f"{tag}p{i}", "up")
+    sh("ip", "netns", "exec", ns, "ip", "addr", "add", f"{address}/24", "dev", f"{tag}v{i}")
+    sh("ip", "netns", "exec", ns, "ip", "link", "set", f"{tag}v{i}", "up")
+    sh("ip", "netns", "exec", ns, "ip", "link", "set", "lo", "up")
+    return ns
+
+
+def start(ns, svc, programs, run_dir, override, log):
+    """The service's compose command in its namespace, with its compose environment. A node
+    program comes from the build tree, any other (the discovery server) from PATH."""
+    command = [str(c) for c in svc["command"]]
+    node = command[0].startswith("coop_")
+    if "--out" in command:
+        command[command.index("--out") + 1] = run_dir
+    env = dict(os.environ)
+    for key, value in (svc.get("environment") or {}).items():
+        env[key] = str(value).replace(IMAGE_ROOT, ROOT)
+    exe = os.path.join(programs, command[0]) if node else shutil.which(command[0])
+    if exe is None:
+        sys.exit(f"test_compose_netns: {command[0]} is not installed")
+    args = command[1:] + (override if node else [])
+    return subprocess.Popen(["ip", "netns", "exec", ns, exe] + args, cwd=ROOT, env=env,
+                            stdout=log, stderr=subprocess.STDOUT)
+
+
+def wait_nodes(nodes, kill, kill_after_s, discovered):
+    """Waits for every node. With a process to `kill`: kills it kill_after_s after every node
+    finished its discovery (`discovered()` names them all), while the nodes still run, else
+    the kill proved nothing. Returns the failures."""
+    failed = []
+    done_at = None
+    while kill is not None and any(c.poll() is None for _, _, c in nodes):
+        if done_at is None and len(discovered()) == len(nodes):
+            done_at = time.monotonic()
+        if done_at is not None and time.monotonic() - done_at >= kill_after_s:
+            kill.kill()
+            print(f"test_compose_netns: killed discovery_server {kill_after_s} s after the "
+                  "nodes' discovery, during the run")
+            kill = None
+            break
+        time.sleep(0.05)
+    if kill is not None:
+        failed.append("the nodes ended before the discovery server could be killed")
+    for name, log, child in nodes:
+        try:
+            rc = child.wait(timeout=180)
+        except subprocess.TimeoutExpired:
+            child.kill()
+            rc = "timeout"
+        log.close()
+        if rc != 0:
+            with open(log.name) as f:
+                failed.append(f"{name} ({rc}): {f.read()[-1500:]}")
+    return failed
+
+
+def discovery_times(work, names):
+    """Each node's `discovery complete after S s` line, by name."""
+    times = {}
+    for name in names:
+        with open(os.path.join(work, f"{name}.log")) as f:
+            m = re.search(r"discovery complete after ([0-9.]+) s", f.read())
+        if m:
+            times[name] = float(m.group(1))
+    return times
+
+
+def check_against_coop_run(services, programs, override, work, run_dir):
+    scenario = [str(c) for c in services["simulator"]["command"]][1]
+    reference = os.path.join(work, "reference")
+    sh(os.path.join(programs, "coop"), "run", os.path.join(ROOT, scenario), *override,
+       "--out", reference, "--quiet")
+    ours = os.path.join(run_dir, "timeseries.csv")
+    if not filecmp.cmp(ours, os.path.join(reference, "timeseries.csv"), shallow=False):
+        sys.exit(f"test_compose_netns: {ours} differs from the in-process run")
+
+
 def main():
     p = argparse.ArgumentParser(description=__doc__,
                                 formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--build-dir", required=True)
     p.add_argument("--seconds", type=float, default=4.0, help="simulated seconds")
+    p.add_argument("--discovery-server", action="store_true",
+                   help="discover through docker-compose.discovery-server.yml's two servers")
+    p.add_argument("--kill-server-after", type=float, default=0.5,
+                   help="with --discovery-server: kill the first server this long after every "
+                        "node's discovery [s]")
     args = p.parse_args()
     programs = os.path.join(os.path.abspath(args.build_dir), "src", "programs")
-    services = compose_services()
+    env = dict(os.environ)
+    extra = []
+    if args.discovery_server:
+        extra = ["docker-compose.discovery-server.yml"]
+        env["COOP_PROFILE"] = "container_ds"
+    services = compose_services(extra, env)
     tag = f"cn{os.getpid() % 100000}"
     hub = f"{tag}_hub"
     spaces = []
     work = tempfile.mkdtemp(prefix="coop_compose_")
     run_dir = os.path.join(work, "run")
     override = ["--set", f"timing.duration_s={args.seconds}"]
+    servers = []
     try:
         sh("ip", "netns", "add", hub)
         sh("ip", "netns", "exec", hub, "ip", "link", "add", "br0", "type", "bridge")
         sh("ip", "netns", "exec", hub, "ip", "link", "set", "br0", "up")
-        children = []
-        names = []
-        for i, (name, svc) in enumerate(sorted(services.items())):
-            address = svc["networks"]["coopnet"]["ipv4_address"]
-            ns = f"{tag}_{i}"
-            sh("ip", "netns", "add", ns)
+        # The servers first: a client that starts before its server only retries later.
+        ordered = sorted(services.items(), key=lambda kv: (not kv[0].startswith("discovery"),
+                                                           kv[0]))
+        nodes, names = [], []
+        for i, (name, svc) in enumerate(ordered):
+            ns = add_host(tag, hub, i, svc["networks"]["coopnet"]["ipv4_address"])
             spaces.append(ns)
-            names.append(name)
-            sh("ip", "link", "add", f"{tag}v{i}", "netns", ns, "type", "veth", "peer", "name",
-               f"{tag}p{i}", "netns", hub)
-            sh("ip", "netns", "exec", hub, "ip", "link", "set", f"{tag}p{i}", "master", "br0")
-            sh("ip", "netns", "exec", hub, "ip", "link", "set", f"{tag}p{i}", "up")
-            sh("ip", "netns", "exec", ns, "ip", "addr", "add", f"{address}/24", "dev",
-               f"{tag}v{i}")
-            sh("ip", "netns", "exec", ns, "ip", "link", "set", f"{tag}v{i}", "up")
-            sh("ip", "netns", "exec", ns, "ip", "link", "set", "lo", "up")
-            command = [str(c) for c in svc["command"]]
-            if "--out" in command:
-                command[command.index("--out") + 1] = run_dir
-            env = dict(os.environ)
-            for key, value in (svc.get("environment") or {}).items():
-                env[key] = str(value).replace(IMAGE_ROOT, ROOT)
-            exe = os.path.join(programs, command[0])
             log = open(os.path.join(work, f"{name}.log"), "w")
-            children.append((name, log, subprocess.Popen(
-                ["ip", "netns", "exec", ns, exe] + command[1:] + override, cwd=ROOT, env=env,
-                stdout=log, stderr=subprocess.STDOUT)))
-        failed = []
-        for name, log, child in children:
-            try:
-                rc = child.wait(timeout=180)
-            except subprocess.TimeoutExpired:
-                child.kill()
-                rc = "timeout"
-            log.close()
-            if rc != 0:
-                with open(log.name) as f:
-                    failed.append(f"{name} ({rc}): {f.read()[-1500:]}")
-        drops = ", ".join(f"{name} {rcvbuf_errors(ns)}" for name, ns in zip(names, spaces))
+            child = start(ns, svc, programs, run_dir, override, log)
+            if name.startswith("discovery"):
+                servers.append((name, child))
+            else:
+                nodes.append((name, log, child))
+                names.append(name)
+        first_server = servers[0][1] if servers else None
+        failed = wait_nodes(nodes, first_server, args.kill_server_after,
+                            lambda: discovery_times(work, names))
+        drops = ", ".join(f"{name} {rcvbuf_errors(ns)}" for name, ns in zip(
+            [n for n, _ in ordered], spaces))
         print(f"test_compose_netns: RcvbufErrors per namespace: {drops}")
         if failed:
             sys.exit("test_compose_netns: services failed:\n" + "\n".join(failed))
+        times = discovery_times(work, names)
+        print("test_compose_netns: discovery took " +
+              ", ".join(f"{n} {t:.3f} s" for n, t in sorted(times.items())) +
+              (f"; slowest {max(times.values()):.3f} s" if times else ""))
         # Frames the bridge forwarded arrive on its ports (br0's own counters see only frames
         # addressed to the bridge itself).
         packets = sum(int(sh("ip", "netns", "exec", hub, "cat",
@@ -116,17 +209,14 @@ def main():
         if packets < steps:
             sys.exit(f"test_compose_netns: only {packets} packets crossed the bridge in "
                      f"{steps} steps")
-
-        scenario = [str(c) for c in services["simulator"]["command"]][1]
-        reference = os.path.join(work, "reference")
-        sh(os.path.join(programs, "coop"), "run", os.path.join(ROOT, scenario), *override,
-           "--out", reference, "--quiet")
-        ours = os.path.join(run_dir, "timeseries.csv")
-        if not filecmp.cmp(ours, os.path.join(reference, "timeseries.csv"), shallow=False):
-            sys.exit(f"test_compose_netns: {ours} differs from the in-process run")
+        check_against_coop_run(services, programs, override, work, run_dir)
         print(f"test_compose_netns: {len(services)} services on {len(spaces)} namespaces, "
               f"{packets} packets over the bridge, time series identical to coop run")
     finally:
+        for _, child in servers:
+            if child.poll() is None:
+                child.kill()
+                child.wait()
         for ns in spaces + [hub]:
             subprocess.run(["ip", "netns", "del", ns], capture_output=True)
 
