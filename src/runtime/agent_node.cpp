@@ -98,7 +98,7 @@ AgentNode::AgentNode(const Scenario& s, const Options& o, std::size_t agent)
 // the leader: both exist before any fault.
 void AgentNode::prepareAgentWatch() {
   const double lost_after = s_.realtime.agent_lost_after_s;
-  agents_watched_.assign(n_, WatchedAgent{PeerWatch({lost_after, lost_after})});
+  agents_watched_.assign(n_, WatchedAgent{PeerWatch({lost_after, lost_after}), {}});
   reader_of_agent_.assign(n_, nullptr);
   const std::vector<std::size_t>& near = side_.neighbours();
   for (std::size_t j = 0; j < n_; ++j) {
@@ -399,20 +399,14 @@ void AgentNode::watchAgents(std::uint64_t k) noexcept {
     }
     WatchedAgent& w = agents_watched_[j];
     const PeerChange change = w.watch.update(now, reader_of_agent_[j]->liveness());
+    w.record.note(change, static_cast<std::int64_t>(k), w.watch.sign());
     if (change == PeerChange::kLost) {
       side_.agentLost(j, s_.faults.rule);
-      if (w.lost_step < 0) {
-        w.lost_step = static_cast<std::int64_t>(k);
-        w.lost_sign = w.watch.sign();
-      }
-      w.last_lost_step = static_cast<std::int64_t>(k);
     } else if (change == PeerChange::kBack) {
       // The share comes back over the rejoining agent's own ramp (rejoinBlend).
       const AgentFault* fault = faultOf(s_.faults, j);
       side_.agentBack(j, s_.faults.rule,
                       fault != nullptr ? fault->rejoin_ramp_s : AgentFault{}.rejoin_ramp_s);
-      w.back_step = w.back_step < 0 ? static_cast<std::int64_t>(k) : w.back_step;
-      w.last_back_step = static_cast<std::int64_t>(k);
     }
   }
 }
@@ -433,16 +427,11 @@ nlohmann::json AgentNode::agentLossReport() const {
   nlohmann::json lost = nlohmann::json::array();
   for (std::size_t j = 0; j < agents_watched_.size(); ++j) {
     const WatchedAgent& w = agents_watched_[j];
-    if (w.lost_step >= 0) {
-      lost.push_back({{"agent", j + 1},
-                      {"lost_at_step", w.lost_step},
-                      {"lost_at_t_s", stepTime(s_, static_cast<std::size_t>(w.lost_step))},
-                      {"back_at_step", w.back_step},
-                      {"last_lost_at_step", w.last_lost_step},
-                      {"last_back_at_step", w.last_back_step},
-                      {"losses", w.watch.losses()},
-                      {"lost_at_end", w.watch.lost()},
-                      {"sign", describe(w.lost_sign)}});
+    if (w.record.lost_step >= 0) {
+      nlohmann::json entry =
+          lossReport(w.record, w.watch, stepTime(s_, static_cast<std::size_t>(w.record.lost_step)));
+      entry["agent"] = j + 1;
+      lost.push_back(std::move(entry));
     }
   }
   return lost;

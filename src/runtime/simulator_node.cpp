@@ -69,13 +69,13 @@ SimulatorNode::SimulatorNode(const Scenario& s, const Options& o)
       o.mode == Mode::kRealTime ? s.realtime.agent_lost_after_s : o.step_timeout_s;
   for (std::size_t i = 0; i < n_; ++i) {
     agents_watched_.push_back(
-        {"agent " + std::to_string(i + 1), PeerWatch({agent_silence_s, stale_s}), -1, -1});
+        {"agent " + std::to_string(i + 1), PeerWatch({agent_silence_s, stale_s}), {}, -1});
   }
   // Real time: the recorder's heartbeat (its progress, ten times a second) missing for the step
   // timeout is its loss; in lockstep its progress is part of the barrier.
   const double recorder_silence_s =
       o.mode == Mode::kRealTime ? o.step_timeout_s : std::numeric_limits<double>::infinity();
-  recorder_watched_ = {"recorder", PeerWatch({recorder_silence_s, stale_s}), -1, -1};
+  recorder_watched_ = {"recorder", PeerWatch({recorder_silence_s, stale_s}), {}, -1};
   scheduling_.participantReady();
 }
 
@@ -354,15 +354,7 @@ void SimulatorNode::watchPeers(std::uint64_t k) noexcept {
   const double now = dds::monotonicSeconds();
   auto judge = [now, k](Watched& w, const dds::WriterLiveness& writer) {
     const PeerChange change = w.watch.update(now, writer);
-    const auto step = static_cast<std::int64_t>(k);
-    if (change == PeerChange::kLost) {
-      w.lost_sign = w.lost_step < 0 ? w.watch.sign() : w.lost_sign;
-      w.lost_step = w.lost_step < 0 ? step : w.lost_step;
-      w.last_lost_step = step;
-    } else if (change == PeerChange::kBack) {
-      w.back_step = w.back_step < 0 ? step : w.back_step;
-      w.last_back_step = step;
-    }
+    w.record.note(change, static_cast<std::int64_t>(k), w.watch.sign());
     return change;
   };
   for (std::size_t i = 0; i < n_; ++i) {
@@ -384,17 +376,12 @@ void SimulatorNode::watchPeers(std::uint64_t k) noexcept {
 nlohmann::json SimulatorNode::peerReport() const {
   nlohmann::json lost = nlohmann::json::array();
   auto add = [&](const Watched& w) {
-    if (w.lost_step >= 0) {
-      lost.push_back({{"node", w.node},
-                      {"lost_at_step", w.lost_step},
-                      {"lost_at_t_s", stepTime(s_, static_cast<std::size_t>(w.lost_step))},
-                      {"back_at_step", w.back_step},
-                      {"last_lost_at_step", w.last_lost_step},
-                      {"last_back_at_step", w.last_back_step},
-                      {"released_at_step", w.released_step},
-                      {"losses", w.watch.losses()},
-                      {"lost_at_end", w.watch.lost()},
-                      {"sign", describe(w.lost_sign)}});
+    if (w.record.lost_step >= 0) {
+      nlohmann::json entry =
+          lossReport(w.record, w.watch, stepTime(s_, static_cast<std::size_t>(w.record.lost_step)));
+      entry["node"] = w.node;
+      entry["released_at_step"] = w.released_step;
+      lost.push_back(std::move(entry));
     }
   };
   for (const Watched& w : agents_watched_) {
@@ -420,23 +407,24 @@ nlohmann::json SimulatorNode::runRealTime() {
     watchPeers(k);
   }
   for (const Watched& w : agents_watched_) {
-    if (w.lost_step >= 0) {
+    const LossRecord& r = w.record;
+    if (r.lost_step >= 0) {
       std::fprintf(
           stderr, "simulator: %s lost at step %lld (t=%.3f s, %s); its arm %s%s\n", w.node.c_str(),
-          static_cast<long long>(w.lost_step), stepTime(s_, static_cast<std::size_t>(w.lost_step)),
-          describe(w.lost_sign),
+          static_cast<long long>(r.lost_step), stepTime(s_, static_cast<std::size_t>(r.lost_step)),
+          describe(r.sign),
           w.released_step >= 0 ? "let go of the object (the release variant)"
                                : "was held on the safe torque",
-          w.back_step >= 0 ? ("; back at step " + std::to_string(w.back_step)).c_str() : "");
+          r.back_step >= 0 ? ("; back at step " + std::to_string(r.back_step)).c_str() : "");
     }
   }
-  if (recorder_watched_.lost_step >= 0) {
+  if (recorder_watched_.record.lost_step >= 0) {
     std::fprintf(stderr,
                  "simulator: the recorder was lost at step %lld (t=%.3f s, %s); the run "
                  "went on without it\n",
-                 static_cast<long long>(recorder_watched_.lost_step),
-                 stepTime(s_, static_cast<std::size_t>(recorder_watched_.lost_step)),
-                 describe(recorder_watched_.watch.sign()));
+                 static_cast<long long>(recorder_watched_.record.lost_step),
+                 stepTime(s_, static_cast<std::size_t>(recorder_watched_.record.lost_step)),
+                 describe(recorder_watched_.record.sign));
   }
   nlohmann::json deadline_missed = nlohmann::json::array();
   for (std::size_t i = 0; i < n_; ++i) {

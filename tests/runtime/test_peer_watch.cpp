@@ -89,6 +89,29 @@ TEST(PeerWatch, WithoutASilenceLimitOnlyLivelinessOrTheMatchLoseANode) {
   EXPECT_EQ(w.update(1e6, kLapsed), PeerChange::kLost);
 }
 
+// The first loss keeps its step and sign; the latest loss and return follow each episode, so a
+// brief loss before the one that matters hides neither.
+TEST(LossRecord, KeepsTheFirstLossAndFollowsTheLatest) {
+  LossRecord r;
+  r.note(PeerChange::kNone, 5, LossSign::kNone);
+  EXPECT_EQ(r.lost_step, -1);
+  r.note(PeerChange::kLost, 10, LossSign::kSilent);
+  r.note(PeerChange::kBack, 12, LossSign::kNone);
+  r.note(PeerChange::kLost, 50, LossSign::kUnmatched);
+  r.note(PeerChange::kBack, 80, LossSign::kNone);
+  EXPECT_EQ(r.lost_step, 10);
+  EXPECT_EQ(r.sign, LossSign::kSilent);
+  EXPECT_EQ(r.back_step, 12);
+  EXPECT_EQ(r.last_lost_step, 50);
+  EXPECT_EQ(r.last_back_step, 80);
+  PeerWatch w({1.0, 0.003});
+  w.heard(0.0);
+  const nlohmann::json j = lossReport(r, w, 0.01);
+  EXPECT_EQ(j["last_back_at_step"], 80);
+  EXPECT_EQ(j["sign"], "silent");
+  EXPECT_EQ(j["lost_at_end"], false);
+}
+
 TEST(Codec, ASampleOfAnotherAgentOrBeyondTheRunIsOutOfRange) {
   msg::Header h;
   codec::stamp(h, 1, 99, 0.099, msg::FRAME_WORLD);

@@ -139,11 +139,7 @@ class AgentNode {
   // stops carrying in this agent's load share; heard again, it is back.
   struct WatchedAgent {
     PeerWatch watch;
-    std::int64_t lost_step = -1;       // the first loss found
-    std::int64_t back_step = -1;       // the first return after it
-    std::int64_t last_lost_step = -1;  // the latest loss, and the latest return
-    std::int64_t last_back_step = -1;
-    LossSign lost_sign = LossSign::kNone;
+    LossRecord record;
   };
   std::vector<WatchedAgent> agents_watched_;       // per agent index; this one's unused
   std::vector<NeighbourReader> watch_readers_;     // the agents that are not neighbours

@@ -116,4 +116,39 @@ class PeerWatch {
   std::uint64_t losses_ = 0;
 };
 
+/// When a watched node was lost and back, by step: the first loss (and why) and the first
+/// return after it, and the latest of each (a loaded machine may count a node lost for a
+/// moment before the loss that matters).
+struct LossRecord {
+  std::int64_t lost_step = -1;
+  std::int64_t back_step = -1;
+  std::int64_t last_lost_step = -1;
+  std::int64_t last_back_step = -1;
+  LossSign sign = LossSign::kNone;  // why it was counted lost the first time
+
+  /// What one poll found at `step`; `why` is the watch's sign at that poll.
+  void note(PeerChange change, std::int64_t step, LossSign why) noexcept {
+    if (change == PeerChange::kLost) {
+      sign = lost_step < 0 ? why : sign;
+      lost_step = lost_step < 0 ? step : lost_step;
+      last_lost_step = step;
+    } else if (change == PeerChange::kBack) {
+      back_step = back_step < 0 ? step : back_step;
+      last_back_step = step;
+    }
+  }
+};
+
+/// A node's losses as the run's statistics give them; lost_at_t_s is the first loss's time.
+inline nlohmann::json lossReport(const LossRecord& r, const PeerWatch& w, double lost_at_t_s) {
+  return {{"lost_at_step", r.lost_step},
+          {"lost_at_t_s", lost_at_t_s},
+          {"back_at_step", r.back_step},
+          {"last_lost_at_step", r.last_lost_step},
+          {"last_back_at_step", r.last_back_step},
+          {"losses", w.losses()},
+          {"lost_at_end", w.lost()},
+          {"sign", describe(r.sign)}};
+}
+
 }  // namespace coop::runtime

@@ -109,18 +109,14 @@ class SimulatorNode {
   std::vector<std::uint64_t> rejected_;   // commands the codec refused (kept the last good)
   std::vector<std::uint64_t> ahead_;      // commands for a step not yet begun, dropped
   std::uint64_t overruns_ = 0;
-  // The other nodes (peer_watch.hpp): each agent by its commands, the recorder by its progress
-  // topic's liveliness (it writes nothing there in real time). The run goes on without them;
-  // the steps of each first and latest loss and return are reported.
+  // The other nodes (peer_watch.hpp): each agent by its commands, the recorder by its heartbeat
+  // on the progress topic in real time. The run goes on without them; each one's losses are
+  // reported (LossRecord).
   struct Watched {
     std::string node;
     PeerWatch watch;
-    std::int64_t lost_step = -1;
-    std::int64_t back_step = -1;
-    std::int64_t last_lost_step = -1;  // the latest loss, and the latest return
-    std::int64_t last_back_step = -1;
-    std::int64_t released_step = -1;       // the release variant: when the arm let go
-    LossSign lost_sign = LossSign::kNone;  // why it was counted lost the first time
+    LossRecord record;
+    std::int64_t released_step = -1;  // the release variant: when the arm let go
   };
   std::vector<Watched> agents_watched_;
   Watched recorder_watched_;
