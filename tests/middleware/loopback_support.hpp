@@ -1,6 +1,6 @@
 #pragma once
 // Small helpers of the loopback tests: a unique domain and topic per test (so ctest -j is
-// safe), and waiting for discovery with a bound.
+// safe), participants with fixed ids, and waiting for discovery with a bound.
 
 #include <gtest/gtest.h>
 
@@ -8,6 +8,8 @@
 #include <functional>
 #include <string>
 #include <thread>
+
+#include "coop/middleware/participant.hpp"
 
 namespace coop::dds::test {
 
@@ -31,6 +33,16 @@ inline std::string testTopic(const std::string& suffix = "") {
     }
   }
   return name;
+}
+
+/// A participant with participant id `id`. Fixed ids: a process numbers its participants on,
+/// and unicast discovery only probes the first ids, so a long run of tests in one process would
+/// otherwise drift out.
+inline Participant numberedParticipant(int domain, fdds::DomainParticipantQos qos, int id,
+                                       const fdds::DataWriterQos& writer_qos,
+                                       const fdds::DataReaderQos& reader_qos) {
+  qos.wire_protocol().participant_id = id;
+  return Participant(domain, qos, writer_qos, reader_qos);
 }
 
 /// Polls `condition` every millisecond for at most `timeout_s`.

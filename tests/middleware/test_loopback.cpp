@@ -31,12 +31,8 @@ void roundTrip(Transport transport) {
   reader_qos.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;
   fdds::DomainParticipantQos qos = configureTransport(transport, writer_qos, reader_qos);
   const int domain = test::testDomain();
-  // Fixed participant ids: a process numbers its participants on, and unicast discovery only
-  // probes the first ids, so a long run of tests in one process would otherwise drift out.
-  qos.wire_protocol().participant_id = 0;
-  Participant sender(domain, qos, writer_qos, reader_qos);
-  qos.wire_protocol().participant_id = 1;
-  Participant receiver(domain, qos, writer_qos, reader_qos);
+  Participant sender = test::numberedParticipant(domain, qos, 0, writer_qos, reader_qos);
+  Participant receiver = test::numberedParticipant(domain, qos, 1, writer_qos, reader_qos);
   const std::string topic = test::testTopic();
   Writer<PubSub> writer = sender.writer<PubSub>(topic);
   Reader<PubSub> reader = receiver.reader<PubSub>(topic);

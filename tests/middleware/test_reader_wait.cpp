@@ -39,12 +39,9 @@ TEST_P(ReaderWait, BlocksOnceDrainedWhateverTwoWritersLeftInTheHistory) {
   reader_qos.history().depth = 1;
   fdds::DomainParticipantQos qos = configureTransport(transport, writer_qos, reader_qos);
   const int domain = test::testDomain();
-  qos.wire_protocol().participant_id = 0;
-  Participant first(domain, qos, writer_qos, reader_qos);
-  qos.wire_protocol().participant_id = 1;
-  Participant second(domain, qos, writer_qos, reader_qos);
-  qos.wire_protocol().participant_id = 2;
-  Participant receiver(domain, qos, writer_qos, reader_qos);
+  Participant first = test::numberedParticipant(domain, qos, 0, writer_qos, reader_qos);
+  Participant second = test::numberedParticipant(domain, qos, 1, writer_qos, reader_qos);
+  Participant receiver = test::numberedParticipant(domain, qos, 2, writer_qos, reader_qos);
   const std::string topic = test::testTopic();
   Writer<msg::HeaderPubSubType> a = first.writer<msg::HeaderPubSubType>(topic);
   Writer<msg::HeaderPubSubType> b = second.writer<msg::HeaderPubSubType>(topic);

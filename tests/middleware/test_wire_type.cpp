@@ -77,10 +77,8 @@ TEST(WireType, AReaderDropsASampleWithAnUnknownEncapsulationAndTakesTheNext) {
   fdds::DomainParticipantQos qos =
       configureTransport(Transport::kUdpLoopback, writer_qos, reader_qos);
   const int domain = test::testDomain();
-  qos.wire_protocol().participant_id = 0;
-  Participant sender(domain, qos, writer_qos, reader_qos);
-  qos.wire_protocol().participant_id = 1;
-  Participant receiver(domain, qos, writer_qos, reader_qos);
+  Participant sender = test::numberedParticipant(domain, qos, 0, writer_qos, reader_qos);
+  Participant receiver = test::numberedParticipant(domain, qos, 1, writer_qos, reader_qos);
   const std::string topic = test::testTopic();
   Writer<CorruptingAgentStateType> writer = sender.writer<CorruptingAgentStateType>(topic);
   Reader<msg::AgentStateMsgPubSubType> reader =

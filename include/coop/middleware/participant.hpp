@@ -52,7 +52,6 @@ class WriterStatus final : public fdds::DataWriterListener {
   }
   std::atomic<int> matched{0};
   std::atomic<std::uint64_t> deadline_missed{0};
-  mutable std::atomic<std::uint64_t> write_failures{0};  // Writer::write caught Fast DDS throwing
 };
 
 class ReaderStatus final : public fdds::DataReaderListener {
@@ -154,17 +153,15 @@ class Writer {
   Writer(fdds::DataWriter* writer, const WriterStatus* status) : writer_(writer), status_(status) {}
   /// False when Fast DDS did not take the sample. It throws when a shared-memory lock's owner
   /// died: a data-sharing reader killed while it held its notification mutex leaves that locked
-  /// (Fast DDS 2.9.1), and the writer's next sample times out on it. That is counted, and the
-  /// writer goes on, rather than ending its process from a noexcept path.
+  /// (Fast DDS 2.9.1), and the writer's next sample times out on it. The sample is then not
+  /// sent and the writer goes on, rather than ending its process from a noexcept path.
   bool write(Message& sample) noexcept {
     try {
       return writer_->write(&sample);
     } catch (const std::exception&) {
-      status_->write_failures.fetch_add(1);
       return false;
     }
   }
-  std::uint64_t writeFailures() const noexcept { return status_->write_failures.load(); }
   int matched() const noexcept { return status_->matched.load(); }
   std::uint64_t deadlineMissed() const noexcept { return status_->deadline_missed.load(); }
   /// Reliable writers: blocks up to timeout_s until every matched reader has acknowledged what
