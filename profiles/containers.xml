@@ -72,7 +72,8 @@
     </times>
     <qos>
       <reliability><kind>RELIABLE</kind></reliability>
-      <durability><kind>VOLATILE</kind></durability>
+      <!-- Transient local: see reliable.writer in coop.xml. -->
+      <durability><kind>TRANSIENT_LOCAL</kind></durability>
       <data_sharing><kind>OFF</kind></data_sharing>
     </qos>
   </data_writer>
@@ -183,7 +184,8 @@
     </times>
     <qos>
       <reliability><kind>RELIABLE</kind></reliability>
-      <durability><kind>VOLATILE</kind></durability>
+      <!-- Transient local: see reliable.writer in coop.xml. -->
+      <durability><kind>TRANSIENT_LOCAL</kind></durability>
       <data_sharing><kind>OFF</kind></data_sharing>
     </qos>
   </data_writer>

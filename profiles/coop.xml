@@ -167,7 +167,11 @@
            the lockstep ran at 0.8x real time with it and 1.3x over the shared-memory transport
            (scripts/bench_dds.py, docs/benchmarks.md). -->
       <reliability><kind>RELIABLE</kind></reliability>
-      <durability><kind>VOLATILE</kind></durability>
+      <!-- Transient local, the readers volatile: a reader that matches late still gets none of
+           the history (Fast DDS sends it a gap), but a writer no longer drops acknowledged
+           samples while it unmatches a reader. In Fast DDS 2.9.1 that drop can deadlock the
+           writer against its resend thread (docs/runtime.md, Design notes). -->
+      <durability><kind>TRANSIENT_LOCAL</kind></durability>
       <data_sharing><kind>OFF</kind></data_sharing>
     </qos>
   </data_writer>
@@ -375,7 +379,8 @@
     </topic>
     <qos>
       <reliability><kind>RELIABLE</kind></reliability>
-      <durability><kind>VOLATILE</kind></durability>
+      <!-- Transient local: see reliable.writer in coop.xml. -->
+      <durability><kind>TRANSIENT_LOCAL</kind></durability>
       <data_sharing><kind>OFF</kind></data_sharing>
     </qos>
   </data_writer>
@@ -419,7 +424,8 @@
     <qos>
       <!-- Data sharing would hand samples over outside the security plugins: off. -->
       <reliability><kind>RELIABLE</kind></reliability>
-      <durability><kind>VOLATILE</kind></durability>
+      <!-- Transient local: see reliable.writer in coop.xml. -->
+      <durability><kind>TRANSIENT_LOCAL</kind></durability>
       <data_sharing><kind>OFF</kind></data_sharing>
     </qos>
   </data_writer>
@@ -474,7 +480,8 @@
     <qos>
       <!-- Data sharing would hand samples over outside the security plugins: off. -->
       <reliability><kind>RELIABLE</kind></reliability>
-      <durability><kind>VOLATILE</kind></durability>
+      <!-- Transient local: see reliable.writer in coop.xml. -->
+      <durability><kind>TRANSIENT_LOCAL</kind></durability>
       <data_sharing><kind>OFF</kind></data_sharing>
     </qos>
   </data_writer>

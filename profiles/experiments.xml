@@ -42,7 +42,8 @@
     <qos>
       <!-- reliable plus a 5 ms deadline, as the real-time sets have. -->
       <reliability><kind>RELIABLE</kind></reliability>
-      <durability><kind>VOLATILE</kind></durability>
+      <!-- Transient local: see reliable.writer in coop.xml. -->
+      <durability><kind>TRANSIENT_LOCAL</kind></durability>
       <deadline><period><sec>0</sec><nanosec>5000000</nanosec></period></deadline>
       <data_sharing><kind>OFF</kind></data_sharing>
     </qos>

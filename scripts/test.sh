@@ -9,7 +9,9 @@ bash scripts/build.sh -DCOOP_WARNINGS_AS_ERRORS=ON
 # --repeat until-pass:2: a failed test runs once more and fails only if it fails again. The
 # real-time tests run SCHED_FIFO nodes against the wall clock, and a stall of the machine (tens
 # of milliseconds on a shared 2-core VM) fails one now and then; every failure is still printed.
-ctest --test-dir build -j"$(nproc)" --output-on-failure --repeat until-pass:2 -LE engine
+# --timeout 300: no test takes a tenth of that (the slowest, about 20 s); a hung one is killed,
+# printed and retried instead of holding the run until CI gives up on it.
+ctest --test-dir build -j"$(nproc)" --output-on-failure --repeat until-pass:2 --timeout 300 -LE engine
 # A short fuzzing pass (docs/fuzzing.md): the clang build in build-fuzz/, 10 s per target. The
 # seeds and regressions also replay in the ctest run above (label fuzz), with or without clang.
 bash scripts/fuzz.sh --seconds 10

@@ -3,7 +3,9 @@
 #include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
 
 #include <algorithm>
+#include <cstdio>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <mutex>
 
 #include "coop/middleware/security.hpp"
 #include "coop/middleware/transports.hpp"
@@ -100,6 +102,28 @@ void applyOverride(const QosOverride& o, Qos& qos) {
   }
 }
 
+// Fast DDS 2.9.1 can deadlock a reliable volatile writer: unmatching a reader drops the samples
+// every remaining reader acknowledged while the writer holds its resend selector, against the
+// resend thread that holds the flow controller and waits for that selector (fixed upstream in
+// 2.10). A transient-local writer keeps acknowledged samples, so the drop never happens; its
+// readers stay volatile and a late one is sent a gap, not the history (docs/runtime.md).
+void keepAcknowledgedSamples(fdds::DataWriterQos& qos, const std::string& declared_in) {
+  if (qos.reliability().kind != fdds::RELIABLE_RELIABILITY_QOS ||
+      qos.durability().kind != fdds::VOLATILE_DURABILITY_QOS) {
+    return;
+  }
+  qos.durability().kind = fdds::TRANSIENT_LOCAL_DURABILITY_QOS;
+  if (!declared_in.empty()) {
+    static std::once_flag once;
+    std::call_once(once, [&declared_in] {
+      std::fprintf(stderr,
+                   "coop: note: %s declares a reliable volatile writer; it runs transient local "
+                   "(a Fast DDS 2.9.1 deadlock, see docs/runtime.md)\n",
+                   declared_in.c_str());
+    });
+  }
+}
+
 }  // namespace
 
 Participant::Participant(int domain_id, const ProfileSelection& profiles)
@@ -166,13 +190,20 @@ fdds::Topic* Participant::topicFor(const std::string& name, fdds::TypeSupport ty
 
 fdds::DataWriterQos Participant::writerQos(const std::string& topic_name) const {
   if (profile_name_.empty()) {
-    return writer_qos_;
+    fdds::DataWriterQos qos = writer_qos_;
+    keepAcknowledgedSamples(qos, "");
+    return qos;
   }
   fdds::DataWriterQos qos;
   const std::string profile = writerProfile(topic_name);
   check(publisher_->get_datawriter_qos_from_profile(profile, qos) == ReturnCode_t::RETCODE_OK,
         "data writer", topic_name);
   applyOverride(overrides_, qos);
+  // A profile's own reliable volatile writer is changed with a note; one made reliable by
+  // --reliability is changed as part of that override.
+  keepAcknowledgedSamples(qos, overrides_.reliability.empty()
+                                   ? profile_file_ + ": profile '" + profile + "'"
+                                   : std::string());
   return qos;
 }
 

@@ -6,6 +6,7 @@
 #include <chrono>
 #include <fstream>
 #include <thread>
+#include <vector>
 
 #include "coop/middleware/participant.hpp"
 #include "coop/middleware/profiles.hpp"
@@ -82,11 +83,69 @@ TEST_P(ShippedProfile, LoadsAndCarriesASample) {
       },
       5));
   EXPECT_EQ(received.header().sequence(), 42u);
+  // Reliable writers run transient local, readers volatile (keepAcknowledgedSamples).
+  const bool reliable = summarizeProfileSet(selection).reliable;
+  EXPECT_EQ(writer.raw()->get_qos().durability().kind,
+            reliable ? fdds::TRANSIENT_LOCAL_DURABILITY_QOS : fdds::VOLATILE_DURABILITY_QOS);
+  EXPECT_EQ(reader.raw()->get_qos().durability().kind, fdds::VOLATILE_DURABILITY_QOS);
 }
 
 INSTANTIATE_TEST_SUITE_P(All, ShippedProfile,
                          ::testing::Values("shm_best_effort", "reliable", "lockstep_best_effort",
                                            "strict_deadline", "udp_loopback", "udp_reliable"));
+
+// A reliable writer runs transient local whatever made it reliable (Fast DDS 2.9.1 can deadlock
+// a reliable volatile one, docs/runtime.md), and a volatile reader that joins late still gets
+// only what is written after it matched.
+TEST(ReliableWriters, RunTransientLocalAndALateVolatileReaderGetsNoHistory) {
+  fdds::DataWriterQos writer_qos = fdds::DATAWRITER_QOS_DEFAULT;
+  fdds::DataReaderQos reader_qos = fdds::DATAREADER_QOS_DEFAULT;
+  writer_qos.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;
+  reader_qos.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;
+  writer_qos.history().depth = 16;
+  const fdds::DomainParticipantQos qos =
+      configureTransport(Transport::kSharedMemory, writer_qos, reader_qos);
+  Participant a(test::testDomain(), qos, writer_qos, reader_qos);
+  Participant b(test::testDomain(), qos, writer_qos, reader_qos);
+  const std::string topic = test::testTopic();
+  auto writer = a.writer<msg::ReferenceStateMsgPubSubType>(topic);
+  EXPECT_EQ(writer.raw()->get_qos().durability().kind, fdds::TRANSIENT_LOCAL_DURABILITY_QOS);
+  msg::ReferenceStateMsg sent;
+  for (std::uint64_t k = 1; k <= 5; ++k) {
+    sent.header().sequence(k);
+    ASSERT_TRUE(writer.write(sent));
+  }
+  auto reader = b.reader<msg::ReferenceStateMsgPubSubType>(topic);
+  ASSERT_TRUE(test::waitUntil([&] { return writer.matched() == 1 && reader.matched() == 1; }, 10));
+  sent.header().sequence(6);
+  ASSERT_TRUE(writer.write(sent));
+  msg::ReferenceStateMsg received;
+  std::vector<std::uint64_t> taken;
+  ASSERT_TRUE(test::waitUntil(
+      [&] {
+        reader.waitForData(0.05);
+        while (reader.take(received) == dds::TakeStatus::kTaken) {
+          taken.push_back(received.header().sequence());
+        }
+        return !taken.empty();
+      },
+      5));
+  std::this_thread::sleep_for(std::chrono::milliseconds(100));  // a replay would arrive by now
+  while (reader.take(received) == dds::TakeStatus::kTaken) {
+    taken.push_back(received.header().sequence());
+  }
+  EXPECT_EQ(taken, std::vector<std::uint64_t>{6});
+}
+
+TEST(ReliableWriters, ABestEffortSetMadeReliableByAnOverrideRunsTransientLocal) {
+  ProfileSelection s{kProfiles, "shm_best_effort"};
+  loadProfileSet(s);
+  s.overrides.reliability = "reliable";
+  Participant a(test::testDomain(), s);
+  auto writer = a.writer<msg::ReferenceStateMsgPubSubType>(test::testTopic());
+  EXPECT_EQ(writer.raw()->get_qos().reliability().kind, fdds::RELIABLE_RELIABILITY_QOS);
+  EXPECT_EQ(writer.raw()->get_qos().durability().kind, fdds::TRANSIENT_LOCAL_DURABILITY_QOS);
+}
 
 // The container sets address the compose network's hosts: they load here and carry samples
 // only between the network namespaces of tests/docker (a participant here would send to
