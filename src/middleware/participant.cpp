@@ -33,7 +33,8 @@ bool hasSharedMemory(const fdds::DomainParticipantQos& qos) {
 
 // The profile's participant QoS, serving type lookups, with the identity's security files
 // (secure sets) and the override's transport (and its discovery locators) if there is one.
-fdds::DomainParticipant* participantFromProfile(int domain_id, const ProfileSelection& p) {
+fdds::DomainParticipant* participantFromProfile(int domain_id, const ProfileSelection& p,
+                                                fdds::DomainParticipantListener* listener) {
   auto* factory = fdds::DomainParticipantFactory::get_instance();
   // As create_participant_with_profile does: the default XML file may set the base QoS.
   factory->load_profiles();
@@ -48,7 +49,8 @@ fdds::DomainParticipant* participantFromProfile(int domain_id, const ProfileSele
     addSecurityFiles(p, qos);  // the files of this participant's identity
   }
   if (p.overrides.transport.empty()) {
-    return factory->create_participant(static_cast<fdds::DomainId_t>(domain_id), qos);
+    return factory->create_participant(static_cast<fdds::DomainId_t>(domain_id), qos, listener,
+                                       fdds::StatusMask::none());
   }
   Transport transport{};
   transportFromName(p.overrides.transport, transport);
@@ -56,7 +58,8 @@ fdds::DomainParticipant* participantFromProfile(int domain_id, const ProfileSele
   // A shared-memory set keeps its own descriptor (its segment and queue sizes) for the three
   // transports that run over shared memory; only the delivery path changes.
   if (transport != Transport::kUdpLoopback && hasSharedMemory(qos)) {
-    return factory->create_participant(static_cast<fdds::DomainId_t>(domain_id), qos);
+    return factory->create_participant(static_cast<fdds::DomainId_t>(domain_id), qos, listener,
+                                       fdds::StatusMask::none());
   }
   const fdds::DomainParticipantQos t =
       transportParticipantQos(transport, p.overrides.drop_data_percent, domain_id);
@@ -65,7 +68,8 @@ fdds::DomainParticipant* participantFromProfile(int domain_id, const ProfileSele
   qos.wire_protocol().builtin.metatrafficUnicastLocatorList =
       t.wire_protocol().builtin.metatrafficUnicastLocatorList;
   qos.wire_protocol().default_unicast_locator_list = t.wire_protocol().default_unicast_locator_list;
-  return factory->create_participant(static_cast<fdds::DomainId_t>(domain_id), qos);
+  return factory->create_participant(static_cast<fdds::DomainId_t>(domain_id), qos, listener,
+                                     fdds::StatusMask::none());
 }
 
 template <typename Qos>
@@ -130,7 +134,7 @@ Participant::Participant(int domain_id, const ProfileSelection& profiles)
     : profile_name_(profiles.name), profile_file_(profiles.file), overrides_(profiles.overrides) {
   checkQosOverride(overrides_);
   identity_ = profileSetDeclaresSecurity(profiles) ? profiles.identity : "";
-  participant_ = participantFromProfile(domain_id, profiles);
+  participant_ = participantFromProfile(domain_id, profiles, remote_.get());
   if (participant_ == nullptr) {
     throw ProfileError(profiles.file + ": profile '" + profiles.name +
                        "': Fast DDS could not create a participant from it" + overridesText() +
@@ -144,7 +148,8 @@ Participant::Participant(int domain_id, const fdds::DomainParticipantQos& partic
                          const fdds::DataReaderQos& reader_qos)
     : writer_qos_(writer_qos), reader_qos_(reader_qos) {
   participant_ = fdds::DomainParticipantFactory::get_instance()->create_participant(
-      static_cast<fdds::DomainId_t>(domain_id), participant_qos);
+      static_cast<fdds::DomainId_t>(domain_id), participant_qos, remote_.get(),
+      fdds::StatusMask::none());
   if (participant_ == nullptr) {
     throw ProfileError("Fast DDS could not create a participant from the given QoS");
   }
@@ -157,6 +162,45 @@ void Participant::createPublisherAndSubscriber() {
   if (publisher_ == nullptr || subscriber_ == nullptr) {
     throw ProfileError("Fast DDS could not create a publisher or subscriber");
   }
+}
+
+// Fast DDS reports the participant's own endpoints too: they are not remote.
+void RemoteEndpoints::on_publisher_discovery(fdds::DomainParticipant* participant,
+                                             eprosima::fastrtps::rtps::WriterDiscoveryInfo&& info) {
+  using Status = eprosima::fastrtps::rtps::WriterDiscoveryInfo::DISCOVERY_STATUS;
+  if (info.info.guid().guidPrefix == participant->guid().guidPrefix) {
+    return;
+  }
+  const int change = info.status == Status::DISCOVERED_WRITER ? 1
+                     : info.status == Status::REMOVED_WRITER  ? -1
+                                                              : 0;
+  std::lock_guard<std::mutex> lock(mutex_);
+  writers_[info.info.topicName().to_string()] += change;
+}
+
+void RemoteEndpoints::on_subscriber_discovery(
+    fdds::DomainParticipant* participant, eprosima::fastrtps::rtps::ReaderDiscoveryInfo&& info) {
+  using Status = eprosima::fastrtps::rtps::ReaderDiscoveryInfo::DISCOVERY_STATUS;
+  if (info.info.guid().guidPrefix == participant->guid().guidPrefix) {
+    return;
+  }
+  const int change = info.status == Status::DISCOVERED_READER ? 1
+                     : info.status == Status::REMOVED_READER  ? -1
+                                                              : 0;
+  std::lock_guard<std::mutex> lock(mutex_);
+  readers_[info.info.topicName().to_string()] += change;
+}
+
+int RemoteEndpoints::writers(const std::string& topic) const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  const auto it = writers_.find(topic);
+  return it == writers_.end() ? 0 : it->second;
+}
+
+int RemoteEndpoints::readers(const std::string& topic) const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  const auto it = readers_.find(topic);
+  return it == readers_.end() ? 0 : it->second;
 }
 
 Participant::~Participant() {

@@ -147,6 +147,31 @@ TEST(ReliableWriters, ABestEffortSetMadeReliableByAnOverrideRunsTransientLocal) 
   EXPECT_EQ(writer.raw()->get_qos().durability().kind, fdds::TRANSIENT_LOCAL_DURABILITY_QOS);
 }
 
+// What the discovery-timeout errors print beside each unmatched endpoint.
+TEST(RemoteEndpoints, AreCountedPerTopicFromDiscoveryUntilTheyLeave) {
+  fdds::DataWriterQos writer_qos = fdds::DATAWRITER_QOS_DEFAULT;
+  fdds::DataReaderQos reader_qos = fdds::DATAREADER_QOS_DEFAULT;
+  const fdds::DomainParticipantQos qos =
+      configureTransport(Transport::kSharedMemory, writer_qos, reader_qos);
+  Participant a(test::testDomain(), qos, writer_qos, reader_qos);
+  const std::string topic = test::testTopic();
+  const std::string other = test::testTopic("/other");
+  const auto writer = a.writer<msg::ReferenceStateMsgPubSubType>(topic);
+  {
+    Participant b(test::testDomain(), qos, writer_qos, reader_qos);
+    const auto reader = b.reader<msg::ReferenceStateMsgPubSubType>(topic);
+    EXPECT_NE(reader.raw(), nullptr);
+    ASSERT_TRUE(test::waitUntil(
+        [&] { return b.discoveredWriters(topic) == 1 && a.discoveredReaders(topic) == 1; }, 10));
+    EXPECT_EQ(b.discoveredReaders(topic), 0);  // its own reader is not remote
+    EXPECT_EQ(a.discoveredWriters(topic), 0);
+    EXPECT_EQ(b.discoveredWriters(other), 0);
+  }
+  EXPECT_TRUE(test::waitUntil([&] { return a.discoveredReaders(topic) == 0; }, 10))
+      << "the reader's participant left";
+  EXPECT_NE(writer.raw(), nullptr);
+}
+
 // The container sets address the compose network's hosts: they load here and carry samples
 // only between the network namespaces of tests/docker (a participant here would send to
 // 172.28.0.0/24 through this machine's own interfaces).

@@ -12,6 +12,7 @@
 #include <cstdint>
 #include <exception>
 #include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/domain/DomainParticipantListener.hpp>
 #include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
 #include <fastdds/dds/publisher/DataWriterListener.hpp>
@@ -39,6 +40,24 @@
 namespace coop::dds {
 
 namespace fdds = eprosima::fastdds::dds;
+
+/// The remote writers and readers discovery announced, per topic name: an endpoint that stays
+/// unmatched although its peer was discovered is a matching problem (QoS, security), one whose
+/// peer never was is a discovery problem. Fast DDS calls it from its discovery threads.
+class RemoteEndpoints final : public fdds::DomainParticipantListener {
+ public:
+  void on_publisher_discovery(fdds::DomainParticipant*,
+                              eprosima::fastrtps::rtps::WriterDiscoveryInfo&& info) override;
+  void on_subscriber_discovery(fdds::DomainParticipant*,
+                               eprosima::fastrtps::rtps::ReaderDiscoveryInfo&& info) override;
+  int writers(const std::string& topic) const;
+  int readers(const std::string& topic) const;
+
+ private:
+  mutable std::mutex mutex_;
+  std::map<std::string, int> writers_;
+  std::map<std::string, int> readers_;
+};
 
 /// Counts what Fast DDS reports about a writer, from its own threads.
 class WriterStatus final : public fdds::DataWriterListener {
@@ -290,6 +309,13 @@ class Participant {
   }
 
   fdds::DomainParticipant* raw() const noexcept { return participant_; }
+  /// Remote writers (readers) of `topic_name` that discovery announced and did not remove.
+  int discoveredWriters(const std::string& topic_name) const {
+    return remote_->writers(topic_name);
+  }
+  int discoveredReaders(const std::string& topic_name) const {
+    return remote_->readers(topic_name);
+  }
 
   /// Every reader's timing: [{"topic", "kind", "one_way_us" (summary), "histogram",
   /// "age_at_take_us" (summary), "age_histogram",
@@ -321,6 +347,8 @@ class Participant {
   std::string identity_;  // secure sets: the participant's security identity
   fdds::DataWriterQos writer_qos_;
   fdds::DataReaderQos reader_qos_;
+  // Declared before participant_: the listener outlives the participant it listens to.
+  std::unique_ptr<RemoteEndpoints> remote_ = std::make_unique<RemoteEndpoints>();
   fdds::DomainParticipant* participant_ = nullptr;
   fdds::Publisher* publisher_ = nullptr;
   fdds::Subscriber* subscriber_ = nullptr;
