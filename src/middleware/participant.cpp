@@ -191,6 +191,27 @@ void RemoteEndpoints::on_subscriber_discovery(
   readers_[info.info.topicName().to_string()] += change;
 }
 
+void RemoteEndpoints::on_participant_discovery(
+    fdds::DomainParticipant*, eprosima::fastrtps::rtps::ParticipantDiscoveryInfo&& info) {
+  using Status = eprosima::fastrtps::rtps::ParticipantDiscoveryInfo::DISCOVERY_STATUS;
+  if (info.status == Status::DISCOVERED_PARTICIPANT) {
+    ++participants_;
+  } else if (info.status == Status::REMOVED_PARTICIPANT ||
+             info.status == Status::DROPPED_PARTICIPANT) {
+    --participants_;
+  }
+}
+
+#if HAVE_SECURITY
+void RemoteEndpoints::onParticipantAuthentication(
+    fdds::DomainParticipant*, eprosima::fastrtps::rtps::ParticipantAuthenticationInfo&& info) {
+  if (info.status ==
+      eprosima::fastrtps::rtps::ParticipantAuthenticationInfo::AUTHORIZED_PARTICIPANT) {
+    ++authenticated_;
+  }
+}
+#endif
+
 int RemoteEndpoints::writers(const std::string& topic) const {
   std::lock_guard<std::mutex> lock(mutex_);
   const auto it = writers_.find(topic);
@@ -201,6 +222,12 @@ int RemoteEndpoints::readers(const std::string& topic) const {
   std::lock_guard<std::mutex> lock(mutex_);
   const auto it = readers_.find(topic);
   return it == readers_.end() ? 0 : it->second;
+}
+
+std::string Participant::discoveryText() const {
+  return std::to_string(remote_->participants()) + " other participants discovered" +
+         (identity_.empty() ? std::string()
+                            : ", " + std::to_string(remote_->authenticated()) + " authenticated");
 }
 
 Participant::~Participant() {

@@ -170,7 +170,8 @@ std::string AgentNode::describeUnmatched() const {
   want("readers of its command (the simulator and the recorder)", command_.matched(), 2,
        readers(command_));
   want("the simulator's ready reader", ready_.matched(), 1, readers(ready_));
-  return missing.empty() ? "nothing (matched just now)" : missing;
+  return missing.empty() ? "nothing (matched just now)"
+                         : missing + "; " + participant_.discoveryText();
 }
 
 void AgentNode::connect() {

@@ -73,11 +73,38 @@ bool RecorderNode::matchedEverything() const {
   return status_.matched() >= 1 && progress_.matched() >= 1 && ready_.matched() >= 1;
 }
 
+// What discovery has not matched yet, for the error after the discovery timeout.
+std::string RecorderNode::unmatched() const {
+  std::string m;
+  const auto want = [this, &m](const std::string& what, const auto& r) {
+    if (r.matched() < 1) {
+      m += (m.empty() ? "" : ", ") + what + " (" +
+           std::to_string(
+               participant_.discoveredWriters(r.raw()->get_topicdescription()->get_name())) +
+           " writers discovered)";
+    }
+  };
+  for (std::size_t i = 0; i < n_; ++i) {
+    const std::string agent = "agent " + std::to_string(i + 1) + "'s ";
+    want(agent + "state", state_[i]);
+    want(agent + "reference", reference_[i]);
+    want(agent + "command", command_[i]);
+  }
+  want("the plant status", status_);
+  if (progress_.matched() < 1) {
+    m += std::string(m.empty() ? "" : ", ") + "a reader of its progress";
+  }
+  if (ready_.matched() < 1) {
+    m += std::string(m.empty() ? "" : ", ") + "a reader of its ready sample";
+  }
+  return (m.empty() ? std::string("nothing (matched just now)") : m) + "; " +
+         participant_.discoveryText();
+}
+
 void RecorderNode::connect() {
   checkMode(o_);
   waitForDiscovery(
-      "recorder", o_, [this] { return matchedEverything(); },
-      [] { return std::string("the simulator or an agent"); });
+      "recorder", o_, [this] { return matchedEverything(); }, [this] { return unmatched(); });
   announceReady(
       ready_, 0, scenarioDigest(s_), [this](double wait_s) { return status_.waitForData(wait_s); },
       "recorder", o_);

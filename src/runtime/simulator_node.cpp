@@ -100,7 +100,8 @@ std::string SimulatorNode::unmatched() const {
   if (progress_.matched() < 1) {
     m += "the recorder; ";
   }
-  return m.empty() ? std::string("some readers of the simulator's topics") : m;
+  return (m.empty() ? std::string("some readers of the simulator's topics") : m) +
+         participant_.discoveryText();
 }
 
 void SimulatorNode::connect() {

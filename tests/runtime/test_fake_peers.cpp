@@ -271,6 +271,27 @@ TEST_P(FakePeers, TheSimulatorRefusesANodeThatLoadedAnotherScenario) {
       << error_;
 }
 
+// Alone on its domain, a node's discovery error names what it lacks and what discovery saw of
+// it: no writer discovered is a discovery problem, not a matching one.
+TEST_P(FakePeers, ANodeAloneNamesWhatDiscoveryDidNotFind) {
+  const Scenario& s = scenario({"timing.duration_s=0.3"});
+  Options o = options(Mode::kLockstep);
+  o.discovery_timeout_s = 0.5;
+  startAgent(s, o);
+  join();
+  EXPECT_NE(error_.find("agent 1: discovery incomplete after 0.5 s: its state from the simulator "
+                        "(0 of 1 matched, 0 discovered)"),
+            std::string::npos)
+      << error_;
+  EXPECT_NE(error_.find("; 0 other participants discovered"), std::string::npos) << error_;
+  start([&s, o] { return runRecorder(s, o); });
+  join();
+  EXPECT_NE(error_.find("recorder: discovery incomplete after 0.5 s: agent 1's state (0 writers "
+                        "discovered)"),
+            std::string::npos)
+      << error_;
+}
+
 INSTANTIATE_TEST_SUITE_P(Transports, FakePeers, ::testing::Values("shared_memory", "udp"),
                          [](const auto& param) { return std::string(param.param); });
 

@@ -50,10 +50,25 @@ class RemoteEndpoints final : public fdds::DomainParticipantListener {
                               eprosima::fastrtps::rtps::WriterDiscoveryInfo&& info) override;
   void on_subscriber_discovery(fdds::DomainParticipant*,
                                eprosima::fastrtps::rtps::ReaderDiscoveryInfo&& info) override;
+  void on_participant_discovery(fdds::DomainParticipant*,
+                                eprosima::fastrtps::rtps::ParticipantDiscoveryInfo&& info) override;
+#if HAVE_SECURITY
+  void onParticipantAuthentication(
+      fdds::DomainParticipant*,
+      eprosima::fastrtps::rtps::ParticipantAuthenticationInfo&& info) override;
+#endif
   int writers(const std::string& topic) const;
   int readers(const std::string& topic) const;
+  int participants() const {
+    return participants_.load();
+  }
+  int authenticated() const {
+    return authenticated_.load();
+  }
 
  private:
+  std::atomic<int> participants_{0};   // discovered and not gone
+  std::atomic<int> authenticated_{0};  // secure sets: authorized by the handshake
   mutable std::mutex mutex_;
   std::map<std::string, int> writers_;
   std::map<std::string, int> readers_;
@@ -316,6 +331,8 @@ class Participant {
   int discoveredReaders(const std::string& topic_name) const {
     return remote_->readers(topic_name);
   }
+  /// "3 other participants discovered" (secure sets: ", 2 authenticated"), for the same errors.
+  std::string discoveryText() const;
 
   /// Every reader's timing: [{"topic", "kind", "one_way_us" (summary), "histogram",
   /// "age_at_take_us" (summary), "age_histogram",

@@ -45,6 +45,7 @@ class RecorderNode {
   // Lockstep.
   Advance lockstepAdvance() noexcept;
   std::string lockstepMissing() const;
+  std::string unmatched() const;
   void runLockstep();
 
   // Real time.
