@@ -194,23 +194,54 @@ void RemoteEndpoints::on_subscriber_discovery(
 void RemoteEndpoints::on_participant_discovery(
     fdds::DomainParticipant*, eprosima::fastrtps::rtps::ParticipantDiscoveryInfo&& info) {
   using Status = eprosima::fastrtps::rtps::ParticipantDiscoveryInfo::DISCOVERY_STATUS;
+  std::lock_guard<std::mutex> lock(mutex_);
+  const auto prefix = info.info.m_guid.guidPrefix;
   if (info.status == Status::DISCOVERED_PARTICIPANT) {
-    ++participants_;
+    participants_.emplace(prefix, Remote{std::chrono::steady_clock::now()});
   } else if (info.status == Status::REMOVED_PARTICIPANT ||
              info.status == Status::DROPPED_PARTICIPANT) {
-    --participants_;
+    participants_.erase(prefix);
   }
 }
 
 #if HAVE_SECURITY
 void RemoteEndpoints::onParticipantAuthentication(
     fdds::DomainParticipant*, eprosima::fastrtps::rtps::ParticipantAuthenticationInfo&& info) {
-  if (info.status ==
-      eprosima::fastrtps::rtps::ParticipantAuthenticationInfo::AUTHORIZED_PARTICIPANT) {
-    ++authenticated_;
-  }
+  using Info = eprosima::fastrtps::rtps::ParticipantAuthenticationInfo;
+  std::lock_guard<std::mutex> lock(mutex_);
+  // Authentication may be reported before discovery: either makes the entry. A refused
+  // participant (no identity, a foreign or expired certificate) waits for nothing.
+  Remote& remote =
+      participants_.try_emplace(info.guid.guidPrefix, Remote{std::chrono::steady_clock::now()})
+          .first->second;
+  remote.authenticated = info.status == Info::AUTHORIZED_PARTICIPANT;
+  remote.refused = info.status == Info::UNAUTHORIZED_PARTICIPANT;
 }
 #endif
+
+int RemoteEndpoints::participants() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return static_cast<int>(participants_.size());
+}
+
+int RemoteEndpoints::authenticated() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return static_cast<int>(std::count_if(participants_.begin(), participants_.end(),
+                                        [](const auto& p) { return p.second.authenticated; }));
+}
+
+double RemoteEndpoints::longestUnauthenticatedS() const {
+  const auto now = std::chrono::steady_clock::now();
+  std::lock_guard<std::mutex> lock(mutex_);
+  double longest_s = 0.0;
+  for (const auto& [prefix, remote] : participants_) {
+    if (!remote.authenticated && !remote.refused) {
+      longest_s =
+          std::max(longest_s, std::chrono::duration<double>(now - remote.discovered).count());
+    }
+  }
+  return longest_s;
+}
 
 int RemoteEndpoints::writers(const std::string& topic) const {
   std::lock_guard<std::mutex> lock(mutex_);

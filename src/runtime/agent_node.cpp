@@ -177,7 +177,8 @@ std::string AgentNode::describeUnmatched() const {
 void AgentNode::connect() {
   checkMode(o_);
   waitForDiscovery(
-      me_, o_, [this] { return matchedEverything(); }, [this] { return describeUnmatched(); });
+      me_, o_, participant_, [this] { return matchedEverything(); },
+      [this] { return describeUnmatched(); });
   announceReady(
       ready_, i_ + 1, scenarioDigest(s_),
       [this](double wait_s) { return state_.waitForData(wait_s); }, me_, o_);

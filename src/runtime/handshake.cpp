@@ -25,13 +25,20 @@ std::string nodeName(std::size_t id) {
 
 }  // namespace
 
-void waitForDiscovery(const std::string& node, const Options& o, const std::function<bool()>& ready,
+void waitForDiscovery(const std::string& node, const Options& o,
+                      const dds::Participant& participant, const std::function<bool()>& ready,
                       const std::function<std::string()>& missing) {
   const auto start = Clock::now();
   const auto deadline = after(o.discovery_timeout_s);
   while (!ready()) {
     if (o.stopRequested()) {
       throw RuntimeError(node + ": stopped while waiting for discovery");
+    }
+    if (const double wait_s = participant.handshakeWaitS(); wait_s > kHandshakeStallS) {
+      std::ostringstream m;
+      m << node << ": the security handshake with a discovered participant stalled for "
+        << static_cast<int>(wait_s) << " s (" << participant.discoveryText() << ")";
+      throw HandshakeStalled(m.str());
     }
     if (Clock::now() > deadline) {
       std::ostringstream m;

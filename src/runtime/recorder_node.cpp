@@ -104,7 +104,8 @@ std::string RecorderNode::unmatched() const {
 void RecorderNode::connect() {
   checkMode(o_);
   waitForDiscovery(
-      "recorder", o_, [this] { return matchedEverything(); }, [this] { return unmatched(); });
+      "recorder", o_, participant_, [this] { return matchedEverything(); },
+      [this] { return unmatched(); });
   announceReady(
       ready_, 0, scenarioDigest(s_), [this](double wait_s) { return status_.waitForData(wait_s); },
       "recorder", o_);

@@ -3,10 +3,12 @@
 #include <exception>
 #include <fstream>
 #include <functional>
+#include <memory>
 #include <mutex>
 #include <thread>
 
 #include "coop/runtime/agent_node.hpp"
+#include "coop/runtime/handshake.hpp"
 #include "coop/runtime/middleware_report.hpp"
 #include "coop/runtime/recorder_node.hpp"
 #include "coop/runtime/simulator_node.hpp"
@@ -14,9 +16,12 @@
 namespace coop::runtime {
 
 nlohmann::json runSimulator(const Scenario& s, const Options& o) {
-  SimulatorNode node(s, o);
-  node.connect();
-  return node.run();
+  const auto node = retryStalledHandshakes([&] {
+    auto made = std::make_unique<SimulatorNode>(s, o);
+    made->connect();
+    return made;
+  });
+  return node->run();
 }
 
 void checkFaultsRunnable(const Scenario& s, const Options& o) {
@@ -37,15 +42,21 @@ void checkFaultsRunnable(const Scenario& s, const Options& o) {
 
 nlohmann::json runAgent(const Scenario& s, const Options& o, std::size_t agent) {
   checkFaultsRunnable(s, o);
-  AgentNode node(s, o, agent);
-  node.connect();
-  return node.run();
+  const auto node = retryStalledHandshakes([&] {
+    auto made = std::make_unique<AgentNode>(s, o, agent);
+    made->connect();
+    return made;
+  });
+  return node->run();
 }
 
 nlohmann::json runRecorder(const Scenario& s, const Options& o) {
-  RecorderNode node(s, o);
-  node.connect();
-  return node.run();
+  const auto node = retryStalledHandshakes([&] {
+    auto made = std::make_unique<RecorderNode>(s, o);
+    made->connect();
+    return made;
+  });
+  return node->run();
 }
 
 nlohmann::json mergeRuntimeStats(const std::string& out_dir, const nlohmann::json& runtime_stats) {

@@ -107,7 +107,8 @@ std::string SimulatorNode::unmatched() const {
 void SimulatorNode::connect() {
   checkMode(o_, true);
   waitForDiscovery(
-      "simulator", o_, [this] { return matchedEverything(); }, [this] { return unmatched(); });
+      "simulator", o_, participant_, [this] { return matchedEverything(); },
+      [this] { return unmatched(); });
   awaitReady(ready_, n_ + 1, scenarioDigest(s_), o_);  // the recorder is 0, the agents 1 .. N
 }
 

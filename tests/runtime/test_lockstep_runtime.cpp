@@ -139,10 +139,10 @@ TEST_P(LockstepTransports, DelayedChainIsBitIdenticalToTheInProcessRun) {
 INSTANTIATE_TEST_SUITE_P(Transports, LockstepTransports,
                          ::testing::Values("intraprocess", "shared_memory", "udp"),
                          [](const auto& param) { return std::string(param.param); });
-// Disabled: between processes, secure discovery leaves one agent-to-agent reference link
-// unmatched now and then (3 of 5 runs in CI, 0 of 12 by hand; docs/security.md). Run it with
-// --gtest_also_run_disabled_tests.
-INSTANTIATE_TEST_SUITE_P(DISABLED_Secure, LockstepTransports, ::testing::Values("secure"),
+// Between processes under load, a security handshake stalls now and then; the node involved
+// starts over with a new participant (retryStalledHandshakes, docs/security.md), and the run
+// is still bit-identical.
+INSTANTIATE_TEST_SUITE_P(Secure, LockstepTransports, ::testing::Values("secure"),
                          [](const auto& param) { return std::string(param.param); });
 
 }  // namespace

@@ -59,17 +59,20 @@ class RemoteEndpoints final : public fdds::DomainParticipantListener {
 #endif
   int writers(const std::string& topic) const;
   int readers(const std::string& topic) const;
-  int participants() const {
-    return participants_.load();
-  }
-  int authenticated() const {
-    return authenticated_.load();
-  }
+  int participants() const;
+  int authenticated() const;
+  /// The longest time a participant discovered and not gone, neither authenticated nor refused,
+  /// has waited for its handshake, in seconds; 0 when none waits.
+  double longestUnauthenticatedS() const;
 
  private:
-  std::atomic<int> participants_{0};   // discovered and not gone
-  std::atomic<int> authenticated_{0};  // secure sets: authorized by the handshake
+  struct Remote {
+    std::chrono::steady_clock::time_point discovered;
+    bool authenticated = false;
+    bool refused = false;
+  };
   mutable std::mutex mutex_;
+  std::map<eprosima::fastrtps::rtps::GuidPrefix_t, Remote> participants_;
   std::map<std::string, int> writers_;
   std::map<std::string, int> readers_;
 };
@@ -333,6 +336,11 @@ class Participant {
   }
   /// "3 other participants discovered" (secure sets: ", 2 authenticated"), for the same errors.
   std::string discoveryText() const;
+  /// Secure sets: how long the slowest handshake with a discovered participant has gone on
+  /// without authenticating it, in seconds (0 for other sets).
+  double handshakeWaitS() const {
+    return identity_.empty() ? 0.0 : remote_->longestUnauthenticatedS();
+  }
 
   /// Every reader's timing: [{"topic", "kind", "one_way_us" (summary), "histogram",
   /// "age_at_take_us" (summary), "age_histogram",

@@ -6,6 +6,7 @@
 
 #include <chrono>
 #include <cstdint>
+#include <cstdio>
 #include <functional>
 #include <string>
 #include <vector>
@@ -17,9 +18,41 @@
 
 namespace coop::runtime {
 
-/// Waits until `ready` holds, or throws RuntimeError naming what `missing` reports.
-void waitForDiscovery(const std::string& node, const Options& o, const std::function<bool()>& ready,
+/// A security handshake with a discovered participant that has not completed for
+/// kHandshakeStallS. Fast DDS 2.9.1 resends a handshake message after 0.5 s, then doubles the
+/// wait: a handshake that loses four messages in a row still completes within 8 s. Measured
+/// between processes under load, one pair of five participants in about one run of five stayed
+/// unauthenticated on both sides for the whole 120 s discovery timeout (docs/security.md); a
+/// participant made anew, with a new identity on the wire, goes through a fresh handshake.
+class HandshakeStalled : public RuntimeError {
+ public:
+  using RuntimeError::RuntimeError;
+};
+inline constexpr double kHandshakeStallS = 15.0;
+
+/// Waits until `ready` holds, or throws RuntimeError naming what `missing` reports; throws
+/// HandshakeStalled when a handshake of the participant stalls (kHandshakeStallS).
+void waitForDiscovery(const std::string& node, const Options& o,
+                      const dds::Participant& participant, const std::function<bool()>& ready,
                       const std::function<std::string()>& missing);
+
+/// Runs `attempt` (which makes a node's participant and waits for its discovery) again while it
+/// throws HandshakeStalled, three tries in all; the participant of a failed try is gone before
+/// the next. Prints a note before each new try.
+template <typename Attempt>
+auto retryStalledHandshakes(const Attempt& attempt) {
+  for (int tries = 1;; ++tries) {
+    try {
+      return attempt();
+    } catch (const HandshakeStalled& e) {
+      if (tries == 3) {
+        throw;
+      }
+      std::fprintf(stderr, "coop: note: %s; starting over with a new participant (try %d of 3)\n",
+                   e.what(), tries + 1);
+    }
+  }
+}
 
 /// Announces `node_id` ready, with the digest of the scenario it loaded (scenarioDigest), every
 /// few milliseconds until `started()` says its first input has arrived; throws when the
