@@ -172,6 +172,42 @@ TEST(RemoteEndpoints, AreCountedPerTopicFromDiscoveryUntilTheyLeave) {
   EXPECT_NE(writer.raw(), nullptr);
 }
 
+namespace rtps = eprosima::fastrtps::rtps;
+
+// What a node's wait for discovery reads to tell a stalled security handshake (handshake.hpp):
+// a participant discovered and neither authenticated nor refused waits; nothing else does.
+TEST(RemoteEndpoints, OnlyADiscoveredParticipantNeitherAuthenticatedNorRefusedWaits) {
+  RemoteEndpoints remote;
+  auto discover = [&remote](std::uint8_t id, rtps::ParticipantDiscoveryInfo::DISCOVERY_STATUS st) {
+    rtps::ParticipantProxyData data{rtps::RTPSParticipantAllocationAttributes()};
+    data.m_guid.guidPrefix.value[0] = id;
+    rtps::ParticipantDiscoveryInfo info(data);
+    info.status = st;
+    remote.on_participant_discovery(nullptr, std::move(info));
+  };
+  auto authenticate = [&remote](std::uint8_t id, bool authorized) {
+    rtps::ParticipantAuthenticationInfo info;
+    info.guid.guidPrefix.value[0] = id;
+    info.status = authorized ? rtps::ParticipantAuthenticationInfo::AUTHORIZED_PARTICIPANT
+                             : rtps::ParticipantAuthenticationInfo::UNAUTHORIZED_PARTICIPANT;
+    remote.onParticipantAuthentication(nullptr, std::move(info));
+  };
+  EXPECT_EQ(remote.longestUnauthenticatedS(), 0.0);
+  discover(1, rtps::ParticipantDiscoveryInfo::DISCOVERED_PARTICIPANT);
+  discover(2, rtps::ParticipantDiscoveryInfo::DISCOVERED_PARTICIPANT);
+  std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  EXPECT_GE(remote.longestUnauthenticatedS(), 0.02);
+  EXPECT_EQ(remote.participants(), 2);
+  authenticate(1, true);
+  authenticate(3, false);  // refused before it was discovered: it waits for nothing
+  discover(3, rtps::ParticipantDiscoveryInfo::DISCOVERED_PARTICIPANT);
+  EXPECT_GE(remote.longestUnauthenticatedS(), 0.02) << "participant 2 still waits";
+  EXPECT_EQ(remote.authenticated(), 1);
+  discover(2, rtps::ParticipantDiscoveryInfo::DROPPED_PARTICIPANT);
+  EXPECT_EQ(remote.longestUnauthenticatedS(), 0.0);
+  EXPECT_EQ(remote.participants(), 2);
+}
+
 // The container sets address the compose network's hosts: they load here and carry samples
 // only between the network namespaces of tests/docker (a participant here would send to
 // 172.28.0.0/24 through this machine's own interfaces).
