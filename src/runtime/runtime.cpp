@@ -15,13 +15,22 @@
 
 namespace coop::runtime {
 
-nlohmann::json runSimulator(const Scenario& s, const Options& o) {
-  const auto node = retryStalledHandshakes([&] {
-    auto made = std::make_unique<SimulatorNode>(s, o);
-    made->connect();
-    return made;
+namespace {
+
+// A node made and connected to its peers; made anew while a security handshake stalls.
+template <typename Node, typename... Args>
+std::unique_ptr<Node> connected(const Args&... args) {
+  return retryStalledHandshakes([&] {
+    auto node = std::make_unique<Node>(args...);
+    node->connect();
+    return node;
   });
-  return node->run();
+}
+
+}  // namespace
+
+nlohmann::json runSimulator(const Scenario& s, const Options& o) {
+  return connected<SimulatorNode>(s, o)->run();
 }
 
 void checkFaultsRunnable(const Scenario& s, const Options& o) {
@@ -42,21 +51,11 @@ void checkFaultsRunnable(const Scenario& s, const Options& o) {
 
 nlohmann::json runAgent(const Scenario& s, const Options& o, std::size_t agent) {
   checkFaultsRunnable(s, o);
-  const auto node = retryStalledHandshakes([&] {
-    auto made = std::make_unique<AgentNode>(s, o, agent);
-    made->connect();
-    return made;
-  });
-  return node->run();
+  return connected<AgentNode>(s, o, agent)->run();
 }
 
 nlohmann::json runRecorder(const Scenario& s, const Options& o) {
-  const auto node = retryStalledHandshakes([&] {
-    auto made = std::make_unique<RecorderNode>(s, o);
-    made->connect();
-    return made;
-  });
-  return node->run();
+  return connected<RecorderNode>(s, o)->run();
 }
 
 nlohmann::json mergeRuntimeStats(const std::string& out_dir, const nlohmann::json& runtime_stats) {
