@@ -262,26 +262,37 @@ TEST(RoguePublisher, RealTimeRefusesItsSamplesCountsThemPerTopicAndCompletes) {
   std::uint64_t sent = 0;
   const Outcome o = launch(run, [&](pid_t launcher) {
     ASSERT_GE(rogue.waitForTheRun(30.0), 0) << "the run never started";
-    // Through the middle of the run, a bad sample on each of three topics every 5 ms.
+    // Through the middle of the run, a bad reference every 5 ms and, between them, a bad
+    // command and an out-of-range state every 0.5 ms. Those two topics keep one sample, and
+    // the simulator's state (agent 1's command) replaces the rogue's within a period: a node
+    // refuses a rogue sample only if it takes within that window. The simulator and agent 3
+    // take on arrival, the recorder once a millisecond; at one command per 5 ms the recorder
+    // refused none in 1 of 6 runs.
     const auto start = Clock::now();
     while (secondsSince(start) < 1.5 && waitpid(launcher, nullptr, WNOHANG) == 0) {
-      rogue.badCommand();
       rogue.badReference();
-      rogue.outOfRangeState();
+      for (int burst = 0; burst < 10; ++burst) {
+        rogue.badCommand();
+        rogue.outOfRangeState();
+        std::this_thread::sleep_for(std::chrono::microseconds(500));
+      }
       ++sent;
-      std::this_thread::sleep_for(std::chrono::milliseconds(5));
     }
   });
   ASSERT_EQ(o.exit_code, 0) << o.output;
-  // This thread runs at normal priority beside the nodes' SCHED_FIFO loops: under load it sends
-  // fewer than the 300 asked for, and a few dozen are enough for every count below.
+  // This thread runs at normal priority beside the nodes' SCHED_FIFO loops: its sleeps overrun,
+  // so it runs about 100 rounds of the 300 asked for (88-100 idle), and a few dozen are enough
+  // for every count below.
   ASSERT_GE(sent, 20u);
   const nlohmann::json summary = readJson(run.out + "/summary.json");
   const nlohmann::json& topics = summary["middleware"]["topics"];
-  // The simulator refused the commands, agent 3 the references and the states.
+  // The simulator refused the commands, agent 3 the references.
   EXPECT_GT(topics["command"]["samples_rejected"].get<int>(), 0) << topics["command"].dump();
   EXPECT_GT(topics["reference"]["samples_rejected"].get<int>(), 0);
-  EXPECT_GT(topics["state"]["samples_rejected"].get<int>(), 0);
+  // Agent 3 takes a state the moment one arrives, while it waits for its step's: a rogue state
+  // replaced before that is never seen. It refused 0-6 per run (none in 4 of 10 runs), so the
+  // count is printed, not asserted; FakePeers.RealTimeRefusesABadStateThenFallsBackToIts
+  // SafeActionAndEndsOnTime refuses bad states deterministically.
   EXPECT_EQ(topics["desired"]["samples_rejected"].get<int>(), 0) << "nothing spoiled there";
   EXPECT_GT(summary["middleware"]["recorder_topics"]["command"]["samples_rejected"].get<int>(), 0);
   const nlohmann::json& rt = summary["runtime"];
@@ -307,11 +318,13 @@ TEST(RoguePublisher, RealTimeRefusesItsSamplesCountsThemPerTopicAndCompletes) {
       EXPECT_FALSE(lost["lost_at_end"].get<bool>()) << lost.dump();
     }
   }
-  std::printf("rogue: %llu samples per topic; refused: command %d, reference %d, state %d\n",
-              static_cast<unsigned long long>(sent),
-              topics["command"]["samples_rejected"].get<int>(),
-              topics["reference"]["samples_rejected"].get<int>(),
-              topics["state"]["samples_rejected"].get<int>());
+  std::printf(
+      "rogue: %llu rounds (a reference, ten commands and ten states each); refused: "
+      "command %d, reference %d, state %d, recorder's commands %d\n",
+      static_cast<unsigned long long>(sent), topics["command"]["samples_rejected"].get<int>(),
+      topics["reference"]["samples_rejected"].get<int>(),
+      topics["state"]["samples_rejected"].get<int>(),
+      summary["middleware"]["recorder_topics"]["command"]["samples_rejected"].get<int>());
 }
 
 TEST(RoguePublisher, LockstepStopsOnItsSampleNamingTopicAndStep) {
