@@ -45,6 +45,9 @@ fdds::DomainParticipant* participantFromProfile(int domain_id, const ProfileSele
   // The server answers tools that ask for the TypeObjects of our types (docs/dynamic_types.md).
   // Fast DDS 2.9's XML profiles have no element for it.
   qos.wire_protocol().builtin.typelookup_config.use_server = true;
+  if (p.participant_id >= 0) {
+    qos.wire_protocol().participant_id = p.participant_id;
+  }
   if (declaresSecurity(qos)) {
     addSecurityFiles(p, qos);  // the files of this participant's identity
   }

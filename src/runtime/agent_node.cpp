@@ -17,6 +17,16 @@
 namespace coop::runtime {
 namespace {
 
+// A restarted agent takes participant id 64 + its index rather than the lowest free one, which
+// is its dead predecessor's: a restarted agent that took it sometimes heard no participant at
+// all (docs/faults_model.md, Known problems of the rejoin test). Fast DDS gives each domain
+// room for 120 ids; the nodes of a run take 0 .. N + 1.
+dds::ProfileSelection participantOf(const Options& o, std::size_t agent) {
+  dds::ProfileSelection p = o.profiles.as("agent_" + std::to_string(agent + 1));
+  p.participant_id = o.rejoin ? 64 + static_cast<int>(agent) : -1;
+  return p;
+}
+
 std::size_t checkedAgent(const Scenario& s, std::size_t i) {
   if (i >= s.agentCount()) {
     throw RuntimeError("agent " + std::to_string(i + 1) + " is not in the scenario (it has " +
@@ -38,7 +48,7 @@ AgentNode::AgentNode(const Scenario& s, const Options& o, std::size_t agent)
       nominal_(s.arm.parameters),
       side_(s, nominal_, graph_, agent),
       scheduling_(s, o, NodeRole::kAgent, "coop_agent " + std::to_string(agent + 1)),
-      participant_(o.domain, o.profiles.as("agent_" + std::to_string(agent + 1))),
+      participant_(o.domain, participantOf(o, agent)),
       state_(participant_.reader<msg::AgentStateMsgPubSubType>(topics_.agentState(agent))),
       wrench_(participant_.reader<msg::ExternalWrenchMsgPubSubType>(topics_.externalWrench(agent))),
       reference_(participant_.writer<msg::ReferenceStateMsgPubSubType>(topics_.reference(agent))),

@@ -49,6 +49,8 @@ struct ProfileSelection {
   /// participant's identity name in it (simulator, agent_1, recorder). Other sets ignore both.
   std::string security_dir;
   std::string identity;
+  /// The participant id (its ports); -1: Fast DDS takes the lowest free one.
+  int participant_id = -1;
 
   /// This selection for the participant named `identity_name`.
   ProfileSelection as(std::string identity_name) const {
