@@ -21,8 +21,8 @@ namespace coop::runtime {
 /// A security handshake with a discovered participant that has not completed for
 /// kHandshakeStallS. Fast DDS 2.9.1 resends a handshake message after 0.5 s, then doubles the
 /// wait: a handshake that loses four messages in a row still completes within 8 s. Measured
-/// between processes under load, one pair of five participants in about one run of five stayed
-/// unauthenticated on both sides for the whole 120 s discovery timeout (docs/security.md); a
+/// between processes under load, one pair of the five participants in about one run of five
+/// never completed its handshake within the 120 s discovery timeout (docs/security.md); a
 /// participant made anew, with a new identity on the wire, goes through a fresh handshake.
 class HandshakeStalled : public RuntimeError {
  public:
