@@ -20,7 +20,8 @@ add_test(NAME DockerCompose.ServicesRunAsSeparateHostsAndMatchTheInProcessRun
 set_tests_properties(DockerCompose.ServicesRunAsSeparateHostsAndMatchTheInProcessRun
                      PROPERTIES LABELS "docker;slow" RUN_SERIAL TRUE TIMEOUT 300)
 # Discovery through two discovery servers (docker-compose.discovery-server.yml, the
-# container_ds set, no peer list); the first server is killed during the run.
+# container_ds set, no peer list); the first server is killed during the run: matched
+# endpoints need no server, so this one shows only that the loss disturbs nothing.
 add_test(NAME DockerCompose.Validates/docker-compose.yml+discovery-server
          COMMAND docker-compose -f ${PROJECT_SOURCE_DIR}/docker/docker-compose.yml
                  -f ${PROJECT_SOURCE_DIR}/docker/docker-compose.discovery-server.yml config -q)
@@ -30,6 +31,13 @@ add_test(NAME DockerCompose.DiscoveryServersWithOneLostMatchTheInProcessRun
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_compose_netns.py
                  --build-dir ${PROJECT_BINARY_DIR} --discovery-server)
 set_tests_properties(DockerCompose.DiscoveryServersWithOneLostMatchTheInProcessRun
+                     PROPERTIES LABELS "docker;slow" RUN_SERIAL TRUE TIMEOUT 300)
+# The first server killed before any node starts: every node discovers through the backup
+# alone, which a run with both servers killed shows it needs (it fails, docs/containers.md).
+add_test(NAME DockerCompose.DiscoveryThroughTheBackupAloneMatchesTheInProcessRun
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_compose_netns.py
+                 --build-dir ${PROJECT_BINARY_DIR} --discovery-server --kill-server before)
+set_tests_properties(DockerCompose.DiscoveryThroughTheBackupAloneMatchesTheInProcessRun
                      PROPERTIES LABELS "docker;slow" RUN_SERIAL TRUE TIMEOUT 300)
 # The same services on a real Docker engine (scripts/test_containers.sh starts one in a
 # network namespace of its own, builds the image, runs both compose files and checks the root

@@ -9,11 +9,15 @@ UDP datagrams each namespace dropped for a full receive buffer (RcvbufErrors of 
 /proc/net/snmp) are printed, and how long each node's discovery took.
 
 --discovery-server adds docker/docker-compose.discovery-server.yml (two discovery servers, the
-container_ds profile set: no peer list); the first server is killed --kill-server-after seconds
-after every node's discovery, during the run, and the run must still finish and match.
+container_ds profile set: no peer list) and kills the first server; the run must still finish
+and match. --kill-server during (the default) kills it --kill-server-after seconds after every
+node's discovery, during the run: endpoints already matched need no server, so this shows only
+that a lost server disturbs nothing. --kill-server before kills it before any node starts, so
+that every node must discover every other through the backup alone: without a working backup
+this one fails (measured by hand with both servers killed: docs/containers.md).
 
 Needs root (ip netns). Usage: test_compose_netns.py --build-dir BUILD [--seconds S]
-    [--discovery-server [--kill-server-after S]]"""
+    [--discovery-server [--kill-server {during,before}] [--kill-server-after S]]"""
 
 import argparse
 import filecmp
@@ -124,6 +128,24 @@ def wait_nodes(nodes, kill, kill_after_s, discovered):
     return failed
 
 
+def primary_first(servers):
+    """The servers in the order they are killed: server id 0 (the service discovery_server)
+    first, so that its backup is the one left."""
+    return sorted(servers, key=lambda s: s[0] != "discovery_server")
+
+
+def kill_before_the_nodes(servers):
+    """Kills `servers` once they are up, before any node starts: the nodes must discover
+    through what is left."""
+    time.sleep(0.5)
+    for name, child in servers:
+        if child.poll() is not None:
+            sys.exit(f"test_compose_netns: {name} ended before it could be killed")
+        child.kill()
+        child.wait()
+        print(f"test_compose_netns: killed {name} before any node started")
+
+
 def discovery_times(work, names):
     """Each node's `discovery complete after S s` line, by name."""
     times = {}
@@ -152,6 +174,12 @@ def main():
     p.add_argument("--seconds", type=float, default=4.0, help="simulated seconds")
     p.add_argument("--discovery-server", action="store_true",
                    help="discover through docker-compose.discovery-server.yml's two servers")
+    p.add_argument("--kill-server", choices=["during", "before"], default="during",
+                   help="with --discovery-server: kill the first server during the run or "
+                        "before any node starts")
+    p.add_argument("--kill-servers", type=int, default=1, choices=[1, 2],
+                   help="with --kill-server before: how many servers to kill (2: the control, "
+                        "which must fail)")
     p.add_argument("--kill-server-after", type=float, default=0.5,
                    help="with --discovery-server: kill the first server this long after every "
                         "node's discovery [s]")
@@ -185,10 +213,14 @@ def main():
             child = start(ns, svc, programs, run_dir, override, log)
             if name.startswith("discovery"):
                 servers.append((name, child))
+                if args.kill_server == "before" and len(servers) == len(
+                        [n for n in services if n.startswith("discovery")]):
+                    kill_before_the_nodes(primary_first(servers)[:args.kill_servers])
             else:
                 nodes.append((name, log, child))
                 names.append(name)
-        first_server = servers[0][1] if servers else None
+        first_server = (primary_first(servers)[0][1]
+                        if servers and args.kill_server == "during" else None)
         failed = wait_nodes(nodes, first_server, args.kill_server_after,
                             lambda: discovery_times(work, names))
         drops = ", ".join(f"{name} {rcvbuf_errors(ns)}" for name, ns in zip(
