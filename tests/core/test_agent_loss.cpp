@@ -386,12 +386,16 @@ TEST(AgentFaultRun, TheLostArmGetsItsHeldCommandThenTheSafeTorque) {
 TEST(AgentFaultRun, FourArmsHoldTheObjectWithinFiveMillimetresWhenAnyOneIsLost) {
   // A short run: the loss at 1 s in the initial hold, then the first leg of the trajectory.
   const Scenario s = shipped("four_arms", {"timing.duration_s=3"});
-  for (const AgentFault::Variant v : {AgentFault::Variant::kHold, AgentFault::Variant::kRelease}) {
-    const test::LossMetrics m = test::measureLoss(s, test::agentLost(1, 1.0, v, 0.005));
-    EXPECT_TRUE(m.finite);
-    EXPECT_LT(m.drop_m, 5e-3) << variantName(v) << ": " << test::describe(m);
-    EXPECT_LT(m.peak_turn_deg, 5.0) << variantName(v) << ": " << test::describe(m);
-    std::printf("[ measured ] %s: %s\n", variantName(v), test::describe(m).c_str());
+  for (std::size_t lost = 0; lost < 4; ++lost) {
+    for (const AgentFault::Variant v :
+         {AgentFault::Variant::kHold, AgentFault::Variant::kRelease}) {
+      const test::LossMetrics m = test::measureLoss(s, test::agentLost(lost, 1.0, v, 0.005));
+      const std::string run = "agent " + std::to_string(lost + 1) + " lost, " + variantName(v);
+      EXPECT_TRUE(m.finite) << run;
+      EXPECT_LT(m.drop_m, 5e-3) << run << ": " << test::describe(m);
+      EXPECT_LT(m.peak_turn_deg, 5.0) << run << ": " << test::describe(m);
+      std::printf("[ measured ] %s: %s\n", run.c_str(), test::describe(m).c_str());
+    }
   }
 }
 

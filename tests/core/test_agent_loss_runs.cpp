@@ -18,13 +18,13 @@ constexpr double kLossTime_s = 5.0;          // the hold at the second waypoint:
 constexpr double kDetectionDelay_s = 0.005;  // a liveliness lease of a few periods at 1 kHz
 
 test::LossMetrics measured(const std::string& name, AgentFault::Variant variant,
-                           const AgentLossRule& rule = {}) {
+                           const AgentLossRule& rule = {}, std::size_t lost = kAgent2) {
   const Scenario s = loadScenario(test::sourcePath("scenarios/" + name + ".yaml"));
-  RunFaults faults = test::agentLost(kAgent2, kLossTime_s, variant, kDetectionDelay_s);
+  RunFaults faults = test::agentLost(lost, kLossTime_s, variant, kDetectionDelay_s);
   faults.rule = rule;
   const test::LossMetrics m = test::measureLoss(s, faults);
-  std::printf("[ measured ] %s, agent 2 lost at %.1f s, %s, detection %.3f s%s: %s\n", name.c_str(),
-              kLossTime_s, variantName(variant), kDetectionDelay_s,
+  std::printf("[ measured ] %s, agent %zu lost at %.1f s, %s, detection %.3f s%s: %s\n",
+              name.c_str(), lost + 1, kLossTime_s, variantName(variant), kDetectionDelay_s,
               rule.orphan_hears_leader ? "" : ", orphan without the leader",
               test::describe(m).c_str());
   ::testing::Test::RecordProperty("measured", test::describe(m));
@@ -38,6 +38,22 @@ TEST(AgentLossRuns, FourArmsKeepTheObjectWhenAgent2IsLostHoldingOrReleasing) {
     EXPECT_LT(m.drop_m, 5e-3) << variantName(v);
     EXPECT_LT(m.peak_deviation_m, 5e-3) << variantName(v);
     EXPECT_LT(m.final_error_m, 1e-3) << variantName(v) << ": carried to the end";
+  }
+}
+
+// Any one of the four: each set of three grasps left holds the rigid body (docs/faults_model.md,
+// section 3), so the target is met whichever arm is lost.
+TEST(AgentLossRuns, FourArmsKeepTheObjectWhicheverOtherAgentIsLost) {
+  for (const std::size_t lost : {std::size_t{0}, std::size_t{2}, std::size_t{3}}) {
+    for (const AgentFault::Variant v :
+         {AgentFault::Variant::kHold, AgentFault::Variant::kRelease}) {
+      const test::LossMetrics m = measured("four_arms", v, {}, lost);
+      const std::string run = "agent " + std::to_string(lost + 1) + ", " + variantName(v);
+      EXPECT_TRUE(m.finite) << run;
+      EXPECT_LT(m.drop_m, 5e-3) << run;
+      EXPECT_LT(m.peak_deviation_m, 5e-3) << run;
+      EXPECT_LT(m.final_error_m, 1e-3) << run << ": carried to the end";
+    }
   }
 }
 
