@@ -37,6 +37,7 @@ gtest_discover_tests(test_wire_validation PROPERTIES LABELS middleware DISCOVERY
 # Real-time and multi-process runs compete for the two cores: keep them one at a time.
 coop_runtime_test(test_runtime_processes)
 add_dependencies(test_runtime_processes coop coop_simulator coop_agent coop_recorder)
+target_compile_definitions(test_runtime_processes PRIVATE COOP_VERSION="${PROJECT_VERSION}")
 gtest_discover_tests(test_runtime_processes PROPERTIES LABELS slow RUN_SERIAL TRUE
                                                        DISCOVERY_TIMEOUT 30)
 

@@ -279,6 +279,7 @@ TEST(Launcher, RunsEveryParticipantAsAProcessAndLeavesNoSegments) {
   const nlohmann::json summary = nlohmann::json::parse(in);
   EXPECT_EQ(summary["steps"].get<int>(), 1000);
   EXPECT_EQ(summary["runtime"]["processes"], "one per participant");
+  EXPECT_EQ(summary["coop_version"], COOP_VERSION) << "the build that made the run";
   expectNothingLeft(dds::test::testTopic(), before);
 }
 
@@ -314,6 +315,31 @@ TEST(Launcher, StopsEverythingCleanlyOnCtrlC) {
   EXPECT_NE(o.exit_code, 0);
   EXPECT_NE(o.output.find("interrupted; stopping every participant"), std::string::npos)
       << o.output;
+  expectNothingLeft(prefix, before);
+}
+
+// SIGKILL leaves the launcher no time to stop anyone: its children die by their parent-death
+// signal, and leave their segments as on any other stop.
+TEST(Launcher, ItsChildrenDieWithItWhenItIsKilled) {
+  const std::set<std::string> before = segments();
+  const std::string prefix = dds::test::testTopic();
+  std::size_t running = 0;
+  const Outcome o = launch(
+      {kScenario, "--domain", std::to_string(dds::test::testDomain()), "--topic-prefix", prefix,
+       "--out", std::string(COOP_TEST_TMP_DIR) + "/" + prefix},
+      [&] {
+        std::this_thread::sleep_for(std::chrono::seconds(3));
+        running = nodeProcesses(prefix).size();
+        const std::string command = "pkill -KILL -f '[c]oop launch.*" + prefix + "'";
+        EXPECT_EQ(std::system(command.c_str()), 0) << "no launcher matched";
+      });
+  EXPECT_EQ(running, 5u) << "the simulator, three agents and the recorder ran: " << o.output;
+  const auto killed = std::chrono::steady_clock::now();
+  while (!nodeProcesses(prefix).empty() &&
+         std::chrono::steady_clock::now() - killed < std::chrono::seconds(10)) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  EXPECT_TRUE(nodeProcesses(prefix).empty()) << "children outlived the launcher";
   expectNothingLeft(prefix, before);
 }
 
