@@ -80,6 +80,10 @@ TEST(ArmFile, NamesTheFileKeyAndValueOfEveryProblem) {
       {"elbow.yaml", "elbow_relative_range_rad: [-0.81, 1.25]",
        "elbow_relative_range_rad: [1.25, -0.81]",
        "elbow.yaml: elbow_relative_range_rad: expected [min, max] with min <= max"},
+      // Found by the CI fuzzing pass (tests/fuzz/regressions/arm_file/complex_key.yaml): a
+      // YAML complex key ended the process with yaml-cpp's exception.
+      {"complex_key.yaml", "  l1_m: 0.135\n", "  ? [l1_m]\n  : 0.135\n",
+       "complex_key.yaml: kinematics: expected plain names as keys, found a key that is a list"},
   };
   for (const Case& c : cases) {
     std::string text = good;

@@ -324,15 +324,15 @@ TEST(Launcher, ItsChildrenDieWithItWhenItIsKilled) {
   const std::set<std::string> before = segments();
   const std::string prefix = dds::test::testTopic();
   std::size_t running = 0;
-  const Outcome o = launch(
-      {kScenario, "--domain", std::to_string(dds::test::testDomain()), "--topic-prefix", prefix,
-       "--out", std::string(COOP_TEST_TMP_DIR) + "/" + prefix},
-      [&] {
-        std::this_thread::sleep_for(std::chrono::seconds(3));
-        running = nodeProcesses(prefix).size();
-        const std::string command = "pkill -KILL -f '[c]oop launch.*" + prefix + "'";
-        EXPECT_EQ(std::system(command.c_str()), 0) << "no launcher matched";
-      });
+  const Outcome o =
+      launch({kScenario, "--domain", std::to_string(dds::test::testDomain()), "--topic-prefix",
+              prefix, "--out", std::string(COOP_TEST_TMP_DIR) + "/" + prefix},
+             [&] {
+               std::this_thread::sleep_for(std::chrono::seconds(3));
+               running = nodeProcesses(prefix).size();
+               const std::string command = "pkill -KILL -f '[c]oop launch.*" + prefix + "'";
+               EXPECT_EQ(std::system(command.c_str()), 0) << "no launcher matched";
+             });
   EXPECT_EQ(running, 5u) << "the simulator, three agents and the recorder ran: " << o.output;
   const auto killed = std::chrono::steady_clock::now();
   while (!nodeProcesses(prefix).empty() &&
