@@ -24,9 +24,22 @@ inline void commonOptions(CLI::App& app, const char* program) {
   app.option_defaults()->always_capture_default();
 }
 
+/// A list option starts empty; --help would show that as "=[]", which is no default.
+inline void hideEmptyListDefaults(CLI::App& app) {
+  for (CLI::Option* option : app.get_options()) {
+    if (option->get_default_str() == "[]") {
+      option->default_str("");
+    }
+  }
+  for (CLI::App* sub : app.get_subcommands([](CLI::App*) { return true; })) {
+    hideEmptyListDefaults(*sub);
+  }
+}
+
 /// Parses; returns the exit code when the program should stop here (help, version: 0; a
 /// parse error: 2, with the error on stderr), or nothing to go on.
 inline std::optional<int> parse(CLI::App& app, int argc, char** argv, const char* program) {
+  hideEmptyListDefaults(app);
   try {
     app.parse(argc, argv);
     return std::nullopt;
@@ -39,8 +52,15 @@ inline std::optional<int> parse(CLI::App& app, int argc, char** argv, const char
     const CLI::App* where = given.empty() ? &app : given.back();
     const std::string name =
         given.empty() ? std::string(program) : std::string(program) + " " + where->get_name();
+    // CLI11 checks required arguments before it looks at unknown ones, so `run --bogus` would
+    // say only that the scenario is missing: the argument it could not place says more.
+    std::string message = e.what();
+    const std::vector<std::string> unplaced = where->remaining();
+    if (dynamic_cast<const CLI::RequiredError*>(&e) != nullptr && !unplaced.empty()) {
+      message = "The following argument was not expected: " + unplaced.front();
+    }
     auto formatter = std::make_shared<CLI::Formatter>();
-    std::fprintf(stderr, "%s: error: %s\n%sSee '%s --help'.\n", program, e.what(),
+    std::fprintf(stderr, "%s: error: %s\n%sSee '%s --help'.\n", program, message.c_str(),
                  formatter->make_usage(where, name).c_str(), name.c_str());
     return 2;
   }

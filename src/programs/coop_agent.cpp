@@ -10,7 +10,10 @@ int main(int argc, char** argv) {
   NodeCli cli;
   cli.add(app);
   int agent = 0;
-  app.add_option("--agent", agent, "Agent number, 1 .. N")->required()->check(CLI::Range(1, 1000));
+  app.add_option("--agent", agent, "Agent number, 1 .. N")
+      ->required()
+      ->check(CLI::Range(1, 1000))
+      ->default_str("");  // required: 0 is only the unset value
   bool rejoin = false;
   app.add_flag("--rejoin", rejoin,
                "Join a running real-time run, after this agent was lost: start from the arm's "

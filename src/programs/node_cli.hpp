@@ -71,7 +71,8 @@ struct NodeCli {
     app.add_option("--discovery-timeout", discovery_timeout_s, "Seconds to wait for the peers")
         ->check(programs::numberIn(0.0, 3600.0, true));
     app.add_option("--step-timeout", step_timeout_s,
-                   "Lockstep: seconds to wait for one step's inputs before giving up")
+                   "Seconds of silence before giving up: in lockstep on one step's inputs, in "
+                   "real time on the simulator or the recorder (counted lost)")
         ->check(programs::numberIn(0.0, 3600.0, true));
     if (node_program) {
       app.add_option("--stats-out", stats_out, "Write this node's timing statistics (JSON) here");
@@ -95,15 +96,18 @@ struct NodeCli {
         ->group(group);
     app.add_option("--history-depth", qos.history_depth, "KEEP_LAST depth")
         ->check(CLI::Range(1, 10000))
+        ->default_str("")  // unset: the profile's own value
         ->group(group);
     app.add_option("--deadline-ms", deadline_ms,
                    "Deadline period of the topics whose profile declares one [ms]")
         ->check(programs::numberIn(0.0, 3.6e6, true))
+        ->default_str("")  // unset: the profile's own value
         ->group(group);
     app.add_option("--drop-percent", qos.drop_data_percent,
                    "Share of data messages dropped by Fast DDS's test UDPv4 transport (needs "
                    "--transport udp_loopback)")
         ->check(CLI::Range(0, 100))
+        ->default_str("")  // unset: the profile's own value
         ->group(group);
   }
 

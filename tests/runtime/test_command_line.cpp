@@ -53,6 +53,14 @@ TEST(CommandLine, AParseErrorExitsTwoWithTheProgramsPrefixInEveryProgram) {
   }
 }
 
+// The option that is wrong, not the scenario that is missing because of it.
+TEST(CommandLine, AnUnknownOptionIsNamedEvenWithoutTheScenario) {
+  const Outcome o = run("coop", "run --bogus");
+  EXPECT_EQ(o.exit_code, 2) << o.output;
+  EXPECT_EQ(o.output.rfind("coop: error: The following argument was not expected: --bogus", 0), 0u)
+      << o.output;
+}
+
 TEST(CommandLine, ABoundIsPrintedAsWrittenNotAsAThreeHundredDigitNumber) {
   const Outcome o = run("coop", "launch " + kScenario + " --step-timeout -1");
   EXPECT_EQ(o.exit_code, 2) << o.output;
@@ -68,6 +76,20 @@ TEST(CommandLine, VersionAndHelpEndWell) {
   EXPECT_EQ(help.exit_code, 0) << help.output;
   EXPECT_NE(help.output.find("--discovery-timeout"), std::string::npos);
   EXPECT_NE(help.output.find("20"), std::string::npos) << "defaults are shown";
+}
+
+// A default --help shows is one the option takes: not an unset marker outside its range, not
+// the empty list of a repeatable option.
+TEST(CommandLine, HelpShowsNoDefaultThatIsOnlyAnUnsetValue) {
+  const Outcome agent = run("coop_agent", "--help");
+  EXPECT_EQ(agent.exit_code, 0) << agent.output;
+  EXPECT_NE(agent.output.find("--agent INT:INT in [1 - 1000] REQUIRED"), std::string::npos)
+      << agent.output;
+  for (const char* unset : {"=[]", "=-1", "10000]=0", "--set TEXT="}) {
+    EXPECT_EQ(agent.output.find(unset), std::string::npos) << unset << " in " << agent.output;
+  }
+  const Outcome coop_run = run("coop", "run --help");
+  EXPECT_EQ(coop_run.output.find("=[]"), std::string::npos) << coop_run.output;
 }
 
 // Each scenario's run folder gets its own figures when several run at once.
