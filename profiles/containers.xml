@@ -27,6 +27,8 @@
                                'shm_best_effort' in coop.xml.
     container_ds               container_udp discovering through two discovery servers (no
                                peer list): docker/docker-compose.discovery-server.yml.
+    container_secure           container_udp with DDS Security, as 'secure_udp' in coop.xml:
+                               docker/docker-compose.secure.yml mounts the security folder.
 -->
 <profiles xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
   <transport_descriptors>
@@ -190,6 +192,65 @@
     </qos>
   </data_writer>
   <data_reader profile_name="container_ds.reader">
+    <topic>
+      <historyQos><kind>KEEP_LAST</kind><depth>128</depth></historyQos>
+    </topic>
+    <qos>
+      <reliability><kind>RELIABLE</kind></reliability>
+      <durability><kind>VOLATILE</kind></durability>
+      <data_sharing><kind>OFF</kind></data_sharing>
+    </qos>
+  </data_reader>
+
+  <!-- container_secure ===================================================================== -->
+  <!-- container_udp with DDS Security: the built-in plugins PKI-DH (authentication),
+       Access-Permissions (the signed governance and permissions) and AES-GCM-GMAC (encryption).
+       The files differ per participant: the runtime adds them from the security folder
+       (COOP_SECURITY_DIR, which docker-compose.secure.yml mounts) and the node's identity. -->
+  <participant profile_name="container_secure">
+    <rtps>
+      <propertiesPolicy>
+        <properties>
+          <property><name>dds.sec.auth.plugin</name><value>builtin.PKI-DH</value></property>
+          <property>
+            <name>dds.sec.access.plugin</name><value>builtin.Access-Permissions</value>
+          </property>
+          <property><name>dds.sec.crypto.plugin</name><value>builtin.AES-GCM-GMAC</value></property>
+        </properties>
+      </propertiesPolicy>
+      <builtin>
+        <metatrafficUnicastLocatorList><locator/></metatrafficUnicastLocatorList>
+        <initialPeersList>
+          <locator><udpv4><address>172.28.0.10</address></udpv4></locator>
+          <locator><udpv4><address>172.28.0.11</address></udpv4></locator>
+          <locator><udpv4><address>172.28.0.12</address></udpv4></locator>
+          <locator><udpv4><address>172.28.0.13</address></udpv4></locator>
+          <locator><udpv4><address>172.28.0.14</address></udpv4></locator>
+          <locator><udpv4><address>172.28.0.20</address></udpv4></locator>
+        </initialPeersList>
+      </builtin>
+      <defaultUnicastLocatorList><locator/></defaultUnicastLocatorList>
+      <userTransports>
+        <transport_id>coop_udp_hosts</transport_id>
+      </userTransports>
+      <useBuiltinTransports>false</useBuiltinTransports>
+    </rtps>
+  </participant>
+  <data_writer profile_name="container_secure.writer">
+    <topic>
+      <historyQos><kind>KEEP_LAST</kind><depth>128</depth></historyQos>
+    </topic>
+    <times>
+      <heartbeatPeriod><sec>0</sec><nanosec>100000000</nanosec></heartbeatPeriod>
+    </times>
+    <qos>
+      <reliability><kind>RELIABLE</kind></reliability>
+      <!-- Transient local: see reliable.writer in coop.xml. -->
+      <durability><kind>TRANSIENT_LOCAL</kind></durability>
+      <data_sharing><kind>OFF</kind></data_sharing>
+    </qos>
+  </data_writer>
+  <data_reader profile_name="container_secure.reader">
     <topic>
       <historyQos><kind>KEEP_LAST</kind><depth>128</depth></historyQos>
     </topic>

@@ -186,8 +186,9 @@ write_permissions recorder "ready recorder/progress" \
 
 for ((i = 1; i <= agents; ++i)); do
   make_identity "agent_$i"
-  # Every other agent's reference, not only the scenario graph's neighbours: the graph is a
-  # scenario choice and one set of files serves them all; reading a reference moves no arm.
+  # Every other agent's reference, not only the scenario graph's neighbours: in real time each
+  # agent reads them all to find a lost agent (docs/faults.md), the graph is a scenario choice
+  # and one set of files serves them all; reading a reference moves no arm.
   others=""
   for ((j = 1; j <= agents; ++j)); do [ "$j" -ne "$i" ] && others+=" agent_$j/reference"; done
   write_permissions "agent_$i" "agent_$i/command agent_$i/reference ready" \

@@ -39,6 +39,19 @@ add_test(NAME DockerCompose.DiscoveryThroughTheBackupAloneMatchesTheInProcessRun
                  --build-dir ${PROJECT_BINARY_DIR} --discovery-server --kill-server before)
 set_tests_properties(DockerCompose.DiscoveryThroughTheBackupAloneMatchesTheInProcessRun
                      PROPERTIES LABELS "docker;slow" RUN_SERIAL TRUE TIMEOUT 300)
+# DDS Security between the hosts (docker-compose.secure.yml, the container_secure set, a
+# security folder the test makes).
+add_test(NAME DockerCompose.Validates/docker-compose.yml+secure
+         COMMAND docker-compose -f ${PROJECT_SOURCE_DIR}/docker/docker-compose.yml
+                 -f ${PROJECT_SOURCE_DIR}/docker/docker-compose.secure.yml config -q)
+set_tests_properties(DockerCompose.Validates/docker-compose.yml+secure
+                     PROPERTIES LABELS docker
+                     ENVIRONMENT "COOP_PROFILE=container_secure;COOP_SECURITY_DIR=/nonexistent")
+add_test(NAME DockerCompose.SecureServicesMatchTheInProcessRun
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_compose_netns.py
+                 --build-dir ${PROJECT_BINARY_DIR} --secure)
+set_tests_properties(DockerCompose.SecureServicesMatchTheInProcessRun
+                     PROPERTIES LABELS "docker;slow" RUN_SERIAL TRUE TIMEOUT 300)
 # The same services on a real Docker engine (scripts/test_containers.sh starts one in a
 # network namespace of its own, builds the image, runs both compose files and checks the root
 # namespace is unchanged). Label `engine`: scripts/test.sh leaves it out; run it with

@@ -16,11 +16,16 @@ that a lost server disturbs nothing. --kill-server before kills it before any no
 that every node must discover every other through the backup alone: without a working backup
 this one fails (measured by hand with both servers killed: docs/containers.md).
 
+--secure adds docker/docker-compose.secure.yml (DDS Security, the container_secure set) with a
+security folder made for the test by scripts/make_security.sh; the bind mount it declares is
+stood in for by the host path itself.
+
 Needs root (ip netns). Usage: test_compose_netns.py --build-dir BUILD [--seconds S]
-    [--discovery-server [--kill-server {during,before}] [--kill-server-after S]]"""
+    [--discovery-server [--kill-server {during,before}] [--kill-server-after S]] [--secure]"""
 
 import argparse
 import filecmp
+import json
 import os
 import re
 import shutil
@@ -79,6 +84,19 @@ def add_host(tag, hub, i, address):
     return ns
 
 
+def host_path(value, svc):
+    """`value` with a bind mount's container path replaced by its host path: the namespaces
+    share this machine's file system, so the host path is what the container would see."""
+    for volume in svc.get("volumes") or []:
+        if isinstance(volume, dict):
+            source, target = volume.get("source"), volume.get("target")
+        else:
+            source, target = volume.split(":")[:2]
+        if source and target and value.startswith(target):
+            return source + value[len(target):]
+    return value
+
+
 def start(ns, svc, programs, run_dir, override, log):
     """The service's compose command in its namespace, with its compose environment. A node
     program comes from the build tree, any other (the discovery server) from PATH."""
@@ -88,7 +106,7 @@ def start(ns, svc, programs, run_dir, override, log):
         command[command.index("--out") + 1] = run_dir
     env = dict(os.environ)
     for key, value in (svc.get("environment") or {}).items():
-        env[key] = str(value).replace(IMAGE_ROOT, ROOT)
+        env[key] = host_path(str(value).replace(IMAGE_ROOT, ROOT), svc)
     exe = os.path.join(programs, command[0]) if node else shutil.which(command[0])
     if exe is None:
         sys.exit(f"test_compose_netns: {command[0]} is not installed")
@@ -167,6 +185,15 @@ def check_against_coop_run(services, programs, override, work, run_dir):
         sys.exit(f"test_compose_netns: {ours} differs from the in-process run")
 
 
+def check_profile(run_dir, expected):
+    """The run used the set asked for: a secure set never runs without its plugins (a node
+    refuses a secure set whose files it lacks), so this says the samples were protected."""
+    with open(os.path.join(run_dir, "summary.json")) as f:
+        used = json.load(f)["profile"]
+    if used != expected:
+        sys.exit(f"test_compose_netns: the run used profile set {used}, not {expected}")
+
+
 def main():
     p = argparse.ArgumentParser(description=__doc__,
                                 formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -183,18 +210,28 @@ def main():
     p.add_argument("--kill-server-after", type=float, default=0.5,
                    help="with --discovery-server: kill the first server this long after every "
                         "node's discovery [s]")
+    p.add_argument("--secure", action="store_true",
+                   help="DDS Security between the services (docker-compose.secure.yml)")
     args = p.parse_args()
+    if args.secure and args.discovery_server:
+        p.error("--secure and --discovery-server are separate variants")
     programs = os.path.join(os.path.abspath(args.build_dir), "src", "programs")
     env = dict(os.environ)
     extra = []
+    work = tempfile.mkdtemp(prefix="coop_compose_")
     if args.discovery_server:
         extra = ["docker-compose.discovery-server.yml"]
         env["COOP_PROFILE"] = "container_ds"
+    if args.secure:
+        extra = ["docker-compose.secure.yml"]
+        env["COOP_PROFILE"] = "container_secure"
+        env["COOP_SECURITY_DIR"] = os.path.join(work, "security")
+        sh(os.path.join(ROOT, "scripts", "make_security.sh"), "--out", env["COOP_SECURITY_DIR"],
+           "--agents", "4", "--days", "2")
     services = compose_services(extra, env)
     tag = f"cn{os.getpid() % 100000}"
     hub = f"{tag}_hub"
     spaces = []
-    work = tempfile.mkdtemp(prefix="coop_compose_")
     run_dir = os.path.join(work, "run")
     override = ["--set", f"timing.duration_s={args.seconds}"]
     servers = []
@@ -242,6 +279,8 @@ def main():
             sys.exit(f"test_compose_netns: only {packets} packets crossed the bridge in "
                      f"{steps} steps")
         check_against_coop_run(services, programs, override, work, run_dir)
+        if args.secure:
+            check_profile(run_dir, "container_secure")
         print(f"test_compose_netns: {len(services)} services on {len(spaces)} namespaces, "
               f"{packets} packets over the bridge, time series identical to coop run")
     finally:

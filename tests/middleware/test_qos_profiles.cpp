@@ -10,6 +10,7 @@
 
 #include "coop/middleware/participant.hpp"
 #include "coop/middleware/profiles.hpp"
+#include "coop/middleware/security.hpp"
 #include "coop/middleware/transports.hpp"
 #include "coop/msg/agentPubSubTypes.h"
 #include "loopback_support.hpp"
@@ -218,6 +219,11 @@ TEST(Profiles, ContainerSetsLoad) {
   EXPECT_TRUE(summarizeProfileSet({file, "container_udp"}).reliable);
   EXPECT_EQ(summarizeProfileSet({file, "container_udp"}).history_depth, 128);
   EXPECT_NEAR(summarizeProfileSet({file, "container_udp_best_effort"}).deadline_s, 0.005, 1e-12);
+  ASSERT_NO_THROW(loadProfileSet({file, "container_ds"}));
+  ASSERT_NO_THROW(loadProfileSet({file, "container_secure"}));
+  EXPECT_TRUE(profileSetDeclaresSecurity({file, "container_secure"}));
+  EXPECT_FALSE(profileSetDeclaresSecurity({file, "container_udp"}));
+  EXPECT_TRUE(summarizeProfileSet({file, "container_secure"}).reliable);
 }
 
 TEST(Profiles, SummariesMatchTheirIntent) {
