@@ -23,7 +23,7 @@ usage() {
   cat <<EOF
 
   --out DIR         folder to make (default: $out); keep it outside git
-  --agents N        agents 1 .. N get an identity (1 .. 64, default $agents)
+  --agents N        agents 1 .. N get an identity (1 .. 24, the IDL's MAX_AGENTS; default $agents)
   --days D          validity of every certificate and permission [days] (1 .. 36500, default $days)
   --topic-prefix P  the runs' --topic-prefix (default $prefix): governance and permissions name
                     P/... topics only
@@ -40,8 +40,8 @@ while [ $# -gt 0 ]; do
     *) fail "unknown argument '$1' (see --help)" ;;
   esac
 done
-[[ "$agents" =~ ^[0-9]+$ ]] && [ "$agents" -ge 1 ] && [ "$agents" -le 64 ] ||
-  fail "--agents $agents: expected a whole number in 1 .. 64"
+[[ "$agents" =~ ^[0-9]+$ ]] && [ "$agents" -ge 1 ] && [ "$agents" -le 24 ] ||
+  fail "--agents $agents: expected a whole number in 1 .. 24 (the most agents a run can have)"
 [[ "$days" =~ ^[0-9]+$ ]] && [ "$days" -ge 1 ] && [ "$days" -le 36500 ] ||
   fail "--days $days: expected a whole number in 1 .. 36500"
 # Topic names in the documents are fnmatch patterns: keep the prefix literal.
