@@ -5,21 +5,42 @@
 # and each node may write and read only what its permissions grant (docs/security.md).
 #
 #   scripts/make_security.sh --out ~/.cache/coop-dds/security
-#   export COOP_PROFILE=container_secure COOP_SECURITY_DIR=~/.cache/coop-dds/security
+#   export COOP_SECURITY_DIR=~/.cache/coop-dds/security
 #   docker-compose -p coop-secure -f docker/docker-compose.yml -f docker/docker-compose.secure.yml \
 #     up --exit-code-from recorder
 #
-# tests/docker/test_compose_netns.py --secure runs these services in network namespaces.
+# The commands name the folder with --security-dir, so a COOP_PROFILE without security is
+# refused by name instead of running in the clear. tests/docker/test_compose_netns.py --secure
+# runs these services in network namespaces.
 
 x-secure: &secure
-  environment:
-    COOP_SECURITY_DIR: /run/coop-security
   volumes:
     - "${COOP_SECURITY_DIR:?set COOP_SECURITY_DIR to the folder scripts/make_security.sh made}:/run/coop-security:ro"
 
 services:
-  simulator: *secure
-  agent_1: *secure
-  agent_2: *secure
-  agent_3: *secure
-  recorder: *secure
+  simulator:
+    <<: *secure
+    command: [coop_simulator, "${COOP_SCENARIO:-scenarios/centralized.yaml}",
+              --mode, "${COOP_MODE:-lockstep}", --profile, "${COOP_PROFILE:-container_secure}",
+              --security-dir, /run/coop-security, --discovery-timeout, "60"]
+  agent_1:
+    <<: *secure
+    command: [coop_agent, "${COOP_SCENARIO:-scenarios/centralized.yaml}", --agent, "1",
+              --mode, "${COOP_MODE:-lockstep}", --profile, "${COOP_PROFILE:-container_secure}",
+              --security-dir, /run/coop-security, --discovery-timeout, "60"]
+  agent_2:
+    <<: *secure
+    command: [coop_agent, "${COOP_SCENARIO:-scenarios/centralized.yaml}", --agent, "2",
+              --mode, "${COOP_MODE:-lockstep}", --profile, "${COOP_PROFILE:-container_secure}",
+              --security-dir, /run/coop-security, --discovery-timeout, "60"]
+  agent_3:
+    <<: *secure
+    command: [coop_agent, "${COOP_SCENARIO:-scenarios/centralized.yaml}", --agent, "3",
+              --mode, "${COOP_MODE:-lockstep}", --profile, "${COOP_PROFILE:-container_secure}",
+              --security-dir, /run/coop-security, --discovery-timeout, "60"]
+  recorder:
+    <<: *secure
+    command: [coop_recorder, "${COOP_SCENARIO:-scenarios/centralized.yaml}",
+              --mode, "${COOP_MODE:-lockstep}", --profile, "${COOP_PROFILE:-container_secure}",
+              --security-dir, /run/coop-security, --discovery-timeout, "60",
+              --out, "/results/${COOP_RUN_NAME:-centralized_containers}"]

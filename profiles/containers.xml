@@ -247,6 +247,7 @@
       <reliability><kind>RELIABLE</kind></reliability>
       <!-- Transient local: see reliable.writer in coop.xml. -->
       <durability><kind>TRANSIENT_LOCAL</kind></durability>
+      <!-- Data sharing would hand samples over outside the security plugins: off. -->
       <data_sharing><kind>OFF</kind></data_sharing>
     </qos>
   </data_writer>

@@ -55,7 +55,7 @@ inline std::optional<int> parse(CLI::App& app, int argc, char** argv, const char
     // CLI11 checks required arguments before it looks at unknown ones, so `run --bogus` would
     // say only that the scenario is missing: the argument it could not place says more.
     std::string message = e.what();
-    const std::vector<std::string> unplaced = where->remaining();
+    const std::vector<std::string> unplaced = app.remaining(true);  // subcommands' too
     if (dynamic_cast<const CLI::RequiredError*>(&e) != nullptr && !unplaced.empty()) {
       message = "The following argument was not expected: " + unplaced.front();
     }

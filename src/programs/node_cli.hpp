@@ -30,8 +30,9 @@ inline void checkSecurityDir(const dds::ProfileSelection& p, bool option_given) 
   }
   if (!secure && option_given) {
     throw dds::ProfileError("--security-dir " + p.security_dir + ": profile '" + p.name + "' of " +
-                            p.file + " declares no DDS Security (the secure sets: secure, " +
-                            "secure_udp)");
+                            p.file +
+                            " declares no DDS Security (docs/security.md names the "
+                            "sets that do)");
   }
 }
 

@@ -46,7 +46,7 @@ add_test(NAME DockerCompose.Validates/docker-compose.yml+secure
                  -f ${PROJECT_SOURCE_DIR}/docker/docker-compose.secure.yml config -q)
 set_tests_properties(DockerCompose.Validates/docker-compose.yml+secure
                      PROPERTIES LABELS docker
-                     ENVIRONMENT "COOP_PROFILE=container_secure;COOP_SECURITY_DIR=/nonexistent")
+                     ENVIRONMENT COOP_SECURITY_DIR=/nonexistent)
 add_test(NAME DockerCompose.SecureServicesMatchTheInProcessRun
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_compose_netns.py
                  --build-dir ${PROJECT_BINARY_DIR} --secure)

@@ -21,7 +21,8 @@ security folder made for the test by scripts/make_security.sh; the bind mount it
 stood in for by the host path itself.
 
 Needs root (ip netns). Usage: test_compose_netns.py --build-dir BUILD [--seconds S]
-    [--discovery-server [--kill-server {during,before}] [--kill-server-after S]] [--secure]"""
+    [--discovery-server [--kill-server during [--kill-server-after S]]
+                        [--kill-server before [--kill-servers {1,2}]]] [--secure]"""
 
 import argparse
 import filecmp
@@ -38,6 +39,7 @@ import yaml
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 IMAGE_ROOT = "/opt/coop-dds"  # where docker/Dockerfile puts the repository
+PRIMARY_SERVER = "discovery_server"  # fast-discovery-server -i 0 in the compose file
 
 
 def sh(*cmd, check=True):
@@ -89,10 +91,15 @@ def host_path(value, svc):
     share this machine's file system, so the host path is what the container would see."""
     for volume in svc.get("volumes") or []:
         if isinstance(volume, dict):
+            if volume.get("type", "bind") != "bind":
+                continue
             source, target = volume.get("source"), volume.get("target")
         else:
-            source, target = volume.split(":")[:2]
-        if source and target and value.startswith(target):
+            parts = volume.split(":")
+            if len(parts) < 2:
+                continue  # an anonymous volume: nothing on the host to point to
+            source, target = parts[0], parts[1]
+        if source and target and (value == target or value.startswith(target + "/")):
             return source + value[len(target):]
     return value
 
@@ -100,13 +107,13 @@ def host_path(value, svc):
 def start(ns, svc, programs, run_dir, override, log):
     """The service's compose command in its namespace, with its compose environment. A node
     program comes from the build tree, any other (the discovery server) from PATH."""
-    command = [str(c) for c in svc["command"]]
+    command = [host_path(str(c), svc) for c in svc["command"]]
     node = command[0].startswith("coop_")
     if "--out" in command:
         command[command.index("--out") + 1] = run_dir
     env = dict(os.environ)
     for key, value in (svc.get("environment") or {}).items():
-        env[key] = host_path(str(value).replace(IMAGE_ROOT, ROOT), svc)
+        env[key] = host_path(str(value), svc).replace(IMAGE_ROOT, ROOT)
     exe = os.path.join(programs, command[0]) if node else shutil.which(command[0])
     if exe is None:
         sys.exit(f"test_compose_netns: {command[0]} is not installed")
@@ -147,14 +154,14 @@ def wait_nodes(nodes, kill, kill_after_s, discovered):
 
 
 def primary_first(servers):
-    """The servers in the order they are killed: server id 0 (the service discovery_server)
+    """The servers in the order they are killed: server id 0 (the one started with `-i 0`)
     first, so that its backup is the one left."""
-    return sorted(servers, key=lambda s: s[0] != "discovery_server")
+    return sorted(servers, key=lambda s: s[0] != PRIMARY_SERVER)
 
 
 def kill_before_the_nodes(servers):
-    """Kills `servers` once they are up, before any node starts: the nodes must discover
-    through what is left."""
+    """Kills `servers` half a second after they were started (time to bind their port), before
+    any node starts: the nodes must discover through what is left."""
     time.sleep(0.5)
     for name, child in servers:
         if child.poll() is not None:
@@ -194,68 +201,107 @@ def check_profile(run_dir, expected):
         sys.exit(f"test_compose_netns: the run used profile set {used}, not {expected}")
 
 
-def main():
+def parse_args():
     p = argparse.ArgumentParser(description=__doc__,
                                 formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--build-dir", required=True)
     p.add_argument("--seconds", type=float, default=4.0, help="simulated seconds")
     p.add_argument("--discovery-server", action="store_true",
                    help="discover through docker-compose.discovery-server.yml's two servers")
-    p.add_argument("--kill-server", choices=["during", "before"], default="during",
-                   help="with --discovery-server: kill the first server during the run or "
-                        "before any node starts")
-    p.add_argument("--kill-servers", type=int, default=1, choices=[1, 2],
-                   help="with --kill-server before: how many servers to kill (2: the control, "
-                        "which must fail)")
-    p.add_argument("--kill-server-after", type=float, default=0.5,
-                   help="with --discovery-server: kill the first server this long after every "
-                        "node's discovery [s]")
+    p.add_argument("--kill-server", choices=["during", "before"],
+                   help="with --discovery-server: kill the first server during the run "
+                        "(the default) or before any node starts")
+    p.add_argument("--kill-servers", type=int, choices=[1, 2],
+                   help="with --kill-server before: how many servers to kill (default 1; 2: "
+                        "the control, which must fail)")
+    p.add_argument("--kill-server-after", type=float,
+                   help="with --kill-server during: kill the first server this long after "
+                        "every node's discovery [s] (default 0.5)")
     p.add_argument("--secure", action="store_true",
                    help="DDS Security between the services (docker-compose.secure.yml)")
     args = p.parse_args()
+    # A kill option that would do nothing is a mistake: the run would pass as the plain one.
     if args.secure and args.discovery_server:
         p.error("--secure and --discovery-server are separate variants")
-    programs = os.path.join(os.path.abspath(args.build_dir), "src", "programs")
+    if not args.discovery_server and (args.kill_server or args.kill_servers or
+                                      args.kill_server_after is not None):
+        p.error("--kill-server, --kill-servers and --kill-server-after need --discovery-server")
+    args.kill_server = args.kill_server or "during"
+    if args.kill_server == "during" and args.kill_servers:
+        p.error("--kill-servers needs --kill-server before")
+    if args.kill_server == "before" and args.kill_server_after is not None:
+        p.error("--kill-server-after needs --kill-server during")
+    args.kill_servers = args.kill_servers or 1
+    args.kill_server_after = 0.5 if args.kill_server_after is None else args.kill_server_after
+    return args
+
+
+def variant(args, work):
+    """The compose files added to docker-compose.yml and the environment they are read with."""
     env = dict(os.environ)
-    extra = []
-    work = tempfile.mkdtemp(prefix="coop_compose_")
     if args.discovery_server:
-        extra = ["docker-compose.discovery-server.yml"]
         env["COOP_PROFILE"] = "container_ds"
+        return ["docker-compose.discovery-server.yml"], env
     if args.secure:
-        extra = ["docker-compose.secure.yml"]
-        env["COOP_PROFILE"] = "container_secure"
         env["COOP_SECURITY_DIR"] = os.path.join(work, "security")
         sh(os.path.join(ROOT, "scripts", "make_security.sh"), "--out", env["COOP_SECURITY_DIR"],
            "--agents", "4", "--days", "2")
+        return ["docker-compose.secure.yml"], env
+    return [], env
+
+
+def start_services(args, services, tag, hub, work, programs, run_dir, override, spaces):
+    """Every service in a namespace of its own, the discovery servers first (a client that
+    starts before its server only retries later), killing servers before the nodes when asked.
+    Returns the services in their order, the nodes (name, log, process) and the servers."""
+    ordered = sorted(services.items(), key=lambda kv: (not kv[0].startswith("discovery"),
+                                                       kv[0]))
+    server_count = len([n for n in services if n.startswith("discovery")])
+    nodes, servers = [], []
+    for i, (name, svc) in enumerate(ordered):
+        ns = add_host(tag, hub, i, svc["networks"]["coopnet"]["ipv4_address"])
+        spaces.append(ns)
+        log = open(os.path.join(work, f"{name}.log"), "w")
+        child = start(ns, svc, programs, run_dir, override, log)
+        if name.startswith("discovery"):
+            servers.append((name, child))
+            if args.kill_server == "before" and len(servers) == server_count:
+                kill_before_the_nodes(primary_first(servers)[:args.kill_servers])
+        else:
+            nodes.append((name, log, child))
+    return ordered, nodes, servers
+
+
+def check_traffic(hub, tag, spaces, seconds):
+    """Frames the bridge forwarded arrive on its ports (br0's own counters see only frames
+    addressed to the bridge itself): at least one per step, or the run did not cross it."""
+    packets = sum(int(sh("ip", "netns", "exec", hub, "cat",
+                         f"/sys/class/net/{tag}p{i}/statistics/rx_packets"))
+                  for i in range(len(spaces)))
+    steps = int(seconds * 1000)
+    if packets < steps:
+        sys.exit(f"test_compose_netns: only {packets} packets crossed the bridge in {steps} steps")
+    return packets
+
+
+def main():
+    args = parse_args()
+    programs = os.path.join(os.path.abspath(args.build_dir), "src", "programs")
+    work = tempfile.mkdtemp(prefix="coop_compose_")
+    extra, env = variant(args, work)
     services = compose_services(extra, env)
     tag = f"cn{os.getpid() % 100000}"
     hub = f"{tag}_hub"
-    spaces = []
+    spaces, servers = [], []
     run_dir = os.path.join(work, "run")
     override = ["--set", f"timing.duration_s={args.seconds}"]
-    servers = []
     try:
         sh("ip", "netns", "add", hub)
         sh("ip", "netns", "exec", hub, "ip", "link", "add", "br0", "type", "bridge")
         sh("ip", "netns", "exec", hub, "ip", "link", "set", "br0", "up")
-        # The servers first: a client that starts before its server only retries later.
-        ordered = sorted(services.items(), key=lambda kv: (not kv[0].startswith("discovery"),
-                                                           kv[0]))
-        nodes, names = [], []
-        for i, (name, svc) in enumerate(ordered):
-            ns = add_host(tag, hub, i, svc["networks"]["coopnet"]["ipv4_address"])
-            spaces.append(ns)
-            log = open(os.path.join(work, f"{name}.log"), "w")
-            child = start(ns, svc, programs, run_dir, override, log)
-            if name.startswith("discovery"):
-                servers.append((name, child))
-                if args.kill_server == "before" and len(servers) == len(
-                        [n for n in services if n.startswith("discovery")]):
-                    kill_before_the_nodes(primary_first(servers)[:args.kill_servers])
-            else:
-                nodes.append((name, log, child))
-                names.append(name)
+        ordered, nodes, servers = start_services(args, services, tag, hub, work, programs,
+                                                 run_dir, override, spaces)
+        names = [name for name, _, _ in nodes]
         first_server = (primary_first(servers)[0][1]
                         if servers and args.kill_server == "during" else None)
         failed = wait_nodes(nodes, first_server, args.kill_server_after,
@@ -269,15 +315,7 @@ def main():
         print("test_compose_netns: discovery took " +
               ", ".join(f"{n} {t:.3f} s" for n, t in sorted(times.items())) +
               (f"; slowest {max(times.values()):.3f} s" if times else ""))
-        # Frames the bridge forwarded arrive on its ports (br0's own counters see only frames
-        # addressed to the bridge itself).
-        packets = sum(int(sh("ip", "netns", "exec", hub, "cat",
-                             f"/sys/class/net/{tag}p{i}/statistics/rx_packets"))
-                      for i in range(len(spaces)))
-        steps = int(args.seconds * 1000)
-        if packets < steps:
-            sys.exit(f"test_compose_netns: only {packets} packets crossed the bridge in "
-                     f"{steps} steps")
+        packets = check_traffic(hub, tag, spaces, args.seconds)
         check_against_coop_run(services, programs, override, work, run_dir)
         if args.secure:
             check_profile(run_dir, "container_secure")
@@ -290,6 +328,8 @@ def main():
                 child.wait()
         for ns in spaces + [hub]:
             subprocess.run(["ip", "netns", "del", ns], capture_output=True)
+        # The identities' private keys are the test's own: they go with it.
+        shutil.rmtree(os.path.join(work, "security"), ignore_errors=True)
 
 
 if __name__ == "__main__":

@@ -223,7 +223,12 @@ TEST(Profiles, ContainerSetsLoad) {
   ASSERT_NO_THROW(loadProfileSet({file, "container_secure"}));
   EXPECT_TRUE(profileSetDeclaresSecurity({file, "container_secure"}));
   EXPECT_FALSE(profileSetDeclaresSecurity({file, "container_udp"}));
-  EXPECT_TRUE(summarizeProfileSet({file, "container_secure"}).reliable);
+  // container_secure is container_udp with the plugins: the same QoS where summaries look.
+  const ProfileSummary plain = summarizeProfileSet({file, "container_udp"});
+  const ProfileSummary secure = summarizeProfileSet({file, "container_secure"});
+  EXPECT_EQ(secure.reliable, plain.reliable);
+  EXPECT_EQ(secure.history_depth, plain.history_depth);
+  EXPECT_EQ(secure.deadline_s, plain.deadline_s);
 }
 
 TEST(Profiles, SummariesMatchTheirIntent) {
