@@ -200,6 +200,36 @@ TEST_F(Security, ValidIdentityWithoutPermissionCannotWriteAnotherArmsCommand) {
   EXPECT_EQ(commands1.take(got), TakeStatus::kNoSample);
 }
 
+// Each role's permissions refuse it the writers of another role's topics: the recorder writes
+// no command and no state, the simulator no command, an agent no state. Each participant also
+// gets what its role allows, so a refusal is the permissions', not a broken participant.
+TEST_F(Security, EachRoleIsRefusedTheWritersOfTheOthers) {
+  const int domain = test::testDomain();
+  const auto refused = [&](Participant& p, const std::string& who, const std::string& kind) {
+    try {
+      if (kind == "command") {
+        p.writer<Command>(topic(kind));
+      } else {
+        p.writer<State>(topic(kind));
+      }
+      ADD_FAILURE() << who << " got a writer on " << topic(kind);
+    } catch (const ProfileError& e) {
+      EXPECT_NE(std::string(e.what()).find("security identity '" + who + "'"), std::string::npos)
+          << e.what();
+    }
+  };
+  Participant recorder(domain, identity("secure", "recorder"));
+  refused(recorder, "recorder", "command");
+  refused(recorder, "recorder", "state");
+  EXPECT_NO_THROW(recorder.reader<State>(topic("state")));
+  Participant simulator(domain, identity("secure", "simulator"));
+  refused(simulator, "simulator", "command");
+  EXPECT_NO_THROW(simulator.writer<State>(topic("state")));
+  Participant agent1(domain, identity("secure", "agent_1"));
+  refused(agent1, "agent_1", "state");
+  EXPECT_NO_THROW(agent1.writer<Command>(topic("command")));
+}
+
 // An intruder with its own CAs: a certificate for "agent_1" and agent_1's permissions, all
 // signed by a CA the run does not trust. It creates its participant (its own CAs vouch for it)
 // but the simulator's authentication refuses it: no match, no command taken.
