@@ -133,9 +133,21 @@ void keepAcknowledgedSamples(fdds::DataWriterQos& qos, const std::string& declar
 
 }  // namespace
 
+// Our TypeObjects go into Fast DDS's process-wide TypeObjectFactory once, before the first
+// participant of the process exists: the discovery threads of a running participant read that
+// factory, and registering beside them crashed (a segfault inside the registration in 3 of 43
+// runs with every node a thread of one process, beside stress-ng: docs/runtime.md, Design
+// notes). Later calls wait for the first to finish (it runs once).
+namespace {
+void registerTypeObjectsFirst() {
+  msg::registerTypeObjects();
+}
+}  // namespace
+
 Participant::Participant(int domain_id, const ProfileSelection& profiles)
     : profile_name_(profiles.name), profile_file_(profiles.file), overrides_(profiles.overrides) {
   checkQosOverride(overrides_);
+  registerTypeObjectsFirst();
   identity_ = profileSetDeclaresSecurity(profiles) ? profiles.identity : "";
   participant_ = participantFromProfile(domain_id, profiles, remote_.get());
   if (participant_ == nullptr) {
@@ -150,6 +162,7 @@ Participant::Participant(int domain_id, const fdds::DomainParticipantQos& partic
                          const fdds::DataWriterQos& writer_qos,
                          const fdds::DataReaderQos& reader_qos)
     : writer_qos_(writer_qos), reader_qos_(reader_qos) {
+  registerTypeObjectsFirst();
   participant_ = fdds::DomainParticipantFactory::get_instance()->create_participant(
       static_cast<fdds::DomainId_t>(domain_id), participant_qos, remote_.get(),
       fdds::StatusMask::none());
@@ -277,8 +290,8 @@ fdds::Topic* Participant::topicFor(const std::string& name, fdds::TypeSupport ty
   }
   if (participant_->find_type(type.get_type_name()).empty()) {
     // Discovery announces a type's TypeObject (what dynamic-types tools decode samples with)
-    // only if the factory holds it when the endpoint is created: docs/dynamic_types.md.
-    msg::registerTypeObjects();
+    // only if the factory holds it when the endpoint is created (docs/dynamic_types.md): the
+    // constructor registered them.
     // Discovery carries the type information (the identifiers), not the TypeObject: a Fast DDS
     // 2.9 participant that lacks our types builds a DynamicType from every TypeObject it
     // discovers, and crashes on one with an array of structs (PlantStatusMsg). Tools fetch the

@@ -1,5 +1,6 @@
 #include "coop/runtime/runtime.hpp"
 
+#include <cstdio>
 #include <exception>
 #include <fstream>
 #include <functional>
@@ -101,6 +102,12 @@ nlohmann::json runInOneProcess(const Scenario& s, const Options& options) {
   Options o = options;
   o.in_one_process = true;
   o.profiles.overrides.without_liveliness = true;  // the nodes share this process's fate
+  if (o.mode == Mode::kRealTime) {
+    std::fprintf(stderr,
+                 "coop: note: in one process only the nodes' own threads run at SCHED_FIFO; "
+                 "Fast DDS's threads stay at normal priority (samples go by intraprocess "
+                 "delivery; docs/runtime.md, Design notes)\n");
+  }
   std::mutex failure_lock;
   std::string failure;
   nlohmann::json summary;

@@ -32,6 +32,7 @@ NodeScheduling::NodeScheduling(const Scenario& s, const Options& o, NodeRole rol
       // running nodes for about 20 ms, and they sent their safe torque.
       set_after_(s.realtime.participant_threads == Scenario::RealTime::ThreadPriority::kSetAfter ||
                  o.rejoin),
+      loop_only_(o.in_one_process),
       scheduling_(schedulingOf(s.realtime, role)),
       who_(std::move(who)) {
   if (!active_) {
@@ -44,18 +45,20 @@ NodeScheduling::NodeScheduling(const Scenario& s, const Options& o, NodeRole rol
                          "(in one process the nodes' threads cannot be told apart); use inherit");
     }
     before_ = dds::processThreads();
-  } else {
+  } else if (!loop_only_) {
     setup_ = dds::enterRealTime(scheduling_);
     warn();
   }
 }
 
 void NodeScheduling::participantReady() {
-  if (!active_ || !set_after_) {
+  if (!active_ || (!set_after_ && !loop_only_)) {
     return;
   }
   setup_ = dds::enterRealTime(scheduling_);
-  dds::scheduleNewThreads(before_, scheduling_, setup_);
+  if (set_after_) {
+    dds::scheduleNewThreads(before_, scheduling_, setup_);
+  }
   warn();
 }
 
@@ -77,7 +80,9 @@ nlohmann::json NodeScheduling::report() const {
   return {{"sched_fifo", setup_.fifo_scheduling},
           {"mlockall", setup_.memory_locked},
           {"priority", scheduling_.priority},
-          {"participant_threads", set_after_ ? "set_after" : "inherit"},
+          {"participant_threads", loop_only_   ? "normal_priority"
+                                  : set_after_ ? "set_after"
+                                               : "inherit"},
           {"threads", threads}};
 }
 

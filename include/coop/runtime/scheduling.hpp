@@ -5,6 +5,15 @@
 // its participant exists, so Fast DDS's threads inherit it (inherit), or each thread the
 // participant started is set afterwards (set_after; always for an agent started with --rejoin,
 // which joins a running carry). In lockstep nothing changes.
+//
+// In one process (every node a thread) only the node's own thread enters real time, once its
+// participant exists; Fast DDS's threads stay at normal priority. There every sample goes
+// from writer to reader by intraprocess delivery, on the writing node's thread, so Fast DDS's
+// threads carry only discovery. At SCHED_FIFO they livelocked the process under load: Fast
+// DDS 2.9.1's flow-controller thread (FlowControllerImpl::run) loops without sleeping while a
+// writer waits to remove a sample and while another thread holds the writer's mutex, and two
+// such threads at priority 70 held both cores while the threads they waited for could not run
+// (docs/runtime.md, Design notes).
 
 #include <nlohmann/json.hpp>
 #include <set>
@@ -33,6 +42,7 @@ class NodeScheduling {
 
   bool active_;
   bool set_after_;
+  bool loop_only_;  // one process: the node's thread only (see the top of this file)
   dds::ThreadScheduling scheduling_;
   std::string who_;
   std::set<pid_t> before_;
