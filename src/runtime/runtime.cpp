@@ -103,10 +103,16 @@ nlohmann::json runInOneProcess(const Scenario& s, const Options& options) {
   o.in_one_process = true;
   o.profiles.overrides.without_liveliness = true;  // the nodes share this process's fate
   if (o.mode == Mode::kRealTime) {
+    const std::string& transport = o.profiles.overrides.transport;
+    const bool crossing = !transport.empty() && transport != "intraprocess";
     std::fprintf(stderr,
                  "coop: note: in one process only the nodes' own threads run at SCHED_FIFO; "
-                 "Fast DDS's threads stay at normal priority (samples go by intraprocess "
-                 "delivery; docs/runtime.md, Design notes)\n");
+                 "Fast DDS's threads stay at normal priority (%s; docs/runtime.md, Design "
+                 "notes)\n",
+                 crossing ? ("with --transport " + transport +
+                             " they carry the samples: run a process per node for real time")
+                                .c_str()
+                          : "samples go by intraprocess delivery");
   }
   std::mutex failure_lock;
   std::string failure;
