@@ -74,6 +74,12 @@ RealTimeSetup enterRealTime(const ThreadScheduling& scheduling) {
   return setup;
 }
 
+void leaveRealTime() noexcept {
+  sched_param param{};
+  param.sched_priority = 0;
+  sched_setscheduler(0, SCHED_OTHER, &param);  // a refusal leaves the thread as it was
+}
+
 std::set<pid_t> processThreads() {
   std::set<pid_t> tids;
   for (const ThreadInfo& t : threadsOf(0)) {

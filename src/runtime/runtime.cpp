@@ -8,6 +8,7 @@
 #include <mutex>
 #include <thread>
 
+#include "coop/middleware/security.hpp"
 #include "coop/runtime/agent_node.hpp"
 #include "coop/runtime/handshake.hpp"
 #include "coop/runtime/middleware_report.hpp"
@@ -103,16 +104,20 @@ nlohmann::json runInOneProcess(const Scenario& s, const Options& options) {
   o.in_one_process = true;
   o.profiles.overrides.without_liveliness = true;  // the nodes share this process's fate
   if (o.mode == Mode::kRealTime) {
+    // A secure participant takes no intraprocess delivery (docs/security.md): its samples
+    // cross shared memory as a transport override's do.
     const std::string& transport = o.profiles.overrides.transport;
-    const bool crossing = !transport.empty() && transport != "intraprocess";
-    std::fprintf(stderr,
-                 "coop: note: in one process only the nodes' own threads run at SCHED_FIFO; "
-                 "Fast DDS's threads stay at normal priority (%s; docs/runtime.md, Design "
-                 "notes)\n",
-                 crossing ? ("with --transport " + transport +
-                             " they carry the samples: run a process per node for real time")
-                                .c_str()
-                          : "samples go by intraprocess delivery");
+    const bool secure = dds::profileSetDeclaresSecurity(o.profiles);
+    const bool crossing = secure || (!transport.empty() && transport != "intraprocess");
+    std::fprintf(
+        stderr,
+        "coop: note: in one process only the nodes' own threads run at SCHED_FIFO; "
+        "Fast DDS's threads stay at normal priority (%s; docs/runtime.md, Design "
+        "notes)\n",
+        crossing ? ((secure ? std::string("with DDS Security") : "with --transport " + transport) +
+                    " they carry the samples: run a process per node for real time")
+                       .c_str()
+                 : "samples go by intraprocess delivery");
   }
   std::mutex failure_lock;
   std::string failure;

@@ -62,6 +62,12 @@ void NodeScheduling::participantReady() {
   warn();
 }
 
+NodeScheduling::~NodeScheduling() {
+  if (active_ && loop_only_) {
+    dds::leaveRealTime();
+  }
+}
+
 void NodeScheduling::warn() const {
   for (const std::string& w : setup_.warnings) {
     std::fprintf(stderr, "%s: warning: %s\n", who_.c_str(), w.c_str());

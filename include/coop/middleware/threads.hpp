@@ -30,6 +30,10 @@ struct RealTimeSetup {
 /// reports what it could not do.
 RealTimeSetup enterRealTime(const ThreadScheduling& scheduling);
 
+/// Moves the calling thread back to SCHED_OTHER (what a thread that is about to create
+/// Fast DDS threads it should not pass real time to needs). Memory stays locked.
+void leaveRealTime() noexcept;
+
 /// The ids of this process's threads now.
 std::set<pid_t> processThreads();
 

@@ -9,7 +9,8 @@
 // In one process (every node a thread) only the node's own thread enters real time, once its
 // participant exists; Fast DDS's threads stay at normal priority. There every sample goes
 // from writer to reader by intraprocess delivery, on the writing node's thread, so Fast DDS's
-// threads carry only discovery. At SCHED_FIFO they livelocked the process under load: Fast
+// threads carry only discovery (but for a transport override or a secure set, which the run
+// notes). At SCHED_FIFO they livelocked the process under load: Fast
 // DDS 2.9.1's flow-controller thread (FlowControllerImpl::run) loops without sleeping while a
 // writer waits to remove a sample and while another thread holds the writer's mutex, and two
 // such threads at priority 70 held both cores while the threads they waited for could not run
@@ -34,6 +35,11 @@ class NodeScheduling {
   NodeScheduling(const Scenario& s, const Options& o, NodeRole role, std::string who);
   /// Call once the participant and its endpoints exist.
   void participantReady();
+  /// One process: the thread leaves real time, so that a node made again on it (a stalled
+  /// handshake starts over, runtime.cpp) gives its new participant's threads normal priority.
+  ~NodeScheduling();
+  NodeScheduling(const NodeScheduling&) = delete;
+  NodeScheduling& operator=(const NodeScheduling&) = delete;
   /// {"sched_fifo", "mlockall", "priority", "participant_threads", "threads": [...]}.
   nlohmann::json report() const;
 
