@@ -137,17 +137,12 @@ void keepAcknowledgedSamples(fdds::DataWriterQos& qos, const std::string& declar
 // participant of the process exists: the discovery threads of a running participant read that
 // factory, and registering beside them crashed (a segfault inside the registration in 3 of 43
 // runs with every node a thread of one process, beside stress-ng: docs/runtime.md, Design
-// notes). Later calls wait for the first to finish (it runs once).
-namespace {
-void registerTypeObjectsFirst() {
-  msg::registerTypeObjects();
-}
-}  // namespace
+// notes). Later calls wait for the first to finish (it runs once). Both constructors call it.
 
 Participant::Participant(int domain_id, const ProfileSelection& profiles)
     : profile_name_(profiles.name), profile_file_(profiles.file), overrides_(profiles.overrides) {
   checkQosOverride(overrides_);
-  registerTypeObjectsFirst();
+  msg::registerTypeObjects();
   identity_ = profileSetDeclaresSecurity(profiles) ? profiles.identity : "";
   participant_ = participantFromProfile(domain_id, profiles, remote_.get());
   if (participant_ == nullptr) {
@@ -162,7 +157,7 @@ Participant::Participant(int domain_id, const fdds::DomainParticipantQos& partic
                          const fdds::DataWriterQos& writer_qos,
                          const fdds::DataReaderQos& reader_qos)
     : writer_qos_(writer_qos), reader_qos_(reader_qos) {
-  registerTypeObjectsFirst();
+  msg::registerTypeObjects();
   participant_ = fdds::DomainParticipantFactory::get_instance()->create_participant(
       static_cast<fdds::DomainId_t>(domain_id), participant_qos, remote_.get(),
       fdds::StatusMask::none());

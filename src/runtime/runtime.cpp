@@ -19,6 +19,21 @@ namespace coop::runtime {
 
 namespace {
 
+// In one process: what carries the samples, for the note on Fast DDS's thread priorities. A
+// secure participant takes no intraprocess delivery (docs/security.md): its samples cross
+// shared memory as a transport override's do.
+std::string whoCarriesTheSamples(const Options& o) {
+  const std::string& transport = o.profiles.overrides.transport;
+  if (dds::profileSetDeclaresSecurity(o.profiles)) {
+    return "with DDS Security they carry the samples: run a process per node for real time";
+  }
+  if (!transport.empty() && transport != "intraprocess") {
+    return "with --transport " + transport +
+           " they carry the samples: run a process per node for real time";
+  }
+  return "samples go by intraprocess delivery";
+}
+
 // A node made and connected to its peers; made anew while a security handshake stalls.
 template <typename Node, typename... Args>
 std::unique_ptr<Node> connected(const Args&... args) {
@@ -104,20 +119,11 @@ nlohmann::json runInOneProcess(const Scenario& s, const Options& options) {
   o.in_one_process = true;
   o.profiles.overrides.without_liveliness = true;  // the nodes share this process's fate
   if (o.mode == Mode::kRealTime) {
-    // A secure participant takes no intraprocess delivery (docs/security.md): its samples
-    // cross shared memory as a transport override's do.
-    const std::string& transport = o.profiles.overrides.transport;
-    const bool secure = dds::profileSetDeclaresSecurity(o.profiles);
-    const bool crossing = secure || (!transport.empty() && transport != "intraprocess");
-    std::fprintf(
-        stderr,
-        "coop: note: in one process only the nodes' own threads run at SCHED_FIFO; "
-        "Fast DDS's threads stay at normal priority (%s; docs/runtime.md, Design "
-        "notes)\n",
-        crossing ? ((secure ? std::string("with DDS Security") : "with --transport " + transport) +
-                    " they carry the samples: run a process per node for real time")
-                       .c_str()
-                 : "samples go by intraprocess delivery");
+    std::fprintf(stderr,
+                 "coop: note: in one process only the nodes' own threads run at SCHED_FIFO; "
+                 "Fast DDS's threads stay at normal priority (%s; docs/runtime.md, Design "
+                 "notes)\n",
+                 whoCarriesTheSamples(o).c_str());
   }
   std::mutex failure_lock;
   std::string failure;

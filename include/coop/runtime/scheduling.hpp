@@ -10,10 +10,10 @@
 // participant exists; Fast DDS's threads stay at normal priority. There every sample goes
 // from writer to reader by intraprocess delivery, on the writing node's thread, so Fast DDS's
 // threads carry only discovery (but for a transport override or a secure set, which the run
-// notes). At SCHED_FIFO they livelocked the process under load: Fast
-// DDS 2.9.1's flow-controller thread (FlowControllerImpl::run) loops without sleeping while a
-// writer waits to remove a sample and while another thread holds the writer's mutex, and two
-// such threads at priority 70 held both cores while the threads they waited for could not run
+// notes). At SCHED_FIFO they livelocked the process under load: Fast DDS 2.9.1's
+// flow-controller thread (FlowControllerImpl::run) loops without sleeping while a writer waits
+// to remove a sample and while another thread holds the writer's mutex, and two such threads at
+// priority 70 held both cores while the threads they waited for could not run
 // (docs/runtime.md, Design notes).
 
 #include <nlohmann/json.hpp>
