@@ -38,8 +38,27 @@ find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(yaml-cpp REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json REQUIRED)
+# Fast DDS 3 (Debian 13: package fastdds, Fast CDR 2) or else Fast DDS 2.9 (Debian 12: package
+# fastrtps, Fast CDR 1). COOP_FASTDDS is the target every DDS user links; the version
+# differences of the code live in include/coop/middleware/fastdds_compat.hpp and idl/.
 find_package(fastcdr REQUIRED)
-find_package(fastrtps REQUIRED)
+find_package(fastdds 3 QUIET)
+if(fastdds_FOUND)
+  set(COOP_FASTDDS fastdds)
+  set(COOP_FASTDDS_VERSION ${fastdds_VERSION})
+  set(COOP_FASTDDS_GEN_MAJOR 4)  # the generator of Fast DDS 3's type support
+else()
+  find_package(fastrtps 2.9 QUIET)
+  if(NOT fastrtps_FOUND)
+    message(FATAL_ERROR "Fast DDS not found: coop-dds needs Fast DDS 3 (Debian 13: "
+                        "libfastdds-dev) or Fast DDS 2.9 (Debian 12: libfastrtps-dev); "
+                        "scripts/setup.sh installs the right one")
+  endif()
+  set(COOP_FASTDDS fastrtps)
+  set(COOP_FASTDDS_VERSION ${fastrtps_VERSION})
+  set(COOP_FASTDDS_GEN_MAJOR 2)
+endif()
+message(STATUS "coop-dds: Fast DDS ${COOP_FASTDDS_VERSION}, Fast CDR ${fastcdr_VERSION}")
 
 add_subdirectory(idl)
 add_subdirectory(src)

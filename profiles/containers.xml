@@ -70,7 +70,7 @@
          ask for it: 100 ms instead of Fast DDS's 3 s bounds the stall a loss costs the
          lockstep. -->
     <times>
-      <heartbeatPeriod><sec>0</sec><nanosec>100000000</nanosec></heartbeatPeriod>
+      <heartbeat_period><sec>0</sec><nanosec>100000000</nanosec></heartbeat_period>
     </times>
     <qos>
       <reliability><kind>RELIABLE</kind></reliability>
@@ -143,24 +143,17 @@
        participant is a CLIENT of both (fast-discovery-server -i 0 on 172.28.0.30 and -i 1 on
        172.28.0.31, docker/docker-compose.discovery-server.yml) and sends its announcements to
        them only; each server hands every client the others. Either server alone is enough, so
-       losing one does not stop a run. The prefixes are the ones fast-discovery-server gives
-       server ids 0 and 1. -->
+       losing one does not stop a run. Written as Fast DDS 3 reads it, plain locators; on Fast DDS
+       2.9 the loader puts the n-th into a RemoteServer with the prefix fast-discovery-server
+       gives server id n (include/coop/middleware/fastdds_compat.hpp). -->
   <participant profile_name="container_ds">
     <rtps>
       <builtin>
         <discovery_config>
           <discoveryProtocol>CLIENT</discoveryProtocol>
           <discoveryServersList>
-            <RemoteServer prefix="44.53.00.5f.45.50.52.4f.53.49.4d.41">
-              <metatrafficUnicastLocatorList>
-                <locator><udpv4><address>172.28.0.30</address><port>11811</port></udpv4></locator>
-              </metatrafficUnicastLocatorList>
-            </RemoteServer>
-            <RemoteServer prefix="44.53.01.5f.45.50.52.4f.53.49.4d.41">
-              <metatrafficUnicastLocatorList>
-                <locator><udpv4><address>172.28.0.31</address><port>11811</port></udpv4></locator>
-              </metatrafficUnicastLocatorList>
-            </RemoteServer>
+            <locator><udpv4><address>172.28.0.30</address><port>11811</port></udpv4></locator>
+            <locator><udpv4><address>172.28.0.31</address><port>11811</port></udpv4></locator>
           </discoveryServersList>
         </discovery_config>
         <metatrafficUnicastLocatorList><locator/></metatrafficUnicastLocatorList>
@@ -182,7 +175,7 @@
          ask for it: 100 ms instead of Fast DDS's 3 s bounds the stall a loss costs the
          lockstep. -->
     <times>
-      <heartbeatPeriod><sec>0</sec><nanosec>100000000</nanosec></heartbeatPeriod>
+      <heartbeat_period><sec>0</sec><nanosec>100000000</nanosec></heartbeat_period>
     </times>
     <qos>
       <reliability><kind>RELIABLE</kind></reliability>
@@ -241,7 +234,7 @@
       <historyQos><kind>KEEP_LAST</kind><depth>128</depth></historyQos>
     </topic>
     <times>
-      <heartbeatPeriod><sec>0</sec><nanosec>100000000</nanosec></heartbeatPeriod>
+      <heartbeat_period><sec>0</sec><nanosec>100000000</nanosec></heartbeat_period>
     </times>
     <qos>
       <reliability><kind>RELIABLE</kind></reliability>

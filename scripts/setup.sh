@@ -1,18 +1,39 @@
 #!/usr/bin/env bash
-# Installs the Debian 12 packages coop-dds needs, only those missing. Sourced or run by the other
-# scripts; safe to run again. Extra package names given as arguments are installed too (the test
-# command adds the fuzzing compiler).
+# Installs the Debian packages coop-dds needs, only those missing: the list of this machine's
+# Debian release (scripts/packages/debian-<N>.txt; Debian 12 has Fast DDS 2.9, Debian 13 Fast
+# DDS 3.1), read from /etc/os-release. Sourced or run by the other scripts; safe to run again.
+#
+#   scripts/setup.sh [--test] [PACKAGE...]
+#
+# --test adds the test command's own list (debian-<N>-test.txt: the fuzzing compiler); further
+# package names are installed too.
 set -euo pipefail
+here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
 
-packages=(
-  build-essential cmake pkg-config git
-  libeigen3-dev libyaml-cpp-dev libcli11-dev nlohmann-json3-dev
-  libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools
-  libgtest-dev libgmock-dev libbenchmark-dev
-  python3 python3-matplotlib python3-numpy python3-yaml
-  rt-tests stress-ng iproute2 procps clang-format docker-compose
-  "$@"
-)
+with_test=0
+extra=()
+for a in "$@"; do
+  case $a in
+    --test) with_test=1 ;;
+    -*) echo "setup: error: unknown option '$a' (usage: scripts/setup.sh [--test] [PACKAGE...])" >&2
+        exit 2 ;;
+    *) extra+=("$a") ;;
+  esac
+done
+
+# shellcheck disable=SC1091
+. /etc/os-release
+if [ "${ID:-}" != debian ] || [ ! -f "$here/packages/debian-${VERSION_ID:-none}.txt" ]; then
+  supported=$(cd "$here/packages" && ls debian-*.txt | grep -v -- -test | sed 's/debian-\(.*\)\.txt/\1/' | paste -sd' ')
+  echo "setup: error: ${PRETTY_NAME:-this system} is not supported: coop-dds installs its" \
+       "packages on Debian ${supported// / or } (/etc/os-release says ID=${ID:-?}" \
+       "VERSION_ID=${VERSION_ID:-?})" >&2
+  exit 1
+fi
+lists=("$here/packages/debian-$VERSION_ID.txt")
+[ $with_test -eq 1 ] && lists+=("$here/packages/debian-$VERSION_ID-test.txt")
+mapfile -t packages < <(grep -h -v -E '^[[:space:]]*(#|$)' "${lists[@]}")
+packages+=("${extra[@]}")
 
 missing=()
 for p in "${packages[@]}"; do
@@ -22,7 +43,7 @@ for p in "${packages[@]}"; do
 done
 
 if [ ${#missing[@]} -gt 0 ]; then
-  echo "setup: installing ${missing[*]}"
+  echo "setup: installing ${missing[*]} (Debian $VERSION_ID)"
   if [ "$(id -u)" -eq 0 ]; then
     sudo_cmd=()
   elif command -v sudo >/dev/null 2>&1; then

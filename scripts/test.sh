@@ -3,7 +3,7 @@
 # (the slow paper-case tests included).
 set -euo pipefail
 cd "$(dirname "$0")/.."
-bash scripts/setup.sh clang libclang-rt-14-dev  # the fuzzing pass below
+bash scripts/setup.sh --test  # with the fuzzing pass's compiler
 bash scripts/build.sh -DCOOP_WARNINGS_AS_ERRORS=ON
 # -LE engine: the test on a real Docker engine (scripts/test_containers.sh) runs apart.
 # --repeat until-pass:2: a failed test runs once more and fails only if it fails again. The

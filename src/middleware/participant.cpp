@@ -1,7 +1,5 @@
 #include "coop/middleware/participant.hpp"
 
-#include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
-
 #include <algorithm>
 #include <cstdio>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
@@ -12,8 +10,6 @@
 #include "coop/msg/type_objects.h"
 
 namespace coop::dds {
-
-using ReturnCode_t = eprosima::fastrtps::types::ReturnCode_t;
 
 namespace {
 
@@ -26,8 +22,7 @@ bool hasSharedMemory(const fdds::DomainParticipantQos& qos) {
   const auto& transports = qos.transport().user_transports;
   return !qos.transport().use_builtin_transports &&
          std::any_of(transports.begin(), transports.end(), [](const auto& t) {
-           return std::dynamic_pointer_cast<eprosima::fastdds::rtps::SharedMemTransportDescriptor>(
-                      t) != nullptr;
+           return std::dynamic_pointer_cast<compat::SharedMemDescriptor>(t) != nullptr;
          });
 }
 
@@ -39,12 +34,11 @@ fdds::DomainParticipant* participantFromProfile(int domain_id, const ProfileSele
   // As create_participant_with_profile does: the default XML file may set the base QoS.
   factory->load_profiles();
   fdds::DomainParticipantQos qos;
-  if (factory->get_participant_qos_from_profile(p.name, qos) != ReturnCode_t::RETCODE_OK) {
+  if (!compat::ok(factory->get_participant_qos_from_profile(p.name, qos))) {
     return nullptr;
   }
   // The server answers tools that ask for the TypeObjects of our types (docs/dynamic_types.md).
-  // Fast DDS 2.9's XML profiles have no element for it.
-  qos.wire_protocol().builtin.typelookup_config.use_server = true;
+  compat::serveTypeLookup(qos);
   if (p.participant_id >= 0) {
     qos.wire_protocol().participant_id = p.participant_id;
   }
@@ -93,12 +87,12 @@ void applyOverride(const QosOverride& o, Qos& qos) {
     raise(limits.max_samples_per_instance);
     raise(limits.max_samples);
   }
-  if (o.deadline_s > 0.0 && qos.deadline().period != eprosima::fastrtps::c_TimeInfinite) {
-    qos.deadline().period = eprosima::fastrtps::Duration_t(o.deadline_s);
+  if (o.deadline_s > 0.0 && qos.deadline().period != compat::kInfinite) {
+    qos.deadline().period = compat::Duration(o.deadline_s);
   }
   if (o.without_liveliness) {
-    qos.liveliness().lease_duration = eprosima::fastrtps::c_TimeInfinite;
-    qos.liveliness().announcement_period = eprosima::fastrtps::c_TimeInfinite;
+    qos.liveliness().lease_duration = compat::kInfinite;
+    qos.liveliness().announcement_period = compat::kInfinite;
   }
   if (!o.transport.empty()) {
     if (o.transport == "data_sharing") {
@@ -176,59 +170,33 @@ void Participant::createPublisherAndSubscriber() {
 }
 
 // Fast DDS reports the participant's own endpoints too: they are not remote.
-void RemoteEndpoints::on_publisher_discovery(fdds::DomainParticipant* participant,
-                                             eprosima::fastrtps::rtps::WriterDiscoveryInfo&& info) {
-  using Status = eprosima::fastrtps::rtps::WriterDiscoveryInfo::DISCOVERY_STATUS;
-  if (info.info.guid().guidPrefix == participant->guid().guidPrefix) {
+void RemoteEndpoints::onEndpoint(fdds::DomainParticipant* self, const compat::GuidPrefix& remote,
+                                 const std::string& topic, bool is_writer, compat::Discovery what) {
+  if (remote == self->guid().guidPrefix || what == compat::Discovery::kOther) {
     return;
   }
-  const int change = info.status == Status::DISCOVERED_WRITER ? 1
-                     : info.status == Status::REMOVED_WRITER  ? -1
-                                                              : 0;
   std::lock_guard<std::mutex> lock(mutex_);
-  writers_[info.info.topicName().to_string()] += change;
+  (is_writer ? writers_ : readers_)[topic] += what == compat::Discovery::kDiscovered ? 1 : -1;
 }
 
-void RemoteEndpoints::on_subscriber_discovery(
-    fdds::DomainParticipant* participant, eprosima::fastrtps::rtps::ReaderDiscoveryInfo&& info) {
-  using Status = eprosima::fastrtps::rtps::ReaderDiscoveryInfo::DISCOVERY_STATUS;
-  if (info.info.guid().guidPrefix == participant->guid().guidPrefix) {
-    return;
-  }
-  const int change = info.status == Status::DISCOVERED_READER ? 1
-                     : info.status == Status::REMOVED_READER  ? -1
-                                                              : 0;
+void RemoteEndpoints::onParticipant(const compat::GuidPrefix& remote, compat::Discovery what) {
   std::lock_guard<std::mutex> lock(mutex_);
-  readers_[info.info.topicName().to_string()] += change;
-}
-
-void RemoteEndpoints::on_participant_discovery(
-    fdds::DomainParticipant*, eprosima::fastrtps::rtps::ParticipantDiscoveryInfo&& info) {
-  using Status = eprosima::fastrtps::rtps::ParticipantDiscoveryInfo::DISCOVERY_STATUS;
-  std::lock_guard<std::mutex> lock(mutex_);
-  const auto prefix = info.info.m_guid.guidPrefix;
-  if (info.status == Status::DISCOVERED_PARTICIPANT) {
-    participants_.emplace(prefix, Remote{std::chrono::steady_clock::now()});
-  } else if (info.status == Status::REMOVED_PARTICIPANT ||
-             info.status == Status::DROPPED_PARTICIPANT) {
-    participants_.erase(prefix);
+  if (what == compat::Discovery::kDiscovered) {
+    participants_.emplace(remote, Remote{std::chrono::steady_clock::now()});
+  } else if (what == compat::Discovery::kRemoved) {
+    participants_.erase(remote);
   }
 }
 
-#if HAVE_SECURITY
-void RemoteEndpoints::onParticipantAuthentication(
-    fdds::DomainParticipant*, eprosima::fastrtps::rtps::ParticipantAuthenticationInfo&& info) {
-  using Info = eprosima::fastrtps::rtps::ParticipantAuthenticationInfo;
+void RemoteEndpoints::onAuthentication(const compat::GuidPrefix& remote, bool authorized) {
   std::lock_guard<std::mutex> lock(mutex_);
   // Authentication may be reported before discovery: either makes the entry. A refused
   // participant (no identity, a foreign or expired certificate) waits for nothing.
-  Remote& remote =
-      participants_.try_emplace(info.guid.guidPrefix, Remote{std::chrono::steady_clock::now()})
-          .first->second;
-  remote.authenticated = info.status == Info::AUTHORIZED_PARTICIPANT;
-  remote.refused = info.status == Info::UNAUTHORIZED_PARTICIPANT;
+  Remote& entry =
+      participants_.try_emplace(remote, Remote{std::chrono::steady_clock::now()}).first->second;
+  entry.authenticated = authorized;
+  entry.refused = !authorized;
 }
-#endif
 
 int RemoteEndpoints::participants() const {
   std::lock_guard<std::mutex> lock(mutex_);
@@ -291,7 +259,7 @@ fdds::Topic* Participant::topicFor(const std::string& name, fdds::TypeSupport ty
     // 2.9 participant that lacks our types builds a DynamicType from every TypeObject it
     // discovers, and crashes on one with an array of structs (PlantStatusMsg). Tools fetch the
     // TypeObjects from the type lookup server instead.
-    type->auto_fill_type_object(false);
+    compat::announceTypeInformationOnly(type);
     type.register_type(participant_);
   }
   fdds::Topic* topic =
@@ -309,8 +277,8 @@ fdds::DataWriterQos Participant::writerQos(const std::string& topic_name) const 
   }
   fdds::DataWriterQos qos;
   const std::string profile = writerProfile(topic_name);
-  check(publisher_->get_datawriter_qos_from_profile(profile, qos) == ReturnCode_t::RETCODE_OK,
-        "data writer", topic_name);
+  check(compat::ok(publisher_->get_datawriter_qos_from_profile(profile, qos)), "data writer",
+        topic_name);
   applyOverride(overrides_, qos);
   // A profile's own reliable volatile writer is changed with a note; one made reliable by
   // --reliability is changed as part of that override.
@@ -326,8 +294,8 @@ fdds::DataReaderQos Participant::readerQos(const std::string& topic_name) const 
   }
   fdds::DataReaderQos qos;
   const std::string profile = readerProfile(topic_name);
-  check(subscriber_->get_datareader_qos_from_profile(profile, qos) == ReturnCode_t::RETCODE_OK,
-        "data reader", topic_name);
+  check(compat::ok(subscriber_->get_datareader_qos_from_profile(profile, qos)), "data reader",
+        topic_name);
   applyOverride(overrides_, qos);
   return qos;
 }
@@ -354,7 +322,7 @@ nlohmann::json Participant::readerReport() const {
 std::string Participant::writerProfile(const std::string& topic_name) const {
   const std::string refined = profile_name_ + "." + kindOf(topic_name) + ".writer";
   fdds::DataWriterQos qos;
-  return publisher_->get_datawriter_qos_from_profile(refined, qos) == ReturnCode_t::RETCODE_OK
+  return compat::ok(publisher_->get_datawriter_qos_from_profile(refined, qos))
              ? refined
              : profile_name_ + ".writer";
 }
@@ -362,7 +330,7 @@ std::string Participant::writerProfile(const std::string& topic_name) const {
 std::string Participant::readerProfile(const std::string& topic_name) const {
   const std::string refined = profile_name_ + "." + kindOf(topic_name) + ".reader";
   fdds::DataReaderQos qos;
-  return subscriber_->get_datareader_qos_from_profile(refined, qos) == ReturnCode_t::RETCODE_OK
+  return compat::ok(subscriber_->get_datareader_qos_from_profile(refined, qos))
              ? refined
              : profile_name_ + ".reader";
 }

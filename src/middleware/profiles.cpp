@@ -1,22 +1,72 @@
 #include "coop/middleware/profiles.hpp"
 
-#include <fastrtps/xmlparser/XMLProfileManager.h>
-
 #include <algorithm>
 #include <cstdlib>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
+#include <fastdds/dds/publisher/Publisher.hpp>
+#include <fastdds/dds/publisher/qos/DataWriterQos.hpp>
+#include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
 #include <fstream>
 #include <limits>
+#include <mutex>
 #include <regex>
 #include <set>
 #include <sstream>
 
+#include "coop/middleware/fastdds_compat.hpp"
+
 namespace coop::dds {
 namespace {
 
-using eprosima::fastdds::dds::DomainParticipantFactory;
-using eprosima::fastrtps::types::ReturnCode_t;
+namespace fdds = eprosima::fastdds::dds;
+using fdds::DomainParticipantFactory;
+
+// Writer and reader profiles are read through a publisher and a subscriber (both versions' one
+// public XML lookup), of a participant that is never enabled: it has no RTPS participant, so no
+// threads, no transport and no traffic. Made once per process, the first time a set is loaded
+// or a participant made, with the factory's auto-enable off only while it is created.
+struct ProfileProbe {
+  fdds::Publisher* publisher = nullptr;
+  fdds::Subscriber* subscriber = nullptr;
+};
+
+const ProfileProbe& profileProbe() {
+  static ProfileProbe probe;
+  static std::once_flag once;
+  std::call_once(once, [] {
+    auto* factory = DomainParticipantFactory::get_instance();
+    fdds::DomainParticipantFactoryQos qos;
+    factory->get_qos(qos);
+    fdds::DomainParticipantFactoryQos disabled = qos;
+    disabled.entity_factory().autoenable_created_entities = false;
+    factory->set_qos(disabled);
+    fdds::DomainParticipant* participant = factory->create_participant(
+        0, fdds::PARTICIPANT_QOS_DEFAULT, nullptr, fdds::StatusMask::none());
+    factory->set_qos(qos);
+    if (participant != nullptr) {
+      probe.publisher = participant->create_publisher(fdds::PUBLISHER_QOS_DEFAULT, nullptr,
+                                                      fdds::StatusMask::none());
+      probe.subscriber = participant->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT, nullptr,
+                                                        fdds::StatusMask::none());
+    }
+    if (probe.publisher == nullptr || probe.subscriber == nullptr) {
+      throw ProfileError(
+          "Fast DDS could not make the participant that reads writer and reader "
+          "profiles");
+    }
+  });
+  return probe;
+}
+
+bool writerProfile(const std::string& name, fdds::DataWriterQos& qos) {
+  return compat::ok(profileProbe().publisher->get_datawriter_qos_from_profile(name, qos));
+}
+
+bool readerProfile(const std::string& name, fdds::DataReaderQos& qos) {
+  return compat::ok(profileProbe().subscriber->get_datareader_qos_from_profile(name, qos));
+}
 
 // The profile_name attributes of a file, for the error that lists what is there.
 std::set<std::string> profileNames(const std::string& text) {
@@ -34,9 +84,13 @@ std::string resolveProfileFile(const std::string& cli_file, const std::string& f
   if (!cli_file.empty()) {
     return cli_file;
   }
-  if (const char* env = std::getenv("FASTRTPS_DEFAULT_PROFILES_FILE");
-      env != nullptr && *env != '\0') {
-    return env;
+  // Fast DDS 3 reads FASTDDS_DEFAULT_PROFILES_FILE and 2.9 FASTRTPS_DEFAULT_PROFILES_FILE:
+  // either names the file, the one of the running version first.
+  for (const char* variable : {compat::kDefaultProfilesVariable, "FASTDDS_DEFAULT_PROFILES_FILE",
+                               "FASTRTPS_DEFAULT_PROFILES_FILE"}) {
+    if (const char* env = std::getenv(variable); env != nullptr && *env != '\0') {
+      return env;
+    }
   }
   return fallback;
 }
@@ -48,27 +102,25 @@ void loadProfileSet(const ProfileSelection& s) {
   }
   std::stringstream text;
   text << in.rdbuf();
+  profileProbe();  // before the file: the probe's participant takes the default QoS
   auto* factory = DomainParticipantFactory::get_instance();
-  if (factory->load_XML_profiles_file(s.file) != ReturnCode_t::RETCODE_OK) {
+  const std::string for_this_version = compat::profileTextForThisVersion(text.str());
+  if (!compat::ok(
+          factory->load_XML_profiles_string(for_this_version.c_str(), for_this_version.size()))) {
     throw ProfileError(s.file +
                        ": Fast DDS rejected the file (not well-formed XML, or not a profiles file; "
                        "Fast DDS logged the reason above)");
   }
   const std::set<std::string> names = profileNames(text.str());
-  using eprosima::fastrtps::xmlparser::XMLP_ret;
-  using eprosima::fastrtps::xmlparser::XMLProfileManager;
-  eprosima::fastdds::dds::DomainParticipantQos participant;
-  eprosima::fastrtps::PublisherAttributes writer;
-  eprosima::fastrtps::SubscriberAttributes reader;
+  fdds::DomainParticipantQos participant;
+  fdds::DataWriterQos writer;
+  fdds::DataReaderQos reader;
   // Fast DDS answers for every file loaded so far; the set must be in this file's own names.
-  const bool found =
-      names.count(s.name) != 0 && names.count(s.name + ".writer") != 0 &&
-      names.count(s.name + ".reader") != 0 &&
-      factory->get_participant_qos_from_profile(s.name, participant) == ReturnCode_t::RETCODE_OK &&
-      XMLProfileManager::fillPublisherAttributes(s.name + ".writer", writer, false) ==
-          XMLP_ret::XML_OK &&
-      XMLProfileManager::fillSubscriberAttributes(s.name + ".reader", reader, false) ==
-          XMLP_ret::XML_OK;
+  const bool found = names.count(s.name) != 0 && names.count(s.name + ".writer") != 0 &&
+                     names.count(s.name + ".reader") != 0 &&
+                     compat::ok(factory->get_participant_qos_from_profile(s.name, participant)) &&
+                     writerProfile(s.name + ".writer", writer) &&
+                     readerProfile(s.name + ".reader", reader);
   if (!found) {
     std::string sets;
     for (const std::string& n : names) {
@@ -86,39 +138,34 @@ void loadProfileSet(const ProfileSelection& s) {
 
 namespace {
 
-using eprosima::fastrtps::xmlparser::XMLP_ret;
-using eprosima::fastrtps::xmlparser::XMLProfileManager;
-
 // The kinds of topic a set may refine (the last part of a topic name; participant.hpp).
 constexpr const char* kTopicKinds[] = {"state",   "external_wrench", "desired",  "reference",
                                        "command", "status",          "progress", "ready"};
 
 // Folds one writer/reader pair into the summary: reliable only if every pair is, the tightest
 // deadline, the shallowest history.
-void fold(const eprosima::fastrtps::PublisherAttributes& writer,
-          const eprosima::fastrtps::SubscriberAttributes& reader, ProfileSummary& summary) {
-  summary.reliable = summary.reliable &&
-                     writer.qos.m_reliability.kind == eprosima::fastrtps::RELIABLE_RELIABILITY_QOS;
-  const auto& period = writer.qos.m_deadline.period;
-  if (period != eprosima::fastrtps::c_TimeInfinite) {
+void fold(const fdds::DataWriterQos& writer, const fdds::DataReaderQos& reader,
+          ProfileSummary& summary) {
+  summary.reliable =
+      summary.reliable && writer.reliability().kind == fdds::RELIABLE_RELIABILITY_QOS;
+  const auto& period = writer.deadline().period;
+  if (period != compat::kInfinite) {
     const double d = period.to_ns() * 1e-9;
     summary.deadline_s = summary.deadline_s == 0.0 ? d : std::min(summary.deadline_s, d);
   }
-  summary.history_depth = std::min(
-      {summary.history_depth, writer.topic.historyQos.depth, reader.topic.historyQos.depth});
+  summary.history_depth =
+      std::min({summary.history_depth, writer.history().depth, reader.history().depth});
 }
 
 }  // namespace
 
 ProfileSummary summarizeProfileSet(const ProfileSelection& s) {
-  eprosima::fastrtps::PublisherAttributes writer;
-  eprosima::fastrtps::SubscriberAttributes reader;
-  if (XMLProfileManager::fillPublisherAttributes(s.name + ".writer", writer, false) !=
-      XMLP_ret::XML_OK) {
+  fdds::DataWriterQos writer;
+  fdds::DataReaderQos reader;
+  if (!writerProfile(s.name + ".writer", writer)) {
     throw ProfileError(s.file + ": profile '" + s.name + ".writer' is not loaded");
   }
-  if (XMLProfileManager::fillSubscriberAttributes(s.name + ".reader", reader, false) !=
-      XMLP_ret::XML_OK) {
+  if (!readerProfile(s.name + ".reader", reader)) {
     throw ProfileError(s.file + ": profile '" + s.name + ".reader' is not loaded");
   }
   ProfileSummary summary;
@@ -126,13 +173,11 @@ ProfileSummary summarizeProfileSet(const ProfileSelection& s) {
   summary.history_depth = std::numeric_limits<int>::max();
   fold(writer, reader, summary);
   for (const char* kind : kTopicKinds) {
-    eprosima::fastrtps::PublisherAttributes w = writer;
-    eprosima::fastrtps::SubscriberAttributes r = reader;
+    fdds::DataWriterQos w = writer;
+    fdds::DataReaderQos r = reader;
     const std::string base = s.name + "." + kind;
-    const bool has_writer =
-        XMLProfileManager::fillPublisherAttributes(base + ".writer", w, false) == XMLP_ret::XML_OK;
-    const bool has_reader =
-        XMLProfileManager::fillSubscriberAttributes(base + ".reader", r, false) == XMLP_ret::XML_OK;
+    const bool has_writer = writerProfile(base + ".writer", w);
+    const bool has_reader = readerProfile(base + ".reader", r);
     if (has_writer || has_reader) {
       fold(w, r, summary);
     }

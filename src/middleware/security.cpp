@@ -1,18 +1,19 @@
 #include "coop/middleware/security.hpp"
 
-#include <fastdds/rtps/attributes/PropertyPolicy.h>
 #include <sys/stat.h>
 
 #include <cstdlib>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <filesystem>
 
+#include "coop/middleware/fastdds_compat.hpp"
+
 namespace coop::dds {
 namespace {
 
+using compat::Property;
+using compat::PropertyPolicy;
 using eprosima::fastdds::dds::DomainParticipantQos;
-using eprosima::fastrtps::rtps::Property;
-using eprosima::fastrtps::rtps::PropertyPolicy;
 
 constexpr const char* kAuthPlugin = "dds.sec.auth.plugin";
 constexpr const char* kAuth = "dds.sec.auth.builtin.PKI-DH.";
@@ -41,9 +42,8 @@ bool declaresSecurity(const DomainParticipantQos& qos) {
 
 bool profileSetDeclaresSecurity(const ProfileSelection& selection) {
   DomainParticipantQos qos;
-  return eprosima::fastdds::dds::DomainParticipantFactory::get_instance()
-                 ->get_participant_qos_from_profile(selection.name, qos) ==
-             eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK &&
+  return compat::ok(eprosima::fastdds::dds::DomainParticipantFactory::get_instance()
+                        ->get_participant_qos_from_profile(selection.name, qos)) &&
          declaresSecurity(qos);
 }
 

@@ -10,7 +10,9 @@ std::set<std::string> sharedMemorySegments() {
   std::error_code ec;
   for (const auto& entry : std::filesystem::directory_iterator("/dev/shm", ec)) {
     const std::string name = entry.path().filename().string();
+    // Both versions' prefixes: a segment another version left behind is still ours to see.
     if (name.rfind("fastrtps_", 0) == 0 || name.rfind("sem.fastrtps_", 0) == 0 ||
+        name.rfind("fastdds_", 0) == 0 || name.rfind("sem.fastdds_", 0) == 0 ||
         name.rfind("fast_datasharing_", 0) == 0) {
       names.insert(name);
     }

@@ -1,16 +1,15 @@
 #include "coop/middleware/transports.hpp"
 
-#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
-#include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
-#include <fastdds/rtps/transport/test_UDPv4TransportDescriptor.h>
-#include <fastrtps/utils/IPLocator.h>
-#include <fastrtps/xmlparser/XMLProfileManager.h>
 #include <unistd.h>
 
 #include <atomic>
 #include <functional>
 #include <memory>
 #include <mutex>
+#include <stdexcept>
+#include <string>
+
+#include "coop/middleware/fastdds_compat.hpp"
 
 namespace coop::dds {
 
@@ -43,11 +42,12 @@ void setIntraprocessDelivery(Transport transport) {
   // Process-wide state that the nodes of one process may set from their own threads.
   static std::mutex lock;
   std::lock_guard<std::mutex> guard(lock);
-  eprosima::fastrtps::LibrarySettingsAttributes library;
-  library.intraprocess_delivery = transport == Transport::kIntraprocess
-                                      ? eprosima::fastrtps::INTRAPROCESS_FULL
-                                      : eprosima::fastrtps::INTRAPROCESS_OFF;
-  eprosima::fastrtps::xmlparser::XMLProfileManager::library_settings(library);
+  if (!compat::setIntraprocessDelivery(transport == Transport::kIntraprocess)) {
+    throw std::runtime_error(std::string("transport ") + transportName(transport) +
+                             ": Fast DDS cannot switch intraprocess delivery " +
+                             (transport == Transport::kIntraprocess ? "on" : "off") +
+                             " while another participant of this process exists");
+  }
 }
 
 namespace {
@@ -67,11 +67,11 @@ std::shared_ptr<Descriptor> loopbackUdp() {
 // Builtin writers (discovery, liveliness: entity kinds 0xC_) pass, so loss hits the
 // application's topics and discovery still completes. The filter sees the submessage from
 // its extra flags on: the writer's entity id is at +8, its kind in the last byte.
-std::function<bool(eprosima::fastrtps::rtps::CDRMessage_t&)> randomDrop(int percent) {
+std::function<bool(compat::CDRMessage&)> randomDrop(int percent) {
   auto counter = std::make_shared<std::atomic<std::uint64_t>>(static_cast<std::uint64_t>(getpid()) *
                                                               0x9E3779B97F4A7C15ull);
   const double p = percent / 100.0;
-  return [counter, p](eprosima::fastrtps::rtps::CDRMessage_t& msg) {
+  return [counter, p](compat::CDRMessage& msg) {
     const std::uint32_t kind_at = msg.pos + 11;
     if (kind_at >= msg.length || (msg.buffer[kind_at] & 0xC0) == 0xC0) {
       return false;
@@ -89,17 +89,16 @@ std::function<bool(eprosima::fastrtps::rtps::CDRMessage_t&)> randomDrop(int perc
 eprosima::fastdds::dds::DomainParticipantQos transportParticipantQos(Transport transport,
                                                                      int drop_data_percent,
                                                                      int domain_id) {
-  using eprosima::fastrtps::rtps::IPLocator;
-  using eprosima::fastrtps::rtps::Locator_t;
+  using compat::IPLocator;
+  using Locator_t = compat::Locator;
   eprosima::fastdds::dds::DomainParticipantQos qos;
   qos.transport().use_builtin_transports = false;
   if (transport != Transport::kUdpLoopback) {
-    qos.transport().user_transports.push_back(
-        std::make_shared<eprosima::fastdds::rtps::SharedMemTransportDescriptor>());
+    qos.transport().user_transports.push_back(std::make_shared<compat::SharedMemDescriptor>());
     return qos;
   }
   if (drop_data_percent >= 0) {
-    auto lossy = loopbackUdp<eprosima::fastdds::rtps::test_UDPv4TransportDescriptor>();
+    auto lossy = loopbackUdp<compat::TestUdpV4Descriptor>();
     // The descriptor's own percentage drops every (100 / p)-th message, a fixed pattern that
     // can hit one reader every time; each data message is dropped at random instead, with
     // the asked probability (a seeded hash of a counter: lock-free across sending threads).
@@ -107,8 +106,7 @@ eprosima::fastdds::dds::DomainParticipantQos transportParticipantQos(Transport t
     lossy->drop_data_messages_filter_ = randomDrop(drop_data_percent);
     qos.transport().user_transports.push_back(lossy);
   } else {
-    qos.transport().user_transports.push_back(
-        loopbackUdp<eprosima::fastdds::rtps::UDPv4TransportDescriptor>());
+    qos.transport().user_transports.push_back(loopbackUdp<compat::UdpV4Descriptor>());
   }
   Locator_t loopback;
   loopback.kind = LOCATOR_KIND_UDPv4;

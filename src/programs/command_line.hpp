@@ -11,6 +11,8 @@
 #include <string>
 #include <vector>
 
+#include "coop/middleware/fastdds_compat.hpp"
+
 namespace coop::programs {
 
 /// The project's version, from CMake's project().
@@ -20,7 +22,8 @@ inline const char* version() {
 
 /// Sets what every program's command line has; call before adding options.
 inline void commonOptions(CLI::App& app, const char* program) {
-  app.set_version_flag("--version", std::string(program) + " " + version());
+  app.set_version_flag("--version", std::string(program) + " " + version() + " (Fast DDS " +
+                                        dds::compat::versionText() + ")");
   app.option_defaults()->always_capture_default();
 }
 

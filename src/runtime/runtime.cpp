@@ -8,6 +8,7 @@
 #include <mutex>
 #include <thread>
 
+#include "coop/middleware/fastdds_compat.hpp"
 #include "coop/middleware/security.hpp"
 #include "coop/runtime/agent_node.hpp"
 #include "coop/runtime/handshake.hpp"
@@ -100,6 +101,7 @@ nlohmann::json mergeRuntimeStats(const std::string& out_dir, const nlohmann::jso
   }
   summary.erase("recorder_middleware");
   summary["middleware"] = summarizeMiddleware(nodes);
+  summary["fastdds_version"] = dds::compat::versionText();  // which middleware carried the run
   std::ofstream(path) << summary.dump(2) << "\n";
   return summary;
 }

@@ -20,11 +20,14 @@ const PhantomOmni& arm() {
   return a;
 }
 
+// Results are named before DoNotOptimize: Google Benchmark 1.8 (Debian 13) deprecates passing
+// it a temporary.
 void BM_Inertia(benchmark::State& state) {
   JV q = kQ;
   for (auto _ : state) {
     benchmark::DoNotOptimize(q);
-    benchmark::DoNotOptimize(arm().inertia(q));
+    auto inertia = arm().inertia(q);
+    benchmark::DoNotOptimize(inertia);
   }
 }
 BENCHMARK(BM_Inertia);
@@ -34,7 +37,8 @@ void BM_Coriolis(benchmark::State& state) {
   for (auto _ : state) {
     benchmark::DoNotOptimize(q);
     benchmark::DoNotOptimize(qd);
-    benchmark::DoNotOptimize(arm().coriolis(q, qd));
+    auto coriolis = arm().coriolis(q, qd);
+    benchmark::DoNotOptimize(coriolis);
   }
 }
 BENCHMARK(BM_Coriolis);
@@ -43,7 +47,8 @@ void BM_Gravity(benchmark::State& state) {
   JV q = kQ;
   for (auto _ : state) {
     benchmark::DoNotOptimize(q);
-    benchmark::DoNotOptimize(arm().gravity(q));
+    auto gravity = arm().gravity(q);
+    benchmark::DoNotOptimize(gravity);
   }
 }
 BENCHMARK(BM_Gravity);
@@ -52,7 +57,8 @@ void BM_Jacobian(benchmark::State& state) {
   JV q = kQ;
   for (auto _ : state) {
     benchmark::DoNotOptimize(q);
-    benchmark::DoNotOptimize(arm().jacobian(q));
+    auto jacobian = arm().jacobian(q);
+    benchmark::DoNotOptimize(jacobian);
   }
 }
 BENCHMARK(BM_Jacobian);
@@ -62,7 +68,8 @@ void BM_TaskSpaceDynamics(benchmark::State& state) {
   TaskSpaceDynamics<3> dyn;
   for (auto _ : state) {
     benchmark::DoNotOptimize(q);
-    benchmark::DoNotOptimize(computeTaskSpaceDynamics<3>(arm(), q, qd, dyn));
+    auto computed = computeTaskSpaceDynamics<3>(arm(), q, qd, dyn);
+    benchmark::DoNotOptimize(computed);
     benchmark::DoNotOptimize(dyn);
   }
 }
@@ -90,8 +97,8 @@ void BM_AgentStep(benchmark::State& state) {
   for (auto _ : state) {
     benchmark::DoNotOptimize(q);
     benchmark::DoNotOptimize(qd);
-    const auto& out = controller.step(q, qd, 1e-3);
-    benchmark::DoNotOptimize(out.joint_torque);
+    auto torque = controller.step(q, qd, 1e-3).joint_torque;
+    benchmark::DoNotOptimize(torque);
   }
   state.SetLabel(chain ? "decentralized chain" : "centralized");
 }

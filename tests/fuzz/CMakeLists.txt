@@ -36,7 +36,7 @@ file(GLOB profiles_seeds ${PROJECT_SOURCE_DIR}/profiles/*.xml)
 coop_fuzz_target(scenario LIBRARIES coop_scenario SEEDS ${scenario_seeds})
 coop_fuzz_target(arm_file LIBRARIES coop_scenario SEEDS ${arm_file_seeds})
 coop_fuzz_target(profiles SOURCES ${PROJECT_SOURCE_DIR}/src/middleware/profiles.cpp
-                 LIBRARIES fastrtps fastcdr SEEDS ${profiles_seeds})
+                 LIBRARIES ${COOP_FASTDDS} fastcdr SEEDS ${profiles_seeds})
 coop_fuzz_target(wire SOURCES ${PROJECT_SOURCE_DIR}/src/runtime/codec.cpp
                  LIBRARIES coop_idl coop_sim)
 

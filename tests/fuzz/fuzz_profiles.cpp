@@ -8,8 +8,6 @@
 // Fast DDS's parser itself is a Debian binary without coverage instrumentation: libFuzzer is
 // guided only by our code and the generated code compiled here.
 
-#include <fastrtps/xmlparser/XMLProfileManager.h>
-
 #include <cstddef>
 #include <cstdint>
 #include <fastdds/dds/log/Log.hpp>
@@ -18,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "coop/middleware/fastdds_compat.hpp"
 #include "coop/middleware/profiles.hpp"
 #include "fuzz_support.hpp"
 
@@ -55,7 +54,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   (void)silenced;
   const std::string path = (dir.path() / "profiles.xml").string();
   coop::fuzz::writeFile(path, data, size);
-  eprosima::fastrtps::xmlparser::XMLProfileManager::DeleteInstance();
+  coop::dds::compat::forgetLoadedProfiles();
   const std::string text(reinterpret_cast<const char*>(data), size);
   for (const std::string& set : declaredSets(text)) {
     const coop::dds::ProfileSelection selection(path, set);

@@ -26,13 +26,13 @@ using coop::fuzz::finding;
 // Deserializes as the node's reader would (the same type support); false: refused.
 template <typename PubSub>
 bool deserialize(const std::uint8_t* bytes, std::size_t size, typename PubSub::type& sample) {
-  eprosima::fastrtps::rtps::SerializedPayload_t payload(static_cast<std::uint32_t>(size));
+  coop::dds::compat::SerializedPayload payload(static_cast<std::uint32_t>(size));
   if (size > 0) {
     std::memcpy(payload.data, bytes, size);
   }
   payload.length = static_cast<std::uint32_t>(size);
   coop::dds::WireType<PubSub> type;
-  return type.deserialize(&payload, &sample);
+  return coop::dds::compat::deserialize(type, payload, sample);
 }
 
 void requireValid(bool valid, const char* type) {

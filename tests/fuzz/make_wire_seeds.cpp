@@ -25,8 +25,8 @@ template <typename PubSub>
 void writeSeed(const std::filesystem::path& dir, const std::string& name, WireKind kind,
                std::uint8_t agent_byte, typename PubSub::type& sample) {
   PubSub type;
-  eprosima::fastrtps::rtps::SerializedPayload_t payload(type.getSerializedSizeProvider(&sample)());
-  if (!type.serialize(&sample, &payload)) {
+  coop::dds::compat::SerializedPayload payload(coop::dds::compat::serializedSize(type, sample));
+  if (!coop::dds::compat::serialize(type, sample, payload)) {
     std::fprintf(stderr, "fuzz_make_wire_seeds: error: %s did not serialize\n", name.c_str());
     std::exit(1);
   }

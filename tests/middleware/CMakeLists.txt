@@ -6,6 +6,8 @@ include(GoogleTest)
 # precondition) and completeness of the test's own fill functions.
 add_executable(test_idl_roundtrip test_idl_roundtrip.cpp)
 target_link_libraries(test_idl_roundtrip PRIVATE coop_idl GTest::gtest_main coop_warnings)
+# The generated type support's calls differ by version: through the compat header only.
+target_include_directories(test_idl_roundtrip PRIVATE ${PROJECT_SOURCE_DIR}/include)
 gtest_discover_tests(test_idl_roundtrip)
 
 # Writer to reader in one process over each transport, and QoS behaviour.
@@ -30,9 +32,15 @@ coop_middleware_test(test_security test_security.cpp)
 
 # The topics through the dynamic-types API: dynamic_subscriber links Fast DDS only (never
 # coop_idl, whose TypeObjects would otherwise be found in its own process) and learns each type
-# from the publisher's participant; docs/dynamic_types.md.
-add_executable(dynamic_subscriber dynamic_subscriber.cpp)
-target_link_libraries(dynamic_subscriber PRIVATE fastrtps fastcdr coop_warnings)
+# from the publisher's participant; docs/dynamic_types.md. The dynamic-types API and the type
+# lookup differ between the versions: Fast DDS 3 (generator 4) has its own source.
+if(COOP_FASTDDS_GEN_MAJOR EQUAL 2)
+  set(coop_dynamic_subscriber_source dynamic_subscriber.cpp)
+else()
+  set(coop_dynamic_subscriber_source dynamic_subscriber_v3.cpp)
+endif()
+add_executable(dynamic_subscriber ${coop_dynamic_subscriber_source})
+target_link_libraries(dynamic_subscriber PRIVATE ${COOP_FASTDDS} fastcdr coop_warnings)
 target_compile_features(dynamic_subscriber PRIVATE cxx_std_17)
 coop_middleware_test(test_dynamic_types test_dynamic_types.cpp)
 target_compile_definitions(test_dynamic_types

@@ -12,6 +12,7 @@
 #include <cstdint>
 #include <cstring>
 
+#include "coop/middleware/fastdds_compat.hpp"
 #include "coop/msg/agent.h"
 #include "coop/msg/agentPubSubTypes.h"
 #include "coop/msg/bounds.h"
@@ -36,7 +37,8 @@ namespace {
 namespace msg = coop::msg;
 using coop::msg::test::fill;
 using coop::msg::test::ValueSource;
-using eprosima::fastrtps::rtps::SerializedPayload_t;
+using SerializedPayload_t = coop::dds::compat::SerializedPayload;
+namespace compat = coop::dds::compat;
 
 // CDR encapsulation header that precedes the body in every payload.
 constexpr uint32_t kEncapsulationSize = 4;
@@ -65,7 +67,7 @@ class IdlRoundTrip : public ::testing::Test {
   }
 
   // Serialized size of `m` according to the generated code, encapsulation included.
-  uint32_t size_of(typename PubSub::type& m) { return pub_sub_.getSerializedSizeProvider(&m)(); }
+  uint32_t size_of(typename PubSub::type& m) { return compat::serializedSize(pub_sub_, m); }
 
   PubSub pub_sub_;
 };
@@ -79,11 +81,11 @@ TYPED_TEST(IdlRoundTrip, RoundTripPreservesEveryField) {
 
   const uint32_t size = this->size_of(sent);
   SerializedPayload_t payload(size);
-  ASSERT_TRUE(this->pub_sub_.serialize(&sent, &payload));
+  ASSERT_TRUE(compat::serialize(this->pub_sub_, sent, payload));
   EXPECT_EQ(payload.length, size);
 
   Msg received;
-  ASSERT_TRUE(this->pub_sub_.deserialize(&payload, &received));
+  ASSERT_TRUE(compat::deserialize(this->pub_sub_, payload, received));
   EXPECT_EQ(received, sent);
 }
 
@@ -94,10 +96,10 @@ TYPED_TEST(IdlRoundTrip, SerializedSizeIsExactAndWithinMaximum) {
   Msg sent = TestFixture::filled();
   const uint32_t size = this->size_of(sent);
   ASSERT_GT(size, kEncapsulationSize);
-  EXPECT_LE(size, this->pub_sub_.m_typeSize);
+  EXPECT_LE(size, compat::maxSerializedSize(this->pub_sub_));
 
   SerializedPayload_t too_small(size - 1);
-  EXPECT_FALSE(this->pub_sub_.serialize(&sent, &too_small));
+  EXPECT_FALSE(compat::serialize(this->pub_sub_, sent, too_small));
 }
 
 // Data-sharing delivery in Fast DDS 2.9 requires a bounded type without key. fastddsgen 2.3
@@ -105,8 +107,8 @@ TYPED_TEST(IdlRoundTrip, SerializedSizeIsExactAndWithinMaximum) {
 // and ObjectStateKind in the IDL; this test fails if such a member comes back.
 TYPED_TEST(IdlRoundTrip, IsBoundedAndUnkeyed) {
   EXPECT_TRUE(this->pub_sub_.is_bounded());
-  EXPECT_FALSE(this->pub_sub_.m_isGetKeyDefined);
-  EXPECT_GT(this->pub_sub_.m_typeSize, kEncapsulationSize);
+  EXPECT_FALSE(compat::hasKey(this->pub_sub_));
+  EXPECT_GT(compat::maxSerializedSize(this->pub_sub_), kEncapsulationSize);
 }
 
 // Guards the fill functions: every 32-bit word of the payload that belongs to a field must be
@@ -119,18 +121,18 @@ TYPED_TEST(IdlRoundTrip, FillSetsEveryField) {
   Msg blank;
   const uint32_t size = this->size_of(blank);
   SerializedPayload_t pattern_in(size);
-  ASSERT_TRUE(this->pub_sub_.serialize(&blank, &pattern_in));
+  ASSERT_TRUE(compat::serialize(this->pub_sub_, blank, pattern_in));
   ASSERT_EQ(pattern_in.length, size);
   std::memset(pattern_in.data + kEncapsulationSize, 0xAB, size - kEncapsulationSize);
   Msg pattern;
-  ASSERT_TRUE(this->pub_sub_.deserialize(&pattern_in, &pattern));
+  ASSERT_TRUE(compat::deserialize(this->pub_sub_, pattern_in, pattern));
   SerializedPayload_t field_mask(size);
-  ASSERT_TRUE(this->pub_sub_.serialize(&pattern, &field_mask));
+  ASSERT_TRUE(compat::serialize(this->pub_sub_, pattern, field_mask));
   ASSERT_EQ(field_mask.length, size);
 
   Msg sent = TestFixture::filled();
   SerializedPayload_t payload(size);
-  ASSERT_TRUE(this->pub_sub_.serialize(&sent, &payload));
+  ASSERT_TRUE(compat::serialize(this->pub_sub_, sent, payload));
   ASSERT_EQ(payload.length, size);
 
   uint32_t field_words = 0;
@@ -158,16 +160,16 @@ namespace {
 // must be keyed, still bounded, and carry its sample intact.
 TEST(KeyedAgentState, IsKeyedBoundedAndRoundTrips) {
   coop::msg::KeyedAgentStateMsgPubSubType type;
-  EXPECT_TRUE(type.m_isGetKeyDefined);
+  EXPECT_TRUE(compat::hasKey(type));
   EXPECT_TRUE(type.is_bounded());
   coop::msg::KeyedAgentStateMsg sent;
   sent.agent_id(3);
   ValueSource values;
   fill(sent.sample(), values);
-  SerializedPayload_t payload(type.m_typeSize);
-  ASSERT_TRUE(type.serialize(&sent, &payload));
+  SerializedPayload_t payload(compat::maxSerializedSize(type));
+  ASSERT_TRUE(compat::serialize(type, sent, payload));
   coop::msg::KeyedAgentStateMsg received;
-  ASSERT_TRUE(type.deserialize(&payload, &received));
+  ASSERT_TRUE(compat::deserialize(type, payload, received));
   EXPECT_TRUE(received == sent);
 }
 

@@ -111,16 +111,14 @@ TEST(LatencyBudget, ASampleOlderThanTheBudgetIsCountedAndAFreshOneIsNot) {
   auto reader = b.reader<msg::AgentStateMsgPubSubType>(topic);
   ASSERT_TRUE(test::waitUntil([&] { return writer.matched() == 1 && reader.matched() == 1; }, 10));
   msg::AgentStateMsg m;
-  eprosima::fastrtps::Time_t now;
-  eprosima::fastrtps::Time_t::now(now);
-  eprosima::fastrtps::Time_t old(now.seconds - 1, now.nanosec);  // a second old
-  ASSERT_EQ(writer.raw()->write_w_timestamp(&m, fdds::HANDLE_NIL, old),
-            eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK);
+  compat::Time now;
+  compat::Time::now(now);
+  compat::Time old(now.seconds - 1, now.nanosec);  // a second old
+  ASSERT_TRUE(compat::ok(writer.raw()->write_w_timestamp(&m, fdds::HANDLE_NIL, old)));
   // The other stamped 10 s ahead: its age is negative, within any budget, however late it is
   // taken on a loaded machine.
-  eprosima::fastrtps::Time_t ahead(now.seconds + 10, now.nanosec);
-  ASSERT_EQ(writer.raw()->write_w_timestamp(&m, fdds::HANDLE_NIL, ahead),
-            eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK);
+  compat::Time ahead(now.seconds + 10, now.nanosec);
+  ASSERT_TRUE(compat::ok(writer.raw()->write_w_timestamp(&m, fdds::HANDLE_NIL, ahead)));
   int taken = 0;
   ASSERT_TRUE(test::waitUntil(
       [&] {

@@ -24,8 +24,8 @@ TEST(Deadline, AMissedDeadlineIsRaisedForTheAgentWhoseWriterStopped) {
   // One topic per agent, as the runtime uses: agent 1's publisher stops, agent 0's goes on.
   fdds::DataWriterQos writer_qos = fdds::DATAWRITER_QOS_DEFAULT;
   fdds::DataReaderQos reader_qos = fdds::DATAREADER_QOS_DEFAULT;
-  writer_qos.deadline().period = eprosima::fastrtps::Duration_t(0.02);
-  reader_qos.deadline().period = eprosima::fastrtps::Duration_t(0.02);
+  writer_qos.deadline().period = compat::Duration(0.02);
+  reader_qos.deadline().period = compat::Duration(0.02);
   const fdds::DomainParticipantQos qos =
       configureTransport(Transport::kSharedMemory, writer_qos, reader_qos);
   Participant simulator(test::testDomain(), qos, writer_qos, reader_qos);
@@ -173,38 +173,27 @@ TEST(RemoteEndpoints, AreCountedPerTopicFromDiscoveryUntilTheyLeave) {
   EXPECT_NE(writer.raw(), nullptr);
 }
 
-namespace rtps = eprosima::fastrtps::rtps;
-
 // What a node's wait for discovery reads to tell a stalled security handshake (handshake.hpp):
 // a participant discovered and neither authenticated nor refused waits; nothing else does.
 TEST(RemoteEndpoints, OnlyADiscoveredParticipantNeitherAuthenticatedNorRefusedWaits) {
   RemoteEndpoints remote;
-  auto discover = [&remote](std::uint8_t id, rtps::ParticipantDiscoveryInfo::DISCOVERY_STATUS st) {
-    rtps::ParticipantProxyData data{rtps::RTPSParticipantAllocationAttributes()};
-    data.m_guid.guidPrefix.value[0] = id;
-    rtps::ParticipantDiscoveryInfo info(data);
-    info.status = st;
-    remote.on_participant_discovery(nullptr, std::move(info));
-  };
-  auto authenticate = [&remote](std::uint8_t id, bool authorized) {
-    rtps::ParticipantAuthenticationInfo info;
-    info.guid.guidPrefix.value[0] = id;
-    info.status = authorized ? rtps::ParticipantAuthenticationInfo::AUTHORIZED_PARTICIPANT
-                             : rtps::ParticipantAuthenticationInfo::UNAUTHORIZED_PARTICIPANT;
-    remote.onParticipantAuthentication(nullptr, std::move(info));
+  auto prefix = [](std::uint8_t id) {
+    compat::GuidPrefix p;
+    p.value[0] = id;
+    return p;
   };
   EXPECT_EQ(remote.longestUnauthenticatedS(), 0.0);
-  discover(1, rtps::ParticipantDiscoveryInfo::DISCOVERED_PARTICIPANT);
-  discover(2, rtps::ParticipantDiscoveryInfo::DISCOVERED_PARTICIPANT);
+  remote.onParticipant(prefix(1), compat::Discovery::kDiscovered);
+  remote.onParticipant(prefix(2), compat::Discovery::kDiscovered);
   std::this_thread::sleep_for(std::chrono::milliseconds(20));
   EXPECT_GE(remote.longestUnauthenticatedS(), 0.02);
   EXPECT_EQ(remote.participants(), 2);
-  authenticate(1, true);
-  authenticate(3, false);  // refused before it was discovered: it waits for nothing
-  discover(3, rtps::ParticipantDiscoveryInfo::DISCOVERED_PARTICIPANT);
+  remote.onAuthentication(prefix(1), true);
+  remote.onAuthentication(prefix(3), false);  // refused before it was discovered: waits for nothing
+  remote.onParticipant(prefix(3), compat::Discovery::kDiscovered);
   EXPECT_GE(remote.longestUnauthenticatedS(), 0.02) << "participant 2 still waits";
   EXPECT_EQ(remote.authenticated(), 1);
-  discover(2, rtps::ParticipantDiscoveryInfo::DROPPED_PARTICIPANT);
+  remote.onParticipant(prefix(2), compat::Discovery::kRemoved);
   EXPECT_EQ(remote.longestUnauthenticatedS(), 0.0);
   EXPECT_EQ(remote.participants(), 2);
 }

@@ -16,46 +16,55 @@
 namespace coop::dds {
 namespace {
 
-using eprosima::fastrtps::rtps::SerializedPayload_t;
+using SerializedPayload_t = compat::SerializedPayload;
 constexpr std::uint32_t kCorruptAgentId = 666;
 
 // Serializes as the generated type does; a sample from agent 666 goes out with an encapsulation
 // kind byte of 0x80, which Fast CDR does not know.
-class CorruptingAgentStateType : public msg::AgentStateMsgPubSubType {
+class CorruptingAgentStateType : public compat::RewritingType<msg::AgentStateMsgPubSubType> {
  public:
-  bool serialize(void* data, SerializedPayload_t* payload) override {
-    const bool ok = msg::AgentStateMsgPubSubType::serialize(data, payload);
-    if (static_cast<msg::AgentStateMsg*>(data)->header().agent_id() == kCorruptAgentId) {
-      payload->data[1] = 0x80;
+  void rewrite(const msg::AgentStateMsg& sample, SerializedPayload_t& payload) override {
+    if (sample.header().agent_id() == kCorruptAgentId) {
+      payload.data[1] = 0x80;
     }
-    return ok;
   }
 };
 
 SerializedPayload_t serialized(msg::AgentStateMsg& sample) {
   msg::AgentStateMsgPubSubType type;
-  SerializedPayload_t payload(type.getSerializedSizeProvider(&sample)());
-  EXPECT_TRUE(type.serialize(&sample, &payload));
+  SerializedPayload_t payload(compat::serializedSize(type, sample));
+  EXPECT_TRUE(compat::serialize(type, sample, payload));
   return payload;
 }
 
-TEST(WireType, RefusesAnUnknownEncapsulationThatTheGeneratedTypeThrowsOn) {
+// fastddsgen 2.3's deserialize lets Fast CDR's exception out; fastddsgen 4's returns false.
+bool generatedRefuses(SerializedPayload_t& payload) {
+  msg::AgentStateMsgPubSubType generated;
+  msg::AgentStateMsg out;
+  try {
+    return !compat::deserialize(generated, payload, out);
+  } catch (const eprosima::fastcdr::exception::Exception&) {
+    return true;
+  }
+}
+
+TEST(WireType, RefusesAnUnknownEncapsulationThatTheGeneratedTypeRefusesOrThrowsOn) {
   msg::AgentStateMsg sample;
   sample.header().agent_id(7);
   for (const std::uint8_t byte_1 : {0x80, 0xff}) {
     SerializedPayload_t payload = serialized(sample);
     payload.data[1] = byte_1;
     msg::AgentStateMsg out;
-    msg::AgentStateMsgPubSubType generated;
-    EXPECT_THROW(generated.deserialize(&payload, &out), eprosima::fastcdr::exception::Exception)
-        << "Fast CDR accepts encapsulation byte " << int(byte_1) << ": this guard is not needed";
+    EXPECT_TRUE(generatedRefuses(payload))
+        << "Fast CDR accepts encapsulation byte " << int(byte_1) << ": this test is wrong";
     WireType<msg::AgentStateMsgPubSubType> wire;
-    EXPECT_FALSE(wire.deserialize(&payload, &out)) << int(byte_1);
+    EXPECT_FALSE(compat::deserialize(wire, payload, out)) << int(byte_1);
   }
   SerializedPayload_t nonzero_first = serialized(sample);
   nonzero_first.data[0] = 0x01;
   msg::AgentStateMsg out;
-  EXPECT_FALSE(WireType<msg::AgentStateMsgPubSubType>().deserialize(&nonzero_first, &out));
+  WireType<msg::AgentStateMsgPubSubType> wire;
+  EXPECT_FALSE(compat::deserialize(wire, nonzero_first, out));
 }
 
 TEST(WireType, DeserializesAValidPayloadAsTheGeneratedTypeDoes) {
@@ -65,7 +74,8 @@ TEST(WireType, DeserializesAValidPayloadAsTheGeneratedTypeDoes) {
   sample.joints().position()[2] = 0.25;
   SerializedPayload_t payload = serialized(sample);
   msg::AgentStateMsg out;
-  ASSERT_TRUE(WireType<msg::AgentStateMsgPubSubType>().deserialize(&payload, &out));
+  WireType<msg::AgentStateMsgPubSubType> wire;
+  ASSERT_TRUE(compat::deserialize(wire, payload, out));
   EXPECT_TRUE(out == sample);
 }
 

@@ -19,6 +19,7 @@
 
 #include "../middleware/loopback_support.hpp"
 #include "coop/core/scenario/scenario.hpp"
+#include "coop/middleware/fastdds_compat.hpp"
 #include "coop/middleware/profiles.hpp"
 #include "coop/runtime/runtime.hpp"
 #include "fake_peers.hpp"
@@ -28,19 +29,9 @@ namespace {
 
 // Once per process, before any participant: no intraprocess shortcut.
 void useTransportsOnly() {
-  static const bool done = [] {
-    const std::string path = std::string(COOP_TEST_TMP_DIR) + "/no_intraprocess.xml";
-    std::ofstream(path) << "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"
-                           "<dds xmlns=\"http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles\">\n"
-                           "  <library_settings><intraprocess_delivery>OFF</intraprocess_delivery>"
-                           "</library_settings>\n</dds>\n";
-    return eprosima::fastdds::dds::DomainParticipantFactory::get_instance()->load_XML_profiles_file(
-               path) == ReturnCode_t::RETCODE_OK;
-  }();
+  static const bool done = coop::dds::compat::setIntraprocessDelivery(false);
   ASSERT_TRUE(done);
 }
-
-using ReturnCode_t = eprosima::fastrtps::types::ReturnCode_t;
 
 // Each transport's profile sets: lockstep's (reliable, deep history) and real time's. The node
 // under test runs in a thread the fixture owns, so a failed assertion still joins it.

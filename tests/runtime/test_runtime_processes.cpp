@@ -30,7 +30,7 @@ std::set<std::string> segments() {
   std::set<std::string> names;
   for (const auto& e : std::filesystem::directory_iterator("/dev/shm")) {
     const std::string n = e.path().filename().string();
-    if (n.find("fastrtps") != std::string::npos ||
+    if (n.find("fastrtps") != std::string::npos || n.find("fastdds") != std::string::npos ||
         n.find("fast_datasharing") != std::string::npos) {
       names.insert(n);
     }
@@ -280,6 +280,7 @@ TEST(Launcher, RunsEveryParticipantAsAProcessAndLeavesNoSegments) {
   EXPECT_EQ(summary["steps"].get<int>(), 1000);
   EXPECT_EQ(summary["runtime"]["processes"], "one per participant");
   EXPECT_EQ(summary["coop_version"], COOP_VERSION) << "the build that made the run";
+  EXPECT_EQ(summary["fastdds_version"], dds::compat::versionText()) << "the middleware it ran on";
   expectNothingLeft(dds::test::testTopic(), before);
 }
 

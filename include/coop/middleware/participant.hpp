@@ -33,6 +33,7 @@
 #include <string>
 #include <vector>
 
+#include "coop/middleware/fastdds_compat.hpp"
 #include "coop/middleware/profiles.hpp"
 #include "coop/middleware/timing.hpp"
 #include "coop/middleware/wire_type.hpp"
@@ -44,19 +45,12 @@ namespace fdds = eprosima::fastdds::dds;
 /// The remote writers and readers discovery announced, per topic name: an endpoint that stays
 /// unmatched although its peer was discovered is a matching problem (QoS, security), one whose
 /// peer never was is a discovery problem. Fast DDS calls it from its discovery threads.
-class RemoteEndpoints final : public fdds::DomainParticipantListener {
+class RemoteEndpoints final : public compat::DiscoveryListener {
  public:
-  void on_publisher_discovery(fdds::DomainParticipant*,
-                              eprosima::fastrtps::rtps::WriterDiscoveryInfo&& info) override;
-  void on_subscriber_discovery(fdds::DomainParticipant*,
-                               eprosima::fastrtps::rtps::ReaderDiscoveryInfo&& info) override;
-  void on_participant_discovery(fdds::DomainParticipant*,
-                                eprosima::fastrtps::rtps::ParticipantDiscoveryInfo&& info) override;
-#if HAVE_SECURITY
-  void onParticipantAuthentication(
-      fdds::DomainParticipant*,
-      eprosima::fastrtps::rtps::ParticipantAuthenticationInfo&& info) override;
-#endif
+  void onEndpoint(fdds::DomainParticipant* self, const compat::GuidPrefix& remote,
+                  const std::string& topic, bool is_writer, compat::Discovery what) override;
+  void onParticipant(const compat::GuidPrefix& remote, compat::Discovery what) override;
+  void onAuthentication(const compat::GuidPrefix& remote, bool authorized) override;
   int writers(const std::string& topic) const;
   int readers(const std::string& topic) const;
   int participants() const;
@@ -72,7 +66,7 @@ class RemoteEndpoints final : public fdds::DomainParticipantListener {
     bool refused = false;
   };
   mutable std::mutex mutex_;
-  std::map<eprosima::fastrtps::rtps::GuidPrefix_t, Remote> participants_;
+  std::map<compat::GuidPrefix, Remote> participants_;
   std::map<std::string, int> writers_;
   std::map<std::string, int> readers_;
 };
@@ -194,7 +188,7 @@ class Writer {
   /// sent and the writer goes on, rather than ending its process from a noexcept path.
   bool write(Message& sample) noexcept {
     try {
-      return writer_->write(&sample);
+      return compat::ok(writer_->write(&sample));
     } catch (const std::exception&) {
       return false;
     }
@@ -205,13 +199,11 @@ class Writer {
   /// was written, so a writer deleted after its last sample does not take it along. True when
   /// all were acknowledged (always, for best effort).
   bool waitForAcknowledgments(double timeout_s) noexcept {
-    return writer_->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(timeout_s)) ==
-           ReturnCode_t::RETCODE_OK;
+    return compat::ok(writer_->wait_for_acknowledgments(compat::Duration(timeout_s)));
   }
   fdds::DataWriter* raw() const noexcept { return writer_; }
 
  private:
-  using ReturnCode_t = eprosima::fastrtps::types::ReturnCode_t;
   fdds::DataWriter* writer_;
   const WriterStatus* status_;
 };
@@ -228,15 +220,15 @@ class Reader {
     fdds::SampleInfo info;
     const std::uint64_t arrived = arrivals();  // before the take: a later one wakes the wait
     for (;;) {
-      const ReturnCode_t rc = reader_->take_next_sample(&sample, &info);
-      if (rc == ReturnCode_t::RETCODE_OK) {
+      const compat::ReturnCode rc = reader_->take_next_sample(&sample, &info);
+      if (rc == compat::kOk) {
         if (info.valid_data) {
           status_->recordTiming(info);
           return TakeStatus::kTaken;
         }
         continue;
       }
-      if (rc == ReturnCode_t::RETCODE_TIMEOUT) {
+      if (rc == compat::kTimeout) {
         return TakeStatus::kLockTimeout;
       }
       status_->arrivals_when_empty = arrived;
@@ -284,7 +276,6 @@ class Reader {
   fdds::DataReader* raw() const noexcept { return reader_; }
 
  private:
-  using ReturnCode_t = eprosima::fastrtps::types::ReturnCode_t;
   fdds::DataReader* reader_;
   ReaderStatus* status_;
 };

@@ -63,8 +63,8 @@ struct ProfileSelection {
 /// Throws ProfileError naming the field and value of an override that cannot apply.
 void checkQosOverride(const QosOverride& o);
 
-/// The file to use: `cli_file` if given, else FASTRTPS_DEFAULT_PROFILES_FILE if set, else
-/// `fallback`.
+/// The file to use: `cli_file` if given, else FASTDDS_DEFAULT_PROFILES_FILE (Fast DDS 3's name)
+/// or FASTRTPS_DEFAULT_PROFILES_FILE (2.9's) if set, else `fallback`.
 std::string resolveProfileFile(const std::string& cli_file, const std::string& fallback);
 
 /// Loads the file into Fast DDS and checks that the set's three profiles exist. Throws

@@ -21,6 +21,8 @@ const char* transportName(Transport t) noexcept;
 bool transportFromName(const std::string& name, Transport& t) noexcept;
 
 /// Turns Fast DDS's process-wide intraprocess delivery on (kIntraprocess) or off (any other).
+/// Fast DDS 3 cannot change it while a participant of the process exists: then it throws
+/// std::runtime_error, unless the delivery already is the one asked for.
 void setIntraprocessDelivery(Transport transport);
 
 /// The participant QoS of a transport: shared memory (also for intraprocess and data sharing,
