@@ -104,6 +104,9 @@ in_root() {
     "$root$source_dir" "$source_dir/build" "$source_dir/build-fuzz"
   unshare --mount --propagation private -- /bin/bash -euc '
     root=$1 src=$2; shift 2
+    # The root a mount point of its own: ip netns exec remounts / (--make-rslave), which a
+    # plain folder refuses.
+    mount --bind "$root" "$root"
     mount -t proc proc "$root/proc"
     mount -t sysfs sysfs "$root/sys"
     mount --rbind /dev "$root/dev"

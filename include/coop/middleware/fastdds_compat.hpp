@@ -158,8 +158,8 @@ inline std::string profileTextForThisVersion(const std::string& text) {
     const std::string body = (*it)[2].str();
     int id = 0;
     for (std::sregex_iterator l(body.cbegin(), body.cend(), locator); l != end; ++l, ++id) {
-      char prefix[40];
-      std::snprintf(prefix, sizeof prefix, "44.53.%02x.5f.45.50.52.4f.53.49.4d.41", id);
+      char prefix[64];
+      std::snprintf(prefix, sizeof prefix, "44.53.%02x.5f.45.50.52.4f.53.49.4d.41", id & 0xff);
       result += std::string("<RemoteServer prefix=\"") + prefix +
                 "\"><metatrafficUnicastLocatorList>" + l->str() +
                 "</metatrafficUnicastLocatorList></RemoteServer>";
