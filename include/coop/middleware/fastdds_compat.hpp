@@ -93,6 +93,11 @@ inline const Duration kInfinite = eprosima::fastrtps::c_TimeInfinite;
 inline bool ok(const ReturnCode& rc) noexcept {
   return rc == kOk;
 }
+/// Fast DDS 2.9's DataWriter::write returns a bool (true: written), 3's a ReturnCode: both go
+/// through ok(). Without this overload 2.9's true would become a ReturnCode of 1, an error.
+inline bool ok(bool done) noexcept {
+  return done;
+}
 
 using SerializedPayload = rtps::SerializedPayload_t;
 using GuidPrefix = rtps::GuidPrefix_t;
