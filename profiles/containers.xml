@@ -209,6 +209,12 @@
             <name>dds.sec.access.plugin</name><value>builtin.Access-Permissions</value>
           </property>
           <property><name>dds.sec.crypto.plugin</name><value>builtin.AES-GCM-GMAC</value></property>
+          <!-- Fast DDS 3 gives a handshake up after 10 requests (about 14 s) and calls the peer
+               unauthorized; the node restarts a handshake stalled for 15 s itself (handshake.hpp),
+               so Fast DDS keeps asking until then. Fast DDS 2.9 has no such limit and ignores it. -->
+          <property>
+            <name>dds.sec.auth.builtin.PKI-DH.max_handshake_requests</name><value>1000</value>
+          </property>
         </properties>
       </propertiesPolicy>
       <builtin>
