@@ -165,22 +165,7 @@ root_namespace_state() {
 }
 
 # --- base image -------------------------------------------------------------------------------
-apt_source_files() {
-  local f
-  [ -s /etc/apt/sources.list ] && echo /etc/apt/sources.list
-  for f in /etc/apt/sources.list.d/*.list /etc/apt/sources.list.d/*.sources; do
-    [ -f "$f" ] && echo "$f"
-  done
-  return 0
-}
-
-# The host names of the machine's apt sources (one-line and deb822 styles).
-apt_hosts() {
-  apt_source_files | xargs cat | sed -n -E \
-    -e 's/^[[:space:]]*URIs:[[:space:]]*//p' \
-    -e 's/^[[:space:]]*deb(-src)?[[:space:]]+(\[[^]]*\][[:space:]]+)?([^[:space:]]+).*/\3/p' |
-    tr ' ' '\n' | sed -n -E 's#^[a-z+]+://([^/:]+).*#\1#p' | sort -u
-}
+. scripts/apt_sources.sh  # apt_source_files, apt_hosts (the working folder is the repository)
 
 make_base_tar() {
   if [ -s "$base_tar" ] && [ "$rebuild_base" -eq 0 ]; then

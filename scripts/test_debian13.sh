@@ -37,21 +37,7 @@ lists=(scripts/packages/debian-13.txt scripts/packages/debian-13-test.txt)
 packages() { grep -h -v -E '^[[:space:]]*(#|$)' "${lists[@]}"; }
 stamp_of_lists() { cat "${lists[@]}" | sha256sum | cut -d' ' -f1; }
 
-# The machine's apt sources, as one-line entries (deb822 and one-line styles).
-apt_source_files() {
-  local f
-  [ -s /etc/apt/sources.list ] && echo /etc/apt/sources.list
-  for f in /etc/apt/sources.list.d/*.list /etc/apt/sources.list.d/*.sources; do
-    [ -f "$f" ] && echo "$f"
-  done
-  return 0
-}
-apt_uris() {
-  apt_source_files | xargs -r cat | sed -n -E \
-    -e 's/^[[:space:]]*URIs:[[:space:]]*//p' \
-    -e 's/^[[:space:]]*deb[[:space:]]+(\[[^]]*\][[:space:]]+)?([^[:space:]]+).*/\2/p' |
-    tr ' ' '\n' | grep -E '^[a-z+]+://' | sort -u
-}
+. scripts/apt_sources.sh
 
 # Debian 13's suites on this machine's mirrors: the archive's trixie and trixie-updates, the
 # security archive's trixie-security.
