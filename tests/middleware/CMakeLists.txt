@@ -41,6 +41,7 @@ else()
 endif()
 add_executable(dynamic_subscriber ${coop_dynamic_subscriber_source})
 target_link_libraries(dynamic_subscriber PRIVATE ${COOP_FASTDDS} fastcdr coop_warnings)
+target_include_directories(dynamic_subscriber PRIVATE ${PROJECT_SOURCE_DIR}/include)
 target_compile_features(dynamic_subscriber PRIVATE cxx_std_17)
 coop_middleware_test(test_dynamic_types test_dynamic_types.cpp)
 target_compile_definitions(test_dynamic_types

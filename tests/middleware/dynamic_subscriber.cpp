@@ -12,7 +12,6 @@
 // declaration order, arrays as path[i], doubles with 17 significant digits. Exit 1 when no
 // type or no sample arrived in time (the reason on stderr), 2 on bad arguments.
 
-#include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
 #include <fastrtps/types/DynamicData.h>
 #include <fastrtps/types/DynamicDataFactory.h>
 #include <fastrtps/types/DynamicPubSubType.h>
@@ -43,9 +42,12 @@
 #include <string>
 #include <vector>
 
+#include "dynamic_subscriber_common.hpp"
+
 namespace {
 
 namespace fdds = eprosima::fastdds::dds;
+using coop_dynamic_subscriber::Arguments;
 namespace types = eprosima::fastrtps::types;
 using ReturnCode_t = eprosima::fastrtps::types::ReturnCode_t;
 
@@ -235,12 +237,10 @@ class TypeListener final : public fdds::DomainParticipantListener {
   std::vector<types::TypeIdentifier> known_;  // received and added to the factory
 };
 
-fdds::DomainParticipantQos sharedMemoryQos() {
-  fdds::DomainParticipantQos qos;
-  qos.name("dynamic_subscriber");
-  qos.transport().use_builtin_transports = false;
-  qos.transport().user_transports.push_back(
-      std::make_shared<eprosima::fastdds::rtps::SharedMemTransportDescriptor>());
+/// The shared-memory participant, with the TypeLookup client TypeListener asks through (Fast
+/// DDS 2.9 runs it only when asked to).
+fdds::DomainParticipantQos participantQos() {
+  fdds::DomainParticipantQos qos = coop_dynamic_subscriber::sharedMemoryQos();
   qos.wire_protocol().builtin.typelookup_config.use_client = true;
   return qos;
 }
@@ -343,35 +343,10 @@ bool printData(types::DynamicData& data, const types::DynamicType_ptr& type,
   return ok;
 }
 
-struct Arguments {
-  int domain = 0;
-  std::string topic;
-  double timeout_s = 0.0;
-};
-
-bool parseArguments(int argc, char** argv, Arguments& a) {
-  if (argc != 4) {
-    return false;
-  }
-  char* end = nullptr;
-  const long domain = std::strtol(argv[1], &end, 10);
-  if (*end != '\0' || domain < 0 || domain > 232) {
-    return false;
-  }
-  a.domain = static_cast<int>(domain);
-  a.topic = argv[2];
-  a.timeout_s = std::strtod(argv[3], &end);
-  if (*end != '\0' || !(a.timeout_s > 0.0)) {
-    return false;
-  }
-  return true;
-}
-
 /// Waits for the type, then reads one sample of it and prints it. Returns the exit status.
 int readOneSample(fdds::DomainParticipant& participant, const Arguments& a, Discovered& found) {
   using Clock = std::chrono::steady_clock;
-  const Clock::time_point deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(
-                                                        std::chrono::duration<double>(a.timeout_s));
+  const Clock::time_point deadline = coop_dynamic_subscriber::deadlineOf(a);
   std::unique_lock<std::mutex> lock(found.mutex);
   const auto has_type = [&found] { return found.type != nullptr; };
   while (!has_type() && Clock::now() < deadline) {
@@ -423,37 +398,15 @@ int readOneSample(fdds::DomainParticipant& participant, const Arguments& a, Disc
       break;
     }
   }
-  std::ostringstream out;
-  out << std::setprecision(17);
-  out << "type " << type_name << '\n';
-  if (!printData(*data, type, "", out)) {
-    return 1;
-  }
-  std::cout << out.str() << std::flush;
-  return 0;
+  return coop_dynamic_subscriber::printSample(type_name, [&](std::ostream& out) {
+    out << std::setprecision(17);  // doubles round-trip
+    return printData(*data, type, "", out);
+  });
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  Arguments a;
-  if (!parseArguments(argc, argv, a)) {
-    std::cerr << "dynamic_subscriber: error: usage: dynamic_subscriber <domain 0..232> <topic> "
-                 "<timeout_s > 0>\n";
-    return 2;
-  }
-  Discovered found;
-  TypeListener listener(a.topic, found);
-  auto* factory = fdds::DomainParticipantFactory::get_instance();
-  fdds::DomainParticipant* participant = factory->create_participant(
-      static_cast<fdds::DomainId_t>(a.domain), sharedMemoryQos(), &listener);
-  if (participant == nullptr) {
-    std::cerr << "dynamic_subscriber: cannot create a participant on domain " << a.domain << "\n";
-    return 1;
-  }
-  const int status = readOneSample(*participant, a, found);
-  participant->set_listener(nullptr);
-  participant->delete_contained_entities();
-  factory->delete_participant(participant);
-  return status;
+  return coop_dynamic_subscriber::run<Discovered, TypeListener>(argc, argv, participantQos(),
+                                                                readOneSample);
 }

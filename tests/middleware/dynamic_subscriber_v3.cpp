@@ -41,7 +41,6 @@
 #include <fastdds/dds/xtypes/dynamic_types/TypeDescriptor.hpp>
 #include <fastdds/dds/xtypes/type_representation/ITypeObjectRegistry.hpp>
 #include <fastdds/dds/xtypes/type_representation/TypeObject.hpp>
-#include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.hpp>
 #include <iomanip>
 #include <iostream>
 #include <memory>
@@ -51,9 +50,12 @@
 #include <type_traits>
 #include <utility>
 
+#include "dynamic_subscriber_common.hpp"
+
 namespace {
 
 namespace fdds = eprosima::fastdds::dds;
+using coop_dynamic_subscriber::Arguments;
 namespace xtypes = eprosima::fastdds::dds::xtypes;
 using Clock = std::chrono::steady_clock;
 
@@ -103,17 +105,6 @@ class TypeListener final : public fdds::DomainParticipantListener {
   std::string topic_;
   Discovered& out_;
 };
-
-/// Shared memory only, as the profile sets of the test: no UDP, so no multicast on any
-/// interface. Fast DDS 3 has no TypeLookup switch: its client and server always run.
-fdds::DomainParticipantQos sharedMemoryQos() {
-  fdds::DomainParticipantQos qos;
-  qos.name("dynamic_subscriber");
-  qos.transport().use_builtin_transports = false;
-  qos.transport().user_transports.push_back(
-      std::make_shared<eprosima::fastdds::rtps::SharedMemTransportDescriptor>());
-  return qos;
-}
 
 /// The DynamicType of the complete TypeObject `info` names, from the registry the TypeLookup
 /// client filled (it resolves the member types through the registry too); null and the reason
@@ -278,30 +269,6 @@ bool printData(fdds::DynamicData& data, const fdds::DynamicType::_ref_type& type
   return ok;
 }
 
-struct Arguments {
-  int domain = 0;
-  std::string topic;
-  double timeout_s = 0.0;
-};
-
-bool parseArguments(int argc, char** argv, Arguments& a) {
-  if (argc != 4) {
-    return false;
-  }
-  char* end = nullptr;
-  const long domain = std::strtol(argv[1], &end, 10);
-  if (*end != '\0' || domain < 0 || domain > 232) {
-    return false;
-  }
-  a.domain = static_cast<int>(domain);
-  a.topic = argv[2];
-  a.timeout_s = std::strtod(argv[3], &end);
-  if (*end != '\0' || !(a.timeout_s > 0.0)) {
-    return false;
-  }
-  return true;
-}
-
 /// Waits until the listener has a type for the topic and builds it; null (the reason on
 /// stderr) when none came before `deadline`.
 fdds::DynamicType::_ref_type waitForType(Discovered& found, const Arguments& a,
@@ -353,8 +320,7 @@ fdds::DataReader* createReader(fdds::DomainParticipant& participant, const Argum
 
 /// Waits for the type, then reads one sample of it and prints it. Returns the exit status.
 int readOneSample(fdds::DomainParticipant& participant, const Arguments& a, Discovered& found) {
-  const Clock::time_point deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(
-                                                        std::chrono::duration<double>(a.timeout_s));
+  const Clock::time_point deadline = coop_dynamic_subscriber::deadlineOf(a);
   xtypes::TypeInformation type_information;
   std::string type_name;
   const fdds::DynamicType::_ref_type type =
@@ -382,36 +348,15 @@ int readOneSample(fdds::DomainParticipant& participant, const Arguments& a, Disc
       break;
     }
   }
-  std::ostringstream out;
-  out << "type " << type_name << '\n';
-  if (!printData(*data, type, "", out)) {
-    return 1;
-  }
-  std::cout << out.str() << std::flush;
-  return 0;
+  // printMember sets the 17 digits on each value's own stream.
+  return coop_dynamic_subscriber::printSample(
+      type_name, [&](std::ostream& out) { return printData(*data, type, "", out); });
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  Arguments a;
-  if (!parseArguments(argc, argv, a)) {
-    std::cerr << "dynamic_subscriber: error: usage: dynamic_subscriber <domain 0..232> <topic> "
-                 "<timeout_s > 0>\n";
-    return 2;
-  }
-  Discovered found;
-  TypeListener listener(a.topic, found);
-  auto* factory = fdds::DomainParticipantFactory::get_instance();
-  fdds::DomainParticipant* participant = factory->create_participant(
-      static_cast<fdds::DomainId_t>(a.domain), sharedMemoryQos(), &listener);
-  if (participant == nullptr) {
-    std::cerr << "dynamic_subscriber: cannot create a participant on domain " << a.domain << "\n";
-    return 1;
-  }
-  const int status = readOneSample(*participant, a, found);
-  participant->set_listener(nullptr);
-  participant->delete_contained_entities();
-  factory->delete_participant(participant);
-  return status;
+  // Fast DDS 3 has no TypeLookup switch: its client and server always run.
+  return coop_dynamic_subscriber::run<Discovered, TypeListener>(
+      argc, argv, coop_dynamic_subscriber::sharedMemoryQos(), readOneSample);
 }
