@@ -85,11 +85,13 @@ make_root
 # /sys, /dev, a private /dev/shm and /tmp, and the source tree at the same path as here. The
 # root keeps its own build/ and build-fuzz/ (bound over the source tree's), so the native
 # build stays as it is.
+# The root's build folders are kept per source tree (a checkout elsewhere gets its own).
+builds="var/cache/coop-dds/$(printf '%s' "$source_dir" | sha256sum | cut -c1-12)"
 in_root() {
-  mkdir -p "$root/var/cache/coop-dds/build" "$root/var/cache/coop-dds/build-fuzz" \
+  mkdir -p "$root/$builds/build" "$root/$builds/build-fuzz" \
     "$root$source_dir" "$source_dir/build" "$source_dir/build-fuzz"
   unshare --mount --propagation private -- /bin/bash -euc '
-    root=$1 src=$2; shift 2
+    root=$1 src=$2 builds=$3; shift 3
     # The root a mount point of its own: ip netns exec remounts / (--make-rslave), which a
     # plain folder refuses.
     mount --bind "$root" "$root"
@@ -99,13 +101,13 @@ in_root() {
     mount -t tmpfs -o mode=1777 tmpfs "$root/dev/shm"
     mount -t tmpfs -o mode=1777 tmpfs "$root/tmp"
     mount --bind "$src" "$root$src"
-    mount --bind "$root/var/cache/coop-dds/build" "$root$src/build"
-    mount --bind "$root/var/cache/coop-dds/build-fuzz" "$root$src/build-fuzz"
+    mount --bind "$root/$builds/build" "$root$src/build"
+    mount --bind "$root/$builds/build-fuzz" "$root$src/build-fuzz"
     cd /
     exec chroot "$root" /usr/bin/env -i HOME=/root LANG=C.UTF-8 TERM="${TERM:-dumb}" \
       PATH=/usr/local/sbin:/usr/local/bin:/usr/sbin:/usr/bin:/sbin:/bin \
       /bin/bash -c "cd \"$src\" && exec \"\$@\"" bash "$@"
-  ' bash "$root" "$source_dir" "$@"
+  ' bash "$root" "$source_dir" "$builds" "$@"
 }
 
 if [ $shell -eq 1 ]; then
