@@ -88,8 +88,8 @@ make_root
 # The root's build folders are kept per source tree (a checkout elsewhere gets its own).
 builds="var/cache/coop-dds/$(printf '%s' "$source_dir" | sha256sum | cut -c1-12)"
 in_root() {
-  mkdir -p "$root/$builds/build" "$root/$builds/build-fuzz" \
-    "$root$source_dir" "$source_dir/build" "$source_dir/build-fuzz"
+  mkdir -p "$root/$builds/build" "$root/$builds/build-fuzz" "$source_dir/build" \
+    "$source_dir/build-fuzz"
   unshare --mount --propagation private -- /bin/bash -euc '
     root=$1 src=$2 builds=$3; shift 3
     # The root a mount point of its own: ip netns exec remounts / (--make-rslave), which a
@@ -100,6 +100,7 @@ in_root() {
     mount --rbind /dev "$root/dev"
     mount -t tmpfs -o mode=1777 tmpfs "$root/dev/shm"
     mount -t tmpfs -o mode=1777 tmpfs "$root/tmp"
+    mkdir -p "$root$src"  # after /tmp: a source tree under /tmp has its mount point there
     mount --bind "$src" "$root$src"
     mount --bind "$root/$builds/build" "$root$src/build"
     mount --bind "$root/$builds/build-fuzz" "$root$src/build-fuzz"
