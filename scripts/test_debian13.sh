@@ -60,6 +60,7 @@ make_root() {
   fi
   command -v mmdebstrap >/dev/null || {
     echo "test_debian13: installing mmdebstrap"
+    apt-get update -qq
     DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends mmdebstrap \
       >/dev/null
   }
