@@ -13,11 +13,11 @@ bash scripts/build.sh -DCOOP_WARNINGS_AS_ERRORS=ON
 # printed and retried instead of holding the run until CI gives up on it.
 . /etc/os-release
 if [ "${VERSION_ID:-}" = 13 ]; then
-  # Fast DDS 3.1.2 (docs/fastdds_versions.md, "Real time on Fast DDS 3"): the real-time tests
+  # Fast DDS 3.1.2 (docs/fastdds_versions.md, "What 3.1.2 changes, measured"): the real-time tests
   # (label slow) run one at a time, and three are known to fail on a 2-core machine and are left
   # out, by name, with the measurement that shows why:
-  # - RealTimeEnd/udp_loopback: over UDP the simulator and agents spend about 1.5 times the CPU
-  #   of Fast DDS 2.9.1 per period; five processes no longer fit 2 cores at 1 kHz;
+  # - RealTimeEnd/udp_loopback: over UDP the simulator spends 1.13 times the CPU of Fast DDS
+  #   2.9.1, the recorder falls behind and a node waits past the end (2 of 2 runs);
   # - AgentLost.FourArmsCarryOn...: a live agent's stall outlasts the 50 ms silence rule
   #   (the liveliness lease of Fast DDS 3 is to replace it);
   # - RoguePublisher.RealTime...: the recorder, which lags on 3.1.2, took none of the rogue
