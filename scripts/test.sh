@@ -14,15 +14,13 @@ bash scripts/build.sh -DCOOP_WARNINGS_AS_ERRORS=ON
 . /etc/os-release
 if [ "${VERSION_ID:-}" = 13 ]; then
   # Fast DDS 3.1.2 (docs/fastdds_versions.md, "What 3.1.2 changes, measured"): the real-time tests
-  # (label slow) run one at a time, and three are known to fail on a 2-core machine and are left
+  # (label slow) run one at a time, and two are known to fail on a 2-core machine and are left
   # out, by name, with the measurement that shows why:
   # - RealTimeEnd/udp_loopback: over UDP the simulator spends 1.13 times the CPU of Fast DDS
   #   2.9.1, the recorder falls behind and a node waits past the end (2 of 2 runs);
-  # - AgentLost.FourArmsCarryOn...: a live agent's stall outlasts the 50 ms silence rule
-  #   (the liveliness lease of Fast DDS 3 is to replace it);
   # - RoguePublisher.RealTime...: the recorder, which lags on 3.1.2, took none of the rogue
   #   commands in 3 of 5 runs, so it refused none.
-  known='RealTimeEnd.ARunEndsCleanlyWithTheSimulatorsLastStep/udp_loopback|AgentLost.FourArmsCarryOnWhenAgentTwoIsKilledAndLetsGo|RoguePublisher.RealTimeRefusesItsSamplesCountsThemPerTopicAndCompletes'
+  known='RealTimeEnd.ARunEndsCleanlyWithTheSimulatorsLastStep/udp_loopback|RoguePublisher.RealTimeRefusesItsSamplesCountsThemPerTopicAndCompletes'
   echo "test: Fast DDS 3: leaving out the known failures: ${known//|/, }"
   ctest --test-dir build -j"$(nproc)" --output-on-failure --repeat until-pass:2 --timeout 300 \
     -LE 'engine|slow'

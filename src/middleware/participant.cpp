@@ -103,6 +103,24 @@ void applyOverride(const QosOverride& o, Qos& qos) {
   }
 }
 
+// A lease only where it finds a dead writer (compat::kLeaseFindsDeadWriters), and never for
+// participants that share one process (without_liveliness); the profile's own liveliness stays
+// otherwise. Readers request the same lease: Fast DDS watches a matched writer's lease only
+// for a reader whose own lease is finite, and a writer offering none (infinite) does not match
+// such a reader.
+bool leaseApplies(const QosOverride& o) noexcept {
+  return compat::kLeaseFindsDeadWriters && o.liveliness_lease_s > 0.0 && !o.without_liveliness;
+}
+
+template <typename Qos>
+void applyLease(const QosOverride& o, Qos& qos) {
+  if (leaseApplies(o)) {
+    qos.liveliness().kind = fdds::AUTOMATIC_LIVELINESS_QOS;
+    qos.liveliness().lease_duration = compat::Duration(o.liveliness_lease_s);
+    qos.liveliness().announcement_period = compat::Duration(o.liveliness_assert_period_s);
+  }
+}
+
 // Fast DDS 2.9.1 can deadlock a reliable volatile writer: unmatching a reader drops the samples
 // every remaining reader acknowledged while the writer holds its resend selector, against the
 // resend thread that holds the flow controller and waits for that selector (fixed upstream
@@ -255,11 +273,10 @@ fdds::Topic* Participant::topicFor(const std::string& name, fdds::TypeSupport ty
     // Discovery announces a type's TypeObject (what dynamic-types tools decode samples with)
     // only if the factory holds it when the endpoint is created (docs/dynamic_types.md): the
     // constructor registered them.
-    // Discovery carries the type information (the identifiers), not the TypeObject: a Fast DDS
-    // 2.9 participant that lacks our types builds a DynamicType from every TypeObject it
-    // discovers, and crashes on one with an array of structs (PlantStatusMsg). Tools fetch the
-    // TypeObjects from the type lookup server instead.
-    compat::announceTypeInformationOnly(type);
+    // Discovery carries at most the type information (the identifiers), never the TypeObject;
+    // on Fast DDS 2.9 the information only when asked (compat::announceTypes says why). Tools
+    // fetch the TypeObjects from the type lookup server.
+    compat::announceTypes(type, overrides_.type_information);
     type.register_type(participant_);
   }
   fdds::Topic* topic =
@@ -280,6 +297,7 @@ fdds::DataWriterQos Participant::writerQos(const std::string& topic_name) const 
   check(compat::ok(publisher_->get_datawriter_qos_from_profile(profile, qos)), "data writer",
         topic_name);
   applyOverride(overrides_, qos);
+  applyLease(overrides_, qos);
   // A profile's own reliable volatile writer is changed with a note; one made reliable by
   // --reliability is changed as part of that override.
   keepAcknowledgedSamples(qos, overrides_.reliability.empty()
@@ -297,6 +315,7 @@ fdds::DataReaderQos Participant::readerQos(const std::string& topic_name) const 
   check(compat::ok(subscriber_->get_datareader_qos_from_profile(profile, qos)), "data reader",
         topic_name);
   applyOverride(overrides_, qos);
+  applyLease(overrides_, qos);
   return qos;
 }
 
@@ -356,7 +375,14 @@ std::string Participant::overridesText() const {
   add("drop_data_percent", std::to_string(overrides_.drop_data_percent),
       overrides_.drop_data_percent >= 0);
   add("liveliness", "none", overrides_.without_liveliness);
+  add("type_information", "on", overrides_.type_information);
+  add("liveliness_lease_s", std::to_string(overrides_.liveliness_lease_s),
+      leaseApplies(overrides_));
   return text;
+}
+
+bool Participant::leaseFindsDeadWriters() const noexcept {
+  return leaseApplies(overrides_);
 }
 
 void Participant::check(bool ok, const char* what, const std::string& topic) const {

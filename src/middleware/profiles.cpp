@@ -211,6 +211,16 @@ void checkQosOverride(const QosOverride& o) {
   if (o.drop_data_percent < -1 || o.drop_data_percent > 100) {
     fail("drop_data_percent", std::to_string(o.drop_data_percent), "expected 0 .. 100");
   }
+  if (!(o.liveliness_lease_s >= 0.0) || o.liveliness_lease_s > 3600.0) {
+    fail("liveliness_lease_s", std::to_string(o.liveliness_lease_s),
+         "expected a lease in (0, 3600] s");
+  }
+  if (o.liveliness_lease_s > 0.0 && !(o.liveliness_assert_period_s > 0.0 &&
+                                      o.liveliness_assert_period_s < o.liveliness_lease_s)) {
+    fail("liveliness_assert_period_s", std::to_string(o.liveliness_assert_period_s),
+         "expected a period in (0, liveliness_lease_s " + std::to_string(o.liveliness_lease_s) +
+             ") s");
+  }
   if (o.drop_data_percent >= 0 && t != "udp_loopback") {
     fail("drop_data_percent", std::to_string(o.drop_data_percent),
          "the test transport that drops is UDP: it needs transport=udp_loopback");

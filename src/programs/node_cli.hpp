@@ -110,6 +110,11 @@ struct NodeCli {
         ->check(CLI::Range(0, 100))
         ->default_str("")  // unset: the profile's own value
         ->group(group);
+    app.add_flag("--type-information", qos.type_information,
+                 "Fast DDS 2.9: announce each type's TypeInformation, for tools that read the "
+                 "topics without generated code (other vendors refuse it; Fast DDS 3 always "
+                 "announces it)")
+        ->group(group);
   }
 
   /// Arguments that reproduce these options, for a child program.
@@ -140,6 +145,9 @@ struct NodeCli {
     pass("--history-depth", std::to_string(qos.history_depth), qos.history_depth > 0);
     pass("--deadline-ms", std::to_string(deadline_ms), deadline_ms > 0.0);
     pass("--drop-percent", std::to_string(qos.drop_data_percent), qos.drop_data_percent >= 0);
+    if (qos.type_information) {
+      a.push_back("--type-information");
+    }
     return a;
   }
 

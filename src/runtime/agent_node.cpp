@@ -21,8 +21,8 @@ namespace {
 // is its dead predecessor's: a restarted agent that took it sometimes heard no participant at
 // all (docs/faults_model.md, Known problems of the rejoin test). Fast DDS gives each domain
 // room for 120 ids; the nodes of a run take 0 .. N + 1.
-dds::ProfileSelection participantOf(const Options& o, std::size_t agent) {
-  dds::ProfileSelection p = o.profiles.as("agent_" + std::to_string(agent + 1));
+dds::ProfileSelection participantOf(const Scenario& s, const Options& o, std::size_t agent) {
+  dds::ProfileSelection p = nodeProfiles(s, o, "agent_" + std::to_string(agent + 1));
   p.participant_id = o.rejoin ? 64 + static_cast<int>(agent) : -1;
   return p;
 }
@@ -48,7 +48,7 @@ AgentNode::AgentNode(const Scenario& s, const Options& o, std::size_t agent)
       nominal_(s.arm.parameters),
       side_(s, nominal_, graph_, agent),
       scheduling_(s, o, NodeRole::kAgent, "coop_agent " + std::to_string(agent + 1)),
-      participant_(o.domain, participantOf(o, agent)),
+      participant_(o.domain, participantOf(s, o, agent)),
       state_(participant_.reader<msg::AgentStateMsgPubSubType>(topics_.agentState(agent))),
       wrench_(participant_.reader<msg::ExternalWrenchMsgPubSubType>(topics_.externalWrench(agent))),
       reference_(participant_.writer<msg::ReferenceStateMsgPubSubType>(topics_.reference(agent))),
@@ -107,8 +107,11 @@ AgentNode::AgentNode(const Scenario& s, const Options& o, std::size_t agent)
 // are read anyway), and the desired object for an agent that could become an orphan hearing
 // the leader: both exist before any fault.
 void AgentNode::prepareAgentWatch() {
-  const double lost_after = s_.realtime.agent_lost_after_s;
-  agents_watched_.assign(n_, WatchedAgent{PeerWatch({lost_after, lost_after}), {}});
+  // With a lease that finds a dead writer, a lapse with nothing for the stale limit; without
+  // one, agent_lost_after_s of silence (the grace as long: silence is the whole rule).
+  const double silence_s = agentSilenceS(s_, o_, participant_);
+  const double grace_s = participant_.leaseFindsDeadWriters() ? stale_s_ : silence_s;
+  agents_watched_.assign(n_, WatchedAgent{PeerWatch({silence_s, grace_s}), {}});
   reader_of_agent_.assign(n_, nullptr);
   const std::vector<std::size_t>& near = side_.neighbours();
   for (std::size_t j = 0; j < n_; ++j) {
@@ -656,6 +659,7 @@ nlohmann::json AgentNode::runRealTime() {
                        {"samples_rejected", rejected_},
                        {"states_ahead", states_ahead_},
                        {"agents_lost", agentLossReport()},
+                       {"losses_found_by", lossRuleText(participant_)},
                        {"rejoined_at_step", rejoined_at_},
                        {"injected_delay_overflow", injected_overflow_},
                        {"injected_delay_held_ms", injected_hold_ms_.summary()},

@@ -25,6 +25,22 @@ std::string nodeName(std::size_t id) {
 
 }  // namespace
 
+dds::ProfileSelection nodeProfiles(const Scenario& s, const Options& o,
+                                   const std::string& identity) {
+  dds::ProfileSelection p = o.profiles.as(identity);
+  if (o.mode == Mode::kRealTime) {
+    p.overrides.liveliness_lease_s = s.realtime.liveliness_lease_s;
+    p.overrides.liveliness_assert_period_s = s.realtime.liveliness_assert_period_s;
+  }
+  return p;
+}
+
+double agentSilenceS(const Scenario& s, const Options& o, const dds::Participant& participant) {
+  return o.mode == Mode::kRealTime && !participant.leaseFindsDeadWriters()
+             ? s.realtime.agent_lost_after_s
+             : o.step_timeout_s;
+}
+
 void waitForDiscovery(const std::string& node, const Options& o,
                       const dds::Participant& participant, const std::function<bool()>& ready,
                       const std::function<std::string()>& missing) {

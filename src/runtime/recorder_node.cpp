@@ -32,7 +32,7 @@ RecorderNode::RecorderNode(const Scenario& s, const Options& o)
       n_(s.agentCount()),
       topics_{o.topic_prefix},
       scheduling_(s, o, NodeRole::kRecorder, "coop_recorder"),
-      participant_(o.domain, o.profiles.as("recorder")),
+      participant_(o.domain, nodeProfiles(s, o, "recorder")),
       status_(participant_.reader<msg::PlantStatusMsgPubSubType>(topics_.plantStatus())),
       progress_(
           participant_.writer<msg::RecorderProgressMsgPubSubType>(topics_.recorderProgress())),

@@ -30,7 +30,7 @@ SimulatorNode::SimulatorNode(const Scenario& s, const Options& o)
       n_(s.agentCount()),
       topics_{o.topic_prefix},
       scheduling_(s, o, NodeRole::kSimulator, "coop_simulator"),
-      participant_(o.domain, o.profiles.as("simulator")),
+      participant_(o.domain, nodeProfiles(s, o, "simulator")),
       desired_(participant_.writer<msg::ObjectStateMsgPubSubType>(topics_.objectDesired())),
       object_(participant_.writer<msg::ObjectStateMsgPubSubType>(topics_.objectState())),
       status_(participant_.writer<msg::PlantStatusMsgPubSubType>(topics_.plantStatus())),
@@ -63,10 +63,10 @@ SimulatorNode::SimulatorNode(const Scenario& s, const Options& o)
                         "simulator: command of agent " + std::to_string(i + 1));
   }
   const double stale_s = s.realtime.stale_periods * s.controlPeriod();
-  // Real time: an agent silent for agent_lost_after_s is lost (its arm is on the safe torque
-  // from the stale limit on, whatever this says); lockstep waits for it up to the step timeout.
-  const double agent_silence_s =
-      o.mode == Mode::kRealTime ? s.realtime.agent_lost_after_s : o.step_timeout_s;
+  // Real time: an agent whose lease lapsed, or without a lease one silent for
+  // agent_lost_after_s, is lost (its arm is on the safe torque from the stale limit on, whatever
+  // this says); lockstep waits for it up to the step timeout.
+  const double agent_silence_s = agentSilenceS(s, o, participant_);
   for (std::size_t i = 0; i < n_; ++i) {
     agents_watched_.push_back(
         {"agent " + std::to_string(i + 1), PeerWatch({agent_silence_s, stale_s}), {}, -1});
@@ -440,6 +440,7 @@ nlohmann::json SimulatorNode::runRealTime() {
                        {"commands_rejected", rejected_},
                        {"commands_ahead", ahead_},
                        {"peers_lost", peerReport()},
+                       {"losses_found_by", lossRuleText(participant_)},
                        {"command_deadline_missed", deadline_missed}};
   stats.update(scheduling_.report());
   return stats;

@@ -68,7 +68,11 @@ template <typename PubSub, typename MakeSample>
 SubscriberResult publishUntilRead(const ProfileSelection& selection, const std::string& topic,
                                   MakeSample make_sample) {
   const int domain = test::testDomain();
-  Participant publisher(domain, selection);
+  // The publisher announces its types' TypeInformation as `--type-information` asks
+  // (Fast DDS 2.9 announces none without; docs/dynamic_types.md).
+  ProfileSelection announcing = selection;
+  announcing.overrides.type_information = true;
+  Participant publisher(domain, announcing);
   auto writer = publisher.writer<PubSub>(topic);
   typename PubSub::type sample = make_sample();
   auto subscriber = std::async(std::launch::async, [&] { return runSubscriber(domain, topic); });

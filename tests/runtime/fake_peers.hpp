@@ -20,6 +20,7 @@
 #include "coop/msg/objectPubSubTypes.h"
 #include "coop/msg/plantPubSubTypes.h"
 #include "coop/runtime/codec.hpp"
+#include "coop/runtime/handshake.hpp"
 #include "coop/runtime/options.hpp"
 
 namespace coop::runtime::test {
@@ -31,7 +32,7 @@ class FakeSimulator {
       : s_(s),
         agent_(agent),
         topics_{o.topic_prefix},
-        peer_(o.domain, o.profiles),
+        peer_(o.domain, nodeProfiles(s, o, o.profiles.identity)),
         state_(peer_.writer<msg::AgentStateMsgPubSubType>(topics_.agentState(agent))),
         wrench_(peer_.writer<msg::ExternalWrenchMsgPubSubType>(topics_.externalWrench(agent))),
         desired_(peer_.writer<msg::ObjectStateMsgPubSubType>(topics_.objectDesired())),
@@ -113,7 +114,7 @@ class FakeAgents {
       : n_(s.agentCount()),
         digest_(scenarioDigest(s)),
         topics_{o.topic_prefix},
-        peer_(o.domain, o.profiles) {
+        peer_(o.domain, nodeProfiles(s, o, o.profiles.identity)) {
     for (std::size_t i = 0; i < n_; ++i) {
       // Two readers per state: the agent's and the recorder's, as the simulator expects.
       state_.push_back(peer_.reader<msg::AgentStateMsgPubSubType>(topics_.agentState(i)));

@@ -61,7 +61,10 @@ nlohmann::json readJson(const std::string& path) {
 struct NodeRun {
   explicit NodeRun(const char* mode, const char* profile_set, std::vector<std::string> overrides,
                    const std::string& scenario = kDecentralized)
-      : domain(dds::test::testDomain()), prefix(dds::test::testTopic()), profile(profile_set) {
+      : domain(dds::test::testDomain()),
+        prefix(dds::test::testTopic()),
+        profile(profile_set),
+        realtime(std::string(mode) == "realtime") {
     std::string name = prefix;
     std::replace(name.begin(), name.end(), '/', '_');
     out = std::string(COOP_TEST_TMP_DIR) + "/" + name;
@@ -84,6 +87,7 @@ struct NodeRun {
   int domain;
   std::string prefix;
   std::string profile;
+  bool realtime;
   std::string out;
   std::vector<std::string> args;
 };
@@ -136,7 +140,7 @@ class Rogue {
  public:
   explicit Rogue(const NodeRun& run)
       : topics_{run.prefix},
-        participant_(run.domain, profiles(run.profile)),
+        participant_(run.domain, profiles(run)),
         started_(participant_.reader<msg::ReferenceStateMsgPubSubType>(topics_.reference(0))),
         command_(participant_.writer<msg::JointTorqueCommandMsgPubSubType>(topics_.command(0))),
         reference_(participant_.writer<msg::ReferenceStateMsgPubSubType>(topics_.reference(1))),
@@ -193,10 +197,15 @@ class Rogue {
   }
 
  private:
-  static dds::ProfileSelection profiles(const std::string& set) {
-    dds::ProfileSelection p{kProfiles, set};
+  // The run's set, with the nodes' liveliness lease in real time: where Fast DDS watches
+  // leases, a node's reader matches only writers that offer one.
+  static dds::ProfileSelection profiles(const NodeRun& run) {
+    dds::ProfileSelection p{kProfiles, run.profile};
     dds::loadProfileSet(p);
-    return p;
+    runtime::Options o;
+    o.profiles = p;
+    o.mode = run.realtime ? runtime::Mode::kRealTime : runtime::Mode::kLockstep;
+    return runtime::nodeProfiles(loadScenario(kDecentralized), o, p.identity);
   }
   runtime::Topics topics_;
   dds::Participant participant_;
@@ -462,10 +471,27 @@ Nodes startNodes(const NodeRun& run, std::size_t agents) {
   return n;
 }
 
+// How the nodes of a real-time run find a lost peer on this Fast DDS (docs/faults.md, Nodes
+// lost): by the scenario's liveliness lease where it finds a dead writer, else by silence.
+struct LossRule {
+  bool lease = dds::compat::kLeaseFindsDeadWriters;
+  double lease_s = loadScenario(kDecentralized).realtime.liveliness_lease_s;
+  const char* sign = lease ? "liveliness lost" : "silent";
+  /// The longest a loss may take to be found after the node's last sample [ms]: the lease, the
+  /// stale limit's grace (3 periods), a period for the judging loop and a period for Fast
+  /// DDS's lease timer, and one stop of the kernel's real-time throttling (50 ms, which held up
+  /// the four-arm run's finding once in 10: docs/faults.md); or the step timeout (2 s) and two
+  /// periods.
+  double boundMs(double step_timeout_s) const {
+    return lease ? 1e3 * lease_s + 5.0 + 50.0 : 1e3 * step_timeout_s + 2.0;
+  }
+};
+
 // The node programs as the launcher starts them, without it: the agents' own reaction is what
-// is tested. The bound: the step timeout (2 s here) of silence, as the shipped profiles declare
-// no liveliness lease (docs/faults.md); the agents are given that and 2 s to leave DDS.
+// is tested. The bound: the lease, or without one the step timeout (2 s here) of silence
+// (docs/faults.md); the agents are given that and 2 s to leave DDS.
 TEST(NodesLost, RealTimeAgentsExitWithSimulatorLostWithinTheBound) {
+  const LossRule rule;
   NodeRun run("realtime", "shm_best_effort", {"timing.duration_s=20"});
   Rogue watcher(run);  // only to see the run under way
   Nodes nodes = startNodes(run, 3);
@@ -486,11 +512,11 @@ TEST(NodesLost, RealTimeAgentsExitWithSimulatorLostWithinTheBound) {
                           "[0-9]+\\), ([0-9.]+) ms before the loss was found");
     std::smatch m;
     ASSERT_TRUE(std::regex_search(log, m, said)) << log;
-    // Its silence found it: the step timeout, and at most a period or two more (the agent
-    // judges the simulator once a period).
-    EXPECT_EQ(m[1].str(), "silent") << log;
-    EXPECT_GE(std::stod(m[2].str()), 2000.0) << log;
-    EXPECT_LT(std::stod(m[2].str()), 2500.0) << log;
+    // Its lease or its silence found it, within the bound (the agent judges the simulator once
+    // a period). The time is counted from the last state, which came before the kill.
+    EXPECT_EQ(m[1].str(), rule.sign) << log;
+    EXPECT_GE(std::stod(m[2].str()), rule.lease ? 0.5 * 1e3 * rule.lease_s : 2000.0) << log;
+    EXPECT_LE(std::stod(m[2].str()), rule.boundMs(2.0)) << log;
     std::printf("agent %zu: exited %.3f s after the kill; %s ms of silence when found\n", i + 1,
                 took, m[2].str().c_str());
   }
@@ -498,14 +524,19 @@ TEST(NodesLost, RealTimeAgentsExitWithSimulatorLostWithinTheBound) {
   EXPECT_NE(waitFor(nodes.recorder, 30.0), -1);
 }
 
-// The simulator finds the recorder lost by the silence of its heartbeat (the step timeout, 2 s
-// here), and the run goes on.
+// The simulator finds the recorder lost by its lease, or without one by the silence of its
+// heartbeat (the step timeout, 2 s here), and the run goes on.
 TEST(NodesLost, RealTimeRunGoesOnWithoutItsRecorderAndReportsTheLoss) {
   NodeRun run("realtime", "shm_best_effort", {"timing.duration_s=6"});
   Rogue watcher(run);
+  std::int64_t killed_at_step = -1;
   const Outcome o = launch(run, [&](pid_t) {
-    ASSERT_GE(watcher.waitForTheRun(30.0), 0) << "the run never started";
+    const std::int64_t first = watcher.waitForTheRun(30.0);
+    const auto seen = Clock::now();
+    ASSERT_GE(first, 0) << "the run never started";
     std::this_thread::sleep_for(std::chrono::milliseconds(1000));
+    // The step at the kill, counted on the wall clock from the first one seen (1 kHz).
+    killed_at_step = first + std::llround(1e3 * secondsSince(seen));
     killRecorder(run);
   });
   EXPECT_EQ(o.exit_code, 1) << "a run without its record is not a success";
@@ -520,18 +551,26 @@ TEST(NodesLost, RealTimeRunGoesOnWithoutItsRecorderAndReportsTheLoss) {
   ASSERT_EQ(sim["peers_lost"].size(), 1u) << sim["peers_lost"].dump();
   const nlohmann::json& lost = sim["peers_lost"][0];
   EXPECT_EQ(lost["node"], "recorder");
-  // Killed about 1 s into the run, found 2 s of silence later.
-  EXPECT_GT(lost["lost_at_t_s"].get<double>(), 2.5);
-  EXPECT_LT(lost["lost_at_t_s"].get<double>(), 5.5);
-  EXPECT_EQ(lost["sign"], "silent");
+  // Killed about 1 s into the run, found by its lease at once or 2 s of silence later.
+  const LossRule rule;
+  EXPECT_GT(lost["lost_at_t_s"].get<double>(), rule.lease ? 0.5 : 2.5);
+  EXPECT_LT(lost["lost_at_t_s"].get<double>(), rule.lease ? 2.5 : 5.5);
+  EXPECT_EQ(lost["sign"], rule.sign);
+  // In steps of 1 ms from the run's step at the kill (the first step seen came a step or two
+  // after the simulator's).
+  const std::int64_t found_after = lost["lost_at_step"].get<std::int64_t>() - killed_at_step;
+  EXPECT_LE(found_after, static_cast<std::int64_t>(rule.boundMs(2.0)) + 5) << lost.dump();
   for (int i = 1; i <= 3; ++i) {
     const nlohmann::json agent =
         readJson(run.out + "/runtime/agent_" + std::to_string(i) + ".json");
     EXPECT_GT(agent["answered_in_period"].get<int>(), 5400) << agent.dump();
   }
   EXPECT_FALSE(std::filesystem::exists(run.out + "/summary.json"));
-  std::printf("recorder lost at t=%.3f s (%s); the launch took %.2f s for a 6 s run\n",
-              lost["lost_at_t_s"].get<double>(), lost["sign"].get<std::string>().c_str(), o.took_s);
+  std::printf(
+      "recorder killed at step %lld, lost at t=%.3f s (%s), %lld steps later; the launch took "
+      "%.2f s for a 6 s run\n",
+      static_cast<long long>(killed_at_step), lost["lost_at_t_s"].get<double>(),
+      lost["sign"].get<std::string>().c_str(), static_cast<long long>(found_after), o.took_s);
 }
 
 // The recorder is part of the lockstep barrier (the simulator runs at most a window ahead of
@@ -621,9 +660,20 @@ double largestDropAfter(const std::string& csv_path, double t_s) {
 // expects the kill, the simulator and the three survivors find it by its silence, the
 // survivors take its share, and the object stays carried to the end (the target: a drop under
 // 5 mm).
+//
+// The silence that counts is 0.2 s here, not the scenario's 50 ms. A live agent silent for
+// longer than the rule is lost to it, and the release variant lets go for good at the first
+// loss. A machine whose CPU is taken for tens of milliseconds at a time (steal time on a
+// shared VM, emulated by `chrt -f 90 stress-ng --cpu 2 --cpu-load 35`) silenced live agents
+// for 49-86 ms: released early, the object fell 7-11 mm, 2 of 3 runs (docs/faults.md, Agent
+// lost). In process a 0.2 s detection drops the object 0.85 mm (docs/faults_model.md).
+constexpr double kFourArmsSilenceS = 0.2;
+
 TEST(AgentLost, FourArmsCarryOnWhenAgentTwoIsKilledAndLetsGo) {
-  NodeRun run("realtime", "shm_best_effort", {"timing.duration_s=6.5"},
-              std::string(COOP_SOURCE_DIR) + "/scenarios/faults/four_arms_release.yaml");
+  NodeRun run(
+      "realtime", "shm_best_effort",
+      {"timing.duration_s=6.5", "realtime.agent_lost_after_s=" + std::to_string(kFourArmsSilenceS)},
+      std::string(COOP_SOURCE_DIR) + "/scenarios/faults/four_arms_release.yaml");
   const Outcome o = launch(run);
   ASSERT_EQ(o.exit_code, 0) << o.output;
   EXPECT_NE(o.output.find("agent 2: killed at step 5000"), std::string::npos) << o.output;
@@ -632,22 +682,31 @@ TEST(AgentLost, FourArmsCarryOnWhenAgentTwoIsKilledAndLetsGo) {
       << o.output;
   const nlohmann::json summary = readJson(run.out + "/summary.json");
   const nlohmann::json& rt = summary["runtime"];
-  // Agent 2, and no other for good (a stall past 50 ms on a loaded machine counts a node lost
-  // until it is heard again).
+  // Agent 2, and no other for good (a stall past the silence on a loaded machine counts a node
+  // lost until it is heard again).
   const nlohmann::json lost = lossOf(rt["simulator"]["peers_lost"], "node", "agent 2");
   ASSERT_FALSE(lost.is_null()) << rt["simulator"]["peers_lost"].dump();
   expectNoOtherLostAtEnd(rt["simulator"]["peers_lost"], "node", "agent 2");
-  // Found after agent_lost_after_s (50 ms) of silence; the bound leaves a loaded machine 0.5 s.
+  // Found by the lease (its bound at 1 kHz, in steps), or after the silence (0.2 s: 200
+  // steps, less the few the killed agent's last command covers, and at most 0.5 s more on a
+  // loaded machine).
+  const LossRule rule;
+  EXPECT_EQ(rt["simulator"]["losses_found_by"], rule.lease ? "liveliness lease" : "silence");
+  const int silence_steps = static_cast<int>(kFourArmsSilenceS * 1000.0);
+  const int earliest = rule.lease ? 5000 : 5000 + silence_steps - 10;
+  const int latest =
+      rule.lease ? 5000 + static_cast<int>(rule.boundMs(2.0)) + 1 : 5000 + silence_steps + 500;
   const int found = lost["lost_at_step"].get<int>();
-  EXPECT_GE(found, 5040) << lost.dump();
-  EXPECT_LT(found, 5500) << lost.dump();
+  EXPECT_GE(found, earliest) << lost.dump();
+  EXPECT_LE(found, latest) << lost.dump();
+  EXPECT_EQ(lost["sign"], rule.sign) << lost.dump();
   EXPECT_EQ(lost["released_at_step"].get<int>(), found) << "the release variant lets go then";
   EXPECT_EQ(rt["agents"][1]["killed_by_the_scenario"], 2) << rt["agents"][1].dump();
   for (int i : {0, 2, 3}) {
     const nlohmann::json& all = rt["agents"][i]["agents_lost"];
     const nlohmann::json seen = lossOf(all, "agent", 2);
     ASSERT_FALSE(seen.is_null()) << "agent " << i + 1 << ": " << all.dump();
-    EXPECT_LT(seen["lost_at_step"].get<int>(), 5500) << seen.dump();
+    EXPECT_LE(seen["lost_at_step"].get<int>(), latest) << seen.dump();
     EXPECT_TRUE(seen["lost_at_end"].get<bool>());
     expectNoOtherLostAtEnd(all, "agent", 2);
   }

@@ -110,6 +110,13 @@ using PropertyPolicy = rtps::PropertyPolicy;
 using UdpV4Descriptor = eprosima::fastdds::rtps::UDPv4TransportDescriptor;
 using TestUdpV4Descriptor = eprosima::fastdds::rtps::test_UDPv4TransportDescriptor;
 using SharedMemDescriptor = eprosima::fastdds::rtps::SharedMemTransportDescriptor;
+
+/// Whether an AUTOMATIC liveliness lease finds a dead writer while other participants live.
+/// Fast DDS 2.9.1 asserts every AUTOMATIC writer it knows on any participant's liveliness
+/// message, so a killed writer stays alive to its readers (fixed upstream by PR 4501, in every
+/// 3.x); docs/faults.md, Nodes lost.
+inline constexpr bool kLeaseFindsDeadWriters = COOP_FASTDDS_MAJOR >= 3;
+
 /// The prefix of every shared-memory segment, port and data-sharing file the version makes in
 /// /dev/shm ("fastrtps_" in 2.9, "fastdds_" in 3): 2.9 and 3 cannot talk over shared memory.
 inline constexpr const char* kShmSegmentPrefix = COOP_FASTDDS_MAJOR >= 3 ? "fastdds_" : "fastrtps_";
@@ -193,13 +200,18 @@ inline void serveTypeLookup([[maybe_unused]] dds::DomainParticipantQos& qos) noe
 #endif
 }
 
-/// Fast DDS 2.9 puts a type's whole TypeObject into discovery unless told not to, and a 2.9
-/// participant without our types then builds a DynamicType of each and crashes on an array of
-/// structs; only the type information (the identifiers) is announced. Fast DDS 3 never sends
-/// TypeObjects in discovery.
-inline void announceTypeInformationOnly([[maybe_unused]] dds::TypeSupport& type) noexcept {
+/// What a type announces in discovery. Fast DDS 2.9 puts a type's whole TypeObject there unless
+/// told not to, and a 2.9 participant without our types then builds a DynamicType of each and
+/// crashes on an array of structs: never. Its TypeInformation (the identifiers), which tools
+/// that read topics without generated code need, only when asked: Eclipse Cyclone DDS 0.10
+/// refuses 2.9's TypeInformation ("pid 75 (TYPE_INFORMATION) invalid") and with it every
+/// endpoint that carries it. Fast DDS 3 always announces the TypeInformation of XTypes 1.3 and
+/// never TypeObjects.
+inline void announceTypes([[maybe_unused]] dds::TypeSupport& type,
+                          [[maybe_unused]] bool type_information) noexcept {
 #if COOP_FASTDDS_MAJOR < 3
   type->auto_fill_type_object(false);
+  type->auto_fill_type_information(type_information);
 #endif
 }
 

@@ -327,6 +327,10 @@ class Participant {
   }
   /// "3 other participants discovered" (secure sets: ", 2 authenticated"), for the same errors.
   std::string discoveryText() const;
+  /// Whether this participant's writers carry a liveliness lease that finds a dead writer; its
+  /// peers, made from the same profile selection, then carry one too, so a node may judge them
+  /// by their leases rather than by their silence.
+  bool leaseFindsDeadWriters() const noexcept;
   /// Secure sets: how long the slowest handshake with a discovered participant has gone on
   /// without authenticating it, in seconds (0 for other sets).
   double handshakeWaitS() const {

@@ -31,10 +31,23 @@ struct QosOverride {
   /// lease beside another participant of the same process (the liveliness protocols of the two
   /// lock each other's discovery mutex over intraprocess delivery).
   bool without_liveliness = false;
+  /// 0 | an AUTOMATIC liveliness lease on every writer [s], asserted every
+  /// liveliness_assert_period_s. Applied only where the Fast DDS version finds a dead writer by
+  /// it (Participant::leaseFindsDeadWriters), never with without_liveliness. Readers request
+  /// the same lease, so they match only writers that offer one (readers of other tools, whose
+  /// requested lease is infinite, match these writers).
+  double liveliness_lease_s = 0.0;
+  double liveliness_assert_period_s = 0.0;
+  /// Fast DDS 2.9: announce each type's TypeInformation in discovery, for tools that read the
+  /// topics without generated code (tests/middleware/dynamic_subscriber.cpp). Off by default
+  /// there, because other vendors refuse 2.9's (docs/dynamic_types.md); Fast DDS 3 always
+  /// announces its own.
+  bool type_information = false;
 
   bool any() const noexcept {
     return !transport.empty() || !reliability.empty() || history_depth > 0 || deadline_s > 0.0 ||
-           drop_data_percent >= 0 || without_liveliness;
+           drop_data_percent >= 0 || without_liveliness || liveliness_lease_s > 0.0 ||
+           type_information;
   }
 };
 

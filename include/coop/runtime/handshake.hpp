@@ -11,12 +11,31 @@
 #include <string>
 #include <vector>
 
+#include "coop/core/scenario/scenario.hpp"
 #include "coop/middleware/participant.hpp"
 #include "coop/msg/plantPubSubTypes.h"
 #include "coop/runtime/codec.hpp"
 #include "coop/runtime/options.hpp"
 
 namespace coop::runtime {
+
+/// The profile selection of a node's participant: the run's, as `identity`, with the
+/// scenario's liveliness lease on every writer in real time (lockstep's barrier and step timeout
+/// need none). Where the lease finds a dead writer, the nodes judge each other by it
+/// (docs/faults.md, Nodes lost).
+dds::ProfileSelection nodeProfiles(const Scenario& s, const Options& o,
+                                   const std::string& identity);
+
+/// How long an agent may be silent before its peers count it lost: in real time
+/// agent_lost_after_s, or the step timeout where the lease finds a dead agent (a live one
+/// silent for a while is then not lost: its arm is on the safe torque from the stale limit
+/// on); in lockstep the step timeout.
+double agentSilenceS(const Scenario& s, const Options& o, const dds::Participant& participant);
+
+/// What finds a lost peer, for the statistics: "liveliness lease" or "silence".
+inline const char* lossRuleText(const dds::Participant& participant) noexcept {
+  return participant.leaseFindsDeadWriters() ? "liveliness lease" : "silence";
+}
 
 /// A security handshake with a discovered participant that has not completed for
 /// kHandshakeStallS. Fast DDS 2.9.1 resends a handshake message after 0.5 s, then doubles the

@@ -178,6 +178,12 @@ const Field<RealTime> kRealTime[] = {
     {"agent_lost_after_s", "s",
      positiveUpTo(60.0, "a minute of silence is a lost agent at any rate"), AT(agent_lost_after_s),
      nullptr, true},
+    {"liveliness_lease_s", "s",
+     positiveUpTo(60.0, "longer than the step timeout a lease finds nothing silence would not"),
+     AT(liveliness_lease_s), nullptr, true},
+    {"liveliness_assert_period_s", "s",
+     positiveUpTo(60.0, "shorter than liveliness_lease_s (checked after)"),
+     AT(liveliness_assert_period_s), nullptr, true},
     {"sensor_rate_hz", "Hz", closed(1.0, 1e5, "at most the control rate (checked after)"),
      AT(sensor_rate_hz)},
     {"simulator_priority", "", closed(1, 99, kPriority), AT(simulator_priority)},
@@ -399,6 +405,12 @@ void loadRealTime(const YamlNode& root, Scenario& s) {
                                     std::to_string(rt.simulator_priority) + ", agents " +
                                     std::to_string(rt.agent_priority) + "), found " +
                                     std::to_string(rt.recorder_priority));
+  }
+  if (rt.liveliness_assert_period_s >= rt.liveliness_lease_s) {
+    // An assertion per lease at most: one late message would lapse it.
+    r.fail("liveliness_assert_period_s", "must be shorter than liveliness_lease_s " +
+                                             readable(rt.liveliness_lease_s) + " s, found " +
+                                             readable(rt.liveliness_assert_period_s));
   }
   checkSensorRate(r, s);
   const YamlNode delay = r.child("injected_delay");

@@ -82,6 +82,12 @@ struct Scenario {
     /// An agent silent this long is lost to the simulator and to the other agents, who then
     /// share its load (docs/faults_model.md); a sample from it later brings it back.
     double agent_lost_after_s = 0.05;
+    /// Every node's writers assert AUTOMATIC liveliness with this lease [s], asserted every
+    /// liveliness_assert_period_s, where the Fast DDS version finds a dead writer by it (3.x;
+    /// docs/faults.md). Then a lapsed lease, not silence, finds a lost node, and a live node
+    /// silent for a while is not lost; without it, agent_lost_after_s of silence is the rule.
+    double liveliness_lease_s = 0.1;
+    double liveliness_assert_period_s = 0.02;
     double sensor_rate_hz = 0.0;  // the sensor topics' rate: the control rate / a whole number
     /// The simulator publishes the sensor topics (state, external wrench) every this many
     /// control steps (from sensor_rate_hz); the agents still run every step on the newest.
