@@ -134,17 +134,16 @@ int waitFor(pid_t pid, double timeout_s) {
   return exitCode(status);
 }
 
-// A participant of the run that is not one of its nodes: it watches agent 1's reference to
-// know the run is under way, and writes the samples a test spoils.
-class Rogue {
+// A participant of the run that is not one of its nodes and writes nothing: it watches agent
+// 1's reference to know the run is under way. A test of lost nodes watches with this one: a
+// live writer of a topic that offers the lease (a Rogue's) would keep its dead node's topic
+// alive to the lease rule (state writers "2 matched, 1 alive, 1 not alive").
+class RunWatcher {
  public:
-  explicit Rogue(const NodeRun& run)
+  explicit RunWatcher(const NodeRun& run)
       : topics_{run.prefix},
         participant_(run.domain, profiles(run)),
-        started_(participant_.reader<msg::ReferenceStateMsgPubSubType>(topics_.reference(0))),
-        command_(participant_.writer<msg::JointTorqueCommandMsgPubSubType>(topics_.command(0))),
-        reference_(participant_.writer<msg::ReferenceStateMsgPubSubType>(topics_.reference(1))),
-        state_(participant_.writer<msg::AgentStateMsgPubSubType>(topics_.agentState(2))) {}
+        started_(participant_.reader<msg::ReferenceStateMsgPubSubType>(topics_.reference(0))) {}
 
   /// Blocks until agent 1's first reference comes (the run is under way); its step, or -1.
   std::int64_t waitForTheRun(double timeout_s) {
@@ -167,6 +166,34 @@ class Rogue {
     }
     return step_;
   }
+
+ protected:
+  // The run's set, with the nodes' liveliness lease in real time: where Fast DDS watches
+  // leases, a node's reader matches only writers that offer one.
+  static dds::ProfileSelection profiles(const NodeRun& run) {
+    dds::ProfileSelection p{kProfiles, run.profile};
+    dds::loadProfileSet(p);
+    runtime::Options o;
+    o.profiles = p;
+    o.mode = run.realtime ? runtime::Mode::kRealTime : runtime::Mode::kLockstep;
+    return runtime::nodeProfiles(loadScenario(kDecentralized), o, p.identity);
+  }
+  runtime::Topics topics_;
+  dds::Participant participant_;
+
+ private:
+  dds::Reader<msg::ReferenceStateMsgPubSubType> started_;
+  std::uint64_t step_ = 0;
+};
+
+// A RunWatcher that also writes the samples a test spoils.
+class Rogue : public RunWatcher {
+ public:
+  explicit Rogue(const NodeRun& run)
+      : RunWatcher(run),
+        command_(participant_.writer<msg::JointTorqueCommandMsgPubSubType>(topics_.command(0))),
+        reference_(participant_.writer<msg::ReferenceStateMsgPubSubType>(topics_.reference(1))),
+        state_(participant_.writer<msg::AgentStateMsgPubSubType>(topics_.agentState(2))) {}
 
   /// A non-finite torque for agent 1 on its command topic, stamped with the current step.
   void badCommand() {
@@ -197,23 +224,9 @@ class Rogue {
   }
 
  private:
-  // The run's set, with the nodes' liveliness lease in real time: where Fast DDS watches
-  // leases, a node's reader matches only writers that offer one.
-  static dds::ProfileSelection profiles(const NodeRun& run) {
-    dds::ProfileSelection p{kProfiles, run.profile};
-    dds::loadProfileSet(p);
-    runtime::Options o;
-    o.profiles = p;
-    o.mode = run.realtime ? runtime::Mode::kRealTime : runtime::Mode::kLockstep;
-    return runtime::nodeProfiles(loadScenario(kDecentralized), o, p.identity);
-  }
-  runtime::Topics topics_;
-  dds::Participant participant_;
-  dds::Reader<msg::ReferenceStateMsgPubSubType> started_;
   dds::Writer<msg::JointTorqueCommandMsgPubSubType> command_;
   dds::Writer<msg::ReferenceStateMsgPubSubType> reference_;
   dds::Writer<msg::AgentStateMsgPubSubType> state_;
-  std::uint64_t step_ = 0;
 };
 
 // The node process of this run running `program` (its command line names the run's prefix).
@@ -493,7 +506,7 @@ struct LossRule {
 TEST(NodesLost, RealTimeAgentsExitWithSimulatorLostWithinTheBound) {
   const LossRule rule;
   NodeRun run("realtime", "shm_best_effort", {"timing.duration_s=20"});
-  Rogue watcher(run);  // only to see the run under way
+  RunWatcher watcher(run);  // only to see the run under way
   Nodes nodes = startNodes(run, 3);
   ASSERT_GE(watcher.waitForTheRun(30.0), 0) << "the run never started";
   std::this_thread::sleep_for(std::chrono::milliseconds(1000));
@@ -528,7 +541,7 @@ TEST(NodesLost, RealTimeAgentsExitWithSimulatorLostWithinTheBound) {
 // heartbeat (the step timeout, 2 s here), and the run goes on.
 TEST(NodesLost, RealTimeRunGoesOnWithoutItsRecorderAndReportsTheLoss) {
   NodeRun run("realtime", "shm_best_effort", {"timing.duration_s=6"});
-  Rogue watcher(run);
+  RunWatcher watcher(run);
   std::int64_t killed_at_step = -1;
   const Outcome o = launch(run, [&](pid_t) {
     const std::int64_t first = watcher.waitForTheRun(30.0);
@@ -577,7 +590,7 @@ TEST(NodesLost, RealTimeRunGoesOnWithoutItsRecorderAndReportsTheLoss) {
 // it): its loss stops the run, and the launcher names it.
 TEST(NodesLost, LockstepStopsWhenTheRecorderIsLost) {
   NodeRun run("lockstep", "reliable", {"timing.duration_s=30"});
-  Rogue watcher(run);
+  RunWatcher watcher(run);
   const Outcome o = launch(run, [&](pid_t) {
     ASSERT_GE(watcher.waitForTheRun(30.0), 0) << "the run never started";
     std::this_thread::sleep_for(std::chrono::milliseconds(500));
