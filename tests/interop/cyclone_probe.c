@@ -72,10 +72,28 @@ static int takeEndpoints(dds_entity_t reader, const char* kind, const char* pref
 }
 
 #ifdef COOP_PROBE_READS_STATE
-/* The step of the first valid sample of the state topic, or -1. */
+/* The step of the first valid sample of the state topic, or -1.
+ *
+ * The reader's topic is idlc's descriptor without its XTypes type information, so that
+ * Cyclone matches a writer by type name. With type information, Cyclone 0.10.5 asks a Fast DDS
+ * 3.1.2 writer for its minimal type object, Fast DDS answers with the complete one, the
+ * minimal type stays unresolved and nothing matches (docs/dynamic_types.md, Other vendors).
+ * Fast DDS 2.9.1 announces no type information by default: there the match is by name anyway. */
 static long long readOneState(dds_entity_t participant, const char* topic_name, dds_time_t until) {
-  const dds_entity_t topic =
-      dds_create_topic(participant, &coop_msg_AgentStateMsg_desc, topic_name, NULL, NULL);
+  const dds_topic_descriptor_t* typed = &coop_msg_AgentStateMsg_desc;
+  const dds_topic_descriptor_t by_name = {
+      .m_size = typed->m_size,
+      .m_align = typed->m_align,
+      .m_flagset = typed->m_flagset & ~(uint32_t)DDS_TOPIC_XTYPES_METADATA,
+      .m_nkeys = typed->m_nkeys,
+      .m_typename = typed->m_typename,
+      .m_keys = typed->m_keys,
+      .m_nops = typed->m_nops,
+      .m_ops = typed->m_ops,
+      .m_meta = typed->m_meta,
+      .restrict_data_representation = typed->restrict_data_representation,
+  };
+  const dds_entity_t topic = dds_create_topic(participant, &by_name, topic_name, NULL, NULL);
   dds_qos_t* qos = dds_create_qos();
   dds_qset_reliability(qos, DDS_RELIABILITY_BEST_EFFORT, 0);
   /* A writer's latency budget matches only readers that allow at least as much. */
