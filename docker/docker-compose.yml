@@ -20,6 +20,8 @@
 #   COOP_RUN_NAME  run folder under results/           (default centralized_containers)
 #   COOP_UID, COOP_GID  user and group the containers run as, so that results/ belongs to
 #                  the invoking user: COOP_UID=$(id -u) COOP_GID=$(id -g) (default root)
+#   COOP_DEBIAN_RELEASE  the image's Debian release when it is built: 13 (Fast DDS 3.1.2) or 12
+#                  (Fast DDS 2.9.1)                     (default 13)
 # Four arms: add docker-compose.four_arms.yml (agent_4) and a four-arm scenario.
 #
 # Every container exits by itself when the run is over; the recorder writes results/<name>/
@@ -46,6 +48,7 @@ services:
     build:
       context: ..
       dockerfile: docker/Dockerfile
+      args: {DEBIAN_RELEASE: "${COOP_DEBIAN_RELEASE:-13}"}
     command: [coop_simulator, "${COOP_SCENARIO:-scenarios/centralized.yaml}",
               --mode, "${COOP_MODE:-lockstep}", --profile, "${COOP_PROFILE:-container_udp}",
               --discovery-timeout, "60"]

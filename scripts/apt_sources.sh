@@ -23,3 +23,16 @@ apt_uris() {
 apt_hosts() {
   apt_uris | sed -n -E 's#^[a-z+]+://([^/:]+).*#\1#p' | sort -u
 }
+
+# One Debian release's suites on those mirrors, as one-line sources for mmdebstrap: the
+# archive's SUITE and SUITE-updates, the security archive's SUITE-security.
+#   suite_sources bookworm|trixie
+suite_sources() {
+  local suite=$1 uri
+  for uri in $(apt_uris); do
+    case $uri in
+      *debian-security*) echo "deb $uri $suite-security main" ;;
+      */debian|*/debian/) echo "deb $uri $suite main"; echo "deb $uri $suite-updates main" ;;
+    esac
+  done
+}

@@ -2,10 +2,11 @@
 # The compose scenario on a real Docker engine that this script starts for itself, inside a
 # network namespace of its own (never the machine's root one), and stops again at exit.
 #
-#   sudo scripts/test_containers.sh [--repeat N] [--short-only|--full-only] [--uid U --gid G]
-#                                   [--commit REV] [--rebuild-base] [--temporary-data-root]
-#                                   [--containers-profile FILE] [--keep-logs]
+#   sudo scripts/test_containers.sh [--debian 13|12] [--repeat N] [--short-only|--full-only]
+#                                   [--uid U --gid G] [--commit REV] [--rebuild-base]
+#                                   [--temporary-data-root] [--containers-profile FILE] [--keep-logs]
 #
+# --debian picks the image's Debian release: 13 (Fast DDS 3.1.2, the default) or 12 (2.9.1).
 # The image is built from the working tree, or with --commit from that commit alone (exported
 # with git archive), which keeps unfinished edits out of a measurement. --containers-profile
 # mounts FILE over the image's profiles/containers.xml in the UDP runs (to compare a profile
@@ -13,14 +14,17 @@
 # when the test passes too; it is always kept when it fails.
 # Phases (each one timed):
 #   install   docker.io, docker-compose, mmdebstrap if missing, starting no service;
-#   base      debian:12 made with mmdebstrap from this machine's apt sources (no registry is
-#             needed), cached under ${XDG_CACHE_HOME:-~/.cache}/coop-dds and imported;
+#   base      debian:13 (or 12) made with mmdebstrap from the mirrors of this machine's apt
+#             sources (no registry is needed), cached under ${XDG_CACHE_HOME:-~/.cache}/coop-dds
+#             and imported;
 #   engine    dockerd in namespace coop-engine-<pid> with its own cgroup mounts, IPC and
 #             /dev/shm; its sockets, pid file and logs in a temporary folder;
 #   build     docker-compose build (two stages); apt in the build reaches the mirror through
 #             docker/apt_proxy.py (a Unix socket across the namespaces, the apt hosts only);
 #   runs      docker-compose.yml (UDP between containers), docker-compose.shm.yml (shared
-#             memory), the four-arm variant and a real-time run, each on a 2 s scenario; then
+#             memory), the four-arm variant, DDS Security (docker-compose.secure.yml, with a
+#             security folder made by scripts/make_security.sh) and a real-time run, each on a
+#             2 s scenario; then
 #             the full scenario over UDP (--repeat times) and over shared memory. Each run
 #             checks every container's exit code, the exit code of
 #             `up --exit-code-from recorder`, the owner of the results, and (lockstep) that the
@@ -33,6 +37,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 repo=$(pwd)
 
+release=13
 repeat=1
 short_only=0
 full_only=0
@@ -43,9 +48,10 @@ gid=${SUDO_GID:-$(id -g)}
 commit=""
 containers_profile=""
 keep_logs=0
-usage() { sed -n '5,7p' "$0" | sed 's/^# *//'; }
+usage() { sed -n '5,9p' "$0" | sed 's/^# *//'; }
 while [ $# -gt 0 ]; do
   case "$1" in
+    --debian) release=$2; shift 2 ;;
     --repeat) repeat=$2; shift 2 ;;
     --short-only) short_only=1; shift ;;
     --full-only) full_only=1; shift ;;
@@ -64,6 +70,12 @@ if ! [[ "$repeat" =~ ^[1-9][0-9]*$ ]]; then
   echo "test_containers: error: --repeat needs a whole number >= 1, got '$repeat'" >&2
   exit 2
 fi
+case $release in
+  12) codename=bookworm ;;
+  13) codename=trixie ;;
+  *) echo "test_containers: error: --debian takes 12 or 13, got '$release'" >&2; exit 2 ;;
+esac
+export COOP_DEBIAN_RELEASE=$release  # the image's build argument (docker-compose.yml)
 if [ "$(id -u)" -ne 0 ]; then
   echo "test_containers: error: needs root (network namespaces, dockerd)" >&2
   exit 2
@@ -71,7 +83,7 @@ fi
 
 docker_bin=/usr/bin/docker  # Debian's client (another `docker` may come first on PATH)
 cache=${XDG_CACHE_HOME:-$HOME/.cache}/coop-dds
-base_tar=$cache/debian-12-minbase.tar
+base_tar=$cache/debian-$release-minbase.tar
 ns=coop-engine-$$
 work=$(mktemp -d /tmp/coop_containers.XXXXXX)
 export DOCKER_HOST=unix://$work/docker.sock
@@ -165,7 +177,7 @@ root_namespace_state() {
 }
 
 # --- base image -------------------------------------------------------------------------------
-. scripts/apt_sources.sh  # apt_source_files, apt_hosts (the working folder is the repository)
+. scripts/apt_sources.sh  # suite_sources, apt_hosts (the working folder is the repository)
 
 make_base_tar() {
   if [ -s "$base_tar" ] && [ "$rebuild_base" -eq 0 ]; then
@@ -174,23 +186,24 @@ make_base_tar() {
   fi
   mkdir -p "$cache"
   local sources
-  mapfile -t sources < <(apt_source_files)
-  log "base: mmdebstrap minbase bookworm from ${sources[*]}"
-  mmdebstrap --variant=minbase --quiet --format=tar bookworm "$base_tar.partial.tar" \
+  mapfile -t sources < <(suite_sources "$codename")
+  [ ${#sources[@]} -gt 0 ] || { log "no Debian archive in this machine's apt sources"; return 1; }
+  log "base: mmdebstrap minbase $codename from this machine's mirrors"
+  mmdebstrap --variant=minbase --quiet --format=tar "$codename" "$base_tar.partial.tar" \
     "${sources[@]}"
   mv "$base_tar.partial.tar" "$base_tar"
 }
 
 import_base() {
-  if "$docker_bin" image inspect debian:12 >/dev/null 2>&1 && [ "$rebuild_base" -eq 0 ]; then
-    log "base: debian:12 already in the engine"
+  if "$docker_bin" image inspect "debian:$release" >/dev/null 2>&1 && [ "$rebuild_base" -eq 0 ]; then
+    log "base: debian:$release already in the engine"
     return 0
   fi
   # docker import keeps no environment: PATH must be given back, or the Dockerfile's
   # ENV PATH=...:$PATH loses the system folders.
   "$docker_bin" import \
     --change 'ENV PATH=/usr/local/sbin:/usr/local/bin:/usr/sbin:/usr/bin:/sbin:/bin' \
-    --change 'CMD ["bash"]' "$base_tar" debian:12 >/dev/null
+    --change 'CMD ["bash"]' "$base_tar" "debian:$release" >/dev/null
 }
 
 # --- the engine -------------------------------------------------------------------------------
@@ -277,6 +290,7 @@ build_image() {
   missing=$("$docker_bin" run --rm coop-dds:latest sh -c 'ldd /opt/coop-dds/bin/*' |
     grep 'not found' || true)
   [ -z "$missing" ] || fail "the runtime image lacks libraries: $missing"
+  log "image: $("$docker_bin" run --rm coop-dds:latest coop --version) on Debian $release"
   if "$docker_bin" run --rm coop-dds:latest sh -c 'command -v c++ || command -v cmake' \
       >/dev/null; then
     fail "the runtime image contains a compiler or cmake"
@@ -406,7 +420,21 @@ short_runs() {
   run_case shm_short coop-shm 1 scenarios/centralized.yaml "${short[@]}"
   compose_files=("${four[@]}")
   run_case four_arms_short coop-four 1 scenarios/four_arms.yaml "${short[@]}"
+  secure_run secure_short
   realtime_run udp_realtime_short
+}
+
+# Lockstep over UDP with DDS Security (docker-compose.secure.yml): a security folder of this
+# run's own, readable by the containers' user, every node authenticated, its samples encrypted.
+secure_run() {
+  local name=$1 security=$work/security
+  scripts/make_security.sh --out "$security" --agents 4 >"$work/make_security.log" 2>&1 ||
+    { fail "$name: scripts/make_security.sh failed ($work/make_security.log)"; return 0; }
+  chown -R "$uid:$gid" "$security"
+  export COOP_SECURITY_DIR=$security
+  compose_files=("${udp[@]}" -f docker/docker-compose.secure.yml)
+  run_case "$name" coop-secure 1 scenarios/centralized.yaml "${short[@]}"
+  unset COOP_SECURITY_DIR
 }
 
 # Real time over UDP with docker-compose.realtime.yml, the nodes as root: every node must get
@@ -424,13 +452,16 @@ realtime_run() {
     fail "$name: a node was refused SCHED_FIFO or mlockall: $(grep -m1 "refused\|mlockall" "$work/$name.log")"
   fi
   local summary=$results/$name/summary.json
-  [ -s "$summary" ] && log "$name: $(/usr/bin/python3 -c '
+  # An if, not &&: a failed run has no summary, and set -e must not end the script there.
+  if [ -s "$summary" ]; then
+    log "$name: $(/usr/bin/python3 -c '
 import json, sys
 s = json.load(open(sys.argv[1]))
 print("object RMS vs desired %.2f mm, max %.2f mm; stale command steps %d; rows %d of %d"
       % (1e3 * s["object"]["object_rms_vs_desired_m"], 1e3 * s["object"]["object_max_vs_desired_m"],
          s["stale_command_steps"], s["steps_recorded"], s["steps_expected"]))
 ' "$summary")"
+  fi
 }
 
 all_runs() {

@@ -39,18 +39,6 @@ stamp_of_lists() { cat "${lists[@]}" | sha256sum | cut -d' ' -f1; }
 
 . scripts/apt_sources.sh
 
-# Debian 13's suites on this machine's mirrors: the archive's trixie and trixie-updates, the
-# security archive's trixie-security.
-trixie_sources() {
-  local uri
-  for uri in $(apt_uris); do
-    case $uri in
-      *debian-security*) echo "deb $uri trixie-security main" ;;
-      */debian|*/debian/) echo "deb $uri trixie main"; echo "deb $uri trixie-updates main" ;;
-    esac
-  done
-}
-
 make_root() {
   local want
   want=$(stamp_of_lists)
@@ -65,7 +53,7 @@ make_root() {
       >/dev/null
   }
   local sources
-  mapfile -t sources < <(trixie_sources)
+  mapfile -t sources < <(suite_sources trixie)
   [ ${#sources[@]} -gt 0 ] || fail "no Debian archive found in this machine's apt sources"
   echo "test_debian13: making the Debian 13 root in $root (several minutes)"
   rm -rf "$root.partial"
