@@ -170,7 +170,8 @@
       <!-- Transient local, the readers volatile: a reader that matches late still gets none of
            the history (Fast DDS sends it a gap), but a writer no longer drops acknowledged
            samples while it unmatches a reader. In Fast DDS 2.9.1 that drop can deadlock the
-           writer against its resend thread (docs/runtime.md, Design notes). -->
+           writer against its resend thread (docs/runtime.md, Design notes); Fast DDS 3 has the
+           fix and would do as well with volatile, but one file serves both versions. -->
       <durability><kind>TRANSIENT_LOCAL</kind></durability>
       <data_sharing><kind>OFF</kind></data_sharing>
     </qos>

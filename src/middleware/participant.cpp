@@ -123,11 +123,13 @@ void applyLease(const QosOverride& o, Qos& qos) {
 
 // Fast DDS 2.9.1 can deadlock a reliable volatile writer: unmatching a reader drops the samples
 // every remaining reader acknowledged while the writer holds its resend selector, against the
-// resend thread that holds the flow controller and waits for that selector (fixed upstream
-// after 2.9). A transient-local writer keeps acknowledged samples, so the drop never happens; its
-// readers stay volatile and a late one is sent a gap, not the history (docs/runtime.md).
+// resend thread that holds the flow controller and waits for that selector
+// (compat::kVolatileReliableWriterMayDeadlock). A transient-local writer keeps acknowledged
+// samples, so the drop never happens; its readers stay volatile and a late one is sent a gap,
+// not the history (docs/runtime.md). Fast DDS 3 has the fix: there a writer keeps its QoS.
 void keepAcknowledgedSamples(fdds::DataWriterQos& qos, const std::string& declared_in) {
-  if (qos.reliability().kind != fdds::RELIABLE_RELIABILITY_QOS ||
+  if (!compat::kVolatileReliableWriterMayDeadlock ||
+      qos.reliability().kind != fdds::RELIABLE_RELIABILITY_QOS ||
       qos.durability().kind != fdds::VOLATILE_DURABILITY_QOS) {
     return;
   }

@@ -95,13 +95,14 @@ INSTANTIATE_TEST_SUITE_P(All, ShippedProfile,
                          ::testing::Values("shm_best_effort", "reliable", "lockstep_best_effort",
                                            "strict_deadline", "udp_loopback", "udp_reliable"));
 
-// A reliable writer runs transient local whatever made it reliable (Fast DDS 2.9.1 can deadlock
-// a reliable volatile one, docs/runtime.md), and a volatile reader that joins late still gets
-// only what is written after it matched.
-TEST(ReliableWriters, RunTransientLocalAndALateVolatileReaderGetsNoHistory) {
+// On Fast DDS 2.9.1 a reliable volatile writer runs transient local (2.9.1 can deadlock it,
+// docs/runtime.md); Fast DDS 3 keeps it volatile. Either way a volatile reader that joins late
+// gets only what is written after it matched.
+TEST(ReliableWriters, RunTransientLocalOn29AndALateVolatileReaderGetsNoHistory) {
   fdds::DataWriterQos writer_qos = fdds::DATAWRITER_QOS_DEFAULT;
   fdds::DataReaderQos reader_qos = fdds::DATAREADER_QOS_DEFAULT;
   writer_qos.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;
+  writer_qos.durability().kind = fdds::VOLATILE_DURABILITY_QOS;
   reader_qos.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;
   writer_qos.history().depth = 16;
   const fdds::DomainParticipantQos qos =
@@ -110,7 +111,9 @@ TEST(ReliableWriters, RunTransientLocalAndALateVolatileReaderGetsNoHistory) {
   Participant b(test::testDomain(), qos, writer_qos, reader_qos);
   const std::string topic = test::testTopic();
   auto writer = a.writer<msg::ReferenceStateMsgPubSubType>(topic);
-  EXPECT_EQ(writer.raw()->get_qos().durability().kind, fdds::TRANSIENT_LOCAL_DURABILITY_QOS);
+  EXPECT_EQ(writer.raw()->get_qos().durability().kind, compat::kVolatileReliableWriterMayDeadlock
+                                                           ? fdds::TRANSIENT_LOCAL_DURABILITY_QOS
+                                                           : fdds::VOLATILE_DURABILITY_QOS);
   msg::ReferenceStateMsg sent;
   for (std::uint64_t k = 1; k <= 5; ++k) {
     sent.header().sequence(k);
@@ -138,14 +141,17 @@ TEST(ReliableWriters, RunTransientLocalAndALateVolatileReaderGetsNoHistory) {
   EXPECT_EQ(taken, std::vector<std::uint64_t>{6});
 }
 
-TEST(ReliableWriters, ABestEffortSetMadeReliableByAnOverrideRunsTransientLocal) {
+// The volatile writers of a best-effort set made reliable: transient local on 2.9.1 only.
+TEST(ReliableWriters, ABestEffortSetMadeReliableByAnOverrideRunsTransientLocalOn29) {
   ProfileSelection s{kProfiles, "shm_best_effort"};
   loadProfileSet(s);
   s.overrides.reliability = "reliable";
   Participant a(test::testDomain(), s);
   auto writer = a.writer<msg::ReferenceStateMsgPubSubType>(test::testTopic());
   EXPECT_EQ(writer.raw()->get_qos().reliability().kind, fdds::RELIABLE_RELIABILITY_QOS);
-  EXPECT_EQ(writer.raw()->get_qos().durability().kind, fdds::TRANSIENT_LOCAL_DURABILITY_QOS);
+  EXPECT_EQ(writer.raw()->get_qos().durability().kind, compat::kVolatileReliableWriterMayDeadlock
+                                                           ? fdds::TRANSIENT_LOCAL_DURABILITY_QOS
+                                                           : fdds::VOLATILE_DURABILITY_QOS);
 }
 
 // What the discovery-timeout errors print beside each unmatched endpoint.

@@ -117,6 +117,18 @@ using SharedMemDescriptor = eprosima::fastdds::rtps::SharedMemTransportDescripto
 /// 3.x); docs/faults.md, Nodes lost.
 inline constexpr bool kLeaseFindsDeadWriters = COOP_FASTDDS_MAJOR >= 3;
 
+/// Whether unmatching a reader can deadlock a reliable volatile writer: Fast DDS 2.9.1 drops
+/// the acknowledged samples while it holds the writer's resend selector, against the resend
+/// thread (docs/runtime.md, Design notes). Fixed upstream by PR 5432, in 3.1.2 by its backport
+/// (PR 5494); never in 2.9.
+inline constexpr bool kVolatileReliableWriterMayDeadlock = COOP_FASTDDS_MAJOR < 3;
+
+/// Whether a security handshake between processes can stall for good. Beside stress-ng --cpu
+/// 2, Fast DDS 2.9.1 left one pair of the five participants of a secure run waiting until the
+/// discovery timeout in 4 of 22 runs; 3.1.2 in none of 22 (docs/security.md, A stalled
+/// handshake starts over).
+inline constexpr bool kHandshakesMayStall = COOP_FASTDDS_MAJOR < 3;
+
 /// The prefix of every shared-memory segment, port and data-sharing file the version makes in
 /// /dev/shm ("fastrtps_" in 2.9, "fastdds_" in 3): 2.9 and 3 cannot talk over shared memory.
 inline constexpr const char* kShmSegmentPrefix = COOP_FASTDDS_MAJOR >= 3 ? "fastdds_" : "fastrtps_";
