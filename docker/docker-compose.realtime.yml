@@ -15,7 +15,7 @@
 #   is given with `--cpu-rt-runtime=900000` of its 1 s period (scripts/test_containers.sh does
 #   so). Where the file does not exist (cgroup v2), drop these lines.
 # - cpu_rt_period: a container that has spent its share stops until the next period. With the
-#   kernel's 1 s period a node stopped for most of a second: past the 0.1 s liveliness lease of
+#   kernel's 1 s period a node stopped for most of a second: past the liveliness lease of
 #   Fast DDS 3, so its peers counted it lost (the simulator at step 477 of a 2 s run, 100-159 ms
 #   after its last state). With 10 ms a stop lasts 9 ms at most (docs/containers.md).
 # - A user other than root also needs resource limits: docker-compose.realtime-limits.yml, which

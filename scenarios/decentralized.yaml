@@ -112,13 +112,13 @@ realtime:                       # `coop launch --mode realtime` only (docs/bench
   stale_periods: 3              # an input older than 3 periods triggers the safe action
   agent_lost_after_s: 0.05      # an agent silent for 50 periods is lost to the others, who
                                 # share its load (docs/faults_model.md); heard again, it is back
-  liveliness_lease_s: 0.1       # every node's writers assert AUTOMATIC liveliness with this
+  liveliness_lease_s: 0.25      # every node's writers assert AUTOMATIC liveliness with this
                                 # lease; where Fast DDS finds a dead writer by it (3.x), a lapse
                                 # is a loss and agent_lost_after_s gives way to the step timeout.
-                                # Longer than the kernel's real-time throttling, which stops
-                                # every SCHED_FIFO thread for 50 ms (a 20 ms lease lapsed for
-                                # live nodes then; docs/faults.md, Nodes lost)
-  liveliness_assert_period_s: 0.02  # five assertions per lease: one after a throttled 50 ms holds it
+                                # Twice the longest stop of a live node measured under the real-
+                                # time bench's load (stress-ng and cyclictest: 100-123 ms; a
+                                # 0.1 s lease lapsed for a live simulator then; docs/faults.md)
+  liveliness_assert_period_s: 0.05  # five assertions per lease
   sensor_rate_hz: 1000          # the simulator's state and external wrench publications; a whole
                                 # fraction of the control rate (experiments go down to 100); the
                                 # agents still run at the control rate on the newest sample

@@ -274,11 +274,21 @@ start_apt_proxy() {
   /usr/bin/python3 docker/apt_proxy.py serve --socket "$work/apt_proxy.sock" "${allow[@]}" \
     2>"$work/apt_proxy.log" &
   proxy_pids+=($!)
-  gateway=$("$docker_bin" network inspect bridge -f '{{(index .IPAM.Config 0).Gateway}}')
+  # A bridge that dockerd is still setting up has no gateway yet; without one, apt in the build
+  # would go around the relay.
+  local i
+  for i in $(seq 1 50); do
+    gateway=$("$docker_bin" network inspect bridge -f '{{(index .IPAM.Config 0).Gateway}}' \
+      2>/dev/null || true)
+    [ -n "$gateway" ] && break
+    sleep 0.2
+  done
+  [ -n "$gateway" ] || { log "the engine's bridge has no gateway after 10 s"; return 1; }
   ip netns exec "$ns" /usr/bin/python3 docker/apt_proxy.py relay --socket "$work/apt_proxy.sock" \
     --listen "$gateway:3142" 2>>"$work/apt_proxy.log" &
   proxy_pids+=($!)
   apt_proxy_url=http://$gateway:3142
+  log "apt relay: $apt_proxy_url"
 }
 
 # --- image -------------------------------------------------------------------------------------

@@ -86,8 +86,8 @@ struct Scenario {
     /// liveliness_assert_period_s, where the Fast DDS version finds a dead writer by it (3.x;
     /// docs/faults.md). Then a lapsed lease, not silence, finds a lost node, and a live node
     /// silent for a while is not lost; without it, agent_lost_after_s of silence is the rule.
-    double liveliness_lease_s = 0.1;
-    double liveliness_assert_period_s = 0.02;
+    double liveliness_lease_s = 0.25;
+    double liveliness_assert_period_s = 0.05;
     double sensor_rate_hz = 0.0;  // the sensor topics' rate: the control rate / a whole number
     /// The simulator publishes the sensor topics (state, external wrench) every this many
     /// control steps (from sensor_rate_hz); the agents still run every step on the newest.
