@@ -50,8 +50,7 @@ void waitForDiscovery(const std::string& node, const Options& o,
     if (o.stopRequested()) {
       throw RuntimeError(node + ": stopped while waiting for discovery");
     }
-    if (const double wait_s = participant.handshakeWaitS();
-        participant.handshakesMayStall() && wait_s > kHandshakeStallS) {
+    if (const double wait_s = participant.handshakeWaitS(); wait_s > kHandshakeStallS) {
       std::ostringstream m;
       m << node << ": the security handshake with a discovered participant stalled for "
         << static_cast<int>(wait_s) << " s (" << participant.discoveryText() << ")";

@@ -123,12 +123,6 @@ inline constexpr bool kLeaseFindsDeadWriters = COOP_FASTDDS_MAJOR >= 3;
 /// (PR 5494); never in 2.9.
 inline constexpr bool kVolatileReliableWriterMayDeadlock = COOP_FASTDDS_MAJOR < 3;
 
-/// Whether a security handshake between processes can stall for good. Beside stress-ng --cpu
-/// 2, Fast DDS 2.9.1 left one pair of the five participants of a secure run waiting until the
-/// discovery timeout in 4 of 22 runs; 3.1.2 in none of 22 (docs/security.md, A stalled
-/// handshake starts over).
-inline constexpr bool kHandshakesMayStall = COOP_FASTDDS_MAJOR < 3;
-
 /// The prefix of every shared-memory segment, port and data-sharing file the version makes in
 /// /dev/shm ("fastrtps_" in 2.9, "fastdds_" in 3): 2.9 and 3 cannot talk over shared memory.
 inline constexpr const char* kShmSegmentPrefix = COOP_FASTDDS_MAJOR >= 3 ? "fastdds_" : "fastrtps_";

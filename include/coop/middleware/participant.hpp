@@ -336,9 +336,6 @@ class Participant {
   double handshakeWaitS() const {
     return identity_.empty() ? 0.0 : remote_->longestUnauthenticatedS();
   }
-  /// Whether a handshake of this version can stall for good, so that a node should start over
-  /// with a new participant rather than wait (compat::kHandshakesMayStall).
-  static constexpr bool handshakesMayStall() noexcept { return compat::kHandshakesMayStall; }
 
   /// Every reader's timing: [{"topic", "kind", "one_way_us" (summary), "histogram",
   /// "age_at_take_us" (summary), "age_histogram",

@@ -50,8 +50,7 @@ class HandshakeStalled : public RuntimeError {
 inline constexpr double kHandshakeStallS = 15.0;
 
 /// Waits until `ready` holds, or throws RuntimeError naming what `missing` reports; throws
-/// HandshakeStalled when a handshake of the participant stalls (kHandshakeStallS), on a version
-/// whose handshakes may (dds::Participant::handshakesMayStall: Fast DDS 2.9.1).
+/// HandshakeStalled when a handshake of the participant stalls (kHandshakeStallS).
 void waitForDiscovery(const std::string& node, const Options& o,
                       const dds::Participant& participant, const std::function<bool()>& ready,
                       const std::function<std::string()>& missing);
