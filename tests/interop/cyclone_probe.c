@@ -2,11 +2,14 @@
  * endpoints through its built-in topics and prints one JSON line per endpoint whose topic
  * starts with the prefix (kind, topic, type, reliability, deadline, latency budget), then
  * {"endpoints": N} at the end. With --state TOPIC it also reads one sample of that agent-state
- * topic, through the type idlc made from the project's IDL, and prints its step.
+ * topic, through the type idlc made from the project's IDL, and prints its step. Its reader
+ * matches by type name; with --type-information on it carries idlc's type information, as a
+ * Cyclone application's reader does by default (no sample from Fast DDS 3.1.2 then).
  *
  * Only loopback: unicast discovery to 127.0.0.1, no multicast, as every coop-dds participant.
  *
  *   cyclone_probe --domain D --prefix P --seconds S [--state P/agent_1/state]
+ *                 [--type-information on|off]
  */
 #include <inttypes.h>
 #include <stdio.h>
@@ -74,12 +77,14 @@ static int takeEndpoints(dds_entity_t reader, const char* kind, const char* pref
 #ifdef COOP_PROBE_READS_STATE
 /* The step of the first valid sample of the state topic, or -1.
  *
- * The reader's topic is idlc's descriptor without its XTypes type information, so that
- * Cyclone matches a writer by type name. With type information, Cyclone 0.10.5 asks a Fast DDS
- * 3.1.2 writer for its minimal type object, Fast DDS answers with the complete one, the
- * minimal type stays unresolved and nothing matches (docs/dynamic_types.md, Other vendors).
- * Fast DDS 2.9.1 announces no type information by default: there the match is by name anyway. */
-static long long readOneState(dds_entity_t participant, const char* topic_name, dds_time_t until) {
+ * Unless `typed_reader`, the reader's topic is idlc's descriptor without its XTypes type
+ * information, so that Cyclone matches a writer by type name. With type information, Cyclone
+ * 0.10.5 asks a Fast DDS 3.1.2 writer for its minimal type object, Fast DDS answers with the
+ * complete one, the minimal type stays unresolved and nothing matches (docs/dynamic_types.md,
+ * Another vendor). Fast DDS 2.9.1 announces no type information by default: there the match
+ * is by name anyway. */
+static long long readOneState(dds_entity_t participant, const char* topic_name, dds_time_t until,
+                              int typed_reader) {
   const dds_topic_descriptor_t* typed = &coop_msg_AgentStateMsg_desc;
   const dds_topic_descriptor_t by_name = {
       .m_size = typed->m_size,
@@ -93,7 +98,8 @@ static long long readOneState(dds_entity_t participant, const char* topic_name, 
       .m_meta = typed->m_meta,
       .restrict_data_representation = typed->restrict_data_representation,
   };
-  const dds_entity_t topic = dds_create_topic(participant, &by_name, topic_name, NULL, NULL);
+  const dds_entity_t topic =
+      dds_create_topic(participant, typed_reader ? typed : &by_name, topic_name, NULL, NULL);
   dds_qos_t* qos = dds_create_qos();
   dds_qset_reliability(qos, DDS_RELIABILITY_BEST_EFFORT, 0);
   /* A writer's latency budget matches only readers that allow at least as much. */
@@ -117,7 +123,7 @@ static long long readOneState(dds_entity_t participant, const char* topic_name, 
 static void usage(const char* why) {
   fprintf(stderr,
           "cyclone_probe: %s\nusage: cyclone_probe --domain D --prefix P --seconds S "
-          "[--state TOPIC]\n",
+          "[--state TOPIC] [--type-information on|off]\n",
           why);
   exit(2);
 }
@@ -126,6 +132,7 @@ int main(int argc, char** argv) {
   long domain = -1;
   const char* prefix = NULL;
   const char* state_topic = NULL;
+  int typed_reader = 0;
   double seconds = 0.0;
   for (int i = 1; i + 1 < argc; i += 2) {
     if (strcmp(argv[i], "--domain") == 0) {
@@ -136,6 +143,11 @@ int main(int argc, char** argv) {
       seconds = strtod(argv[i + 1], NULL);
     } else if (strcmp(argv[i], "--state") == 0) {
       state_topic = argv[i + 1];
+    } else if (strcmp(argv[i], "--type-information") == 0) {
+      if (strcmp(argv[i + 1], "on") != 0 && strcmp(argv[i + 1], "off") != 0) {
+        usage("--type-information takes on or off");
+      }
+      typed_reader = strcmp(argv[i + 1], "on") == 0;
     } else {
       usage("unknown option");
     }
@@ -159,7 +171,7 @@ int main(int argc, char** argv) {
   int endpoints = 0;
 #ifdef COOP_PROBE_READS_STATE
   if (state_topic != NULL) {
-    step = readOneState(participant, state_topic, until);
+    step = readOneState(participant, state_topic, until, typed_reader);
   }
 #else
   if (state_topic != NULL) {
