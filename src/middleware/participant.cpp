@@ -2,7 +2,10 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <cstdlib>
+#include <cstring>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/log/Log.hpp>
 #include <mutex>
 
 #include "coop/middleware/security.hpp"
@@ -26,6 +29,41 @@ bool hasSharedMemory(const fdds::DomainParticipantQos& qos) {
          });
 }
 
+// COOP_FASTDDS_LOG=warning (or info) lets Fast DDS print more than its errors: its warnings
+// name what its transports do behind the project's back (a shared-memory port found unhealthy
+// and made anew, a locator that could not be opened), which the project's own messages cannot
+// see. Read once per process, before its first participant.
+void applyFastDdsLogLevel() {
+  static std::once_flag once;
+  std::call_once(once, [] {
+    const char* level = std::getenv("COOP_FASTDDS_LOG");
+    if (level == nullptr || *level == '\0' || std::strcmp(level, "error") == 0) {
+      return;
+    }
+    using Log = fdds::Log;
+    if (std::strcmp(level, "warning") == 0) {
+      Log::SetVerbosity(Log::Kind::Warning);
+    } else if (std::strcmp(level, "info") == 0) {
+      Log::SetVerbosity(Log::Kind::Info);
+    } else {
+      std::fprintf(stderr,
+                   "coop: warning: COOP_FASTDDS_LOG='%s' is not error, warning or info; Fast DDS "
+                   "keeps printing its errors only\n",
+                   level);
+    }
+  });
+}
+
+// Every participant of the project is made here, with its transports as the version needs them
+// (compat::prepareTransports).
+fdds::DomainParticipant* createParticipant(int domain_id, fdds::DomainParticipantQos qos,
+                                           fdds::DomainParticipantListener* listener) {
+  applyFastDdsLogLevel();
+  compat::prepareTransports(qos);
+  return fdds::DomainParticipantFactory::get_instance()->create_participant(
+      static_cast<fdds::DomainId_t>(domain_id), qos, listener, fdds::StatusMask::none());
+}
+
 // The profile's participant QoS, serving type lookups, with the identity's security files
 // (secure sets) and the override's transport (and its discovery locators) if there is one.
 fdds::DomainParticipant* participantFromProfile(int domain_id, const ProfileSelection& p,
@@ -46,8 +84,7 @@ fdds::DomainParticipant* participantFromProfile(int domain_id, const ProfileSele
     addSecurityFiles(p, qos);  // the files of this participant's identity
   }
   if (p.overrides.transport.empty()) {
-    return factory->create_participant(static_cast<fdds::DomainId_t>(domain_id), qos, listener,
-                                       fdds::StatusMask::none());
+    return createParticipant(domain_id, qos, listener);
   }
   Transport transport{};
   transportFromName(p.overrides.transport, transport);
@@ -55,8 +92,7 @@ fdds::DomainParticipant* participantFromProfile(int domain_id, const ProfileSele
   // A shared-memory set keeps its own descriptor (its segment and queue sizes) for the three
   // transports that run over shared memory; only the delivery path changes.
   if (transport != Transport::kUdpLoopback && hasSharedMemory(qos)) {
-    return factory->create_participant(static_cast<fdds::DomainId_t>(domain_id), qos, listener,
-                                       fdds::StatusMask::none());
+    return createParticipant(domain_id, qos, listener);
   }
   const fdds::DomainParticipantQos t =
       transportParticipantQos(transport, p.overrides.drop_data_percent, domain_id);
@@ -65,8 +101,7 @@ fdds::DomainParticipant* participantFromProfile(int domain_id, const ProfileSele
   qos.wire_protocol().builtin.metatrafficUnicastLocatorList =
       t.wire_protocol().builtin.metatrafficUnicastLocatorList;
   qos.wire_protocol().default_unicast_locator_list = t.wire_protocol().default_unicast_locator_list;
-  return factory->create_participant(static_cast<fdds::DomainId_t>(domain_id), qos, listener,
-                                     fdds::StatusMask::none());
+  return createParticipant(domain_id, qos, listener);
 }
 
 template <typename Qos>
@@ -172,9 +207,7 @@ Participant::Participant(int domain_id, const fdds::DomainParticipantQos& partic
                          const fdds::DataReaderQos& reader_qos)
     : writer_qos_(writer_qos), reader_qos_(reader_qos) {
   msg::registerTypeObjects();
-  participant_ = fdds::DomainParticipantFactory::get_instance()->create_participant(
-      static_cast<fdds::DomainId_t>(domain_id), participant_qos, remote_.get(),
-      fdds::StatusMask::none());
+  participant_ = createParticipant(domain_id, participant_qos, remote_.get());
   if (participant_ == nullptr) {
     throw ProfileError("Fast DDS could not create a participant from the given QoS");
   }

@@ -21,6 +21,8 @@ endfunction()
 
 coop_middleware_test(test_loopback test_loopback.cpp)
 coop_middleware_test(test_reader_wait test_reader_wait.cpp)
+# Shared-memory messages read to their end (Fast DDS 3.1.2's stale message ends).
+coop_middleware_test(test_shm_messages test_shm_messages.cpp)
 coop_middleware_test(test_qos_profiles test_qos_profiles.cpp)
 coop_middleware_test(test_threads test_threads.cpp)
 coop_middleware_test(test_qos_override test_qos_override.cpp)

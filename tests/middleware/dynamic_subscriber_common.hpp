@@ -100,8 +100,10 @@ int run(int argc, char** argv, const eprosima::fastdds::dds::DomainParticipantQo
   Discovered found;
   Listener listener(a.topic, found);
   auto* factory = fdds::DomainParticipantFactory::get_instance();
+  fdds::DomainParticipantQos prepared = qos;
+  coop::dds::compat::prepareTransports(prepared);  // as the project's own participants
   fdds::DomainParticipant* participant =
-      factory->create_participant(static_cast<fdds::DomainId_t>(a.domain), qos, &listener);
+      factory->create_participant(static_cast<fdds::DomainId_t>(a.domain), prepared, &listener);
   if (participant == nullptr) {
     std::cerr << "dynamic_subscriber: cannot create a participant on domain " << a.domain << "\n";
     return 1;

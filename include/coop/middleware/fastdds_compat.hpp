@@ -20,6 +20,8 @@
 #include <fastdds/rtps/common/GuidPrefix_t.hpp>
 #include <fastdds/rtps/common/Locator.hpp>
 #include <fastdds/rtps/common/SerializedPayload.hpp>
+#include <fastdds/rtps/transport/ChainingTransport.hpp>
+#include <fastdds/rtps/transport/ChainingTransportDescriptor.hpp>
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.hpp>
 #include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.hpp>
 #include <fastdds/rtps/transport/test_UDPv4TransportDescriptor.hpp>
@@ -47,14 +49,19 @@
 
 #include <fastcdr/exceptions/Exception.h>
 
+#include <algorithm>
+#include <chrono>
+#include <cstdint>
 #include <cstdio>
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/domain/DomainParticipantListener.hpp>
 #include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
+#include <memory>
 #include <regex>
 #include <string>
+#include <vector>
 
 #if COOP_FASTDDS_MAJOR != 2 && COOP_FASTDDS_MAJOR != 3
 #error "coop-dds builds against Fast DDS 2.9 (Debian 12) or Fast DDS 3 (Debian 13)"
@@ -130,6 +137,72 @@ inline constexpr const char* kShmSegmentPrefix = COOP_FASTDDS_MAJOR >= 3 ? "fast
 /// The environment variable naming the XML file Fast DDS loads by itself.
 inline constexpr const char* kDefaultProfilesVariable =
     COOP_FASTDDS_MAJOR >= 3 ? "FASTDDS_DEFAULT_PROFILES_FILE" : "FASTRTPS_DEFAULT_PROFILES_FILE";
+
+#if COOP_FASTDDS_MAJOR >= 3
+/// Fast DDS 3 sends a message as a list of buffers, the last one its statistics submessage
+/// (60 bytes) when the library is built with statistics, as Debian builds it. Its
+/// shared-memory transport leaves that buffer out but, up to 3.1.2 (fixed upstream by PR 5742,
+/// in 3.1.3), sizes the message before it does: each message then ends in 60 bytes of whatever
+/// that part of the segment held before. Receivers parse them as the sender's submessages:
+/// usually an invalid length, which ends the message before the sender's liveliness is
+/// asserted; sometimes a piece of an older message, acted upon again (docs/fastdds_versions.md,
+/// Shared memory on 3.1.2). This adapter hands the transport each message without the
+/// statistics buffer, so it is sized right on every 3.x. Nothing is lost: receivers skip the
+/// statistics of a shared-memory message.
+class SharedMemWithoutStatistics final : public rtps::ChainingTransport {
+ public:
+  using rtps::ChainingTransport::ChainingTransport;
+
+  bool send(rtps::SenderResource* low_sender, const std::vector<rtps::NetworkBuffer>& buffers,
+            uint32_t total_bytes, rtps::LocatorsIterator* begin, rtps::LocatorsIterator* end,
+            const std::chrono::steady_clock::time_point& timeout) override {
+    constexpr uint32_t kStatisticsBytes = 60;      // header 4 + locator 24 + time 8 + counts 24
+    constexpr unsigned char kStatisticsId = 0x80;  // FASTDDS_STATISTICS_NETWORK_SUBMESSAGE
+    const bool ends_in_statistics =
+        buffers.size() > 1 && buffers.back().size == kStatisticsBytes &&
+        static_cast<const unsigned char*>(buffers.back().buffer)[0] == kStatisticsId;
+    if (!ends_in_statistics) {
+      return low_sender->send(buffers, total_bytes, begin, end, timeout);
+    }
+    // One list per sending thread, kept: after the first messages no send allocates.
+    thread_local std::vector<rtps::NetworkBuffer> without;
+    without.assign(buffers.begin(), buffers.end() - 1);
+    return low_sender->send(without, total_bytes - kStatisticsBytes, begin, end, timeout);
+  }
+
+  // The shared-memory transport's own settings (sizes): what Fast DDS reads from it.
+  rtps::TransportDescriptorInterface* get_configuration() override {
+    return low_level_transport_->get_configuration();
+  }
+
+  void receive(rtps::TransportReceiverInterface* next, const rtps::octet* data, uint32_t size,
+               const rtps::Locator_t& local, const rtps::Locator_t& remote) override {
+    next->OnDataReceived(data, size, local, remote);
+  }
+};
+
+struct SharedMemWithoutStatisticsDescriptor final : public rtps::ChainingTransportDescriptor {
+  explicit SharedMemWithoutStatisticsDescriptor(
+      std::shared_ptr<rtps::TransportDescriptorInterface> shared_memory)
+      : rtps::ChainingTransportDescriptor(std::move(shared_memory)) {}
+  rtps::TransportInterface* create_transport() const override {
+    return new SharedMemWithoutStatistics(*this);
+  }
+};
+#endif
+
+/// The transports a participant is created with, as the project runs them: on Fast DDS 3 every
+/// shared-memory transport goes through SharedMemWithoutStatistics. Call it last, just before
+/// creating the participant (the descriptor is no longer a SharedMemTransportDescriptor after).
+inline void prepareTransports([[maybe_unused]] dds::DomainParticipantQos& qos) {
+#if COOP_FASTDDS_MAJOR >= 3
+  for (auto& transport : qos.transport().user_transports) {
+    if (std::dynamic_pointer_cast<rtps::SharedMemTransportDescriptor>(transport) != nullptr) {
+      transport = std::make_shared<SharedMemWithoutStatisticsDescriptor>(transport);
+    }
+  }
+#endif
+}
 
 /// Whether samples between participants of one process take Fast DDS's intraprocess path (on)
 /// or the configured transport (off). Process-wide. Fast DDS 3 refuses a change while any
