@@ -22,7 +22,7 @@ int main(int argc, char** argv) {
     return *rc;
   }
   installStopHandlers();
-  return reportErrors("coop_agent", [&] {
+  return runNode("coop_agent", [&] {
     Options o = cli.options(defaultProfilesFile());
     o.stop = &stopFlag();
     o.rejoin = rejoin;

@@ -18,7 +18,7 @@ int main(int argc, char** argv) {
     return *rc;
   }
   installStopHandlers();
-  return reportErrors("coop_recorder", [&] {
+  return runNode("coop_recorder", [&] {
     Options o = cli.options(defaultProfilesFile());
     o.stop = &stopFlag();
     o.out_dir = out;

@@ -13,7 +13,7 @@ int main(int argc, char** argv) {
     return *rc;
   }
   installStopHandlers();
-  return reportErrors("coop_simulator", [&] {
+  return runNode("coop_simulator", [&] {
     Options o = cli.options(defaultProfilesFile());
     o.stop = &stopFlag();
     const coop::Scenario s = coop::loadScenario(o.scenario_path, o.overrides);

@@ -6,7 +6,9 @@
 #include <atomic>
 #include <csignal>
 #include <iostream>
+#include <set>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "command_line.hpp"
@@ -14,6 +16,7 @@
 #include "coop/core/scenario/yaml_reader.hpp"
 #include "coop/middleware/profiles.hpp"
 #include "coop/middleware/security.hpp"
+#include "coop/middleware/shared_memory.hpp"
 #include "coop/runtime/options.hpp"
 #include "coop/runtime/runtime.hpp"
 
@@ -212,6 +215,18 @@ int reportErrors(const char* program, F&& body) {
     std::cerr << program << ": error: " << e.what() << "\n";
     return 1;
   }
+}
+
+/// A node's main: `body` through reportErrors, then the shared-memory segments that appeared
+/// meanwhile and that no live process maps are removed. Fast DDS leaves a port's segment behind
+/// when the port was marked unhealthy before its last user closed it; `coop launch` sweeps the
+/// same way when it ends, and the nodes do too for a launcher that was killed.
+template <typename F>
+int runNode(const char* program, F&& body) {
+  const std::set<std::string> segments_before = dds::sharedMemorySegments();
+  const int rc = reportErrors(program, std::forward<F>(body));
+  dds::removeStaleSegments(segments_before);
+  return rc;
 }
 
 }  // namespace coop::runtime

@@ -1,3 +1,6 @@
+// Shared memory: every message over the transport is read to its end, and the sweep after a run
+// keeps what a live process holds.
+//
 // Every message over the shared-memory transport is read to its end: no submessage of a bad
 // length, no stale bytes parsed as one. Fast DDS 3.1.2 built with statistics (Debian's) ends each
 // shared-memory message in 60 bytes left from earlier messages once its segment has wrapped;
@@ -5,15 +8,20 @@
 // (docs/fastdds_versions.md, Shared memory on 3.1.2). A small segment wraps within a few
 // hundred messages.
 
+#include <fcntl.h>
 #include <gtest/gtest.h>
+#include <sys/file.h>
+#include <unistd.h>
 
 #include <atomic>
 #include <fastdds/dds/log/Log.hpp>
+#include <filesystem>
 #include <memory>
 #include <string>
 
 #include "coop/middleware/fastdds_compat.hpp"
 #include "coop/middleware/participant.hpp"
+#include "coop/middleware/shared_memory.hpp"
 #include "coop/middleware/transports.hpp"
 #include "coop/msg/plantPubSubTypes.h"
 #include "loopback_support.hpp"
@@ -98,6 +106,25 @@ TEST(SharedMemoryMessages, AreReadToTheirEndAfterTheSegmentWraps) {
   Log::Flush();
   EXPECT_EQ(watch.bad->load(), 0)
       << "Fast DDS read submessages of a bad length in shared-memory messages";
+}
+
+// The sweep after a run removes what no live process holds: a lock file held open (as Fast DDS
+// holds a port's with flock) stays, and goes once it is closed.
+TEST(SharedMemorySweep, KeepsALockFileHeldOpenAndRemovesItOnceClosed) {
+  const std::set<std::string> before = sharedMemorySegments();
+  const std::string name = "fastdds_coop_test_" + std::to_string(getpid()) + "_el";
+  const std::string path = "/dev/shm/" + name;
+  const int fd = open(path.c_str(), O_CREAT | O_RDWR, 0644);
+  ASSERT_GE(fd, 0) << path;
+  ASSERT_EQ(flock(fd, LOCK_EX | LOCK_NB), 0);
+  EXPECT_EQ(sharedMemoryInUse().count(name), 1u);
+  removeStaleSegments(before);
+  EXPECT_TRUE(std::filesystem::exists(path)) << "a held lock file was removed";
+  close(fd);
+  EXPECT_EQ(sharedMemoryInUse().count(name), 0u);
+  removeStaleSegments(before);
+  EXPECT_FALSE(std::filesystem::exists(path)) << "a lock file nobody holds was kept";
+  std::filesystem::remove(path);
 }
 
 }  // namespace
