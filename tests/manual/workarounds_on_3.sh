@@ -11,8 +11,9 @@
 #        decentralized case with the liveliness lease on: passes, hangs (60 s) and failures
 #
 # volatile and inprocess need a scratch build with tests/manual/workarounds_off.patch applied
-# (git apply; it adds the environment switches COOP_EXP_VOLATILE and COOP_EXP_INPROCESS_LEASE
-# and changes nothing without them); never commit it. In the Debian 13 root:
+# (git apply; it adds the environment switches COOP_EXP_VOLATILE, COOP_EXP_INPROCESS_LEASE and,
+# for tests/manual/node_cost.sh, COOP_EXP_NO_LEASE, and changes nothing without them); never
+# commit it. In the Debian 13 root:
 #   scripts/test_debian13.sh --run "tests/manual/workarounds_on_3.sh handshake"
 set -euo pipefail
 cd "$(dirname "$0")/../.."
