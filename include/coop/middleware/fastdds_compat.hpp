@@ -49,7 +49,6 @@
 
 #include <fastcdr/exceptions/Exception.h>
 
-#include <algorithm>
 #include <chrono>
 #include <cstdint>
 #include <cstdio>
@@ -141,14 +140,14 @@ inline constexpr const char* kDefaultProfilesVariable =
 #if COOP_FASTDDS_MAJOR >= 3
 /// Fast DDS 3 sends a message as a list of buffers, the last one its statistics submessage
 /// (60 bytes) when the library is built with statistics, as Debian builds it. Its
-/// shared-memory transport leaves that buffer out but, up to 3.1.2 (fixed upstream by PR 5742,
-/// in 3.1.3), sizes the message before it does: each message then ends in 60 bytes of whatever
-/// that part of the segment held before. Receivers parse them as the sender's submessages:
-/// usually an invalid length, which ends the message before the sender's liveliness is
-/// asserted; sometimes a piece of an older message, acted upon again (docs/fastdds_versions.md,
-/// Shared memory on 3.1.2). This adapter hands the transport each message without the
-/// statistics buffer, so it is sized right on every 3.x. Nothing is lost: receivers skip the
-/// statistics of a shared-memory message.
+/// shared-memory transport leaves that buffer out but, in 3.0 to 3.1.2 and in 3.2.0 (fixed
+/// upstream by PR 5742, in 3.1.3 and 3.2.1), sizes the message before it does: each message
+/// then ends in 60 bytes of whatever that part of the segment held before. Receivers parse them
+/// as the sender's submessages: usually an invalid length, which ends the message before the
+/// sender's liveliness is asserted; sometimes a piece of an older message, acted upon again
+/// (docs/fastdds_versions.md, Shared memory on 3.1.2). This adapter hands the transport each
+/// message without the statistics buffer, so it is sized right on every 3.x. Nothing is lost:
+/// receivers skip the statistics of a shared-memory message.
 class SharedMemWithoutStatistics final : public rtps::ChainingTransport {
  public:
   using rtps::ChainingTransport::ChainingTransport;
