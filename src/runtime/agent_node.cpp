@@ -151,40 +151,23 @@ bool AgentNode::matchedEverything() const {
          reference_.matched() >= hearers_ + 1 && command_.matched() >= 2 && ready_.matched() >= 1;
 }
 
-// What discovery has not matched yet, for the error after the discovery timeout, with the
-// remote endpoints discovery announced: "discovered" beside "0 matched" points at matching
-// (QoS, security), not at discovery.
+// What discovery has not matched yet, for the error after the discovery timeout.
 std::string AgentNode::describeUnmatched() const {
-  std::string missing;
-  const auto want = [&missing](const std::string& what, int matched, int needed, int discovered) {
-    if (matched < needed) {
-      missing += (missing.empty() ? "" : ", ") + what + " (" + std::to_string(matched) + " of " +
-                 std::to_string(needed) + " matched, " + std::to_string(discovered) +
-                 " discovered)";
-    }
-  };
-  const auto writers = [this](const auto& r) {
-    return participant_.discoveredWriters(r.raw()->get_topicdescription()->get_name());
-  };
-  const auto readers = [this](const auto& w) {
-    return participant_.discoveredReaders(w.raw()->get_topic()->get_name());
-  };
-  want("its state from the simulator", state_.matched(), 1, writers(state_));
-  want("its external wrench from the simulator", wrench_.matched(), 1, writers(wrench_));
+  UnmatchedReport report(participant_);
+  report.reader("its state from the simulator", state_, 1);
+  report.reader("its external wrench from the simulator", wrench_, 1);
   if (!desired_inbox_.empty()) {
-    want("the desired object from the simulator", desired_[0].matched(), 1, writers(desired_[0]));
+    report.reader("the desired object from the simulator", desired_[0], 1);
   }
   for (std::size_t c = 0; c < neighbours_.size(); ++c) {
-    want("the reference of agent " + std::to_string(side_.neighbours()[c] + 1),
-         neighbours_[c].matched(), 1, writers(neighbours_[c]));
+    report.reader("the reference of agent " + std::to_string(side_.neighbours()[c] + 1),
+                  neighbours_[c], 1);
   }
-  want("readers of its reference (the recorder and the agents hearing it)", reference_.matched(),
-       hearers_ + 1, readers(reference_));
-  want("readers of its command (the simulator and the recorder)", command_.matched(), 2,
-       readers(command_));
-  want("the simulator's ready reader", ready_.matched(), 1, readers(ready_));
-  return missing.empty() ? "nothing (matched just now)"
-                         : missing + "; " + participant_.discoveryText();
+  report.writer("readers of its reference (the recorder and the agents hearing it)", reference_,
+                hearers_ + 1);
+  report.writer("readers of its command (the simulator and the recorder)", command_, 2);
+  report.writer("the simulator's ready reader", ready_, 1);
+  return report.text();
 }
 
 void AgentNode::connect() {

@@ -90,39 +90,22 @@ bool SimulatorNode::matchedEverything() const {
          ready_.matched() >= static_cast<int>(n_) + 1;
 }
 
-// What discovery has not matched yet, for the error after the discovery timeout, each endpoint
-// with the remote endpoints discovery announced on its topic ("discovered" beside too few
-// matched points at matching, not at discovery).
+// What discovery has not matched yet, for the error after the discovery timeout.
 std::string SimulatorNode::unmatched() const {
-  std::string missing;
-  const auto want = [&missing](const std::string& what, int matched, int needed, int discovered) {
-    if (matched < needed) {
-      missing += (missing.empty() ? "" : ", ") + what + " (" + std::to_string(matched) + " of " +
-                 std::to_string(needed) + " matched, " + std::to_string(discovered) +
-                 " discovered)";
-    }
-  };
-  const auto writers = [this](const auto& r) {
-    return participant_.discoveredWriters(r.raw()->get_topicdescription()->get_name());
-  };
-  const auto readers = [this](const auto& w) {
-    return participant_.discoveredReaders(w.raw()->get_topic()->get_name());
-  };
+  UnmatchedReport report(participant_);
   for (std::size_t i = 0; i < n_; ++i) {
     const std::string agent = "agent " + std::to_string(i + 1);
-    want("readers of the state of " + agent + " (the agent and the recorder)", state_[i].matched(),
-         2, readers(state_[i]));
-    want("the reader of the wrench of " + agent, wrench_[i].matched(), 1, readers(wrench_[i]));
-    want("the command of " + agent, command_[i].matched(), 1, writers(command_[i]));
+    report.writer("readers of the state of " + agent + " (the agent and the recorder)", state_[i],
+                  2);
+    report.writer("the reader of the wrench of " + agent, wrench_[i], 1);
+    report.reader("the command of " + agent, command_[i], 1);
   }
-  want("readers of the desired object (the leaders)", desired_.matched(), leaders_,
-       readers(desired_));
-  want("the recorder's reader of the status", status_.matched(), 1, readers(status_));
-  want("the recorder's progress", progress_.matched(), 1, writers(progress_));
-  want("the ready writers (every agent and the recorder)", ready_.matched(),
-       static_cast<int>(n_) + 1, writers(ready_));
-  return missing.empty() ? "nothing (matched just now)"
-                         : missing + "; " + participant_.discoveryText();
+  report.writer("readers of the desired object (the leaders)", desired_, leaders_);
+  report.writer("the recorder's reader of the status", status_, 1);
+  report.reader("the recorder's progress", progress_, 1);
+  report.reader("the ready writers (every agent and the recorder)", ready_,
+                static_cast<int>(n_) + 1);
+  return report.text();
 }
 
 void SimulatorNode::connect() {

@@ -49,6 +49,42 @@ class HandshakeStalled : public RuntimeError {
 };
 inline constexpr double kHandshakeStallS = 15.0;
 
+/// What discovery has not matched yet, for the error after the discovery timeout: each
+/// endpoint short of the matches it needs, with the remote endpoints discovery announced on its
+/// topic ("discovered" beside too few matched points at matching, QoS or security, not at
+/// discovery), then the participants discovered.
+class UnmatchedReport {
+ public:
+  explicit UnmatchedReport(const dds::Participant& participant) : participant_(participant) {}
+  /// A reader that needs `needed` writers.
+  template <typename Reader>
+  void reader(const std::string& what, const Reader& r, int needed) {
+    add(what, r.matched(), needed,
+        participant_.discoveredWriters(r.raw()->get_topicdescription()->get_name()));
+  }
+  /// A writer that needs `needed` readers.
+  template <typename Writer>
+  void writer(const std::string& what, const Writer& w, int needed) {
+    add(what, w.matched(), needed,
+        participant_.discoveredReaders(w.raw()->get_topic()->get_name()));
+  }
+  std::string text() const {
+    return missing_.empty() ? "nothing (matched just now)"
+                            : missing_ + "; " + participant_.discoveryText();
+  }
+
+ private:
+  void add(const std::string& what, int matched, int needed, int discovered) {
+    if (matched < needed) {
+      missing_ += (missing_.empty() ? "" : ", ") + what + " (" + std::to_string(matched) + " of " +
+                  std::to_string(needed) + " matched, " + std::to_string(discovered) +
+                  " discovered)";
+    }
+  }
+  const dds::Participant& participant_;
+  std::string missing_;
+};
+
 /// Waits until `ready` holds, or throws RuntimeError naming what `missing` reports; throws
 /// HandshakeStalled when a handshake of the participant stalls (kHandshakeStallS).
 void waitForDiscovery(const std::string& node, const Options& o,
