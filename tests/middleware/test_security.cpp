@@ -6,6 +6,7 @@
 
 #include <arpa/inet.h>
 #include <gtest/gtest.h>
+#include <linux/filter.h>
 #include <linux/if_packet.h>
 #include <net/ethernet.h>
 #include <net/if.h>
@@ -274,14 +275,25 @@ TEST_F(Security, ExpiredCertificateIsRefused) {
   fs::remove_all(expired);
 }
 
-/// Every frame on the loopback interface while it lives (AF_PACKET: needs CAP_NET_RAW).
+/// Every IPv4 UDP frame on the loopback interface to a port of one DDS domain, while it lives
+/// (AF_PACKET: needs CAP_NET_RAW). The kernel filters by port, so the other tests' traffic on
+/// lo cannot fill the socket's buffer and push this test's frames out; drops() says if any
+/// frame was lost all the same.
 class LoopbackCapture {
  public:
-  LoopbackCapture() {
-    fd_ = socket(AF_PACKET, SOCK_RAW, htons(ETH_P_ALL));
+  explicit LoopbackCapture(int domain) {
+    // Protocol 0 takes no frame until bind(): the filter and the buffer are in place first.
+    fd_ = socket(AF_PACKET, SOCK_RAW, 0);
     if (fd_ < 0) {
       error_ = std::string("AF_PACKET socket: ") + std::strerror(errno);
       return;
+    }
+    // RTPS ports of domain d: 7400 + 250 d + offset, offset below 250.
+    filterToPorts(static_cast<std::uint32_t>(7400 + 250 * domain),
+                  static_cast<std::uint32_t>(7400 + 250 * domain + 249));
+    const int buffer_bytes = 32 << 20;
+    if (setsockopt(fd_, SOL_SOCKET, SO_RCVBUFFORCE, &buffer_bytes, sizeof buffer_bytes) != 0) {
+      setsockopt(fd_, SOL_SOCKET, SO_RCVBUF, &buffer_bytes, sizeof buffer_bytes);
     }
     sockaddr_ll where{};
     where.sll_family = AF_PACKET;
@@ -302,10 +314,17 @@ class LoopbackCapture {
     }
   }
   const std::string& error() const { return error_; }
+  /// Stops the capture and reads what the kernel still holds: the thread may not have been
+  /// scheduled since the last frames arrived.
   void stop() {
     running_ = false;
     if (thread_.joinable()) {
       thread_.join();
+      std::vector<char> frame(65536);
+      ssize_t n;
+      while ((n = recv(fd_, frame.data(), frame.size(), MSG_DONTWAIT)) > 0) {
+        captured_.insert(captured_.end(), frame.begin(), frame.begin() + n);
+      }
     }
   }
   /// After stop(): true if the bytes occur in any frame.
@@ -314,8 +333,38 @@ class LoopbackCapture {
     return std::search(captured_.begin(), captured_.end(), b, b + size) != captured_.end();
   }
   std::size_t size() const { return captured_.size(); }
+  /// Frames the kernel had to drop since the socket opened (the counter resets on reading).
+  unsigned drops() {
+    tpacket_stats stats{};
+    socklen_t length = sizeof stats;
+    drops_ += getsockopt(fd_, SOL_PACKET, PACKET_STATISTICS, &stats, &length) == 0 ? stats.tp_drops
+                                                                                  : 0;
+    return drops_;
+  }
 
  private:
+  // Classic BPF over the Ethernet frame lo hands a packet socket: IPv4, UDP, first fragment,
+  // destination port in [low, high].
+  void filterToPorts(std::uint32_t low, std::uint32_t high) {
+    sock_filter code[] = {
+        BPF_STMT(BPF_LD | BPF_H | BPF_ABS, 12),               // EtherType
+        BPF_JUMP(BPF_JMP | BPF_JEQ | BPF_K, ETH_P_IP, 0, 8),  // IPv4, else drop
+        BPF_STMT(BPF_LD | BPF_B | BPF_ABS, 23),               // IP protocol
+        BPF_JUMP(BPF_JMP | BPF_JEQ | BPF_K, IPPROTO_UDP, 0, 6),
+        BPF_STMT(BPF_LD | BPF_H | BPF_ABS, 20),  // fragment offset
+        BPF_JUMP(BPF_JMP | BPF_JSET | BPF_K, 0x1fff, 4, 0),
+        BPF_STMT(BPF_LDX | BPF_B | BPF_MSH, 14),  // X = IP header length
+        BPF_STMT(BPF_LD | BPF_H | BPF_IND, 16),   // UDP destination port
+        BPF_JUMP(BPF_JMP | BPF_JGE | BPF_K, low, 0, 1),
+        BPF_JUMP(BPF_JMP | BPF_JGT | BPF_K, high, 0, 1),
+        BPF_STMT(BPF_RET | BPF_K, 0),
+        BPF_STMT(BPF_RET | BPF_K, 0x40000),
+    };
+    sock_fprog program{static_cast<unsigned short>(sizeof code / sizeof code[0]), code};
+    if (setsockopt(fd_, SOL_SOCKET, SO_ATTACH_FILTER, &program, sizeof program) != 0) {
+      error_ = std::string("SO_ATTACH_FILTER: ") + std::strerror(errno);
+    }
+  }
   void receive() {
     std::vector<char> frame(65536);
     while (running_ && captured_.size() < (std::size_t{256} << 20)) {
@@ -326,6 +375,7 @@ class LoopbackCapture {
     }
   }
   int fd_ = -1;
+  unsigned drops_ = 0;
   std::string error_;
   std::atomic<bool> running_{true};
   std::thread thread_;
@@ -341,11 +391,11 @@ TEST_P(SecurityOnTheWire, TorqueBytesAppearOnlyWithoutSecurity) {
   const std::string set = GetParam();
   const bool secure = set == "secure_udp";
   loadProfileSet({kProfiles, set});
-  LoopbackCapture capture;
+  const int domain = test::testDomain();
+  LoopbackCapture capture(domain);
   if (!capture.error().empty()) {
     GTEST_SKIP() << "cannot capture loopback traffic here: " << capture.error();
   }
-  const int domain = test::testDomain();
   Participant simulator(domain, identity(set, "simulator"));
   Participant agent(domain, identity(set, "agent_1"));
   Reader<Command> commands = simulator.reader<Command>(topic("command"));
@@ -365,13 +415,16 @@ TEST_P(SecurityOnTheWire, TorqueBytesAppearOnlyWithoutSecurity) {
   capture.stop();
   EXPECT_EQ(taken, 20) << "the reader decoded the torque: the samples did cross";
   ASSERT_GT(capture.size(), 0u) << "nothing captured on lo";
+  ASSERT_EQ(capture.drops(), 0u) << "the capture lost frames, so its search proves nothing";
   unsigned char little[8];
   std::memcpy(little, &torque, sizeof little);  // CDR in this host's order (little endian)
   unsigned char big[8];
   std::reverse_copy(little, little + 8, big);
   const bool found = capture.contains(little, 8) || capture.contains(big, 8);
   EXPECT_EQ(found, !secure) << (secure ? "the torque is readable on the wire over " + set
-                                       : "the search did not find the plain torque over " + set);
+                                       : "the search did not find the plain torque over " + set)
+                            << " (" << capture.size() << " bytes captured on the ports of domain "
+                            << domain << ")";
 }
 
 INSTANTIATE_TEST_SUITE_P(Sets, SecurityOnTheWire, ::testing::Values("secure_udp", "udp_reliable"));
