@@ -337,8 +337,8 @@ class LoopbackCapture {
   unsigned drops() {
     tpacket_stats stats{};
     socklen_t length = sizeof stats;
-    drops_ += getsockopt(fd_, SOL_PACKET, PACKET_STATISTICS, &stats, &length) == 0 ? stats.tp_drops
-                                                                                  : 0;
+    drops_ +=
+        getsockopt(fd_, SOL_PACKET, PACKET_STATISTICS, &stats, &length) == 0 ? stats.tp_drops : 0;
     return drops_;
   }
 
