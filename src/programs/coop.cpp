@@ -28,6 +28,7 @@
 #include "coop/runtime/experiment_file.hpp"
 #include "coop/runtime/launcher.hpp"
 #include "coop/runtime/runtime.hpp"
+#include "coop/runtime/topology.hpp"
 #include "node_cli.hpp"
 #include "progress.hpp"
 
@@ -336,6 +337,10 @@ int main(int argc, char** argv) {
   summary_cmd->add_option("folder", summary_folders, "Run folders")
       ->required()
       ->check(CLI::ExistingDirectory);
+  CLI::App* topics_cmd = app.add_subcommand(
+      "topics",
+      "Print the topics of a run: each kind, its IDL type, its writers and its readers, and "
+      "whether a reader wakes its node or is polled (Markdown, as in docs/runtime.md).");
 
   if (const auto rc = rejectUnknownCommand(app, argc, argv)) {
     return *rc;
@@ -344,6 +349,10 @@ int main(int argc, char** argv) {
     return *rc;
   }
 
+  if (topics_cmd->parsed()) {
+    std::fputs(coop::runtime::topicTableMarkdown().c_str(), stdout);
+    return 0;
+  }
   if (summary_cmd->parsed()) {
     return coop::runtime::reportErrors("coop", [&] { printSummaries(summary_folders); });
   }

@@ -3,6 +3,6 @@
 add_library(coop_runtime STATIC codec.cpp event_pump.cpp handshake.cpp scheduling.cpp
                                 simulator_node.cpp agent_node.cpp recorder_node.cpp runtime.cpp
                                 launcher.cpp middleware_report.cpp experiment_file.cpp
-                                experiment.cpp)
+                                experiment.cpp topology.cpp)
 target_include_directories(coop_runtime PUBLIC ${PROJECT_SOURCE_DIR}/include)
 target_link_libraries(coop_runtime PUBLIC coop_run coop_middleware PRIVATE coop_warnings)

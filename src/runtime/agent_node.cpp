@@ -43,17 +43,20 @@ AgentNode::AgentNode(const Scenario& s, const Options& o, std::size_t agent)
       i_(checkedAgent(s, agent)),
       n_(s.agentCount()),
       me_("agent " + std::to_string(agent + 1)),
-      topics_{o.topic_prefix},
+      topology_(s, o.mode, o.topic_prefix),
       graph_(s.adjacency, s.leader),
       nominal_(s.arm.parameters),
       side_(s, nominal_, graph_, agent),
       scheduling_(s, o, NodeRole::kAgent, "coop_agent " + std::to_string(agent + 1)),
       participant_(o.domain, participantOf(s, o, agent)),
-      state_(participant_.reader<msg::AgentStateMsgPubSubType>(topics_.agentState(agent))),
-      wrench_(participant_.reader<msg::ExternalWrenchMsgPubSubType>(topics_.externalWrench(agent))),
-      reference_(participant_.writer<msg::ReferenceStateMsgPubSubType>(topics_.reference(agent))),
-      command_(participant_.writer<msg::JointTorqueCommandMsgPubSubType>(topics_.command(agent))),
-      ready_(participant_.writer<msg::RecorderProgressMsgPubSubType>(topics_.ready())),
+      endpoints_(participant_, topology_, {Role::kAgent, agent}),
+      state_(endpoints_.reader<TopicKind::kState>(Party::kTheAgent)),
+      wrench_(endpoints_.reader<TopicKind::kExternalWrench>(Party::kTheAgent)),
+      desired_(endpoints_.readers<TopicKind::kObjectDesired>(Party::kLeaders)),
+      neighbours_(endpoints_.readers<TopicKind::kReference>(Party::kHearers)),
+      reference_(endpoints_.writer<TopicKind::kReference>(agent)),
+      command_(endpoints_.writer<TopicKind::kCommand>(agent)),
+      ready_(endpoints_.writer<TopicKind::kReady>()),
       total_(totalSteps(s)),
       state_latency_(total_),
       state_inbox_(state_, codec::decodeState, me_ + ": state"),
@@ -64,16 +67,12 @@ AgentNode::AgentNode(const Scenario& s, const Options& o, std::size_t agent)
       injected_hold_ms_(o.mode == Mode::kRealTime && s.realtime.injected_delay.mean_s > 0.0
                             ? total_ * s.agentCount()
                             : 0) {
-  for (std::size_t j = 0; j < n_; ++j) {
-    hearers_ += graph_.adjacency(j, agent) > 0.0 ? 1 : 0;
-  }
-  if (side_.hearsLeader()) {
-    desired_.push_back(participant_.reader<msg::ObjectStateMsgPubSubType>(topics_.objectDesired()));
+  if (!desired_.empty()) {  // it hears the leader
     desired_inbox_.emplace_back(desired_[0], codec::decodeObject, me_ + ": desired object");
   }
-  for (std::size_t j : side_.neighbours()) {
-    neighbours_.push_back(
-        participant_.reader<msg::ReferenceStateMsgPubSubType>(topics_.reference(j)));
+  if (topology_.readsAs({Role::kAgent, agent}, TopicKind::kReference, Party::kHearers) !=
+      side_.neighbours()) {
+    throw std::logic_error(me_ + ": the topology's neighbours are not the controller's");
   }
   for (std::size_t c = 0; c < neighbours_.size(); ++c) {  // neighbours_ is complete
     neighbour_inbox_.emplace_back(
@@ -114,21 +113,17 @@ void AgentNode::prepareAgentWatch() {
   agents_watched_.assign(n_, WatchedAgent{PeerWatch({silence_s, grace_s}), {}});
   reader_of_agent_.assign(n_, nullptr);
   const std::vector<std::size_t>& near = side_.neighbours();
-  for (std::size_t j = 0; j < n_; ++j) {
-    if (j != i_ && std::find(near.begin(), near.end(), j) == near.end()) {
-      watch_readers_.push_back(
-          participant_.reader<msg::ReferenceStateMsgPubSubType>(topics_.reference(j)));
-      watch_reader_agent_.push_back(j);
-    }
-  }
+  const NodeId me{Role::kAgent, i_};
+  watch_readers_ = endpoints_.readers<TopicKind::kReference>(Party::kWatchers);
+  watch_reader_agent_ = topology_.readsAs(me, TopicKind::kReference, Party::kWatchers);
   for (std::size_t c = 0; c < near.size(); ++c) {
     reader_of_agent_[near[c]] = &neighbours_[c];
   }
   for (std::size_t c = 0; c < watch_readers_.size(); ++c) {
     reader_of_agent_[watch_reader_agent_[c]] = &watch_readers_[c];
   }
-  if (!side_.hearsLeader() && !near.empty() && s_.faults.rule.orphan_hears_leader) {
-    desired_.push_back(participant_.reader<msg::ObjectStateMsgPubSubType>(topics_.objectDesired()));
+  for (auto& r : endpoints_.readers<TopicKind::kObjectDesired>(Party::kMayOrphan)) {
+    desired_.push_back(r);
   }
   rejoin_ramp_steps_ = std::llround(AgentFault{}.rejoin_ramp_s * s_.control_rate_hz);
   if (const AgentFault* f = faultOf(s_.faults, i_)) {
@@ -138,43 +133,11 @@ void AgentNode::prepareAgentWatch() {
   }
 }
 
-// The readers that only watch other agents are not waited for: a watch starts when its agent
-// is first heard (an agent that never comes is the handshake's to find).
-bool AgentNode::matchedEverything() const {
-  for (const auto& r : neighbours_) {
-    if (r.matched() < 1) {
-      return false;
-    }
-  }
-  return state_.matched() >= 1 && wrench_.matched() >= 1 &&
-         (desired_inbox_.empty() || desired_[0].matched() >= 1) &&
-         reference_.matched() >= hearers_ + 1 && command_.matched() >= 2 && ready_.matched() >= 1;
-}
-
-// What discovery has not matched yet, for the error after the discovery timeout.
-std::string AgentNode::describeUnmatched() const {
-  UnmatchedReport report(participant_);
-  report.reader("its state from the simulator", state_, 1);
-  report.reader("its external wrench from the simulator", wrench_, 1);
-  if (!desired_inbox_.empty()) {
-    report.reader("the desired object from the simulator", desired_[0], 1);
-  }
-  for (std::size_t c = 0; c < neighbours_.size(); ++c) {
-    report.reader("the reference of agent " + std::to_string(side_.neighbours()[c] + 1),
-                  neighbours_[c], 1);
-  }
-  report.writer("readers of its reference (the recorder and the agents hearing it)", reference_,
-                hearers_ + 1);
-  report.writer("readers of its command (the simulator and the recorder)", command_, 2);
-  report.writer("the simulator's ready reader", ready_, 1);
-  return report.text();
-}
-
 void AgentNode::connect() {
   checkMode(o_);
   waitForDiscovery(
-      me_, o_, participant_, [this] { return matchedEverything(); },
-      [this] { return describeUnmatched(); });
+      me_, o_, participant_, [this] { return endpoints_.matchedEverything(); },
+      [this] { return endpoints_.unmatched(); });
   announceReady(
       ready_, i_ + 1, scenarioDigest(s_),
       [this](double wait_s) { return state_.waitForData(wait_s); }, me_, o_);

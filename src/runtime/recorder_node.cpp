@@ -20,23 +20,22 @@ std::vector<GraspGeometry> graspsOf(const Scenario& s) {
   return g;
 }
 
-std::string agentTopic(std::size_t i, const char* kind) {
-  return "agent " + std::to_string(i + 1) + " " + kind;
-}
-
 }  // namespace
 
 RecorderNode::RecorderNode(const Scenario& s, const Options& o)
     : s_(s),
       o_(o),
       n_(s.agentCount()),
-      topics_{o.topic_prefix},
+      topology_(s, o.mode, o.topic_prefix),
       scheduling_(s, o, NodeRole::kRecorder, "coop_recorder"),
       participant_(o.domain, nodeProfiles(s, o, "recorder")),
-      status_(participant_.reader<msg::PlantStatusMsgPubSubType>(topics_.plantStatus())),
-      progress_(
-          participant_.writer<msg::RecorderProgressMsgPubSubType>(topics_.recorderProgress())),
-      ready_(participant_.writer<msg::RecorderProgressMsgPubSubType>(topics_.ready())),
+      endpoints_(participant_, topology_, {Role::kRecorder}),
+      status_(endpoints_.reader<TopicKind::kPlantStatus>(Party::kTheNode)),
+      state_(endpoints_.readers<TopicKind::kState>(Party::kTheNode)),
+      reference_(endpoints_.readers<TopicKind::kReference>(Party::kTheNode)),
+      command_(endpoints_.readers<TopicKind::kCommand>(Party::kTheNode)),
+      progress_(endpoints_.writer<TopicKind::kRecorderProgress>()),
+      ready_(endpoints_.writer<TopicKind::kReady>()),
       grasps_(graspsOf(s)),
       total_(totalSteps(s)),
       states_(n_),
@@ -47,65 +46,22 @@ RecorderNode::RecorderNode(const Scenario& s, const Options& o)
       plant_status_(n_),
       heard_(n_, 0) {
   record_.agents.resize(n_);
-  for (std::size_t i = 0; i < n_; ++i) {
-    state_.push_back(participant_.reader<msg::AgentStateMsgPubSubType>(topics_.agentState(i)));
-    reference_.push_back(
-        participant_.reader<msg::ReferenceStateMsgPubSubType>(topics_.reference(i)));
-    command_.push_back(
-        participant_.reader<msg::JointTorqueCommandMsgPubSubType>(topics_.command(i)));
-  }
   for (std::size_t i = 0; i < n_; ++i) {  // the reader vectors are complete
-    state_inbox_.emplace_back(state_[i], codec::decodeState, "recorder: " + agentTopic(i, "state"));
+    state_inbox_.emplace_back(state_[i], codec::decodeState,
+                              "recorder: " + topology_.topicText(TopicKind::kState, i));
     reference_inbox_.emplace_back(reference_[i], codec::decodeReference,
-                                  "recorder: " + agentTopic(i, "reference"));
+                                  "recorder: " + topology_.topicText(TopicKind::kReference, i));
     command_inbox_.emplace_back(command_[i], codec::decodeCommand,
-                                "recorder: " + agentTopic(i, "command"));
+                                "recorder: " + topology_.topicText(TopicKind::kCommand, i));
   }
   scheduling_.participantReady();
-}
-
-bool RecorderNode::matchedEverything() const {
-  for (std::size_t i = 0; i < n_; ++i) {
-    if (state_[i].matched() < 1 || reference_[i].matched() < 1 || command_[i].matched() < 1) {
-      return false;
-    }
-  }
-  return status_.matched() >= 1 && progress_.matched() >= 1 && ready_.matched() >= 1;
-}
-
-// What discovery has not matched yet, for the error after the discovery timeout.
-std::string RecorderNode::unmatched() const {
-  std::string m;
-  const auto want = [this, &m](const std::string& what, const auto& r) {
-    if (r.matched() < 1) {
-      m += (m.empty() ? "" : ", ") + what + " (" +
-           std::to_string(
-               participant_.discoveredWriters(r.raw()->get_topicdescription()->get_name())) +
-           " writers discovered)";
-    }
-  };
-  for (std::size_t i = 0; i < n_; ++i) {
-    const std::string agent = "agent " + std::to_string(i + 1) + "'s ";
-    want(agent + "state", state_[i]);
-    want(agent + "reference", reference_[i]);
-    want(agent + "command", command_[i]);
-  }
-  want("the plant status", status_);
-  if (progress_.matched() < 1) {
-    m += std::string(m.empty() ? "" : ", ") + "a reader of its progress";
-  }
-  if (ready_.matched() < 1) {
-    m += std::string(m.empty() ? "" : ", ") + "a reader of its ready sample";
-  }
-  return (m.empty() ? std::string("nothing (matched just now)") : m) + "; " +
-         participant_.discoveryText();
 }
 
 void RecorderNode::connect() {
   checkMode(o_);
   waitForDiscovery(
-      "recorder", o_, participant_, [this] { return matchedEverything(); },
-      [this] { return unmatched(); });
+      "recorder", o_, participant_, [this] { return endpoints_.matchedEverything(); },
+      [this] { return endpoints_.unmatched(); });
   announceReady(
       ready_, 0, scenarioDigest(s_), [this](double wait_s) { return status_.waitForData(wait_s); },
       "recorder", o_);
@@ -202,9 +158,10 @@ std::string RecorderNode::lockstepMissing() const {
   std::string m = "recorder: step " + std::to_string(next_) + " lacks";
   m += status_inbox_.ready() ? "" : " the plant status,";
   for (std::size_t i = 0; i < n_; ++i) {
-    m += state_inbox_[i].ready() ? "" : " " + agentTopic(i, "state") + ",";
-    m += reference_inbox_[i].ready() ? "" : " " + agentTopic(i, "reference") + ",";
-    m += command_inbox_[i].ready() ? "" : " " + agentTopic(i, "command") + ",";
+    m += state_inbox_[i].ready() ? "" : " " + topology_.topicText(TopicKind::kState, i) + ",";
+    m += reference_inbox_[i].ready() ? ""
+                                     : " " + topology_.topicText(TopicKind::kReference, i) + ",";
+    m += command_inbox_[i].ready() ? "" : " " + topology_.topicText(TopicKind::kCommand, i) + ",";
   }
   m.pop_back();
   return m + " (a best-effort profile may have lost it)";

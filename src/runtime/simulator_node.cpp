@@ -28,15 +28,16 @@ SimulatorNode::SimulatorNode(const Scenario& s, const Options& o)
     : s_(s),
       o_(o),
       n_(s.agentCount()),
-      topics_{o.topic_prefix},
+      topology_(s, o.mode, o.topic_prefix),
       scheduling_(s, o, NodeRole::kSimulator, "coop_simulator"),
       participant_(o.domain, nodeProfiles(s, o, "simulator")),
-      desired_(participant_.writer<msg::ObjectStateMsgPubSubType>(topics_.objectDesired())),
-      object_(participant_.writer<msg::ObjectStateMsgPubSubType>(topics_.objectState())),
-      status_(participant_.writer<msg::PlantStatusMsgPubSubType>(topics_.plantStatus())),
-      progress_(
-          participant_.reader<msg::RecorderProgressMsgPubSubType>(topics_.recorderProgress())),
-      ready_(participant_.reader<msg::RecorderProgressMsgPubSubType>(topics_.ready())),
+      endpoints_(participant_, topology_, {Role::kSimulator}),
+      command_(endpoints_.readers<TopicKind::kCommand>(Party::kTheNode)),
+      desired_(endpoints_.writer<TopicKind::kObjectDesired>()),
+      object_(endpoints_.writer<TopicKind::kObjectState>()),
+      status_(endpoints_.writer<TopicKind::kPlantStatus>()),
+      progress_(endpoints_.reader<TopicKind::kRecorderProgress>(Party::kTheNode)),
+      ready_(endpoints_.reader<TopicKind::kReady>(Party::kTheNode)),
       leaders_(static_cast<int>(leaderCountOf(s))),
       plant_(s),
       total_(totalSteps(s)),
@@ -50,11 +51,8 @@ SimulatorNode::SimulatorNode(const Scenario& s, const Options& o)
       rejected_(n_, 0),
       ahead_(n_, 0) {
   for (std::size_t i = 0; i < n_; ++i) {
-    state_.push_back(participant_.writer<msg::AgentStateMsgPubSubType>(topics_.agentState(i)));
-    wrench_.push_back(
-        participant_.writer<msg::ExternalWrenchMsgPubSubType>(topics_.externalWrench(i)));
-    command_.push_back(
-        participant_.reader<msg::JointTorqueCommandMsgPubSubType>(topics_.command(i)));
+    state_.push_back(endpoints_.writer<TopicKind::kState>(i));
+    wrench_.push_back(endpoints_.writer<TopicKind::kExternalWrench>(i));
     round_trip_.emplace_back(total_);
     command_latency_.emplace_back(total_);
   }
@@ -79,40 +77,11 @@ SimulatorNode::SimulatorNode(const Scenario& s, const Options& o)
   scheduling_.participantReady();
 }
 
-bool SimulatorNode::matchedEverything() const {
-  for (std::size_t i = 0; i < n_; ++i) {
-    // Each state goes to its agent and the recorder; each command comes from its agent.
-    if (state_[i].matched() < 2 || wrench_[i].matched() < 1 || command_[i].matched() < 1) {
-      return false;
-    }
-  }
-  return desired_.matched() >= leaders_ && status_.matched() >= 1 && progress_.matched() >= 1 &&
-         ready_.matched() >= static_cast<int>(n_) + 1;
-}
-
-// What discovery has not matched yet, for the error after the discovery timeout.
-std::string SimulatorNode::unmatched() const {
-  UnmatchedReport report(participant_);
-  for (std::size_t i = 0; i < n_; ++i) {
-    const std::string agent = "agent " + std::to_string(i + 1);
-    report.writer("readers of the state of " + agent + " (the agent and the recorder)", state_[i],
-                  2);
-    report.writer("the reader of the wrench of " + agent, wrench_[i], 1);
-    report.reader("the command of " + agent, command_[i], 1);
-  }
-  report.writer("readers of the desired object (the leaders)", desired_, leaders_);
-  report.writer("the recorder's reader of the status", status_, 1);
-  report.reader("the recorder's progress", progress_, 1);
-  report.reader("the ready writers (every agent and the recorder)", ready_,
-                static_cast<int>(n_) + 1);
-  return report.text();
-}
-
 void SimulatorNode::connect() {
   checkMode(o_, true);
   waitForDiscovery(
-      "simulator", o_, participant_, [this] { return matchedEverything(); },
-      [this] { return unmatched(); });
+      "simulator", o_, participant_, [this] { return endpoints_.matchedEverything(); },
+      [this] { return endpoints_.unmatched(); });
   awaitReady(ready_, n_ + 1, scenarioDigest(s_), o_);  // the recorder is 0, the agents 1 .. N
 }
 

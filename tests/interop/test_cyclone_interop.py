@@ -36,7 +36,7 @@ TYPE_OF_KIND = {
 
 
 def run_topics(prefix):
-    """The topics a decentralized run publishes (runtime::Topics)."""
+    """The topics a decentralized run publishes (the topology table, `coop topics`)."""
     topics = [prefix + "/object/desired", prefix + "/plant/status",
               prefix + "/recorder/progress", prefix + "/ready"]
     for i in range(1, AGENTS + 1):

@@ -52,3 +52,6 @@ coop_runtime_test(test_faults_realtime)
 add_dependencies(test_faults_realtime coop coop_simulator coop_agent coop_recorder)
 gtest_discover_tests(test_faults_realtime PROPERTIES LABELS slow RUN_SERIAL TRUE
                                                      DISCOVERY_TIMEOUT 30)
+
+coop_runtime_test(test_topology)
+gtest_discover_tests(test_topology PROPERTIES LABELS runtime DISCOVERY_TIMEOUT 30)

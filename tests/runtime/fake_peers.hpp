@@ -22,6 +22,7 @@
 #include "coop/runtime/codec.hpp"
 #include "coop/runtime/handshake.hpp"
 #include "coop/runtime/options.hpp"
+#include "coop/runtime/topology.hpp"
 
 namespace coop::runtime::test {
 
@@ -31,18 +32,24 @@ class FakeSimulator {
   FakeSimulator(const Scenario& s, const Options& o, std::size_t agent)
       : s_(s),
         agent_(agent),
-        topics_{o.topic_prefix},
+        topology_(s, o.mode, o.topic_prefix),
         peer_(o.domain, nodeProfiles(s, o, o.profiles.identity)),
-        state_(peer_.writer<msg::AgentStateMsgPubSubType>(topics_.agentState(agent))),
-        wrench_(peer_.writer<msg::ExternalWrenchMsgPubSubType>(topics_.externalWrench(agent))),
-        desired_(peer_.writer<msg::ObjectStateMsgPubSubType>(topics_.objectDesired())),
-        reference_(peer_.reader<msg::ReferenceStateMsgPubSubType>(topics_.reference(agent))),
-        command_(peer_.reader<msg::JointTorqueCommandMsgPubSubType>(topics_.command(agent))),
-        command_as_recorder_(
-            peer_.reader<msg::JointTorqueCommandMsgPubSubType>(topics_.command(agent))),
-        ready_(peer_.reader<msg::RecorderProgressMsgPubSubType>(topics_.ready())),
+        state_(peer_.writer<msg::AgentStateMsgPubSubType>(name(TopicKind::kState))),
+        wrench_(peer_.writer<msg::ExternalWrenchMsgPubSubType>(name(TopicKind::kExternalWrench))),
+        desired_(peer_.writer<msg::ObjectStateMsgPubSubType>(name(TopicKind::kObjectDesired))),
+        ready_(peer_.reader<msg::RecorderProgressMsgPubSubType>(name(TopicKind::kReady))),
         plant_(s) {
     plant_.beginStep(0);  // a plausible state: the arm at rest on its first grasp
+    // Every reader the agent waits for: the recorder's and the hearers' of its reference; the
+    // simulator's (first) and the recorder's of its command.
+    for (int r = 0; r < topology_.awaitedReaders(TopicKind::kReference, agent); ++r) {
+      reference_.push_back(
+          peer_.reader<msg::ReferenceStateMsgPubSubType>(name(TopicKind::kReference)));
+    }
+    for (int r = 0; r < topology_.awaitedReaders(TopicKind::kCommand, agent); ++r) {
+      command_.push_back(
+          peer_.reader<msg::JointTorqueCommandMsgPubSubType>(name(TopicKind::kCommand)));
+    }
   }
 
   /// Both sides of every match made and the agent ready, as the simulator waits.
@@ -79,7 +86,7 @@ class FakeSimulator {
   bool takeCommand(codec::Command& c, double timeout_s = 5.0) {
     msg::JointTorqueCommandMsg m;
     const bool got = dds::test::waitUntil(
-        [&] { return command_.take(m) == dds::TakeStatus::kTaken; }, timeout_s);
+        [&] { return command_[0].take(m) == dds::TakeStatus::kTaken; }, timeout_s);
     return got && codec::decodeCommand(m, c) == codec::Decoded::kOk;
   }
 
@@ -87,17 +94,18 @@ class FakeSimulator {
   Vec3 safeTorque() const { return plant_.safeTorque(agent_); }
 
  private:
+  std::string name(TopicKind kind) const { return topology_.name(kind, agent_); }
+
   const Scenario& s_;
   std::size_t agent_;
-  Topics topics_;
+  Topology topology_;
   dds::Participant peer_;
   dds::Writer<msg::AgentStateMsgPubSubType> state_;
   dds::Writer<msg::ExternalWrenchMsgPubSubType> wrench_;
   dds::Writer<msg::ObjectStateMsgPubSubType> desired_;
-  dds::Reader<msg::ReferenceStateMsgPubSubType> reference_;
-  dds::Reader<msg::JointTorqueCommandMsgPubSubType> command_;
-  dds::Reader<msg::JointTorqueCommandMsgPubSubType> command_as_recorder_;
   dds::Reader<msg::RecorderProgressMsgPubSubType> ready_;
+  std::vector<dds::Reader<msg::ReferenceStateMsgPubSubType>> reference_;
+  std::vector<dds::Reader<msg::JointTorqueCommandMsgPubSubType>> command_;
   PlantSide plant_;
 };
 
@@ -113,27 +121,34 @@ class FakeAgents {
   FakeAgents(const Scenario& s, const Options& o)
       : n_(s.agentCount()),
         digest_(scenarioDigest(s)),
-        topics_{o.topic_prefix},
+        topology_(s, o.mode, o.topic_prefix),
         peer_(o.domain, nodeProfiles(s, o, o.profiles.identity)) {
+    // Every reader and writer the simulator waits for, as many as the topology says: the
+    // states' readers (the agent's first, then the recorder's), a desired-object reader per
+    // leader, a ready writer per node.
+    states_per_agent_ = static_cast<std::size_t>(topology_.awaitedReaders(TopicKind::kState));
     for (std::size_t i = 0; i < n_; ++i) {
-      // Two readers per state: the agent's and the recorder's, as the simulator expects.
-      state_.push_back(peer_.reader<msg::AgentStateMsgPubSubType>(topics_.agentState(i)));
-      state_.push_back(peer_.reader<msg::AgentStateMsgPubSubType>(topics_.agentState(i)));
-      wrench_.push_back(peer_.reader<msg::ExternalWrenchMsgPubSubType>(topics_.externalWrench(i)));
-      command_.push_back(peer_.writer<msg::JointTorqueCommandMsgPubSubType>(topics_.command(i)));
-    }
-    // The simulator waits for a desired-object reader per leader, and a ready writer per node.
-    for (double b : s.leader) {
-      if (b > 0.0) {
-        desired_.push_back(peer_.reader<msg::ObjectStateMsgPubSubType>(topics_.objectDesired()));
+      for (std::size_t r = 0; r < states_per_agent_; ++r) {
+        state_.push_back(
+            peer_.reader<msg::AgentStateMsgPubSubType>(topology_.name(TopicKind::kState, i)));
       }
+      wrench_.push_back(peer_.reader<msg::ExternalWrenchMsgPubSubType>(
+          topology_.name(TopicKind::kExternalWrench, i)));
+      command_.push_back(peer_.writer<msg::JointTorqueCommandMsgPubSubType>(
+          topology_.name(TopicKind::kCommand, i)));
     }
-    for (std::size_t id = 0; id <= n_; ++id) {
-      ready_.push_back(peer_.writer<msg::RecorderProgressMsgPubSubType>(topics_.ready()));
+    for (int r = 0; r < topology_.awaitedReaders(TopicKind::kObjectDesired); ++r) {
+      desired_.push_back(
+          peer_.reader<msg::ObjectStateMsgPubSubType>(topology_.name(TopicKind::kObjectDesired)));
     }
-    status_.push_back(peer_.reader<msg::PlantStatusMsgPubSubType>(topics_.plantStatus()));
-    progress_.push_back(
-        peer_.writer<msg::RecorderProgressMsgPubSubType>(topics_.recorderProgress()));
+    for (int w = 0; w < topology_.awaitedWriters(TopicKind::kReady); ++w) {
+      ready_.push_back(
+          peer_.writer<msg::RecorderProgressMsgPubSubType>(topology_.name(TopicKind::kReady)));
+    }
+    status_.push_back(
+        peer_.reader<msg::PlantStatusMsgPubSubType>(topology_.name(TopicKind::kPlantStatus)));
+    progress_.push_back(peer_.writer<msg::RecorderProgressMsgPubSubType>(
+        topology_.name(TopicKind::kRecorderProgress)));
   }
 
   /// Says ready for every node id until the simulator's first state comes, then answers each
@@ -153,7 +168,7 @@ class FakeAgents {
     while (last + 1 < steps && std::chrono::steady_clock::now() < deadline) {
       for (std::size_t i = 0; i < n_; ++i) {
         msg::AgentStateMsg m;
-        while (state_[2 * i].take(m) == dds::TakeStatus::kTaken) {
+        while (state_[states_per_agent_ * i].take(m) == dds::TakeStatus::kTaken) {
           const std::uint64_t k = m.header().sequence();
           last = std::max(last, k);
           msg::JointTorqueCommandMsg c;
@@ -164,14 +179,15 @@ class FakeAgents {
           }
         }
       }
-      state_[2 * (n_ - 1)].waitForData(0.0002);
+      state_[states_per_agent_ * (n_ - 1)].waitForData(0.0002);
     }
   }
 
  private:
   std::size_t n_;
   std::uint64_t digest_;  // of the scenario they say they loaded
-  Topics topics_;
+  Topology topology_;
+  std::size_t states_per_agent_ = 0;
   dds::Participant peer_;
   std::vector<dds::Reader<msg::AgentStateMsgPubSubType>> state_;
   std::vector<dds::Reader<msg::ExternalWrenchMsgPubSubType>> wrench_;

@@ -270,15 +270,16 @@ TEST_P(FakePeers, ANodeAloneNamesWhatDiscoveryDidNotFind) {
   o.discovery_timeout_s = 0.5;
   startAgent(s, o);
   join();
-  EXPECT_NE(error_.find("agent 1: discovery incomplete after 0.5 s: its state from the simulator "
-                        "(0 of 1 matched, 0 discovered)"),
+  EXPECT_NE(error_.find("agent 1: discovery incomplete after 0.5 s: agent 1's state from the "
+                        "simulator (0 of 1 matched, 0 discovered)"),
             std::string::npos)
       << error_;
   EXPECT_NE(error_.find("; 0 other participants discovered"), std::string::npos) << error_;
   start([&s, o] { return runRecorder(s, o); });
   join();
-  EXPECT_NE(error_.find("recorder: discovery incomplete after 0.5 s: agent 1's state (0 writers "
-                        "discovered)"),
+  EXPECT_NE(error_.find("recorder: discovery incomplete after 0.5 s: the plant status from the "
+                        "simulator (0 of 1 matched, 0 discovered), agent 1's state from the "
+                        "simulator"),
             std::string::npos)
       << error_;
 }

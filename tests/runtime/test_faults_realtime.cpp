@@ -34,6 +34,7 @@
 #include "coop/msg/plantPubSubTypes.h"
 #include "coop/runtime/codec.hpp"
 #include "coop/runtime/runtime.hpp"
+#include "coop/runtime/topology.hpp"
 #include "fake_peers.hpp"
 
 namespace coop {
@@ -141,9 +142,10 @@ int waitFor(pid_t pid, double timeout_s) {
 class RunWatcher {
  public:
   explicit RunWatcher(const NodeRun& run)
-      : topics_{run.prefix},
+      : prefix_(run.prefix),
         participant_(run.domain, profiles(run)),
-        started_(participant_.reader<msg::ReferenceStateMsgPubSubType>(topics_.reference(0))) {}
+        started_(participant_.reader<msg::ReferenceStateMsgPubSubType>(
+            runtime::topicName(prefix_, runtime::TopicKind::kReference, 0))) {}
 
   /// Blocks until agent 1's first reference comes (the run is under way); its step, or -1.
   std::int64_t waitForTheRun(double timeout_s) {
@@ -178,7 +180,7 @@ class RunWatcher {
     o.mode = run.realtime ? runtime::Mode::kRealTime : runtime::Mode::kLockstep;
     return runtime::nodeProfiles(loadScenario(kDecentralized), o, p.identity);
   }
-  runtime::Topics topics_;
+  std::string prefix_;
   dds::Participant participant_;
 
  private:
@@ -191,9 +193,12 @@ class Rogue : public RunWatcher {
  public:
   explicit Rogue(const NodeRun& run)
       : RunWatcher(run),
-        command_(participant_.writer<msg::JointTorqueCommandMsgPubSubType>(topics_.command(0))),
-        reference_(participant_.writer<msg::ReferenceStateMsgPubSubType>(topics_.reference(1))),
-        state_(participant_.writer<msg::AgentStateMsgPubSubType>(topics_.agentState(2))) {}
+        command_(participant_.writer<msg::JointTorqueCommandMsgPubSubType>(
+            runtime::topicName(prefix_, runtime::TopicKind::kCommand, 0))),
+        reference_(participant_.writer<msg::ReferenceStateMsgPubSubType>(
+            runtime::topicName(prefix_, runtime::TopicKind::kReference, 1))),
+        state_(participant_.writer<msg::AgentStateMsgPubSubType>(
+            runtime::topicName(prefix_, runtime::TopicKind::kState, 2))) {}
 
   /// A non-finite torque for agent 1 on its command topic, stamped with the current step.
   void badCommand() {

@@ -13,6 +13,7 @@
 #include "coop/msg/objectPubSubTypes.h"
 #include "coop/msg/plantPubSubTypes.h"
 #include "coop/runtime/runtime.hpp"
+#include "coop/runtime/topology.hpp"
 
 namespace coop {
 namespace {
@@ -28,15 +29,20 @@ TEST(WireValidation, AnAgentRefusesANonFiniteStateNamingTopicAndStep) {
   const Scenario s = loadScenario(std::string(COOP_SOURCE_DIR) + "/scenarios/centralized.yaml");
 
   // This test plays the simulator and the recorder around agent 1.
-  const runtime::Topics topics{o.topic_prefix};
+  const runtime::Topology topics(s, o.mode, o.topic_prefix);
+  using runtime::TopicKind;
   dds::Participant peer(o.domain, o.profiles);
-  auto state = peer.writer<msg::AgentStateMsgPubSubType>(topics.agentState(0));
-  auto wrench = peer.writer<msg::ExternalWrenchMsgPubSubType>(topics.externalWrench(0));
-  auto desired = peer.writer<msg::ObjectStateMsgPubSubType>(topics.objectDesired());
-  auto reference = peer.reader<msg::ReferenceStateMsgPubSubType>(topics.reference(0));
-  auto command = peer.reader<msg::JointTorqueCommandMsgPubSubType>(topics.command(0));
-  auto command_as_recorder = peer.reader<msg::JointTorqueCommandMsgPubSubType>(topics.command(0));
-  auto ready = peer.reader<msg::RecorderProgressMsgPubSubType>(topics.ready());
+  auto state = peer.writer<msg::AgentStateMsgPubSubType>(topics.name(TopicKind::kState, 0));
+  auto wrench =
+      peer.writer<msg::ExternalWrenchMsgPubSubType>(topics.name(TopicKind::kExternalWrench, 0));
+  auto desired = peer.writer<msg::ObjectStateMsgPubSubType>(topics.name(TopicKind::kObjectDesired));
+  auto reference =
+      peer.reader<msg::ReferenceStateMsgPubSubType>(topics.name(TopicKind::kReference, 0));
+  auto command =
+      peer.reader<msg::JointTorqueCommandMsgPubSubType>(topics.name(TopicKind::kCommand, 0));
+  auto command_as_recorder =
+      peer.reader<msg::JointTorqueCommandMsgPubSubType>(topics.name(TopicKind::kCommand, 0));
+  auto ready = peer.reader<msg::RecorderProgressMsgPubSubType>(topics.name(TopicKind::kReady));
   // The agent waits until its reference and command reach their usual readers.
   ASSERT_NE(reference.raw(), nullptr);
   ASSERT_NE(command_as_recorder.raw(), nullptr);

@@ -303,14 +303,20 @@ class Participant {
     return Writer<PubSub>(w, handle);
   }
 
+  /// A reader of `topic_name`. Unless `wakes`, Fast DDS makes no data-available callback for
+  /// it: nothing may wait on its data (waitForData, onData), its owner polls it with take.
   template <typename PubSub>
-  Reader<PubSub> reader(const std::string& topic_name) {
+  Reader<PubSub> reader(const std::string& topic_name, bool wakes = true) {
     fdds::Topic* topic = topicFor(topic_name, fdds::TypeSupport(new WireType<PubSub>()));
     auto status = std::make_unique<ReaderStatus>();
     const fdds::DataReaderQos qos = readerQos(topic_name);
     status->topic = topic_name;
     status->latency_budget_us = 1e-3 * static_cast<double>(qos.latency_budget().duration.to_ns());
-    fdds::DataReader* r = subscriber_->create_datareader(topic, qos, status.get());
+    fdds::StatusMask mask = fdds::StatusMask::all();
+    if (!wakes) {
+      mask >> fdds::StatusMask::data_available();
+    }
+    fdds::DataReader* r = subscriber_->create_datareader(topic, qos, status.get(), mask);
     check(r != nullptr, "data reader", topic_name);
     ReaderStatus* handle = status.get();
     reader_statuses_.push_back(std::move(status));

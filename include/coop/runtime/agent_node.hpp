@@ -20,11 +20,13 @@
 #include "coop/msg/objectPubSubTypes.h"
 #include "coop/msg/plantPubSubTypes.h"
 #include "coop/runtime/codec.hpp"
+#include "coop/runtime/endpoints.hpp"
 #include "coop/runtime/event_pump.hpp"
 #include "coop/runtime/inbox.hpp"
 #include "coop/runtime/options.hpp"
 #include "coop/runtime/peer_watch.hpp"
 #include "coop/runtime/scheduling.hpp"
+#include "coop/runtime/topology.hpp"
 
 namespace coop::runtime {
 
@@ -41,7 +43,6 @@ class AgentNode {
   using DesiredReader = dds::Reader<msg::ObjectStateMsgPubSubType>;
   using NeighbourReader = dds::Reader<msg::ReferenceStateMsgPubSubType>;
 
-  bool matchedEverything() const;
   void publish(std::uint64_t k, const AgentMeasurement& m, const Vec3& torque,
                AgentStepStatus status) noexcept;
   void stepAndPublish(std::uint64_t k, const AgentMeasurement& m) noexcept;
@@ -62,7 +63,6 @@ class AgentNode {
                 std::size_t sender) noexcept;
   bool simulatorLost(std::uint64_t k) noexcept;
   void prepareAgentWatch();
-  std::string describeUnmatched() const;
   void heardAgent(std::size_t j, double now_s) noexcept;
   void drainWatchedAgents(double now_s) noexcept;
   void watchAgents(std::uint64_t k) noexcept;
@@ -80,13 +80,13 @@ class AgentNode {
   std::size_t i_;
   std::size_t n_;
   std::string me_;
-  Topics topics_;
+  Topology topology_;
   CommunicationGraph graph_;
   PhantomOmni nominal_;
   AgentSide side_;
-  int hearers_ = 0;  // agents that hear this one
   NodeScheduling scheduling_;
   dds::Participant participant_;
+  NodeEndpoints endpoints_;
   StateReader state_;
   WrenchReader wrench_;
   std::vector<DesiredReader> desired_;  // only when hearing the leader

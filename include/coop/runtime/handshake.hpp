@@ -72,8 +72,7 @@ class UnmatchedReport {
     return missing_.empty() ? "nothing (matched just now)"
                             : missing_ + "; " + participant_.discoveryText();
   }
-
- private:
+  /// An endpoint with `matched` of the `needed` remote endpoints, `discovered` announced.
   void add(const std::string& what, int matched, int needed, int discovered) {
     if (matched < needed) {
       missing_ += (missing_.empty() ? "" : ", ") + what + " (" + std::to_string(matched) + " of " +
@@ -81,6 +80,8 @@ class UnmatchedReport {
                   " discovered)";
     }
   }
+
+ private:
   const dds::Participant& participant_;
   std::string missing_;
 };

@@ -44,26 +44,4 @@ class RuntimeError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-/// Topic names: one topic per agent and kind (keyed topics would rule out data sharing).
-struct Topics {
-  std::string prefix;
-  std::string agentState(std::size_t i) const {
-    return prefix + "/agent_" + std::to_string(i + 1) + "/state";
-  }
-  std::string externalWrench(std::size_t i) const {
-    return prefix + "/agent_" + std::to_string(i + 1) + "/external_wrench";
-  }
-  std::string reference(std::size_t i) const {
-    return prefix + "/agent_" + std::to_string(i + 1) + "/reference";
-  }
-  std::string command(std::size_t i) const {
-    return prefix + "/agent_" + std::to_string(i + 1) + "/command";
-  }
-  std::string objectDesired() const { return prefix + "/object/desired"; }
-  std::string objectState() const { return prefix + "/object/state"; }
-  std::string plantStatus() const { return prefix + "/plant/status"; }
-  std::string recorderProgress() const { return prefix + "/recorder/progress"; }
-  std::string ready() const { return prefix + "/ready"; }
-};
-
 }  // namespace coop::runtime

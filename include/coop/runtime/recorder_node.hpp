@@ -17,10 +17,12 @@
 #include "coop/msg/agentPubSubTypes.h"
 #include "coop/msg/plantPubSubTypes.h"
 #include "coop/runtime/codec.hpp"
+#include "coop/runtime/endpoints.hpp"
 #include "coop/runtime/event_pump.hpp"
 #include "coop/runtime/inbox.hpp"
 #include "coop/runtime/options.hpp"
 #include "coop/runtime/scheduling.hpp"
+#include "coop/runtime/topology.hpp"
 
 namespace coop::runtime {
 
@@ -37,7 +39,6 @@ class RecorderNode {
   using ReferenceReader = dds::Reader<msg::ReferenceStateMsgPubSubType>;
   using CommandReader = dds::Reader<msg::JointTorqueCommandMsgPubSubType>;
 
-  bool matchedEverything() const;
   /// Step k's record from its plant status and each agent's state, reference and command.
   void compose(const codec::PlantStatus& plant, std::size_t k) noexcept;
   void write();
@@ -45,7 +46,6 @@ class RecorderNode {
   // Lockstep.
   Advance lockstepAdvance() noexcept;
   std::string lockstepMissing() const;
-  std::string unmatched() const;
   void runLockstep();
 
   // Real time.
@@ -58,9 +58,10 @@ class RecorderNode {
   const Scenario& s_;
   Options o_;
   std::size_t n_;
-  Topics topics_;
+  Topology topology_;
   NodeScheduling scheduling_;
   dds::Participant participant_;
+  NodeEndpoints endpoints_;
   StatusReader status_;
   std::vector<StateReader> state_;
   std::vector<ReferenceReader> reference_;

@@ -17,11 +17,13 @@
 #include "coop/msg/objectPubSubTypes.h"
 #include "coop/msg/plantPubSubTypes.h"
 #include "coop/runtime/codec.hpp"
+#include "coop/runtime/endpoints.hpp"
 #include "coop/runtime/event_pump.hpp"
 #include "coop/runtime/inbox.hpp"
 #include "coop/runtime/options.hpp"
 #include "coop/runtime/peer_watch.hpp"
 #include "coop/runtime/scheduling.hpp"
+#include "coop/runtime/topology.hpp"
 
 namespace coop::runtime {
 
@@ -38,8 +40,6 @@ class SimulatorNode {
   using CommandReader = dds::Reader<msg::JointTorqueCommandMsgPubSubType>;
   using CommandInbox = LockstepInbox<CommandReader, codec::Command>;
 
-  bool matchedEverything() const;
-  std::string unmatched() const;
   void beginStep(std::size_t k) noexcept;
   void publishStatus(std::size_t k) noexcept;
   void finishWrites() noexcept;
@@ -62,9 +62,10 @@ class SimulatorNode {
   const Scenario& s_;
   Options o_;
   std::size_t n_;
-  Topics topics_;
+  Topology topology_;
   NodeScheduling scheduling_;
   dds::Participant participant_;
+  NodeEndpoints endpoints_;
   std::vector<dds::Writer<msg::AgentStateMsgPubSubType>> state_;
   std::vector<dds::Writer<msg::ExternalWrenchMsgPubSubType>> wrench_;
   std::vector<CommandReader> command_;
