@@ -6,8 +6,18 @@ bit-identical to lockstep over DDS), which is what the real-time run would give 
 loss at all. Prints a Markdown table, the targets with PASS/MISS per cell, and the command line
 that reproduces it.
 
-Loads: idle (nothing added; whatever else runs on the machine still counts) and stress
-(stress-ng --cpu 2, both cores busy at normal priority, so SCHED_FIFO is what keeps the pace).
+Loads: idle (nothing added; whatever else runs on the machine still counts), stress
+(stress-ng --cpu 2, both cores busy at normal priority, so SCHED_FIFO is what keeps the pace)
+and disk (stress-ng --cpu 2 --hdd 1: the same, and a neighbour writing and reading files in the
+output folder). Axes beside scenario, profile and load: the control rate (--rates) and the
+number of arms (--arms, the ring scenarios of scripts/make_rings.py). --baseline runs a second
+build (another checkout's coop, for instance the previous main in a worktree) in the same pass,
+cell after cell, and --passes repeats the whole plan: the table gives each value's median over
+the passes, and each build's figure beside the other's.
+
+Besides the control quality, each cell gives each node's cost per control period: CPU time
+(every thread, as the kernel counts it) and wake-ups (voluntary context switches: a thread
+blocked and was woken), from the nodes' summary.json.
 
 Run after scripts/build.sh, as root (cyclictest and SCHED_FIFO need it). The default, 30 s per
 run over every cell, takes about six minutes; the table needs the machine to itself."""
@@ -29,7 +39,9 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 COOP = os.path.join(ROOT, "build", "src", "programs", "coop")
 SCENARIOS = ("centralized", "decentralized")
 PROFILES = ("shm_best_effort", "udp_loopback")
-LOADS = ("idle", "stress")
+LOADS = ("idle", "stress", "disk")
+# The neighbour each load starts (stress-ng arguments); the disk workers write in the out folder.
+LOAD_ARGS = {"stress": ["--cpu", "2"], "disk": ["--cpu", "2", "--hdd", "1"]}
 # The launcher starts these from its own folder, so a --coop without them cannot launch.
 SIBLINGS = ("coop_simulator", "coop_agent", "coop_recorder")
 FIRST_DOMAIN = 40
@@ -47,6 +59,9 @@ TARGETS = {
     "stress": {"safe_torque_pct": 1.0, "commands_in_period_pct": 97.0, "rms_ratio": 1.10,
                "jitter_ratio": 1.5},
 }
+TARGETS["disk"] = TARGETS["stress"]
+# --arms N runs the ring of N arms made like each named scenario (scripts/make_rings.py).
+RING_OF = {"centralized": "ring_{n}", "decentralized": "ring_{n}_decentralized"}
 
 
 def say(text):
@@ -244,7 +259,17 @@ def realtime_numbers(summary):
     if command_missed is not None and agents and None not in state_missed:
         missed = int(sum(command_missed) + sum(state_missed))
     rms = get("object.object_rms_vs_desired_m")
+    usage = {}
+    for key in ("cpu_us_per_period", "wakeups_per_period"):
+        nodes = dig(summary, "middleware.nodes") or {}
+        agent_values = [get(f"middleware.nodes.{n}.{key}") for n in sorted(nodes)
+                        if n.startswith("agent_")]
+        usage[f"sim_{key}"] = get(f"middleware.nodes.simulator.{key}")
+        usage[f"recorder_{key}"] = get(f"middleware.nodes.recorder.{key}")
+        usage[f"agent_{key}"] = (max(agent_values) if agent_values and None not in agent_values
+                                 else None)
     return {
+        **usage,
         "steps": steps,
         # Worst agent: the most safe-torque steps, the fewest commands inside their period.
         "safe_torque_pct": pct(max(safe)) if safe else None,
@@ -305,21 +330,32 @@ def deviation(realtime, lockstep):
 
 # ---- the runs ------------------------------------------------------------------------------
 
+def scenario_name(name, arms):
+    return RING_OF[name].format(n=arms) if arms else name
+
+
 def scenario_file(name):
     return os.path.join(ROOT, "scenarios", f"{name}.yaml")
 
 
-def overrides(args):
-    out = ["--set", f"timing.duration_s={args.seconds:g}"]
+def overrides(args, rate_hz):
+    out = ["--set", f"timing.duration_s={args.seconds:g}",
+           "--set", f"timing.control_rate_hz={rate_hz:g}"]
     for s in args.set:
         out += ["--set", s]
     return out
 
 
-def lockstep_run(args, name):
+def cell_name(c):
+    """A cell's folder name: every axis that varies in this bench."""
+    return "_".join([c["build"], c["scenario_file"], f"{c['rate_hz']:g}hz", c["profile"],
+                     c["load"], f"p{c['pass']}"])
+
+
+def lockstep_run(args, coop, name, rate_hz, folder):
     """The scenario's in-process run: the reference for the object error and for the path."""
-    folder = os.path.join(args.out, f"{name}_lockstep")
-    cmd = [args.coop, "run", scenario_file(name)] + overrides(args) + ["--out", folder, "--quiet"]
+    cmd = [coop, "run", scenario_file(name)] + overrides(args, rate_hz) + ["--out", folder,
+                                                                          "--quiet"]
     log = folder + ".log"
     began, started = time.monotonic(), time.time()
     # In process, lockstep runs many times faster than real time; the bound only catches a hang.
@@ -341,17 +377,17 @@ def lockstep_run(args, name):
     return r, object_positions(os.path.join(folder, "timeseries.csv"))
 
 
-def cell_run(args, i, name, profile, load, lockstep, lockstep_rows):
-    cell = f"{name}_{profile}_{load}"
-    folder = os.path.join(args.out, cell)
-    r = {"scenario": name, "profile": profile, "load": load, "folder": folder,
-         "domain": FIRST_DOMAIN + i, "status": "ok", "notes": []}
+def cell_run(args, i, c, lockstep, lockstep_rows):
+    folder = os.path.join(args.out, cell_name(c))
+    r = dict(c, folder=folder, domain=FIRST_DOMAIN + i % 150, status="ok", notes=[])
+    load = c["load"]
     seconds = math.ceil(args.seconds)  # cyclictest and stress-ng take whole seconds
     stress = ct = launch = None
     began = time.monotonic()
     try:
-        if load == "stress":
-            stress = start(["stress-ng", "--cpu", "2", "--timeout", f"{seconds + STRESS_SLACK_S}s"],
+        if load in LOAD_ARGS:
+            stress = start(["stress-ng"] + LOAD_ARGS[load] +
+                           ["--temp-path", args.out, "--timeout", f"{seconds + STRESS_SLACK_S}s"],
                            folder + ".stress-ng.log")
             time.sleep(1.0)  # the workers spin up before the run's discovery starts
             if stress.poll() is not None:
@@ -359,16 +395,17 @@ def cell_run(args, i, name, profile, load, lockstep, lockstep_rows):
                 r["error"] = f"stress-ng exited at once (exit code {stress.returncode})"
                 r["output_tail"] = tail(folder + ".stress-ng.log")
                 return r
-        cmd = ([args.coop, "launch", scenario_file(name), "--mode", "realtime", "--profile",
-                profile] + overrides(args) +
-               ["--out", folder, "--domain", str(FIRST_DOMAIN + i), "--topic-prefix",
+        cmd = ([c["coop"], "launch", scenario_file(c["scenario_file"]), "--mode", "realtime",
+                "--profile", c["profile"]] + overrides(args, c["rate_hz"]) +
+               ["--out", folder, "--domain", str(r["domain"]), "--topic-prefix",
                 f"bench_rt_{i}"])
         r["command"] = shlex.join(cmd)
         launched = time.time()
         launch = start(cmd, folder + ".log")
-        # Together with the run, at the simulator's priority: the floor of this machine under
-        # this load, which the run's jitter is compared with.
-        ct = start(["cyclictest", "-m", "-q", "-p", "80", "-i", "1000", "-D", f"{seconds}s",
+        # Together with the run, at the simulator's priority and period: the floor of this
+        # machine under this load, which the run's jitter is compared with.
+        interval_us = str(round(1e6 / c["rate_hz"]))
+        ct = start(["cyclictest", "-m", "-q", "-p", "80", "-i", interval_us, "-D", f"{seconds}s",
                     "-h", "5000", "--policy=fifo"], folder + ".cyclictest.txt")
         rc, timed_out = finish(launch, args.seconds + LAUNCH_SLACK_S)
         r["exit_code"] = rc
@@ -461,25 +498,80 @@ def floor_cell(r):
     return (">=" if floor["p99_lower_bound"] else "") + f"{floor['p99']:.0f}"
 
 
-HEADER = ("scenario", "profile", "load", "safe torque % (worst agent)",
-          "commands in period % (worst agent)", "overruns % of steps",
-          "sim jitter p99 us (x cyclictest)", "worst agent jitter p99 us (x cyclictest)",
-          "cyclictest p99 us", "missed deadlines", "object RMS mm", "lockstep object RMS mm",
-          "ratio (rt/lockstep)", "object vs lockstep RMS mm")
+HEADER = ("build", "scenario", "rate Hz", "profile", "load", "passes ok",
+          "safe torque % (worst agent)", "commands in period % (worst agent)",
+          "overruns % of steps", "sim jitter p99 us (x cyclictest)",
+          "worst agent jitter p99 us (x cyclictest)", "cyclictest p99 us", "missed deadlines",
+          "object RMS mm", "lockstep object RMS mm", "ratio (rt/lockstep)",
+          "object vs lockstep RMS mm", "CPU us/period sim / worst agent / recorder",
+          "wake-ups/period sim / worst agent / recorder")
+KEY_COLUMNS = 6  # build .. passes ok
+
+
+def per_node(r, key, digits):
+    return " / ".join(fmt(r.get(f"{node}_{key}"), digits)
+                      for node in ("sim", "agent", "recorder"))
 
 
 def row(r):
-    head = [r["scenario"], r["profile"], r["load"]]
+    head = [r["build"], r["scenario_file"], f"{r['rate_hz']:g}", r["profile"], r["load"],
+            f"{r['passes_ok']} of {r['passes']}"]
     if r["status"] != "ok":
-        return head + [f"FAILED ({r['error']})"] + [""] * (len(HEADER) - 4)
+        return head + [f"FAILED ({r['error']})"] + [""] * (len(HEADER) - KEY_COLUMNS - 1)
     return head + [
         fmt(r["safe_torque_pct"], 2), fmt(r["commands_in_period_pct"], 2),
         fmt(r["overruns_pct"], 2),
         jitter_cell(r["sim_jitter_p99_us"], r["sim_jitter_ratio"]),
         jitter_cell(r["agent_jitter_p99_us"], r["agent_jitter_ratio"]),
-        floor_cell(r), "n/a" if r["missed_deadlines"] is None else str(r["missed_deadlines"]),
+        floor_cell(r), "n/a" if r["missed_deadlines"] is None else f"{r['missed_deadlines']:g}",
         fmt(r["object_rms_mm"], 3), fmt(r["lockstep_object_rms_mm"], 3),
-        fmt(r["rms_ratio"], 3), fmt(r["object_vs_lockstep_rms_mm"], 3)]
+        fmt(r["rms_ratio"], 3), fmt(r["object_vs_lockstep_rms_mm"], 3),
+        per_node(r, "cpu_us_per_period", 0), per_node(r, "wakeups_per_period", 1)]
+
+
+# The numbers a cell's passes are summed up by: each one's median over the passes that ran.
+MEDIAN_KEYS = ("safe_torque_pct", "commands_in_period_pct", "overruns_pct", "sim_jitter_p99_us",
+               "agent_jitter_p99_us", "sim_jitter_ratio", "agent_jitter_ratio",
+               "missed_deadlines", "object_rms_mm", "lockstep_object_rms_mm", "rms_ratio",
+               "object_vs_lockstep_rms_mm", "rows_matched_pct", "cyclictest_p99_us",
+               "sim_cpu_us_per_period", "agent_cpu_us_per_period",
+               "recorder_cpu_us_per_period", "sim_wakeups_per_period",
+               "agent_wakeups_per_period", "recorder_wakeups_per_period")
+AXES = ("build", "scenario_file", "rate_hz", "profile", "load")
+
+
+def median(values):
+    v = sorted(x for x in values if is_number(x))
+    if not v:
+        return None
+    mid = len(v) // 2
+    return v[mid] if len(v) % 2 else 0.5 * (v[mid - 1] + v[mid])
+
+
+def merge_passes(runs):
+    """One table cell from its passes: the medians of the passes that completed."""
+    ok = [r for r in runs if r["status"] == "ok"]
+    m = {k: runs[0][k] for k in AXES + ("scenario",)}
+    m.update(passes=len(runs), passes_ok=len(ok), notes=[], folders=[r["folder"] for r in runs])
+    if not ok:
+        m.update(status="FAILED", error=runs[0].get("error", "?"),
+                 output_tail=runs[0].get("output_tail", []), folder=runs[0]["folder"])
+        return m
+    m["status"] = "ok"
+    for k in MEDIAN_KEYS:
+        m[k] = median(r.get(k) for r in ok)
+    floors = [r["cyclictest_us"] for r in ok if r.get("cyclictest_us")]
+    m["cyclictest_us"] = ({"p99": m["cyclictest_p99_us"],
+                           "p99_lower_bound": any(f["p99_lower_bound"] for f in floors)}
+                          if floors else None)
+    for r in ok:
+        m["notes"] += [f"pass {r['pass']}: {n}" for n in r["notes"]]
+    for r in runs:
+        if r["status"] != "ok":
+            m["notes"].append(f"pass {r['pass']} FAILED ({r['error']}); see {r['folder']}.log")
+    m["missing_keys"] = sorted({k for r in ok for k in r.get("missing_keys", [])})
+    m["targets"] = verdicts(m)
+    return m
 
 
 LABELS = {"safe_torque_pct": ("safe torque", " %", 2),
@@ -490,7 +582,8 @@ LABELS = {"safe_torque_pct": ("safe torque", " %", 2),
 
 
 def cell_line(r):
-    name = f"{r['scenario']} / {r['profile']} / {r['load']}"
+    name = " / ".join([r["build"], r["scenario_file"], f"{r['rate_hz']:g} Hz", r["profile"],
+                       r["load"]])
     if r["status"] != "ok":
         lines = [f"- {name}: FAILED ({r['error']}); last lines of its output:"]
         return "\n".join(lines + [f"      {line}" for line in r.get("output_tail", [])])
@@ -514,7 +607,12 @@ def reproduce(args):
     """The command line that gives this table again, every choice spelled out."""
     cmd = [os.path.join(ROOT, "scripts", "bench_realtime.py"), "--seconds", f"{args.seconds:g}",
            "--scenarios", ",".join(args.scenarios), "--profiles", ",".join(args.profiles),
-           "--loads", ",".join(args.loads), "--out", args.out, "--coop", args.coop]
+           "--loads", ",".join(args.loads), "--rates", ",".join(f"{r:g}" for r in args.rates),
+           "--passes", str(args.passes), "--out", args.out, "--coop", args.coop]
+    if args.arms:
+        cmd += ["--arms", ",".join(str(n) for n in args.arms)]
+    if args.baseline:
+        cmd += ["--baseline", args.baseline]
     for s in args.set:
         cmd += ["--set", s]
     if args.label:
@@ -527,9 +625,11 @@ def reproduce(args):
 def report(args, date, lockstep, cells):
     title = f"Real-time bench{': ' + args.label if args.label else ''}"
     print(f"\n## {title}\n")
+    builds = f"new = {args.coop}" + (f", baseline = {args.baseline}" if args.baseline else "")
     print(f"{date}, {platform.node()}, Linux {platform.release()}, {os.cpu_count()} CPUs; "
-          f"{args.seconds:g} s per run; realtime = `coop launch --mode realtime`, a process per "
-          "participant; cyclictest -p 80 at 1 kHz during the run, under the same load"
+          f"{args.seconds:g} s per run, medians of {args.passes} pass(es); {builds}; "
+          "realtime = `coop launch --mode realtime`, a process per participant; cyclictest -p 80 "
+          "at the control period during the run, under the same load"
           + (f"; --set {' '.join(args.set)}" if args.set else "") + "\n")
     print("| " + " | ".join(HEADER) + " |")
     print("|" + " --- |" * len(HEADER))
@@ -537,7 +637,8 @@ def report(args, date, lockstep, cells):
         print("| " + " | ".join(row(r)) + " |")
     print("\nTargets: idle: safe torque <= 0.1 %, commands in period >= 99 %, object RMS within "
           "5 % of lockstep (ratio <= 1.05); stress: safe torque <= 1 %, commands in period "
-          ">= 97 %, ratio <= 1.10, simulator and worst agent jitter p99 <= 1.5x cyclictest.\n")
+          ">= 97 %, ratio <= 1.10, simulator and worst agent jitter p99 <= 1.5x cyclictest; disk "
+          "as stress.\n")
     for r in cells:
         print(cell_line(r))
     verdicts_seen = [v["verdict"] for r in cells if r["status"] == "ok"
@@ -547,7 +648,8 @@ def report(args, date, lockstep, cells):
           f"{verdicts_seen.count(None)} n/a; {failed} of {len(cells)} cells FAILED")
     for name, ref in lockstep.items():
         if "error" in ref:
-            print(f"lockstep reference {name} FAILED ({ref['error']}): {ref['command']}")
+            print(f"lockstep reference {' '.join(map(str, name))} FAILED ({ref['error']}): "
+                  f"{ref['command']}")
             for line in ref.get("output_tail", []):
                 print(f"      {line}")
     print(f"\nReproduce: {reproduce(args)}")
@@ -579,6 +681,23 @@ def positive_seconds(text):
     return v
 
 
+def number_list(what, low, high, integer=False):
+    """A comma list of numbers in [low, high] (order kept, duplicates dropped)."""
+    def parse(text):
+        out = []
+        for item in (t.strip() for t in text.split(",")):
+            try:
+                v = int(item) if integer else float(item)
+            except ValueError:
+                raise argparse.ArgumentTypeError(f"{what}: not a number: {item!r}") from None
+            if not math.isfinite(v) or not low <= v <= high:
+                raise argparse.ArgumentTypeError(f"{what} must be in {low:g} .. {high:g}, not "
+                                                 f"{item}")
+            out.append(v)
+        return list(dict.fromkeys(out))
+    return parse
+
+
 def override(text):
     key, sep, value = text.partition("=")
     if not sep or not key.strip() or not value.strip():
@@ -599,6 +718,16 @@ def parse_args():
                    help=f"comma list of Fast DDS profiles (default {','.join(PROFILES)})")
     p.add_argument("--loads", type=choices(LOADS, "load"), default=list(LOADS),
                    help=f"comma list of machine loads (default {','.join(LOADS)})")
+    p.add_argument("--rates", type=number_list("rate", 10, 10000), default=[1000.0],
+                   help="comma list of control rates [Hz] (default 1000)")
+    p.add_argument("--arms", type=number_list("arms", 2, 24, integer=True), default=[],
+                   help="comma list of arm counts: each scenario's ring of that many arms "
+                        "(scenarios/ring_N*.yaml, made by scripts/make_rings.py)")
+    p.add_argument("--passes", type=number_list("passes", 1, 20, integer=True), default=[1],
+                   help="how often the whole plan runs; the table gives medians (default 1)")
+    p.add_argument("--baseline", metavar="COOP",
+                   help="a second build's coop program, run beside --coop cell by cell (for "
+                        "instance the previous main built in a worktree)")
     p.add_argument("--out", default=os.path.join(ROOT, "results", "bench_realtime"),
                    help="folder for the run folders and logs (default %(default)s)")
     p.add_argument("--coop", default=COOP,
@@ -610,21 +739,64 @@ def parse_args():
     p.add_argument("--json", metavar="FILE", help="also write every number to FILE as JSON")
     p.add_argument("--label", default="", help="text for the table's title")
     args = p.parse_args()
+    if len(args.passes) != 1:
+        p.error("--passes takes one number")
+    args.passes = args.passes[0]
     args.coop = os.path.abspath(args.coop)
+    args.baseline = os.path.abspath(args.baseline) if args.baseline else None
+    for n in args.arms:
+        for name in args.scenarios:
+            ring = scenario_name(name, n)
+            if not os.path.exists(scenario_file(ring)):
+                p.error(f"no scenarios/{ring}.yaml for --arms {n} (make it with "
+                        f"scripts/make_rings.py {n})")
     args.out = os.path.abspath(args.out)
     args.json = os.path.abspath(args.json) if args.json else None
-    if not os.access(args.coop, os.X_OK):
-        p.error(f"no coop program at {args.coop} (build with scripts/build.sh, or pass --coop)")
-    here = os.path.dirname(args.coop)
-    lacking = [s for s in SIBLINGS if not os.access(os.path.join(here, s), os.X_OK)]
-    if lacking:
-        p.error(f"{', '.join(lacking)} missing beside {args.coop}; coop launch needs them there")
-    needed = ["cyclictest"] + (["stress-ng"] if "stress" in args.loads else [])
+    for coop in [args.coop] + ([args.baseline] if args.baseline else []):
+        if not os.access(coop, os.X_OK):
+            p.error(f"no coop program at {coop} (build with scripts/build.sh, or pass --coop)")
+        here = os.path.dirname(coop)
+        lacking = [s for s in SIBLINGS if not os.access(os.path.join(here, s), os.X_OK)]
+        if lacking:
+            p.error(f"{', '.join(lacking)} missing beside {coop}; coop launch needs them there")
+    needed = ["cyclictest"] + (["stress-ng"] if set(args.loads) & set(LOAD_ARGS) else [])
     for tool in needed:
         if not any(os.access(os.path.join(d, tool), os.X_OK)
                    for d in os.environ.get("PATH", "").split(os.pathsep) if d):
             p.error(f"{tool} not found on PATH (apt-get install rt-tests stress-ng)")
     return args
+
+
+def make_plan(args):
+    """Every run, pass after pass; within a pass each cell's builds one after the other, so a
+    slow minute of the machine hits both."""
+    builds = [("new", args.coop)] + ([("baseline", args.baseline)] if args.baseline else [])
+    plan = []
+    for n_pass in range(1, args.passes + 1):
+        for name in args.scenarios:
+            for arms in args.arms or [0]:
+                for rate in args.rates:
+                    for profile in args.profiles:
+                        for load in args.loads:
+                            for build, coop in builds:
+                                plan.append({"pass": n_pass, "build": build, "coop": coop,
+                                             "scenario": name, "arms": arms,
+                                             "scenario_file": scenario_name(name, arms),
+                                             "rate_hz": rate, "profile": profile,
+                                             "load": load})
+    return plan
+
+
+def lockstep_key(c):
+    return (c["build"], c["scenario_file"], c["rate_hz"])
+
+
+def merge_cells(runs):
+    """The passes of each cell merged, in the plan's order."""
+    groups = {}
+    for r in runs:
+        groups.setdefault(tuple(r[k] for k in AXES), []).append(r)
+    return [merge_passes(g) for g in groups.values()]
 
 
 def clean(value):
@@ -646,45 +818,48 @@ def main():
     signal.signal(signal.SIGHUP, _interrupted)
     os.makedirs(args.out, exist_ok=True)
     date = time.strftime("%Y-%m-%d %H:%M:%S")
-    plan = [(s, p, l) for s in args.scenarios for p in args.profiles for l in args.loads]
+    plan = make_plan(args)
     # First guesses, replaced by the measured times as the bench goes: a launch costs its run,
     # about 5 s of discovery and shutdown and 1 s of stress-ng warm-up; lockstep runs in process
     # several times faster than real time.
     cell_s, lockstep_s = [], []
     guess_cell, guess_lockstep = args.seconds + 6.0, args.seconds / 5.0 + 2.0
-    lockstep, lockstep_rows, cells = {}, {}, []
+    references = sorted({lockstep_key(c) for c in plan})
+    lockstep, lockstep_rows, runs = {}, {}, []
 
-    def left(done_cells, done_scenarios):
+    def left(done_cells):
         per_cell = sum(cell_s) / len(cell_s) if cell_s else guess_cell
         per_lockstep = sum(lockstep_s) / len(lockstep_s) if lockstep_s else guess_lockstep
-        s = ((len(plan) - done_cells) * per_cell
-             + (len(args.scenarios) - done_scenarios) * per_lockstep)
+        s = (len(plan) - done_cells) * per_cell + (len(references) - len(lockstep)) * per_lockstep
         return f"{s / 60:.1f} min" if s >= 90 else f"{s:.0f} s"
 
-    say(f"{len(plan)} cells and {len(args.scenarios)} lockstep runs, about {left(0, 0)}; "
+    say(f"{len(plan)} runs and {len(references)} lockstep references, about {left(0)}; "
         f"runs and logs in {args.out}")
     interrupted = None
     try:
-        for i, (name, profile, load) in enumerate(plan):
-            if name not in lockstep:
-                say(f"lockstep reference of {name} (about {left(i, len(lockstep))} left)")
+        for i, c in enumerate(plan):
+            key = lockstep_key(c)
+            if key not in lockstep:
+                say(f"lockstep reference of {key[1]} at {key[2]:g} Hz, {key[0]} build "
+                    f"(about {left(i)} left)")
+                folder = os.path.join(args.out, f"{key[0]}_{key[1]}_{key[2]:g}hz_lockstep")
                 try:
-                    lockstep[name], lockstep_rows[name] = lockstep_run(args, name)
-                    lockstep_s.append(lockstep[name]["wall_s"])
+                    lockstep[key], lockstep_rows[key] = lockstep_run(args, c["coop"], key[1],
+                                                                     key[2], folder)
+                    lockstep_s.append(lockstep[key]["wall_s"])
                 except OSError as e:  # e.g. a rebuild removed the program meanwhile
-                    lockstep[name], lockstep_rows[name] = {"error": str(e), "command": ""}, None
-            say(f"cell {i + 1} of {len(plan)}: {name}, {profile}, {load} "
-                f"(about {left(i, len(lockstep))} left)")
+                    lockstep[key], lockstep_rows[key] = {"error": str(e), "command": ""}, None
+            say(f"run {i + 1} of {len(plan)}: {cell_name(c)} (about {left(i)} left)")
             try:
-                r = cell_run(args, i, name, profile, load, lockstep[name], lockstep_rows[name])
+                r = cell_run(args, i, c, lockstep[key], lockstep_rows[key])
             except OSError as e:
-                r = {"scenario": name, "profile": profile, "load": load, "status": "FAILED",
-                     "error": str(e), "folder": os.path.join(args.out, f"{name}_{profile}_{load}")}
+                r = dict(c, status="FAILED", error=str(e), notes=[],
+                         folder=os.path.join(args.out, cell_name(c)))
             if r["status"] != "ok":
-                say(f"cell {i + 1} FAILED ({r['error']}); see {r['folder']}.log")
+                say(f"run {i + 1} FAILED ({r['error']}); see {r['folder']}.log")
             if "wall_s" in r:
                 cell_s.append(r["wall_s"])
-            cells.append(r)
+            runs.append(r)
     except (KeyboardInterrupt, Interrupted) as e:
         interrupted = str(e) or "SIGINT"
     finally:
@@ -692,18 +867,20 @@ def main():
         for signum in (signal.SIGINT, signal.SIGTERM, signal.SIGHUP):
             signal.signal(signum, signal.SIG_IGN)
         stop_all()
+    cells = merge_cells(runs)
     if interrupted:
         say(f"interrupted ({interrupted}); every process it started is stopped")
         if not cells:
             return 130
-        say(f"the table has the {len(cells)} finished cells of {len(plan)}")
+        say(f"the table has the {len(runs)} finished runs of {len(plan)}")
     report(args, date, lockstep, cells)
     if args.json:
         with open(args.json, "w") as f:
             json.dump(clean({"date": date, "host": platform.node(), "kernel": platform.release(),
                              "command": reproduce(args), "seconds": args.seconds,
                              "set": args.set, "label": args.label, "targets": TARGETS,
-                             "lockstep": lockstep, "cells": cells}), f, indent=2)
+                             "lockstep": [dict(v, key=list(k)) for k, v in lockstep.items()],
+                             "cells": cells, "runs": runs}), f, indent=2)
         say(f"wrote {args.json}")
     if interrupted:
         return 130

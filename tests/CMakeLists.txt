@@ -18,3 +18,8 @@ add_test(NAME plot_run_script
          COMMAND /usr/bin/python3 -m unittest discover -s ${PROJECT_SOURCE_DIR}/tests/scripts -t
                  ${PROJECT_SOURCE_DIR}/tests/scripts -p test_plot_run.py)
 set_tests_properties(plot_run_script PROPERTIES LABELS scripts)
+# The real-time bench's plan and medians (scripts/bench_realtime.py), without running it.
+add_test(NAME bench_realtime_script
+         COMMAND /usr/bin/python3 -m unittest discover -s ${PROJECT_SOURCE_DIR}/tests/scripts -t
+                 ${PROJECT_SOURCE_DIR}/tests/scripts -p test_bench_realtime.py)
+set_tests_properties(bench_realtime_script PROPERTIES LABELS scripts)

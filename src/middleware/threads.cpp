@@ -146,7 +146,8 @@ ProcessUsage processUsage() noexcept {
   auto seconds = [](const timeval& t) {
     return static_cast<double>(t.tv_sec) + 1e-6 * static_cast<double>(t.tv_usec);
   };
-  return {seconds(u.ru_utime) + seconds(u.ru_stime), u.ru_maxrss};  // ru_maxrss is in KiB
+  return {seconds(u.ru_utime) + seconds(u.ru_stime), u.ru_maxrss,  // ru_maxrss is in KiB
+          u.ru_nvcsw, u.ru_nivcsw};
 }
 
 }  // namespace coop::dds

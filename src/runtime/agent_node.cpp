@@ -205,8 +205,8 @@ nlohmann::json AgentNode::run() {
   lingerForReaders();
   stats["agent"] = i_ + 1;
   stats["state_one_way_us"] = state_latency_.summary();
-  stats["middleware"] = nodeMiddlewareReport(participant_, usage_at_start,
-                                             dds::monotonicSeconds() - start_s, o_.in_one_process);
+  stats["middleware"] = nodeMiddlewareReport(
+      participant_, usage_at_start, dds::monotonicSeconds() - start_s, total_, o_.in_one_process);
   return stats;
 }
 

@@ -10,14 +10,22 @@ namespace coop::runtime {
 
 nlohmann::json nodeMiddlewareReport(const dds::Participant& participant,
                                     const dds::ProcessUsage& at_start, double wall_s,
-                                    bool shared_process) {
+                                    std::uint64_t periods, bool shared_process) {
   const dds::ProcessUsage usage = dds::processUsage();
   const double cpu_s = usage.cpu_s - at_start.cpu_s;
-  return {{"topics", participant.readerReport()},
-          {"usage",
-           {{"cpu_percent", wall_s > 0.0 ? 100.0 * cpu_s / wall_s : 0.0},
-            {"peak_rss_kib", usage.peak_rss_kib},
-            {"shared_process", shared_process}}}};
+  const double per_period = periods > 0 ? 1.0 / static_cast<double>(periods) : 0.0;
+  return {
+      {"topics", participant.readerReport()},
+      {"usage",
+       {{"cpu_percent", wall_s > 0.0 ? 100.0 * cpu_s / wall_s : 0.0},
+        {"cpu_us_per_period", 1e6 * cpu_s * per_period},
+        {"wakeups_per_period",
+         static_cast<double>(usage.voluntary_switches - at_start.voluntary_switches) * per_period},
+        {"preemptions_per_period",
+         static_cast<double>(usage.involuntary_switches - at_start.involuntary_switches) *
+             per_period},
+        {"peak_rss_kib", usage.peak_rss_kib},
+        {"shared_process", shared_process}}}};
 }
 
 namespace {

@@ -107,7 +107,7 @@ nlohmann::json RecorderNode::run() {
     extra["recorder_scheduling"] = scheduling_.report();
   }
   extra["recorder_middleware"] =
-      nodeMiddlewareReport(participant_, usage_at_start, wall, o_.in_one_process);
+      nodeMiddlewareReport(participant_, usage_at_start, wall, total_, o_.in_one_process);
   return recorder_->finish(wall, extra);
 }
 

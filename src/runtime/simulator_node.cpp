@@ -160,7 +160,7 @@ nlohmann::json SimulatorNode::run() {
   stats["wall_time_s"] = wall;
   stats["real_time_factor"] = static_cast<double>(total_) * s_.controlPeriod() / wall;
   stats.update(latencyStats());
-  stats["middleware"] = nodeMiddlewareReport(participant_, usage_at_start, wall, o_.in_one_process);
+  stats["middleware"] = nodeMiddlewareReport(participant_, usage_at_start, wall, total_, o_.in_one_process);
   return stats;
 }
 

@@ -53,10 +53,15 @@ struct ThreadInfo {
 /// Every thread of process `pid` (0: this one); empty when it is gone.
 std::vector<ThreadInfo> threadsOf(pid_t pid = 0);
 
-/// This process's CPU time (user + system, every thread) [s] and peak resident set [KiB].
+/// This process's CPU time (user + system, every thread, the run time the kernel counts in
+/// /proc/<pid>/task/*/schedstat) [s], peak resident set [KiB], and its threads' context
+/// switches: voluntary ones (a thread blocked, and was woken later) and involuntary ones (a
+/// thread was preempted).
 struct ProcessUsage {
   double cpu_s = 0.0;
   long peak_rss_kib = 0;
+  long voluntary_switches = 0;
+  long involuntary_switches = 0;
 };
 ProcessUsage processUsage() noexcept;
 
