@@ -102,26 +102,10 @@ AgentNode::AgentNode(const Scenario& s, const Options& o, std::size_t agent)
   scheduling_.participantReady();
 }
 
-// Real time: a reader for every other agent's references that is not a neighbour's (those
-// are read anyway), and the desired object for an agent that could become an orphan hearing
-// the leader: both exist before any fault.
+// Real time: a watch of every other agent, fed from the states, and the desired object for an
+// agent that could become an orphan hearing the leader: both exist before any fault.
 void AgentNode::prepareAgentWatch() {
-  // With a lease that finds a dead writer, a lapse with nothing for the stale limit; without
-  // one, agent_lost_after_s of silence (the grace as long: silence is the whole rule).
-  const double silence_s = agentSilenceS(s_, o_, participant_);
-  const double grace_s = participant_.leaseFindsDeadWriters() ? stale_s_ : silence_s;
-  agents_watched_.assign(n_, WatchedAgent{PeerWatch({silence_s, grace_s}), {}});
-  reader_of_agent_.assign(n_, nullptr);
-  const std::vector<std::size_t>& near = side_.neighbours();
-  const NodeId me{Role::kAgent, i_};
-  watch_readers_ = endpoints_.readers<TopicKind::kReference>(Party::kWatchers);
-  watch_reader_agent_ = topology_.readsAs(me, TopicKind::kReference, Party::kWatchers);
-  for (std::size_t c = 0; c < near.size(); ++c) {
-    reader_of_agent_[near[c]] = &neighbours_[c];
-  }
-  for (std::size_t c = 0; c < watch_readers_.size(); ++c) {
-    reader_of_agent_[watch_reader_agent_[c]] = &watch_readers_[c];
-  }
+  agents_watched_.assign(n_, WatchedAgent{});
   for (auto& r : endpoints_.readers<TopicKind::kObjectDesired>(Party::kMayOrphan)) {
     desired_.push_back(r);
   }
@@ -327,7 +311,6 @@ void AgentNode::drainSideInputs() noexcept {
                     neighbour_msg_.header(), side_.neighbours()[c])) {
         continue;
       }
-      heardAgent(side_.neighbours()[c], mono_s);
       const auto step = static_cast<std::int64_t>(neighbour_msg_.header().sequence());
       if (injected_.empty()) {
         side_.receive(side_.neighbours()[c], stepTime(s_, static_cast<std::size_t>(step)), sample);
@@ -337,39 +320,18 @@ void AgentNode::drainSideInputs() noexcept {
     }
     releaseInjected(c, now_s);
   }
-  drainWatchedAgents(mono_s);
 }
 
-void AgentNode::heardAgent(std::size_t j, double now_s) noexcept {
-  if (!agents_watched_.empty()) {
-    agents_watched_[j].watch.heard(now_s);
-  }
-}
-
-// The references of the agents that are not neighbours: only that they came, and were valid.
-void AgentNode::drainWatchedAgents(double now_s) noexcept {
-  NeighbourSample sample;
-  for (std::size_t c = 0; c < watch_readers_.size(); ++c) {
-    const std::size_t j = watch_reader_agent_[c];
-    while (watch_readers_[c].take(neighbour_msg_) == dds::TakeStatus::kTaken) {
-      if (accepted(watch_readers_[c], codec::decodeReference(neighbour_msg_, sample),
-                   neighbour_msg_.header(), j)) {
-        heardAgent(j, now_s);
-      }
-    }
-  }
-}
-
-// Every other agent judged once a period (peer_watch.hpp): one found lost no longer carries in
-// this agent's load share and its link follows the agent-loss rule; heard again, it is back.
+// Every other agent judged once a period from the simulator's word in the newest state (its
+// watch of their commands): one found lost no longer carries in this agent's load share and its
+// link follows the agent-loss rule; reported present again, it is back.
 void AgentNode::watchAgents(std::uint64_t k) noexcept {
-  const double now = dds::monotonicSeconds();
-  for (std::size_t j = 0; j < agents_watched_.size(); ++j) {
+  for (std::size_t j = 0; j < agents_watched_.size() && j < team_loss_.count; ++j) {
     if (j == i_) {
       continue;
     }
     WatchedAgent& w = agents_watched_[j];
-    const PeerChange change = w.watch.update(now, reader_of_agent_[j]->liveness());
+    const PeerChange change = w.watch.update(static_cast<LossSign>(team_loss_.code[j]));
     w.record.note(change, static_cast<std::int64_t>(k), w.watch.sign());
     if (change == PeerChange::kLost) {
       side_.agentLost(j, s_.faults.rule);
@@ -433,6 +395,11 @@ bool AgentNode::awaitState(std::uint64_t k, double until_s) noexcept {
       if (!accepted(state_, codec::decodeState(state_msg_, m), state_msg_.header(), i_)) {
         continue;
       }
+      if (state_msg_.agent_count() != n_) {  // another team's word on its agents
+        state_.countRejected();
+        ++rejected_;
+        continue;
+      }
       if (!stateInRange(state_msg_.header())) {
         ++states_ahead_;
         continue;
@@ -440,6 +407,7 @@ bool AgentNode::awaitState(std::uint64_t k, double until_s) noexcept {
       simulator_.heard(now);
       state_latency_.add(codec::ageUs(state_msg_.header()));
       measurement_ = m;
+      codec::decodeTeamLoss(state_msg_, team_loss_);
       newest_state_ = static_cast<std::int64_t>(state_msg_.header().sequence());
       newest_published_s_ = codec::decode(state_msg_.header().wall_stamp());
       // The earliest publication, less its step's time, is the simulator's schedule.
@@ -596,20 +564,22 @@ nlohmann::json AgentNode::runRealTime() {
       throw RuntimeError(fault_);
     }
   }
-  nlohmann::json stats{{"wake_up_jitter_us", jitter_.summary()},
-                       {"compute_us", compute_.summary()},
-                       {"overruns", overruns_},
-                       {"safe_action_periods", safe_periods_},
-                       {"answered_in_period", answered_in_period_},
-                       {"late_states", late_states_},
-                       {"samples_rejected", rejected_},
-                       {"states_ahead", states_ahead_},
-                       {"agents_lost", agentLossReport()},
-                       {"losses_found_by", lossRuleText(participant_)},
-                       {"rejoined_at_step", rejoined_at_},
-                       {"injected_delay_overflow", injected_overflow_},
-                       {"injected_delay_held_ms", injected_hold_ms_.summary()},
-                       {"state_deadline_missed", state_.deadlineMissed()}};
+  nlohmann::json stats{
+      {"wake_up_jitter_us", jitter_.summary()},
+      {"compute_us", compute_.summary()},
+      {"overruns", overruns_},
+      {"safe_action_periods", safe_periods_},
+      {"answered_in_period", answered_in_period_},
+      {"late_states", late_states_},
+      {"samples_rejected", rejected_},
+      {"states_ahead", states_ahead_},
+      {"agents_lost", agentLossReport()},
+      {"losses_found_by", std::string("the simulator's word in each state (its rule: ") +
+                              lossRuleText(participant_) + ")"},
+      {"rejoined_at_step", rejoined_at_},
+      {"injected_delay_overflow", injected_overflow_},
+      {"injected_delay_held_ms", injected_hold_ms_.summary()},
+      {"state_deadline_missed", state_.deadlineMissed()}};
   stats.update(scheduling_.report());
   return stats;
 }

@@ -2,6 +2,7 @@
 
 #include <time.h>
 
+#include <algorithm>
 #include <cmath>
 
 namespace coop::runtime::codec {
@@ -155,8 +156,12 @@ Decoded checkOrigin(const msg::Header& h, std::size_t agent_id, std::uint64_t st
   return h.agent_id() == agent_id && h.sequence() < steps ? Decoded::kOk : Decoded::kOutOfRange;
 }
 
-void encodeState(const AgentMeasurement& m, const Vec3& applied_torque,
+void encodeState(const AgentMeasurement& m, const Vec3& applied_torque, const TeamLoss& team,
                  msg::AgentStateMsg& out) noexcept {
+  out.agent_count(team.count);
+  for (std::size_t j = 0; j < team.code.size(); ++j) {
+    out.agent_loss()[j] = j < team.count ? team.code[j] : 0;
+  }
   encode(m.tip, out.tip());
   out.joints().joint_count(kJoints);
   for (std::size_t j = 0; j < kJoints; ++j) {
@@ -167,8 +172,13 @@ void encodeState(const AgentMeasurement& m, const Vec3& applied_torque,
   }
 }
 Decoded decodeState(const msg::AgentStateMsg& in, AgentMeasurement& m) noexcept {
-  if (in.joints().joint_count() != kJoints) {
+  if (in.joints().joint_count() != kJoints || in.agent_count() > msg::MAX_AGENTS) {
     return Decoded::kMalformed;
+  }
+  for (std::size_t j = 0; j < in.agent_count(); ++j) {
+    if (in.agent_loss()[j] >= kLossCodes) {
+      return Decoded::kMalformed;
+    }
   }
   for (std::size_t j = 0; j < kJoints; ++j) {
     m.q_rad(static_cast<int>(j)) = in.joints().position()[j];
@@ -177,6 +187,13 @@ Decoded decodeState(const msg::AgentStateMsg& in, AgentMeasurement& m) noexcept 
   m.tip = decode(in.tip());
   return worst(checkHeader(in.header()),
                finite(isFinite(m.tip) && m.q_rad.allFinite() && m.qdot_rad_s.allFinite()));
+}
+
+void decodeTeamLoss(const msg::AgentStateMsg& in, TeamLoss& team) noexcept {
+  team.count = std::min<std::uint32_t>(in.agent_count(), msg::MAX_AGENTS);
+  for (std::size_t j = 0; j < team.count; ++j) {
+    team.code[j] = in.agent_loss()[j];
+  }
 }
 
 void encodeWrench(const Wrench& h, msg::ExternalWrenchMsg& out) noexcept {

@@ -74,6 +74,7 @@ SimulatorNode::SimulatorNode(const Scenario& s, const Options& o)
   const double recorder_silence_s =
       o.mode == Mode::kRealTime ? o.step_timeout_s : std::numeric_limits<double>::infinity();
   recorder_watched_ = {"recorder", PeerWatch({recorder_silence_s, stale_s}), {}, -1};
+  team_loss_.count = static_cast<std::uint32_t>(n_);
   scheduling_.participantReady();
 }
 
@@ -103,7 +104,7 @@ void SimulatorNode::beginStep(std::size_t k) noexcept {
     codec::encodeWrench(plant_.externalWrench(i), wrench_msg_);
     wrench_[i].write(wrench_msg_);
     codec::stamp(state_msg_.header(), i, k, t, msg::FRAME_WORLD);
-    codec::encodeState(plant_.measurement(i), plant_.appliedTorque(i), state_msg_);
+    codec::encodeState(plant_.measurement(i), plant_.appliedTorque(i), team_loss_, state_msg_);
     state_[i].write(state_msg_);
   }
   // Round trips run from the state the command answers: the newest one published.
@@ -160,7 +161,8 @@ nlohmann::json SimulatorNode::run() {
   stats["wall_time_s"] = wall;
   stats["real_time_factor"] = static_cast<double>(total_) * s_.controlPeriod() / wall;
   stats.update(latencyStats());
-  stats["middleware"] = nodeMiddlewareReport(participant_, usage_at_start, wall, total_, o_.in_one_process);
+  stats["middleware"] =
+      nodeMiddlewareReport(participant_, usage_at_start, wall, total_, o_.in_one_process);
   return stats;
 }
 
@@ -341,6 +343,9 @@ void SimulatorNode::watchPeers(std::uint64_t k) noexcept {
       plant_.releaseGrasp(i);
       agents_watched_[i].released_step = static_cast<std::int64_t>(k);
     }
+    static_assert(static_cast<std::uint32_t>(LossSign::kUnmatched) + 1 == codec::kLossCodes,
+                  "the wire's loss codes are LossSign's values");
+    team_loss_.code[i] = static_cast<std::uint32_t>(agents_watched_[i].watch.sign());
   }
   while (progress_.take(progress_msg_) == dds::TakeStatus::kTaken) {
     recorder_watched_.watch.heard(now);  // the recorder's heartbeat

@@ -10,8 +10,9 @@ using End = TopicRule::End;
 
 // The one declaration of the period's topics. Wake: the agent's thread waits on its state and
 // the simulator's on the commands in both modes; lockstep's event pumps wait on every input
-// they step on; the rest is polled. Readers that only watch for a lost agent are not waited
-// for at discovery: an agent that never comes is the handshake's to find.
+// they step on; the rest is polled. A reader an agent holds only for a fault (the orphan's
+// desired object) is not waited for at discovery. An agent learns of the others' losses from
+// its state (the simulator's word), not by reading every other agent's reference.
 const std::vector<TopicRule> kTopicTable = {
     {TopicKind::kState,
      "state",
@@ -38,7 +39,6 @@ const std::vector<TopicRule> kTopicTable = {
      "reference",
      {{Role::kAgent, Party::kTheAgent}},
      {{Role::kAgent, Party::kHearers, Wake::kInLockstep},
-      {Role::kAgent, Party::kWatchers, Wake::kNever, false},
       {Role::kRecorder, Party::kTheNode, Wake::kNever}}},
     {TopicKind::kCommand,
      "command",
@@ -93,7 +93,7 @@ const std::vector<TopicRule> kTopicTable = {
 };
 
 bool realTimeOnly(Party p) {
-  return p == Party::kWatchers || p == Party::kMayOrphan;
+  return p == Party::kMayOrphan;
 }
 
 const char* roleText(Role r) {
@@ -121,8 +121,6 @@ std::string partyDocText(const End& e) {
       return "agents that hear i";
     case Party::kLeaders:
       return "agents with b_i > 0";
-    case Party::kWatchers:
-      return "(real time) every other agent, to find i lost";
     case Party::kMayOrphan:
       return "(real time) agents that may be orphaned";
   }
@@ -191,8 +189,6 @@ bool Topology::inParty(NodeId node, Party party, std::size_t i) const {
       return graph_.adjacency(j, i) > 0.0;
     case Party::kLeaders:
       return graph_.leader(j) > 0.0;
-    case Party::kWatchers:
-      return j != i && graph_.adjacency(j, i) <= 0.0;
     case Party::kMayOrphan:
       return orphan_hears_leader_ && graph_.leader(j) <= 0.0 && !graph_.neighbours(j).empty();
   }

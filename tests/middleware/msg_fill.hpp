@@ -121,6 +121,10 @@ inline void fill(msg::AgentStateMsg& m, ValueSource& s) {
   fill(m.header(), s);
   fill(m.tip(), s);
   fill(m.joints(), s);
+  m.agent_count(msg::MAX_AGENTS - 1);
+  for (std::uint32_t& code : m.agent_loss()) {
+    code = s.u32();
+  }
 }
 
 inline void fill(msg::ExternalWrenchMsg& m, ValueSource& s) {

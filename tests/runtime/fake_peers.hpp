@@ -75,7 +75,9 @@ class FakeSimulator {
     wrench_.write(w);
     msg::AgentStateMsg m;
     codec::stamp(m.header(), agent_, k, t, msg::FRAME_WORLD);
-    codec::encodeState(plant_.measurement(agent_), Vec3::Zero(), m);
+    codec::TeamLoss team;  // every agent present
+    team.count = static_cast<std::uint32_t>(s_.agentCount());
+    codec::encodeState(plant_.measurement(agent_), Vec3::Zero(), team, m);
     if (spoil) {
       spoil(m);
     }

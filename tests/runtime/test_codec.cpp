@@ -38,14 +38,35 @@ TEST(Codec, AStateSurvivesTheWireBitForBit) {
   m.q_rad = Vec3(0.1, -0.7, 1.3);
   m.qdot_rad_s = Vec3(0.01, 0.02, -0.03);
   m.tip = someState(1.0);
+  TeamLoss team;
+  team.count = 3;
+  team.code = {0, 2, 3};
   msg::AgentStateMsg wire;
-  encodeState(m, Vec3(0.1, 0.2, 0.3), wire);
+  encodeState(m, Vec3(0.1, 0.2, 0.3), team, wire);
   AgentMeasurement back;
   ASSERT_EQ(decodeState(wire, back), Decoded::kOk);
   EXPECT_EQ(back.q_rad, m.q_rad);
   EXPECT_EQ(back.qdot_rad_s, m.qdot_rad_s);
   expectSame(back.tip, m.tip);
   EXPECT_EQ(wire.joints().effort()[2], 0.3);
+  TeamLoss heard;
+  decodeTeamLoss(wire, heard);
+  EXPECT_EQ(heard.count, 3u);
+  EXPECT_EQ(heard.code, team.code);
+}
+
+TEST(Codec, AStateWithATeamPastTheBoundOrAnUnknownLossCodeIsMalformed) {
+  TeamLoss team;
+  team.count = 2;
+  msg::AgentStateMsg wire;
+  encodeState(AgentMeasurement{}, Vec3::Zero(), team, wire);
+  AgentMeasurement m;
+  m.tip.orientation = Quat::Identity();
+  wire.agent_loss()[1] = kLossCodes;
+  EXPECT_EQ(decodeState(wire, m), Decoded::kMalformed);
+  wire.agent_loss()[1] = 0;
+  wire.agent_count(msg::MAX_AGENTS + 1);
+  EXPECT_EQ(decodeState(wire, m), Decoded::kMalformed);
 }
 
 TEST(Codec, QuaternionsChangeOrderOnlyOnTheWire) {
@@ -75,7 +96,7 @@ TEST(Codec, ACommandKeepsItsStepAndItsStatusStaleIsItsOwn) {
 
 TEST(Codec, RefusesNonFiniteNumbers) {
   msg::AgentStateMsg state;
-  encodeState(AgentMeasurement{}, Vec3::Zero(), state);
+  encodeState(AgentMeasurement{}, Vec3::Zero(), TeamLoss{}, state);
   state.tip().pose().orientation().w(1.0);
   state.joints().velocity()[1] = kNaN;
   AgentMeasurement m;
@@ -104,7 +125,7 @@ TEST(Codec, RefusesNonFiniteNumbers) {
 
 TEST(Codec, RefusesCountsAndKindsOutOfRange) {
   msg::AgentStateMsg state;
-  encodeState(AgentMeasurement{}, Vec3::Zero(), state);
+  encodeState(AgentMeasurement{}, Vec3::Zero(), TeamLoss{}, state);
   state.tip().pose().orientation().w(1.0);
   state.joints().joint_count(7);  // the IDL allows 7; the Omni has 3
   AgentMeasurement m;

@@ -225,6 +225,7 @@ class Rogue : public RunWatcher {
     runtime::codec::stamp(m.header(), 2, 1000000000, 1e6, msg::FRAME_WORLD);
     m.tip().pose().orientation().w(1.0);
     m.joints().joint_count(3);
+    m.agent_count(3);  // the team's size: only the step is out of range
     state_.write(m);
   }
 
@@ -326,9 +327,9 @@ TEST(RoguePublisher, RealTimeRefusesItsSamplesCountsThemPerTopicAndCompletes) {
   EXPECT_GT(rt["simulator"]["commands_rejected"][0].get<int>(), 0);
   EXPECT_EQ(rt["simulator"]["commands_rejected"][1].get<int>(), 0);
   EXPECT_GT(rt["agents"][2]["samples_rejected"].get<int>(), 0);
-  // Agent 1 watches agent 2 through its references too (every agent watches every other one):
-  // it refuses the rogue's. Agent 2 reads nothing the rogue writes.
-  EXPECT_GT(rt["agents"][0]["samples_rejected"].get<int>(), 0);
+  // Agents 1 and 2 read nothing the rogue writes: agent 1 hears only the leader, and learns of
+  // the others' losses from its states, not from their references.
+  EXPECT_EQ(rt["agents"][0]["samples_rejected"].get<int>(), 0);
   EXPECT_EQ(rt["agents"][1]["samples_rejected"].get<int>(), 0);
   // The carry went on: the object followed, and no node was counted lost. The bound says it
   // went on, not how well (docs/benchmarks.md measures that): under load the rogue's stolen
@@ -724,7 +725,11 @@ TEST(AgentLost, FourArmsCarryOnWhenAgentTwoIsKilledAndLetsGo) {
     const nlohmann::json& all = rt["agents"][i]["agents_lost"];
     const nlohmann::json seen = lossOf(all, "agent", 2);
     ASSERT_FALSE(seen.is_null()) << "agent " << i + 1 << ": " << all.dump();
-    EXPECT_LE(seen["lost_at_step"].get<int>(), latest) << seen.dump();
+    // The simulator's word comes with the next state: the agents count the loss a period or two
+    // after the simulator found it, never before.
+    EXPECT_GE(seen["lost_at_step"].get<int>(), found) << seen.dump();
+    EXPECT_LE(seen["lost_at_step"].get<int>(), found + 2) << seen.dump();
+    EXPECT_EQ(seen["sign"], lost["sign"]) << seen.dump();
     EXPECT_TRUE(seen["lost_at_end"].get<bool>());
     expectNoOtherLostAtEnd(all, "agent", 2);
   }

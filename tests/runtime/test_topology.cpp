@@ -60,7 +60,7 @@ TEST(Topology, EachKindNamesTheIdlTypeItsEndpointsUse) {
 }
 
 // decentralized.yaml: a chain, the leader feeds agent 1, agent 2 hears 1, agent 3 hears 2.
-TEST(Topology, ReadersFollowTheGraphAndWatchersExistOnlyInRealTime) {
+TEST(Topology, ReadersFollowTheGraphAndTheOrphansReadersExistOnlyInRealTime) {
   const Scenario s = loadScenario(kSource + "/scenarios/decentralized.yaml");
   const Topology lockstep(s, Mode::kLockstep, "p");
   const Topology real_time(s, Mode::kRealTime, "p");
@@ -70,17 +70,19 @@ TEST(Topology, ReadersFollowTheGraphAndWatchersExistOnlyInRealTime) {
     const NodeId agent{Role::kAgent, i};
     const CommunicationGraph graph(s.adjacency, s.leader);
     EXPECT_EQ(lockstep.readsAs(agent, TopicKind::kReference, Party::kHearers), graph.neighbours(i));
-    EXPECT_TRUE(lockstep.readsAs(agent, TopicKind::kReference, Party::kWatchers).empty());
-    const std::size_t watched =
-        real_time.readsAs(agent, TopicKind::kReference, Party::kWatchers).size();
-    EXPECT_EQ(watched + graph.neighbours(i).size(), s.agentCount() - 1) << "agent " << i + 1;
+    EXPECT_EQ(real_time.readsAs(agent, TopicKind::kReference, Party::kHearers), graph.neighbours(i))
+        << "an agent reads no reference but its neighbours', in either mode";
+    // Agents 2 and 3 are off the leader with a neighbour: they may be orphaned.
+    EXPECT_EQ(real_time.readsAs(agent, TopicKind::kObjectDesired, Party::kMayOrphan).size(),
+              i == 0 ? 0u : 1u);
+    EXPECT_TRUE(lockstep.readsAs(agent, TopicKind::kObjectDesired, Party::kMayOrphan).empty());
     EXPECT_EQ(lockstep.readsAs(agent, TopicKind::kState, Party::kTheAgent),
               std::vector<std::size_t>{i});
     EXPECT_TRUE(lockstep.writes(agent, TopicKind::kCommand, i));
     EXPECT_FALSE(lockstep.writes(agent, TopicKind::kCommand, (i + 1) % s.agentCount()));
   }
-  // Each state: its agent and the recorder; each reference: its hearers and the recorder, the
-  // watchers not awaited; ready: every agent and the recorder.
+  // Each state: its agent and the recorder; each reference: its hearers and the recorder; the
+  // orphans' desired-object readers not awaited; ready: every agent and the recorder.
   EXPECT_EQ(real_time.awaitedReaders(TopicKind::kState, 0), 2);
   EXPECT_EQ(real_time.awaitedReaders(TopicKind::kReference, 0), 2);  // agent 2 and the recorder
   EXPECT_EQ(real_time.awaitedReaders(TopicKind::kReference, 2), 1);  // nobody hears agent 3
@@ -102,7 +104,7 @@ TEST(Topology, OnlyTheAwaitedReadersWakeTheirNodeInRealTime) {
   EXPECT_TRUE(real_time.wakes(agent, TopicKind::kState, Party::kTheAgent));
   EXPECT_FALSE(real_time.wakes(agent, TopicKind::kReference, Party::kHearers));
   EXPECT_TRUE(lockstep.wakes(agent, TopicKind::kReference, Party::kHearers));
-  EXPECT_FALSE(real_time.wakes(agent, TopicKind::kReference, Party::kWatchers));
+  EXPECT_FALSE(real_time.wakes(agent, TopicKind::kObjectDesired, Party::kMayOrphan));
   EXPECT_TRUE(real_time.wakes(simulator, TopicKind::kCommand, Party::kTheNode));
   EXPECT_FALSE(real_time.wakes(simulator, TopicKind::kRecorderProgress, Party::kTheNode));
   EXPECT_FALSE(lockstep.wakes(recorder, TopicKind::kCommand, Party::kTheNode));

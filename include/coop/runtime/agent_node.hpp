@@ -63,8 +63,6 @@ class AgentNode {
                 std::size_t sender) noexcept;
   bool simulatorLost(std::uint64_t k) noexcept;
   void prepareAgentWatch();
-  void heardAgent(std::size_t j, double now_s) noexcept;
-  void drainWatchedAgents(double now_s) noexcept;
   void watchAgents(std::uint64_t k) noexcept;
   void dieOnItsFault(std::uint64_t k) noexcept;
   Vec3 rejoinBlend(std::uint64_t k, const AgentMeasurement& m, const Vec3& torque) const noexcept;
@@ -135,19 +133,18 @@ class AgentNode {
   std::uint64_t states_ahead_ = 0;        // states too far ahead of it, set aside
   double stale_s_ = 0.0;                  // the stale limit: the safe action from this age on
   PeerWatch simulator_;                   // its states: the simulator lost (docs/faults.md)
-  // Real time: every other agent, by its references (docs/faults_model.md). An agent lost
-  // stops carrying in this agent's load share; heard again, it is back.
+  // Real time: every other agent, as the simulator's word in each state says
+  // (docs/faults_model.md). An agent lost stops carrying in this agent's load share; reported
+  // present again, it is back.
   struct WatchedAgent {
-    PeerWatch watch;
+    ReportedLoss watch;
     LossRecord record;
   };
-  std::vector<WatchedAgent> agents_watched_;       // per agent index; this one's unused
-  std::vector<NeighbourReader> watch_readers_;     // the agents that are not neighbours
-  std::vector<std::size_t> watch_reader_agent_;    // the agent of each
-  std::vector<NeighbourReader*> reader_of_agent_;  // per agent index: the reader watching it
-  std::int64_t own_fault_step_ = -1;               // the scenario kills this agent here
-  std::int64_t rejoined_at_ = -1;                  // --rejoin: the first step after it
-  std::int64_t rejoin_ramp_steps_ = 0;             // its torque blend to the controller's
+  std::vector<WatchedAgent> agents_watched_;  // per agent index; this one's unused
+  codec::TeamLoss team_loss_;                 // from the newest state taken
+  std::int64_t own_fault_step_ = -1;          // the scenario kills this agent here
+  std::int64_t rejoined_at_ = -1;             // --rejoin: the first step after it
+  std::int64_t rejoin_ramp_steps_ = 0;        // its torque blend to the controller's
   // realtime.injected_delay: each neighbour's samples held for their wall-clock delay.
   struct HeldReference {
     NeighbourSample sample;

@@ -4,6 +4,7 @@
 // unit quaternions) and says why it refused a sample. No DDS here: it is tested without it.
 // Quaternions: the core's Eigen (w, x, y, z) becomes the ROS-shaped msg::Quaternion (x, y, z, w).
 
+#include <array>
 #include <cstdint>
 #include <vector>
 
@@ -75,9 +76,20 @@ bool keepTaken(Reader& reader, Decoded decoded, const msg::Header& h, std::size_
 }
 
 // ---- messages --------------------------------------------------------------------------------
-void encodeState(const AgentMeasurement& m, const Vec3& applied_torque,
+/// The simulator's word on each agent, carried in every state sample: per agent 0 present,
+/// 1 silent, 2 liveliness lost, 3 unmatched (runtime::LossSign's values).
+struct TeamLoss {
+  std::uint32_t count = 0;
+  std::array<std::uint32_t, msg::MAX_AGENTS> code{};
+};
+constexpr std::uint32_t kLossCodes = 4;
+
+void encodeState(const AgentMeasurement& m, const Vec3& applied_torque, const TeamLoss& team,
                  msg::AgentStateMsg& out) noexcept;
+/// The measurement; the team's losses are checked (kMalformed past MAX_AGENTS or a code past 3)
+/// and read with decodeTeamLoss.
 Decoded decodeState(const msg::AgentStateMsg& in, AgentMeasurement& m) noexcept;
+void decodeTeamLoss(const msg::AgentStateMsg& in, TeamLoss& team) noexcept;
 
 void encodeWrench(const Wrench& h, msg::ExternalWrenchMsg& out) noexcept;
 Decoded decodeWrench(const msg::ExternalWrenchMsg& in, Wrench& h) noexcept;

@@ -116,6 +116,34 @@ class PeerWatch {
   std::uint64_t losses_ = 0;
 };
 
+/// A node's loss as another node reports it (an agent's peers, from the simulator's word in
+/// each state sample): lost while the report says so, back when it no longer does.
+class ReportedLoss {
+ public:
+  PeerChange update(LossSign reported) noexcept {
+    if (!lost_ && reported != LossSign::kNone) {
+      lost_ = true;
+      sign_ = reported;
+      ++losses_;
+      return PeerChange::kLost;
+    }
+    if (lost_ && reported == LossSign::kNone) {
+      lost_ = false;
+      sign_ = LossSign::kNone;
+      return PeerChange::kBack;
+    }
+    return PeerChange::kNone;
+  }
+  bool lost() const noexcept { return lost_; }
+  LossSign sign() const noexcept { return sign_; }
+  std::uint64_t losses() const noexcept { return losses_; }
+
+ private:
+  bool lost_ = false;
+  LossSign sign_ = LossSign::kNone;
+  std::uint64_t losses_ = 0;
+};
+
 /// When a watched node was lost and back, by step: the first loss (and why) and the first
 /// return after it, and the latest of each (a loaded machine may count a node lost for a
 /// moment before the loss that matters).
@@ -140,7 +168,9 @@ struct LossRecord {
 };
 
 /// A node's losses as the run's statistics give them; lost_at_t_s is the first loss's time.
-inline nlohmann::json lossReport(const LossRecord& r, const PeerWatch& w, double lost_at_t_s) {
+/// `w`: a PeerWatch or a ReportedLoss.
+template <typename Watch>
+nlohmann::json lossReport(const LossRecord& r, const Watch& w, double lost_at_t_s) {
   return {{"lost_at_step", r.lost_step},
           {"lost_at_t_s", lost_at_t_s},
           {"back_at_step", r.back_step},

@@ -121,6 +121,7 @@ class SimulatorNode {
   };
   std::vector<Watched> agents_watched_;
   Watched recorder_watched_;
+  codec::TeamLoss team_loss_;  // agents_watched_ as each state sample carries it to the agents
 };
 
 }  // namespace coop::runtime

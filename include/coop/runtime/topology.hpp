@@ -42,7 +42,6 @@ enum class Party : std::uint8_t {
   kEveryAgent,  // every agent
   kHearers,     // the agents j that hear agent i (a_ji > 0)
   kLeaders,     // the agents that hear the leader (b_j > 0)
-  kWatchers,    // real time: every other agent that does not hear agent i, to find it lost
   kMayOrphan,   // real time: agents off the leader with neighbours, heard if orphaned
 };
 
