@@ -51,7 +51,6 @@ AgentNode::AgentNode(const Scenario& s, const Options& o, std::size_t agent)
       participant_(o.domain, participantOf(s, o, agent)),
       endpoints_(participant_, topology_, {Role::kAgent, agent}),
       state_(endpoints_.reader<TopicKind::kState>(Party::kTheAgent)),
-      wrench_(endpoints_.reader<TopicKind::kExternalWrench>(Party::kTheAgent)),
       desired_(endpoints_.readers<TopicKind::kObjectDesired>(Party::kLeaders)),
       neighbours_(endpoints_.readers<TopicKind::kReference>(Party::kHearers)),
       reference_(endpoints_.writer<TopicKind::kReference>(agent)),
@@ -60,7 +59,6 @@ AgentNode::AgentNode(const Scenario& s, const Options& o, std::size_t agent)
       total_(totalSteps(s)),
       state_latency_(total_),
       state_inbox_(state_, codec::decodeState, me_ + ": state"),
-      wrench_inbox_(wrench_, codec::decodeWrench, me_ + ": external wrench", Wrench::Zero()),
       jitter_(total_),
       compute_(total_),
       // One per sample a neighbour sends, for each neighbour; nothing without an injected delay.
@@ -222,7 +220,6 @@ Advance AgentNode::lockstepAdvance() noexcept {
     return Advance::kWaiting;
   }
   bool all = pollStep(state_inbox_, k, fault_) == StepInput::kReady;
-  all = pollStep(wrench_inbox_, k, fault_) == StepInput::kReady && all;
   for (auto& d : desired_inbox_) {
     all = pollStep(d, k, fault_) == StepInput::kReady && all;
   }
@@ -241,13 +238,12 @@ Advance AgentNode::lockstepAdvance() noexcept {
     desired_object_ = desired_inbox_[0].value();
     desired_inbox_[0].consume();
   }
-  wrench_value_ = wrench_inbox_.value();
-  stepAndPublish(k, state_inbox_.value());
+  wrench_value_ = state_inbox_.value().wrench;
+  stepAndPublish(k, state_inbox_.value().measurement);
   if (!fault_.empty()) {
     return Advance::kFailed;
   }
   state_inbox_.consume();
-  wrench_inbox_.consume();
   next_ = k + 1;
   return Advance::kStepped;
 }
@@ -255,7 +251,6 @@ Advance AgentNode::lockstepAdvance() noexcept {
 nlohmann::json AgentNode::runLockstep() {
   EventPump pump([this] { return lockstepAdvance(); }, [this] { return next_ >= total_; });
   state_.onData(pump.notifier());
-  wrench_.onData(pump.notifier());
   for (auto& d : desired_) {
     d.onData(pump.notifier());
   }
@@ -286,14 +281,8 @@ bool AgentNode::accepted(Reader& reader, codec::Decoded decoded, const msg::Head
   return codec::keepTaken(reader, decoded, h, sender, total_, rejected_);
 }
 
-// The newest external wrench, desired object and neighbour references.
+// The newest desired object and neighbour references.
 void AgentNode::drainSideInputs() noexcept {
-  Wrench h;
-  while (wrench_.take(wrench_msg_) == dds::TakeStatus::kTaken) {
-    if (accepted(wrench_, codec::decodeWrench(wrench_msg_, h), wrench_msg_.header(), i_)) {
-      wrench_value_ = h;
-    }
-  }
   CartesianState d;
   for (auto& reader : desired_) {
     while (reader.take(desired_msg_) == dds::TakeStatus::kTaken) {
@@ -388,11 +377,11 @@ void AgentNode::releaseInjected(std::size_t c, double now_s) noexcept {
 // Takes states until one of step k or later is in, blocking until `until_s` at most; true
 // when the newest state taken is new.
 bool AgentNode::awaitState(std::uint64_t k, double until_s) noexcept {
-  AgentMeasurement m;
+  codec::AgentInputs in;
   for (;;) {
     while (state_.take(state_msg_) == dds::TakeStatus::kTaken) {
       const double now = dds::monotonicSeconds();
-      if (!accepted(state_, codec::decodeState(state_msg_, m), state_msg_.header(), i_)) {
+      if (!accepted(state_, codec::decodeState(state_msg_, in), state_msg_.header(), i_)) {
         continue;
       }
       if (state_msg_.agent_count() != n_) {  // another team's word on its agents
@@ -406,7 +395,8 @@ bool AgentNode::awaitState(std::uint64_t k, double until_s) noexcept {
       }
       simulator_.heard(now);
       state_latency_.add(codec::ageUs(state_msg_.header()));
-      measurement_ = m;
+      measurement_ = in.measurement;
+      wrench_value_ = in.wrench;
       codec::decodeTeamLoss(state_msg_, team_loss_);
       newest_state_ = static_cast<std::int64_t>(state_msg_.header().sequence());
       newest_published_s_ = codec::decode(state_msg_.header().wall_stamp());

@@ -156,8 +156,9 @@ Decoded checkOrigin(const msg::Header& h, std::size_t agent_id, std::uint64_t st
   return h.agent_id() == agent_id && h.sequence() < steps ? Decoded::kOk : Decoded::kOutOfRange;
 }
 
-void encodeState(const AgentMeasurement& m, const Vec3& applied_torque, const TeamLoss& team,
-                 msg::AgentStateMsg& out) noexcept {
+void encodeState(const AgentMeasurement& m, const Vec3& applied_torque, const Wrench& tip_wrench,
+                 const TeamLoss& team, msg::AgentStateMsg& out) noexcept {
+  encode(tip_wrench, out.tip_wrench());
   out.agent_count(team.count);
   for (std::size_t j = 0; j < team.code.size(); ++j) {
     out.agent_loss()[j] = j < team.count ? team.code[j] : 0;
@@ -171,7 +172,12 @@ void encodeState(const AgentMeasurement& m, const Vec3& applied_torque, const Te
     out.joints().effort()[j] = applied_torque(jj);
   }
 }
-Decoded decodeState(const msg::AgentStateMsg& in, AgentMeasurement& m) noexcept {
+Decoded decodeState(const msg::AgentStateMsg& in, AgentInputs& in_values) noexcept {
+  in_values.wrench = decode(in.tip_wrench());
+  return worst(decodeMeasurement(in, in_values.measurement), finite(in_values.wrench.allFinite()));
+}
+
+Decoded decodeMeasurement(const msg::AgentStateMsg& in, AgentMeasurement& m) noexcept {
   if (in.joints().joint_count() != kJoints || in.agent_count() > msg::MAX_AGENTS) {
     return Decoded::kMalformed;
   }

@@ -47,7 +47,7 @@ RecorderNode::RecorderNode(const Scenario& s, const Options& o)
       heard_(n_, 0) {
   record_.agents.resize(n_);
   for (std::size_t i = 0; i < n_; ++i) {  // the reader vectors are complete
-    state_inbox_.emplace_back(state_[i], codec::decodeState,
+    state_inbox_.emplace_back(state_[i], codec::decodeMeasurement,
                               "recorder: " + topology_.topicText(TopicKind::kState, i));
     reference_inbox_.emplace_back(reference_[i], codec::decodeReference,
                                   "recorder: " + topology_.topicText(TopicKind::kReference, i));
@@ -198,7 +198,7 @@ bool RecorderNode::takeNewestAgentSamples() noexcept {
   codec::Command command;
   for (std::size_t i = 0; i < n_; ++i) {
     while (state_[i].take(state_msg_) == dds::TakeStatus::kTaken) {
-      if (keep(state_[i], codec::decodeState(state_msg_, state), state_msg_.header(), i)) {
+      if (keep(state_[i], codec::decodeMeasurement(state_msg_, state), state_msg_.header(), i)) {
         states_[i] = state;
       }
     }

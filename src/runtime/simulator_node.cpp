@@ -86,8 +86,8 @@ void SimulatorNode::connect() {
   awaitReady(ready_, n_ + 1, scenarioDigest(s_), o_);  // the recorder is 0, the agents 1 .. N
 }
 
-// Step k begins: the desired object, each h_ei and each state at t_k go out, in that order, so
-// an agent that has its state has the rest.
+// Step k begins: the desired object and each state (with its h_ei) at t_k go out, in that
+// order, so an agent that has its state has the rest.
 void SimulatorNode::beginStep(std::size_t k) noexcept {
   plant_.beginStep(k);
   const double t = stepTime(s_, k);
@@ -100,11 +100,14 @@ void SimulatorNode::beginStep(std::size_t k) noexcept {
   const bool sense = o_.mode == Mode::kLockstep ||
                      k % static_cast<std::size_t>(s_.realtime.sensor_period_steps) == 0;
   for (std::size_t i = 0; i < n_ && sense; ++i) {
-    codec::stamp(wrench_msg_.header(), i, k, t, msg::FRAME_WORLD);
-    codec::encodeWrench(plant_.externalWrench(i), wrench_msg_);
-    wrench_[i].write(wrench_msg_);
+    if (wrench_[i].matched() > 0) {  // the agents take it from their state: for a listener
+      codec::stamp(wrench_msg_.header(), i, k, t, msg::FRAME_WORLD);
+      codec::encodeWrench(plant_.externalWrench(i), wrench_msg_);
+      wrench_[i].write(wrench_msg_);
+    }
     codec::stamp(state_msg_.header(), i, k, t, msg::FRAME_WORLD);
-    codec::encodeState(plant_.measurement(i), plant_.appliedTorque(i), team_loss_, state_msg_);
+    codec::encodeState(plant_.measurement(i), plant_.appliedTorque(i), plant_.externalWrench(i),
+                       team_loss_, state_msg_);
     state_[i].write(state_msg_);
   }
   // Round trips run from the state the command answers: the newest one published.

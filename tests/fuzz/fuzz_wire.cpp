@@ -53,9 +53,11 @@ void decodeOne(const std::uint8_t* bytes, std::size_t size, Check&& check) {
 
 void decodeState(const std::uint8_t* bytes, std::size_t size) {
   decodeOne<msg::AgentStateMsgPubSubType>(bytes, size, [](const msg::AgentStateMsg& s) {
-    coop::AgentMeasurement m;
-    if (codec::decodeState(s, m) == codec::Decoded::kOk) {
-      requireValid(codec::isFinite(m.tip) && m.q_rad.allFinite() && m.qdot_rad_s.allFinite(),
+    codec::AgentInputs in;
+    if (codec::decodeState(s, in) == codec::Decoded::kOk) {
+      const coop::AgentMeasurement& m = in.measurement;
+      requireValid(codec::isFinite(m.tip) && m.q_rad.allFinite() && m.qdot_rad_s.allFinite() &&
+                       in.wrench.allFinite(),
                    "AgentStateMsg");
     }
   });

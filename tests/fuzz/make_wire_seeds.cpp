@@ -58,7 +58,7 @@ int main(int argc, char** argv) {
   coop::AgentMeasurement m;
   m.tip = movingState();
   msg::AgentStateMsg state;
-  codec::encodeState(m, coop::Vec3(0.1, 0.2, 0.3), codec::TeamLoss{}, state);
+  codec::encodeState(m, coop::Vec3(0.1, 0.2, 0.3), coop::Wrench::Ones(), codec::TeamLoss{}, state);
   codec::stamp(state.header(), 1, 42, 0.042, msg::FRAME_WORLD);
   writeSeed<msg::AgentStateMsgPubSubType>(dir, "agent_state", WireKind::kAgentState, 0, state);
 

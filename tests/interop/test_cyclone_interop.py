@@ -22,26 +22,21 @@ PROFILE_SET = "udp_loopback"
 AGENTS = 3  # scenarios/decentralized.yaml
 NS = {"p": "http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles"}
 
-# The IDL type of each topic kind (the last part of a topic's name).
-TYPE_OF_KIND = {
-    "state": "coop::msg::AgentStateMsg",
-    "external_wrench": "coop::msg::ExternalWrenchMsg",
-    "reference": "coop::msg::ReferenceStateMsg",
-    "command": "coop::msg::JointTorqueCommandMsg",
-    "desired": "coop::msg::ObjectStateMsg",
-    "status": "coop::msg::PlantStatusMsg",
-    "progress": "coop::msg::RecorderProgressMsg",
-    "ready": "coop::msg::RecorderProgressMsg",
-}
-
-
-def run_topics(prefix):
-    """The topics a decentralized run publishes (the topology table, `coop topics`)."""
-    topics = [prefix + "/object/desired", prefix + "/plant/status",
-              prefix + "/recorder/progress", prefix + "/ready"]
-    for i in range(1, AGENTS + 1):
-        for kind in ("state", "external_wrench", "reference", "command"):
-            topics.append("%s/agent_%d/%s" % (prefix, i, kind))
+def run_topics(coop, prefix):
+    """The topics a decentralized run publishes, from the topology table (`coop topics`): each
+    name, with its IDL type and whether a node of the run subscribes to it."""
+    table = subprocess.run([coop, "topics"], stdout=subprocess.PIPE, text=True,
+                           check=True).stdout
+    topics = {}
+    for line in table.splitlines():
+        cells = [c.strip() for c in line.strip("|").split("|")]
+        if len(cells) != 4 or not cells[0].startswith("`coop/"):
+            continue
+        name, subscribed = cells[0].strip("`")[len("coop/"):], cells[3] != "(monitoring)"
+        idl_type = "coop::msg::" + cells[1].split("`")[1]
+        for i in range(1, AGENTS + 1) if "agent_i/" in name else [None]:
+            topic = name.replace("agent_i/", "agent_%d/" % i) if i else name
+            topics["%s/%s" % (prefix, topic)] = (idl_type, subscribed)
     return topics
 
 
@@ -91,7 +86,8 @@ class CycloneSeesTheRun(unittest.TestCase):
         lines = [json.loads(line) for line in seen.stdout.splitlines() if line.startswith("{")]
         endpoints = [e for e in lines if "kind" in e]
         end = lines[-1]
-        for topic in run_topics(prefix):
+        topics = run_topics(coop, prefix)
+        for topic, (idl_type, subscribed) in topics.items():
             kind = topic.rsplit("/", 1)[1]
             reliability, deadline_s, budget_s = writer_qos(kind)
             publications = [e for e in endpoints
@@ -99,15 +95,16 @@ class CycloneSeesTheRun(unittest.TestCase):
             subscriptions = [e for e in endpoints
                              if e["topic"] == topic and e["kind"] == "subscription"]
             self.assertTrue(publications, "%s: no publication seen\n%s" % (topic, seen.stdout))
-            self.assertTrue(subscriptions, "%s: no subscription seen" % topic)
+            if subscribed:
+                self.assertTrue(subscriptions, "%s: no subscription seen" % topic)
             for e in publications:
-                self.assertEqual(e["type"], TYPE_OF_KIND[kind], e)
+                self.assertEqual(e["type"], idl_type, e)
                 self.assertEqual(e["reliability"], reliability, e)
                 self.assertAlmostEqual(e["deadline_s"], deadline_s, places=6, msg=str(e))
                 self.assertAlmostEqual(e["latency_budget_s"], budget_s, places=6, msg=str(e))
         self.assertGreaterEqual(end["state_step"], 0, "no state sample read\n" + seen.stdout)
         print("cyclone_probe: %d endpoints of %d topics; read agent 1's state of step %d" %
-              (len(endpoints), len(run_topics(prefix)), end["state_step"]))
+              (len(endpoints), len(topics), end["state_step"]))
 
 
 if __name__ == "__main__":

@@ -121,6 +121,7 @@ inline void fill(msg::AgentStateMsg& m, ValueSource& s) {
   fill(m.header(), s);
   fill(m.tip(), s);
   fill(m.joints(), s);
+  fill(m.tip_wrench(), s);
   m.agent_count(msg::MAX_AGENTS - 1);
   for (std::uint32_t& code : m.agent_loss()) {
     code = s.u32();

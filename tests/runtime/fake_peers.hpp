@@ -35,7 +35,6 @@ class FakeSimulator {
         topology_(s, o.mode, o.topic_prefix),
         peer_(o.domain, nodeProfiles(s, o, o.profiles.identity)),
         state_(peer_.writer<msg::AgentStateMsgPubSubType>(name(TopicKind::kState))),
-        wrench_(peer_.writer<msg::ExternalWrenchMsgPubSubType>(name(TopicKind::kExternalWrench))),
         desired_(peer_.writer<msg::ObjectStateMsgPubSubType>(name(TopicKind::kObjectDesired))),
         ready_(peer_.reader<msg::RecorderProgressMsgPubSubType>(name(TopicKind::kReady))),
         plant_(s) {
@@ -56,28 +55,23 @@ class FakeSimulator {
   bool waitReady(double timeout_s = 20.0) {
     return dds::test::waitUntil(
         [&] {
-          return state_.matched() >= 1 && wrench_.matched() >= 1 && desired_.matched() >= 1 &&
-                 ready_.waitForData(0.01);
+          return state_.matched() >= 1 && desired_.matched() >= 1 && ready_.waitForData(0.01);
         },
         timeout_s);
   }
 
-  /// Step k's desired object, external wrench and state; `spoil` may change the state first.
+  /// Step k's desired object and state; `spoil` may change the state first.
   void sendStep(std::uint64_t k, const std::function<void(msg::AgentStateMsg&)>& spoil = {}) {
     const double t = stepTime(s_, static_cast<std::size_t>(k));
     msg::ObjectStateMsg d;
     codec::stamp(d.header(), 0, k, t, msg::FRAME_WORLD);
     codec::encodeObject(plant_.desiredObject(), msg::OBJECT_DESIRED, d);
     desired_.write(d);
-    msg::ExternalWrenchMsg w;
-    codec::stamp(w.header(), agent_, k, t, msg::FRAME_WORLD);
-    codec::encodeWrench(Wrench::Zero(), w);
-    wrench_.write(w);
     msg::AgentStateMsg m;
     codec::stamp(m.header(), agent_, k, t, msg::FRAME_WORLD);
     codec::TeamLoss team;  // every agent present
     team.count = static_cast<std::uint32_t>(s_.agentCount());
-    codec::encodeState(plant_.measurement(agent_), Vec3::Zero(), team, m);
+    codec::encodeState(plant_.measurement(agent_), Vec3::Zero(), Wrench::Zero(), team, m);
     if (spoil) {
       spoil(m);
     }
@@ -103,7 +97,6 @@ class FakeSimulator {
   Topology topology_;
   dds::Participant peer_;
   dds::Writer<msg::AgentStateMsgPubSubType> state_;
-  dds::Writer<msg::ExternalWrenchMsgPubSubType> wrench_;
   dds::Writer<msg::ObjectStateMsgPubSubType> desired_;
   dds::Reader<msg::RecorderProgressMsgPubSubType> ready_;
   std::vector<dds::Reader<msg::ReferenceStateMsgPubSubType>> reference_;
@@ -134,8 +127,6 @@ class FakeAgents {
         state_.push_back(
             peer_.reader<msg::AgentStateMsgPubSubType>(topology_.name(TopicKind::kState, i)));
       }
-      wrench_.push_back(peer_.reader<msg::ExternalWrenchMsgPubSubType>(
-          topology_.name(TopicKind::kExternalWrench, i)));
       command_.push_back(peer_.writer<msg::JointTorqueCommandMsgPubSubType>(
           topology_.name(TopicKind::kCommand, i)));
     }
@@ -192,7 +183,6 @@ class FakeAgents {
   std::size_t states_per_agent_ = 0;
   dds::Participant peer_;
   std::vector<dds::Reader<msg::AgentStateMsgPubSubType>> state_;
-  std::vector<dds::Reader<msg::ExternalWrenchMsgPubSubType>> wrench_;
   std::vector<dds::Writer<msg::JointTorqueCommandMsgPubSubType>> command_;
   std::vector<dds::Reader<msg::ObjectStateMsgPubSubType>> desired_;
   std::vector<dds::Reader<msg::PlantStatusMsgPubSubType>> status_;

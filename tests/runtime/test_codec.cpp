@@ -42,12 +42,14 @@ TEST(Codec, AStateSurvivesTheWireBitForBit) {
   team.count = 3;
   team.code = {0, 2, 3};
   msg::AgentStateMsg wire;
-  encodeState(m, Vec3(0.1, 0.2, 0.3), team, wire);
-  AgentMeasurement back;
-  ASSERT_EQ(decodeState(wire, back), Decoded::kOk);
+  encodeState(m, Vec3(0.1, 0.2, 0.3), Wrench::Ones(), team, wire);
+  AgentInputs inputs;
+  ASSERT_EQ(decodeState(wire, inputs), Decoded::kOk);
+  const AgentMeasurement& back = inputs.measurement;
   EXPECT_EQ(back.q_rad, m.q_rad);
   EXPECT_EQ(back.qdot_rad_s, m.qdot_rad_s);
   expectSame(back.tip, m.tip);
+  EXPECT_EQ(inputs.wrench, Wrench::Ones());
   EXPECT_EQ(wire.joints().effort()[2], 0.3);
   TeamLoss heard;
   decodeTeamLoss(wire, heard);
@@ -59,14 +61,14 @@ TEST(Codec, AStateWithATeamPastTheBoundOrAnUnknownLossCodeIsMalformed) {
   TeamLoss team;
   team.count = 2;
   msg::AgentStateMsg wire;
-  encodeState(AgentMeasurement{}, Vec3::Zero(), team, wire);
+  encodeState(AgentMeasurement{}, Vec3::Zero(), Wrench::Zero(), team, wire);
   AgentMeasurement m;
   m.tip.orientation = Quat::Identity();
   wire.agent_loss()[1] = kLossCodes;
-  EXPECT_EQ(decodeState(wire, m), Decoded::kMalformed);
+  EXPECT_EQ(decodeMeasurement(wire, m), Decoded::kMalformed);
   wire.agent_loss()[1] = 0;
   wire.agent_count(msg::MAX_AGENTS + 1);
-  EXPECT_EQ(decodeState(wire, m), Decoded::kMalformed);
+  EXPECT_EQ(decodeMeasurement(wire, m), Decoded::kMalformed);
 }
 
 TEST(Codec, QuaternionsChangeOrderOnlyOnTheWire) {
@@ -96,11 +98,11 @@ TEST(Codec, ACommandKeepsItsStepAndItsStatusStaleIsItsOwn) {
 
 TEST(Codec, RefusesNonFiniteNumbers) {
   msg::AgentStateMsg state;
-  encodeState(AgentMeasurement{}, Vec3::Zero(), TeamLoss{}, state);
+  encodeState(AgentMeasurement{}, Vec3::Zero(), Wrench::Zero(), TeamLoss{}, state);
   state.tip().pose().orientation().w(1.0);
   state.joints().velocity()[1] = kNaN;
   AgentMeasurement m;
-  EXPECT_EQ(decodeState(state, m), Decoded::kNonFinite);
+  EXPECT_EQ(decodeMeasurement(state, m), Decoded::kNonFinite);
 
   msg::JointTorqueCommandMsg command;
   encodeCommand({Vec3(0.0, std::numeric_limits<double>::infinity(), 0.0), 0, AgentStepStatus::kOk},
@@ -125,11 +127,11 @@ TEST(Codec, RefusesNonFiniteNumbers) {
 
 TEST(Codec, RefusesCountsAndKindsOutOfRange) {
   msg::AgentStateMsg state;
-  encodeState(AgentMeasurement{}, Vec3::Zero(), TeamLoss{}, state);
+  encodeState(AgentMeasurement{}, Vec3::Zero(), Wrench::Zero(), TeamLoss{}, state);
   state.tip().pose().orientation().w(1.0);
   state.joints().joint_count(7);  // the IDL allows 7; the Omni has 3
   AgentMeasurement m;
-  EXPECT_EQ(decodeState(state, m), Decoded::kMalformed);
+  EXPECT_EQ(decodeMeasurement(state, m), Decoded::kMalformed);
 
   msg::JointTorqueCommandMsg command;
   encodeCommand({Vec3::Zero(), 0, AgentStepStatus::kOk}, 0, command);

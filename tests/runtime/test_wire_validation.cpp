@@ -33,8 +33,6 @@ TEST(WireValidation, AnAgentRefusesANonFiniteStateNamingTopicAndStep) {
   using runtime::TopicKind;
   dds::Participant peer(o.domain, o.profiles);
   auto state = peer.writer<msg::AgentStateMsgPubSubType>(topics.name(TopicKind::kState, 0));
-  auto wrench =
-      peer.writer<msg::ExternalWrenchMsgPubSubType>(topics.name(TopicKind::kExternalWrench, 0));
   auto desired = peer.writer<msg::ObjectStateMsgPubSubType>(topics.name(TopicKind::kObjectDesired));
   auto reference =
       peer.reader<msg::ReferenceStateMsgPubSubType>(topics.name(TopicKind::kReference, 0));
@@ -57,14 +55,9 @@ TEST(WireValidation, AnAgentRefusesANonFiniteStateNamingTopicAndStep) {
   });
   // As the simulator does: both sides of every match made, and the agent ready.
   ASSERT_TRUE(dds::test::waitUntil(
-      [&] {
-        return state.matched() >= 1 && wrench.matched() >= 1 && desired.matched() >= 1 &&
-               ready.waitForData(0.01);
-      },
+      [&] { return state.matched() >= 1 && desired.matched() >= 1 && ready.waitForData(0.01); },
       20))
       << "agent 1 never ready";
-  msg::ExternalWrenchMsg w;
-  wrench.write(w);
   msg::ObjectStateMsg d;
   d.object().pose().orientation().w(1.0);
   desired.write(d);

@@ -39,7 +39,6 @@ class AgentNode {
 
  private:
   using StateReader = dds::Reader<msg::AgentStateMsgPubSubType>;
-  using WrenchReader = dds::Reader<msg::ExternalWrenchMsgPubSubType>;
   using DesiredReader = dds::Reader<msg::ObjectStateMsgPubSubType>;
   using NeighbourReader = dds::Reader<msg::ReferenceStateMsgPubSubType>;
 
@@ -86,7 +85,6 @@ class AgentNode {
   dds::Participant participant_;
   NodeEndpoints endpoints_;
   StateReader state_;
-  WrenchReader wrench_;
   std::vector<DesiredReader> desired_;  // only when hearing the leader
   std::vector<NeighbourReader> neighbours_;
   dds::Writer<msg::ReferenceStateMsgPubSubType> reference_;
@@ -103,8 +101,7 @@ class AgentNode {
   std::uint64_t rejected_ = 0;      // real time: samples the codec refused
 
   // Lockstep.
-  LockstepInbox<StateReader, AgentMeasurement> state_inbox_;
-  LockstepInbox<WrenchReader, Wrench> wrench_inbox_;
+  LockstepInbox<StateReader, codec::AgentInputs> state_inbox_;
   std::vector<LockstepInbox<DesiredReader, CartesianState>> desired_inbox_;
   std::vector<LockstepInbox<NeighbourReader, NeighbourSample>> neighbour_inbox_;
   std::vector<std::int64_t> newest_;  // newest step heard per neighbour
@@ -113,7 +110,6 @@ class AgentNode {
 
   // Real time.
   msg::AgentStateMsg state_msg_;
-  msg::ExternalWrenchMsg wrench_msg_;
   msg::ObjectStateMsg desired_msg_;
   msg::ReferenceStateMsg neighbour_msg_;
   AgentMeasurement measurement_;

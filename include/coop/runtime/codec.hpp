@@ -84,11 +84,19 @@ struct TeamLoss {
 };
 constexpr std::uint32_t kLossCodes = 4;
 
-void encodeState(const AgentMeasurement& m, const Vec3& applied_torque, const TeamLoss& team,
-                 msg::AgentStateMsg& out) noexcept;
-/// The measurement; the team's losses are checked (kMalformed past MAX_AGENTS or a code past 3)
-/// and read with decodeTeamLoss.
-Decoded decodeState(const msg::AgentStateMsg& in, AgentMeasurement& m) noexcept;
+/// What an agent takes from its state sample each period.
+struct AgentInputs {
+  AgentMeasurement measurement;
+  Wrench wrench = Wrench::Zero();  // h_e,i at the tip
+};
+
+void encodeState(const AgentMeasurement& m, const Vec3& applied_torque, const Wrench& tip_wrench,
+                 const TeamLoss& team, msg::AgentStateMsg& out) noexcept;
+/// The measurement and the tip's wrench; the team's losses are checked (kMalformed past
+/// MAX_AGENTS or a code past 3) and read with decodeTeamLoss.
+Decoded decodeState(const msg::AgentStateMsg& in, AgentInputs& in_values) noexcept;
+/// The measurement alone (the recorder's), checked as decodeState.
+Decoded decodeMeasurement(const msg::AgentStateMsg& in, AgentMeasurement& m) noexcept;
 void decodeTeamLoss(const msg::AgentStateMsg& in, TeamLoss& team) noexcept;
 
 void encodeWrench(const Wrench& h, msg::ExternalWrenchMsg& out) noexcept;
