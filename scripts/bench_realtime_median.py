@@ -1,8 +1,8 @@
 #!/usr/bin/env python3
-"""Medians (and ranges) over repeated scripts/bench_realtime.py runs.
+"""Medians (and ranges) over separate scripts/bench_realtime.py runs.
 
-One pass of the bench is noisy on a small VM; run it a few times with --json and give the
-files here:
+Within one invocation the bench's --passes gives medians itself; this joins the --json files
+of separate ones (runs on another day, or in the Debian 13 root), cell by cell:
 
     for r in 1 2 3; do scripts/bench_realtime.py --json /tmp/rt$r.json --out /tmp/rt$r; done
     scripts/bench_realtime_median.py /tmp/rt1.json /tmp/rt2.json /tmp/rt3.json
@@ -24,11 +24,17 @@ COLUMNS = [
     ("missed deadlines", "missed_deadlines", 0),
     ("object RMS / lockstep", "rms_ratio", 3),
     ("object vs lockstep RMS mm", "object_vs_lockstep_rms_mm", 3),
+    ("sim CPU us/period", "sim_cpu_us_per_period", 0),
+    ("worst agent CPU us/period", "agent_cpu_us_per_period", 0),
+    ("sim wake-ups/period", "sim_wakeups_per_period", 1),
+    ("worst agent wake-ups/period", "agent_wakeups_per_period", 1),
 ]
 
 
 def cell_key(cell):
-    return (cell["scenario"], cell["profile"], cell["load"])
+    """The bench's axes; files from before the build and rate axes count as 'new' at 1 kHz."""
+    return (cell.get("build", "new"), cell.get("scenario_file", cell["scenario"]),
+            f"{cell.get('rate_hz', 1000.0):g}", cell["profile"], cell["load"])
 
 
 def summary(values, digits):
@@ -59,14 +65,15 @@ def main():
             cells.setdefault(cell_key(cell), []).append(cell)
     print(f"Medians (min-max) of {len(runs)} passes of scripts/bench_realtime.py "
           f"({runs[0].get('seconds', '?')} s per run)\n")
-    print("| scenario | profile | load | " + " | ".join(c[0] for c in COLUMNS) + " |")
-    print("| --- | --- | --- | " + " | ".join("---" for _ in COLUMNS) + " |")
+    print("| build | scenario | rate Hz | profile | load | " + " | ".join(c[0] for c in COLUMNS) +
+          " |")
+    print("| --- | --- | --- | --- | --- | " + " | ".join("---" for _ in COLUMNS) + " |")
     for key, group in cells.items():
         failed = sum(1 for c in group if c.get("status") != "ok")
         values = [summary([c.get(k) for c in group if c.get("status") == "ok"], d)
                   for _, k, d in COLUMNS]
         note = f" ({failed} of {len(group)} failed)" if failed else ""
-        print(f"| {key[0]} | {key[1]} | {key[2]}{note} | " + " | ".join(values) + " |")
+        print("| " + " | ".join(key) + f"{note} | " + " | ".join(values) + " |")
     return 0
 
 
