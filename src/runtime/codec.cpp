@@ -272,6 +272,7 @@ void encodePlantStatus(const PlantStatus& p, msg::PlantStatusMsg& out) noexcept 
     a.command_stale(stale[i]);
     encode(r.agents[i].grasp_force, a.grasp_force());
     encode(r.agents[i].internal_force, a.internal_force());
+    encode(r.agents[i].actual, a.tip_position());
   }
 }
 
@@ -297,9 +298,10 @@ Decoded decodePlantStatus(const msg::PlantStatusMsg& in, PlantStatus& status) no
     a.saturated_joints = static_cast<int>(p.saturated_joints());
     a.grasp_force = decode(p.grasp_force());
     a.internal_force = decode(p.internal_force());
+    a.actual = decode(p.tip_position());
     stale[i] = p.command_stale() != 0 ? 1 : 0;
     ok = ok && a.torque_applied.allFinite() && a.grasp_force.allFinite() &&
-         a.internal_force.allFinite() && p.saturated_joints() <= kJoints;
+         a.internal_force.allFinite() && a.actual.allFinite() && p.saturated_joints() <= kJoints;
   }
   return worst(checkHeader(in.header()), finite(ok));
 }

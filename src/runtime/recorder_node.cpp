@@ -31,14 +31,12 @@ RecorderNode::RecorderNode(const Scenario& s, const Options& o)
       participant_(o.domain, nodeProfiles(s, o, "recorder")),
       endpoints_(participant_, topology_, {Role::kRecorder}),
       status_(endpoints_.reader<TopicKind::kPlantStatus>(Party::kTheNode)),
-      state_(endpoints_.readers<TopicKind::kState>(Party::kTheNode)),
       reference_(endpoints_.readers<TopicKind::kReference>(Party::kTheNode)),
       command_(endpoints_.readers<TopicKind::kCommand>(Party::kTheNode)),
       progress_(endpoints_.writer<TopicKind::kRecorderProgress>()),
       ready_(endpoints_.writer<TopicKind::kReady>()),
       grasps_(graspsOf(s)),
       total_(totalSteps(s)),
-      states_(n_),
       references_(n_),
       commands_(n_),
       status_inbox_(status_, codec::decodePlantStatus, "recorder: plant status",
@@ -47,8 +45,6 @@ RecorderNode::RecorderNode(const Scenario& s, const Options& o)
       heard_(n_, 0) {
   record_.agents.resize(n_);
   for (std::size_t i = 0; i < n_; ++i) {  // the reader vectors are complete
-    state_inbox_.emplace_back(state_[i], codec::decodeMeasurement,
-                              "recorder: " + topology_.topicText(TopicKind::kState, i));
     reference_inbox_.emplace_back(reference_[i], codec::decodeReference,
                                   "recorder: " + topology_.topicText(TopicKind::kReference, i));
     command_inbox_.emplace_back(command_[i], codec::decodeCommand,
@@ -73,7 +69,7 @@ void RecorderNode::compose(const codec::PlantStatus& plant, std::size_t k) noexc
   record_.time_s = stepTime(s_, k);
   for (std::size_t i = 0; i < n_; ++i) {
     AgentRecord& a = record_.agents[i];
-    recordAgentPlant(record_.object_desired, grasps_[i], states_[i].tip.position, a);
+    recordAgentPlant(record_.object_desired, grasps_[i], plant.record.agents[i].actual, a);
     recordAgentCommand(references_[i].reference, commands_[i].torque, commands_[i].status, a);
     stale_commands_ += plant.stale[i];
   }
@@ -120,7 +116,6 @@ Advance RecorderNode::lockstepAdvance() noexcept {
   }
   bool complete = pollStep(status_inbox_, k, fault_) == StepInput::kReady;
   for (std::size_t i = 0; i < n_; ++i) {
-    complete = pollStep(state_inbox_[i], k, fault_) == StepInput::kReady && complete;
     complete = pollStep(reference_inbox_[i], k, fault_) == StepInput::kReady && complete;
     complete = pollStep(command_inbox_[i], k, fault_) == StepInput::kReady && complete;
   }
@@ -131,10 +126,8 @@ Advance RecorderNode::lockstepAdvance() noexcept {
     return Advance::kWaiting;
   }
   for (std::size_t i = 0; i < n_; ++i) {
-    states_[i] = state_inbox_[i].value();
     references_[i] = reference_inbox_[i].value();
     commands_[i] = command_inbox_[i].value();
-    state_inbox_[i].consume();
     reference_inbox_[i].consume();
     command_inbox_[i].consume();
   }
@@ -158,7 +151,6 @@ std::string RecorderNode::lockstepMissing() const {
   std::string m = "recorder: step " + std::to_string(next_) + " lacks";
   m += status_inbox_.ready() ? "" : " the plant status,";
   for (std::size_t i = 0; i < n_; ++i) {
-    m += state_inbox_[i].ready() ? "" : " " + topology_.topicText(TopicKind::kState, i) + ",";
     m += reference_inbox_[i].ready() ? ""
                                      : " " + topology_.topicText(TopicKind::kReference, i) + ",";
     m += command_inbox_[i].ready() ? "" : " " + topology_.topicText(TopicKind::kCommand, i) + ",";
@@ -188,20 +180,14 @@ bool RecorderNode::keep(Reader& reader, codec::Decoded decoded, const msg::Heade
   return codec::keepTaken(reader, decoded, h, sender, total_, rejected_);
 }
 
-// The newest state, reference and command of each agent; false until every agent's first
-// reference and command are in (before that there is nothing to record).
+// The newest reference and command of each agent; false until every agent's first reference
+// and command are in (before that there is nothing to record).
 
 bool RecorderNode::takeNewestAgentSamples() noexcept {
   bool complete = true;
-  AgentMeasurement state;
   NeighbourSample reference;
   codec::Command command;
   for (std::size_t i = 0; i < n_; ++i) {
-    while (state_[i].take(state_msg_) == dds::TakeStatus::kTaken) {
-      if (keep(state_[i], codec::decodeMeasurement(state_msg_, state), state_msg_.header(), i)) {
-        states_[i] = state;
-      }
-    }
     while (reference_[i].take(reference_msg_) == dds::TakeStatus::kTaken) {
       if (keep(reference_[i], codec::decodeReference(reference_msg_, reference),
                reference_msg_.header(), i)) {

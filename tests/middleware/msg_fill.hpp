@@ -169,6 +169,7 @@ inline void fill(msg::AgentPlantStatus& a, ValueSource& s) {
   a.command_stale(s.u32());
   fill(a.grasp_force(), s);
   fill(a.internal_force(), s);
+  fill(a.tip_position(), s);
 }
 
 inline void fill(msg::PlantStatusMsg& m, ValueSource& s) {

@@ -119,7 +119,7 @@ class FakeAgents {
         topology_(s, o.mode, o.topic_prefix),
         peer_(o.domain, nodeProfiles(s, o, o.profiles.identity)) {
     // Every reader and writer the simulator waits for, as many as the topology says: the
-    // states' readers (the agent's first, then the recorder's), a desired-object reader per
+    // states' readers (the agent's), a desired-object reader per
     // leader, a ready writer per node.
     states_per_agent_ = static_cast<std::size_t>(topology_.awaitedReaders(TopicKind::kState));
     for (std::size_t i = 0; i < n_; ++i) {

@@ -81,16 +81,17 @@ TEST(Topology, ReadersFollowTheGraphAndTheOrphansReadersExistOnlyInRealTime) {
     EXPECT_TRUE(lockstep.writes(agent, TopicKind::kCommand, i));
     EXPECT_FALSE(lockstep.writes(agent, TopicKind::kCommand, (i + 1) % s.agentCount()));
   }
-  // Each state: its agent and the recorder; each reference: its hearers and the recorder; the
+  // Each state: its agent; each reference: its hearers and the recorder; the
   // orphans' desired-object readers not awaited; ready: every agent and the recorder.
-  EXPECT_EQ(real_time.awaitedReaders(TopicKind::kState, 0), 2);
+  EXPECT_EQ(real_time.awaitedReaders(TopicKind::kState, 0), 1);      // the recorder has the status
   EXPECT_EQ(real_time.awaitedReaders(TopicKind::kReference, 0), 2);  // agent 2 and the recorder
   EXPECT_EQ(real_time.awaitedReaders(TopicKind::kReference, 2), 1);  // nobody hears agent 3
   EXPECT_EQ(real_time.awaitedReaders(TopicKind::kObjectDesired), 1);
   EXPECT_EQ(real_time.awaitedReaders(TopicKind::kObjectState), 0);
   EXPECT_EQ(real_time.awaitedWriters(TopicKind::kReady), 4);
   EXPECT_EQ(real_time.readersText(TopicKind::kReference, 0), "agents 2 and the recorder");
-  EXPECT_EQ(real_time.readersText(TopicKind::kState, 1), "agent 2 and the recorder");
+  EXPECT_EQ(real_time.readersText(TopicKind::kState, 1), "agent 2");
+  EXPECT_EQ(real_time.readersText(TopicKind::kCommand, 1), "the simulator and the recorder");
   EXPECT_EQ(real_time.writersText(TopicKind::kReady), "agents 1 2 3 and the recorder");
 }
 

@@ -95,7 +95,7 @@ void encodeState(const AgentMeasurement& m, const Vec3& applied_torque, const Wr
 /// The measurement and the tip's wrench; the team's losses are checked (kMalformed past
 /// MAX_AGENTS or a code past 3) and read with decodeTeamLoss.
 Decoded decodeState(const msg::AgentStateMsg& in, AgentInputs& in_values) noexcept;
-/// The measurement alone (the recorder's), checked as decodeState.
+/// The measurement alone, checked as decodeState checks it.
 Decoded decodeMeasurement(const msg::AgentStateMsg& in, AgentMeasurement& m) noexcept;
 void decodeTeamLoss(const msg::AgentStateMsg& in, TeamLoss& team) noexcept;
 

@@ -35,7 +35,6 @@ class RecorderNode {
 
  private:
   using StatusReader = dds::Reader<msg::PlantStatusMsgPubSubType>;
-  using StateReader = dds::Reader<msg::AgentStateMsgPubSubType>;
   using ReferenceReader = dds::Reader<msg::ReferenceStateMsgPubSubType>;
   using CommandReader = dds::Reader<msg::JointTorqueCommandMsgPubSubType>;
 
@@ -63,7 +62,6 @@ class RecorderNode {
   dds::Participant participant_;
   NodeEndpoints endpoints_;
   StatusReader status_;
-  std::vector<StateReader> state_;
   std::vector<ReferenceReader> reference_;
   std::vector<CommandReader> command_;
   dds::Writer<msg::RecorderProgressMsgPubSubType> progress_;
@@ -73,7 +71,6 @@ class RecorderNode {
   std::size_t total_;
   std::unique_ptr<RunRecorder> recorder_;
   StepRecord record_;
-  std::vector<AgentMeasurement> states_;
   std::vector<NeighbourSample> references_;
   std::vector<codec::Command> commands_;
   msg::RecorderProgressMsg progress_msg_;
@@ -83,7 +80,6 @@ class RecorderNode {
 
   // Lockstep.
   LockstepInbox<StatusReader, codec::PlantStatus> status_inbox_;
-  std::vector<LockstepInbox<StateReader, AgentMeasurement>> state_inbox_;
   std::vector<LockstepInbox<ReferenceReader, NeighbourSample>> reference_inbox_;
   std::vector<LockstepInbox<CommandReader, codec::Command>> command_inbox_;
   std::atomic<std::size_t> next_{0};
@@ -92,7 +88,6 @@ class RecorderNode {
 
   // Real time.
   msg::PlantStatusMsg status_msg_;
-  msg::AgentStateMsg state_msg_;
   msg::ReferenceStateMsg reference_msg_;
   msg::JointTorqueCommandMsg command_msg_;
   codec::PlantStatus plant_status_;
