@@ -56,18 +56,6 @@ inline constexpr double kHandshakeStallS = 15.0;
 class UnmatchedReport {
  public:
   explicit UnmatchedReport(const dds::Participant& participant) : participant_(participant) {}
-  /// A reader that needs `needed` writers.
-  template <typename Reader>
-  void reader(const std::string& what, const Reader& r, int needed) {
-    add(what, r.matched(), needed,
-        participant_.discoveredWriters(r.raw()->get_topicdescription()->get_name()));
-  }
-  /// A writer that needs `needed` readers.
-  template <typename Writer>
-  void writer(const std::string& what, const Writer& w, int needed) {
-    add(what, w.matched(), needed,
-        participant_.discoveredReaders(w.raw()->get_topic()->get_name()));
-  }
   std::string text() const {
     return missing_.empty() ? "nothing (matched just now)"
                             : missing_ + "; " + participant_.discoveryText();
