@@ -138,9 +138,29 @@ void loadProfileSet(const ProfileSelection& s) {
 
 namespace {
 
-// The kinds of topic a set may refine (the last part of a topic name; participant.hpp).
-constexpr const char* kTopicKinds[] = {"state",   "external_wrench", "desired",  "reference",
-                                       "command", "status",          "progress", "ready"};
+// The kinds of topic the set refines in its file: each NAME.<kind>.writer or .reader, <kind>
+// being the last part of a topic name (participant.hpp). The file is the one declaration of
+// them; the runtime's topology names the topics.
+std::set<std::string> refinedKinds(const ProfileSelection& s) {
+  std::ifstream in(s.file);
+  std::stringstream text;
+  text << in.rdbuf();
+  std::set<std::string> kinds;
+  const std::string prefix = s.name + ".";
+  for (const std::string& name : profileNames(text.str())) {
+    for (const std::string end : {".writer", ".reader"}) {
+      if (name.size() > prefix.size() + end.size() && name.compare(0, prefix.size(), prefix) == 0 &&
+          name.compare(name.size() - end.size(), end.size(), end) == 0) {
+        const std::string kind =
+            name.substr(prefix.size(), name.size() - prefix.size() - end.size());
+        if (kind.find('.') == std::string::npos) {
+          kinds.insert(kind);
+        }
+      }
+    }
+  }
+  return kinds;
+}
 
 // Folds one writer/reader pair into the summary: reliable only if every pair is, the tightest
 // deadline, the shallowest history.
@@ -172,7 +192,7 @@ ProfileSummary summarizeProfileSet(const ProfileSelection& s) {
   summary.reliable = true;
   summary.history_depth = std::numeric_limits<int>::max();
   fold(writer, reader, summary);
-  for (const char* kind : kTopicKinds) {
+  for (const std::string& kind : refinedKinds(s)) {
     fdds::DataWriterQos w = writer;
     fdds::DataReaderQos r = reader;
     const std::string base = s.name + "." + kind;
