@@ -131,7 +131,6 @@ class Topology {
  public:
   Topology(const Scenario& s, Mode mode, std::string prefix);
 
-  std::size_t agentCount() const noexcept { return n_; }
   /// The topic's name: prefix/agent_<i+1>/name, or prefix/name for a shared topic.
   std::string name(TopicKind kind, std::size_t agent = 0) const;
   /// The topic agents i (0 for a shared topic) whose `kind` topic `node` reads as `party`.
