@@ -91,10 +91,13 @@
       <data_sharing><kind>AUTOMATIC</kind></data_sharing>
     </qos>
   </data_reader>
-  <!-- The two links of the loop, state and command, carry a deadline of 5 control periods
-       (a stalled publisher). Only they: every sample re-arms its deadline timer, which wakes the
-       participant's event thread, and on this 2-core VM a deadline on every topic cost so many
-       wake-ups that 2-8 % of the commands came too late (docs/benchmarks.md, Real time under load). -->
+  <!-- The two links of the loop, state and command, have a latency budget of half a period.
+       Only the command link carries a deadline, 5 control periods (an agent that stalled; the
+       simulator counts its misses per agent). Every sample re-arms its deadline timer on both
+       ends, a wake-up of each participant's event thread: on this 2-core VM a deadline on every
+       topic made 2-8 % of the commands late, and one on the state link as well cost the
+       simulator 3 wake-ups and 50 us a period (docs/benchmarks.md, Real time under load). An
+       agent finds a silent simulator by its own step timeout. -->
   <data_writer profile_name="shm_best_effort.state.writer">
     <topic>
       <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
@@ -103,7 +106,6 @@
       <reliability><kind>BEST_EFFORT</kind></reliability>
       <durability><kind>VOLATILE</kind></durability>
       <latencyBudget><duration><sec>0</sec><nanosec>500000</nanosec></duration></latencyBudget>
-      <deadline><period><sec>0</sec><nanosec>5000000</nanosec></period></deadline>
       <data_sharing><kind>AUTOMATIC</kind></data_sharing>
     </qos>
   </data_writer>
@@ -115,7 +117,6 @@
       <reliability><kind>BEST_EFFORT</kind></reliability>
       <durability><kind>VOLATILE</kind></durability>
       <latencyBudget><duration><sec>0</sec><nanosec>500000</nanosec></duration></latencyBudget>
-      <deadline><period><sec>0</sec><nanosec>5000000</nanosec></period></deadline>
       <data_sharing><kind>AUTOMATIC</kind></data_sharing>
     </qos>
   </data_reader>
@@ -299,7 +300,8 @@
       <data_sharing><kind>OFF</kind></data_sharing>
     </qos>
   </data_reader>
-  <!-- As in shm_best_effort, only the state and command links carry a deadline. Best effort:
+  <!-- As in shm_best_effort, the state and command links carry a latency budget, and the command
+       link a deadline. Best effort:
        a reliable UDP set (heartbeats, acknowledgements, repairs) took both cores of this VM in
        real time, overflowed the loopback receive buffers and stalled the loop for tens of
        milliseconds (docs/benchmarks.md, Real time under load); the real-time loop holds, then replaces, a lost
@@ -312,7 +314,6 @@
       <reliability><kind>BEST_EFFORT</kind></reliability>
       <durability><kind>VOLATILE</kind></durability>
       <latencyBudget><duration><sec>0</sec><nanosec>500000</nanosec></duration></latencyBudget>
-      <deadline><period><sec>0</sec><nanosec>5000000</nanosec></period></deadline>
       <data_sharing><kind>OFF</kind></data_sharing>
     </qos>
   </data_writer>
@@ -324,7 +325,6 @@
       <reliability><kind>BEST_EFFORT</kind></reliability>
       <durability><kind>VOLATILE</kind></durability>
       <latencyBudget><duration><sec>0</sec><nanosec>500000</nanosec></duration></latencyBudget>
-      <deadline><period><sec>0</sec><nanosec>5000000</nanosec></period></deadline>
       <data_sharing><kind>OFF</kind></data_sharing>
     </qos>
   </data_reader>

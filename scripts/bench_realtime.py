@@ -34,11 +34,13 @@ import signal
 import subprocess
 import sys
 import time
+import xml.etree.ElementTree as ET
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 COOP = os.path.join(ROOT, "build", "src", "programs", "coop")
 SCENARIOS = ("centralized", "decentralized")
-PROFILES = ("shm_best_effort", "udp_loopback")
+PROFILES = ("shm_best_effort", "udp_loopback")  # the default: the real-time sets
+PROFILE_FILE = os.path.join(ROOT, "profiles", "coop.xml")
 LOADS = ("idle", "stress", "disk")
 # The neighbour each load starts (stress-ng arguments); the disk workers write in the out folder.
 LOAD_ARGS = {"stress": ["--cpu", "2"], "disk": ["--cpu", "2", "--hdd", "1"]}
@@ -657,6 +659,13 @@ def report(args, date, lockstep, cells):
 
 # ---- options -------------------------------------------------------------------------------
 
+def profile_sets(path):
+    """The profile sets a file declares: the names of its participant profiles."""
+    root = ET.parse(path).getroot()
+    return tuple(e.get("profile_name") for e in root.iter()
+                 if e.tag.split("}")[-1] == "participant" and e.get("profile_name"))
+
+
 def choices(allowed, what):
     """A comma list whose items are all in `allowed` (order kept, duplicates dropped)."""
     def parse(text):
@@ -714,7 +723,7 @@ def parse_args():
                    help="duration of every run, lockstep and real time (default %(default)g)")
     p.add_argument("--scenarios", type=choices(SCENARIOS, "scenario"), default=list(SCENARIOS),
                    help=f"comma list of scenarios/<name>.yaml (default {','.join(SCENARIOS)})")
-    p.add_argument("--profiles", type=choices(PROFILES, "profile"), default=list(PROFILES),
+    p.add_argument("--profiles", type=choices(profile_sets(PROFILE_FILE), "profile"), default=list(PROFILES),
                    help=f"comma list of Fast DDS profiles (default {','.join(PROFILES)})")
     p.add_argument("--loads", type=choices(LOADS, "load"), default=list(LOADS),
                    help=f"comma list of machine loads (default {','.join(LOADS)})")

@@ -284,20 +284,27 @@ void SimulatorNode::takeCommands(std::size_t i, std::uint64_t k, double publishe
   }
 }
 
-// Blocks on each reader in turn (not polling): this thread, the highest priority of the run,
-// wakes only when a command arrives and leaves the cores to the agents meanwhile.
+// Blocks until the commands still missing for step k may all be in (not polling): this
+// thread, the highest priority of the run, wakes once the last of them arrives, not once per
+// agent, and leaves the cores to the agents meanwhile. At the window's end, what came is taken.
 void SimulatorNode::collectCommands(std::uint64_t k, double answer_by_s) noexcept {
   const double published = published_s_;
-  for (std::size_t i = 0; i < n_; ++i) {
-    for (;;) {
+  for (;;) {
+    const std::uint64_t arrived = commands_arrived_->count();  // before the takes
+    std::uint64_t missing = 0;
+    for (std::size_t i = 0; i < n_; ++i) {
       takeCommands(i, k, published);
-      if (holds_[i].hasCommand() && holds_[i].newestStep() >= k) {
-        break;
+      missing += holds_[i].hasCommand() && holds_[i].newestStep() >= k ? 0 : 1;
+    }
+    if (missing == 0) {
+      return;
+    }
+    const double left = answer_by_s - dds::monotonicSeconds();
+    if (left <= 0.0 || !commands_arrived_->waitFor(arrived + missing, left)) {
+      for (std::size_t i = 0; i < n_; ++i) {
+        takeCommands(i, k, published);
       }
-      const double left = answer_by_s - dds::monotonicSeconds();
-      if (left <= 0.0 || !command_[i].waitForData(left)) {
-        break;
-      }
+      return;
     }
   }
 }
@@ -376,6 +383,9 @@ nlohmann::json SimulatorNode::peerReport() const {
 
 // Step k starts at t0 + k dt on the wall clock.
 nlohmann::json SimulatorNode::runRealTime() {
+  for (auto& c : command_) {  // no command flows before the first state
+    c.onData([latch = commands_arrived_] { latch->arrived(); });
+  }
   dds::PeriodicTimer timer(s_.controlPeriod(), dds::monotonicIn(0.1));
   recorder_watched_.watch.heard(dds::monotonicSeconds());  // it said ready: present from here
   for (std::size_t k = 0; k < total_; ++k) {

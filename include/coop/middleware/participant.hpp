@@ -11,6 +11,7 @@
 #include <condition_variable>
 #include <cstdint>
 #include <exception>
+#include <fastdds/dds/core/LoanableSequence.hpp>
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/domain/DomainParticipantListener.hpp>
 #include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
@@ -193,6 +194,29 @@ class Writer {
       return false;
     }
   }
+  /// A sample of Fast DDS's own pool to fill and hand to writeLoan: with data sharing and a
+  /// plain type, the reader's pool itself, so the write neither serializes nor copies. nullptr
+  /// when Fast DDS lends none (another transport, or every loan outstanding).
+  Message* loan() noexcept {
+    void* sample = nullptr;
+    try {
+      return compat::ok(writer_->loan_sample(sample)) ? static_cast<Message*>(sample) : nullptr;
+    } catch (const std::exception&) {
+      return nullptr;
+    }
+  }
+  /// Writes a sample from loan(), which ends the loan whether or not Fast DDS took it.
+  bool writeLoan(Message* sample) noexcept {
+    try {
+      if (compat::ok(writer_->write(sample))) {
+        return true;
+      }
+      void* unsent = sample;
+      writer_->discard_loan(unsent);
+    } catch (const std::exception&) {
+    }
+    return false;
+  }
   int matched() const noexcept { return status_->matched.load(); }
   std::uint64_t deadlineMissed() const noexcept { return status_->deadline_missed.load(); }
   /// Reliable writers: blocks up to timeout_s until every matched reader has acknowledged what
@@ -224,6 +248,34 @@ class Reader {
       if (rc == compat::kOk) {
         if (info.valid_data) {
           status_->recordTiming(info);
+          return TakeStatus::kTaken;
+        }
+        continue;
+      }
+      if (rc == compat::kTimeout) {
+        return TakeStatus::kLockTimeout;
+      }
+      status_->arrivals_when_empty = arrived;
+      return TakeStatus::kNoSample;
+    }
+  }
+  /// As take, through a loan of Fast DDS's history: with data sharing and a plain type the
+  /// sample is read in the writer's shared pool, not deserialized. Copies it into `sample` and
+  /// returns the loan; a sample the writer overwrote meanwhile is not taken.
+  TakeStatus takeLoaned(Message& sample) noexcept {
+    const std::uint64_t arrived = arrivals();
+    for (;;) {
+      fdds::LoanableSequence<Message> data;
+      fdds::SampleInfoSeq infos;
+      const compat::ReturnCode rc = reader_->take(data, infos, 1);
+      if (rc == compat::kOk) {
+        const bool usable = infos[0].valid_data && reader_->is_sample_valid(&data[0], &infos[0]);
+        if (usable) {
+          sample = data[0];
+          status_->recordTiming(infos[0]);
+        }
+        reader_->return_loan(data, infos);
+        if (usable) {
           return TakeStatus::kTaken;
         }
         continue;

@@ -5,12 +5,14 @@
 
 #include <atomic>
 #include <cstdint>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
 #include "coop/core/run/loop_sides.hpp"
 #include "coop/core/scenario/scenario.hpp"
+#include "coop/middleware/arrival_latch.hpp"
 #include "coop/middleware/participant.hpp"
 #include "coop/middleware/timing.hpp"
 #include "coop/msg/agentPubSubTypes.h"
@@ -110,6 +112,9 @@ class SimulatorNode {
   std::vector<std::uint64_t> rejected_;   // commands the codec refused (kept the last good)
   std::vector<std::uint64_t> ahead_;      // commands for a step not yet begun, dropped
   std::uint64_t overruns_ = 0;
+  // Every agent's command reader counts here; shared with the readers' callbacks, which Fast DDS
+  // may still call while this node is destroyed.
+  std::shared_ptr<dds::ArrivalLatch> commands_arrived_ = std::make_shared<dds::ArrivalLatch>();
   // The other nodes (peer_watch.hpp): each agent by its commands, the recorder by its heartbeat
   // on the progress topic in real time. The run goes on without them; each one's losses are
   // reported (LossRecord).
