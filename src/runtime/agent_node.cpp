@@ -51,7 +51,6 @@ AgentNode::AgentNode(const Scenario& s, const Options& o, std::size_t agent)
       participant_(o.domain, participantOf(s, o, agent)),
       endpoints_(participant_, topology_, {Role::kAgent, agent}),
       state_(endpoints_.reader<TopicKind::kState>(Party::kTheAgent)),
-      desired_(endpoints_.readers<TopicKind::kObjectDesired>(Party::kLeaders)),
       neighbours_(endpoints_.readers<TopicKind::kReference>(Party::kHearers)),
       reference_(endpoints_.writer<TopicKind::kReference>(agent)),
       command_(endpoints_.writer<TopicKind::kCommand>(agent)),
@@ -65,9 +64,6 @@ AgentNode::AgentNode(const Scenario& s, const Options& o, std::size_t agent)
       injected_hold_ms_(o.mode == Mode::kRealTime && s.realtime.injected_delay.mean_s > 0.0
                             ? total_ * s.agentCount()
                             : 0) {
-  if (!desired_.empty()) {  // it hears the leader
-    desired_inbox_.emplace_back(desired_[0], codec::decodeObject, me_ + ": desired object");
-  }
   if (topology_.readsAs({Role::kAgent, agent}, TopicKind::kReference, Party::kHearers) !=
       side_.neighbours()) {
     throw std::logic_error(me_ + ": the topology's neighbours are not the controller's");
@@ -100,13 +96,9 @@ AgentNode::AgentNode(const Scenario& s, const Options& o, std::size_t agent)
   scheduling_.participantReady();
 }
 
-// Real time: a watch of every other agent, fed from the states, and the desired object for an
-// agent that could become an orphan hearing the leader: both exist before any fault.
+// Real time: a watch of every other agent, fed from the states; it exists before any fault.
 void AgentNode::prepareAgentWatch() {
   agents_watched_.assign(n_, WatchedAgent{});
-  for (auto& r : endpoints_.readers<TopicKind::kObjectDesired>(Party::kMayOrphan)) {
-    desired_.push_back(r);
-  }
   rejoin_ramp_steps_ = std::llround(AgentFault{}.rejoin_ramp_s * s_.control_rate_hz);
   if (const AgentFault* f = faultOf(s_.faults, i_)) {
     // Started again to rejoin, the agent is past its fault.
@@ -219,14 +211,11 @@ Advance AgentNode::lockstepAdvance() noexcept {
   if (k >= total_) {
     return Advance::kWaiting;
   }
-  bool all = pollStep(state_inbox_, k, fault_) == StepInput::kReady;
-  for (auto& d : desired_inbox_) {
-    all = pollStep(d, k, fault_) == StepInput::kReady && all;
-  }
+  const bool ready = pollStep(state_inbox_, k, fault_) == StepInput::kReady;
   if (!fault_.empty()) {
     return Advance::kFailed;
   }
-  if (!all) {
+  if (!ready) {
     return Advance::kWaiting;
   }
   const StepInput neighbours = takeNeighbours(k);
@@ -234,11 +223,9 @@ Advance AgentNode::lockstepAdvance() noexcept {
     return fault_.empty() ? Advance::kWaiting : Advance::kFailed;
   }
   state_latency_.add(codec::ageUs(state_inbox_.message().header()));
-  if (!desired_inbox_.empty()) {
-    desired_object_ = desired_inbox_[0].value();
-    desired_inbox_[0].consume();
-  }
-  wrench_value_ = state_inbox_.value().wrench;
+  const codec::AgentInputs& in = state_inbox_.value();
+  wrench_value_ = in.wrench;
+  desired_object_ = in.desired_given ? in.desired_object : desired_object_;
   stepAndPublish(k, state_inbox_.value().measurement);
   if (!fault_.empty()) {
     return Advance::kFailed;
@@ -251,9 +238,6 @@ Advance AgentNode::lockstepAdvance() noexcept {
 nlohmann::json AgentNode::runLockstep() {
   EventPump pump([this] { return lockstepAdvance(); }, [this] { return next_ >= total_; });
   state_.onData(pump.notifier());
-  for (auto& d : desired_) {
-    d.onData(pump.notifier());
-  }
   for (auto& r : neighbours_) {
     r.onData(pump.notifier());
   }
@@ -281,16 +265,8 @@ bool AgentNode::accepted(Reader& reader, codec::Decoded decoded, const msg::Head
   return codec::keepTaken(reader, decoded, h, sender, total_, rejected_);
 }
 
-// The newest desired object and neighbour references.
+// The newest neighbour references.
 void AgentNode::drainSideInputs() noexcept {
-  CartesianState d;
-  for (auto& reader : desired_) {
-    while (reader.take(desired_msg_) == dds::TakeStatus::kTaken) {
-      if (accepted(reader, codec::decodeObject(desired_msg_, d), desired_msg_.header(), 0)) {
-        desired_object_ = d;
-      }
-    }
-  }
   NeighbourSample sample;
   const double mono_s = dds::monotonicSeconds();
   const double now_s = mono_s - origin_s_;
@@ -397,6 +373,7 @@ bool AgentNode::awaitState(std::uint64_t k, double until_s) noexcept {
       state_latency_.add(codec::ageUs(state_msg_.header()));
       measurement_ = in.measurement;
       wrench_value_ = in.wrench;
+      desired_object_ = in.desired_given ? in.desired_object : desired_object_;
       codec::decodeTeamLoss(state_msg_, team_loss_);
       newest_state_ = static_cast<std::int64_t>(state_msg_.header().sequence());
       newest_published_s_ = codec::decode(state_msg_.header().wall_stamp());

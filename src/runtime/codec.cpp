@@ -157,8 +157,11 @@ Decoded checkOrigin(const msg::Header& h, std::size_t agent_id, std::uint64_t st
 }
 
 void encodeState(const AgentMeasurement& m, const Vec3& applied_torque, const Wrench& tip_wrench,
-                 const TeamLoss& team, msg::AgentStateMsg& out) noexcept {
+                 const CartesianState* desired_object, const TeamLoss& team,
+                 msg::AgentStateMsg& out) noexcept {
   encode(tip_wrench, out.tip_wrench());
+  out.object_desired_given(desired_object != nullptr ? 1 : 0);
+  encode(desired_object != nullptr ? *desired_object : CartesianState{}, out.object_desired());
   out.agent_count(team.count);
   for (std::size_t j = 0; j < team.code.size(); ++j) {
     out.agent_loss()[j] = j < team.count ? team.code[j] : 0;
@@ -174,7 +177,17 @@ void encodeState(const AgentMeasurement& m, const Vec3& applied_torque, const Wr
 }
 Decoded decodeState(const msg::AgentStateMsg& in, AgentInputs& in_values) noexcept {
   in_values.wrench = decode(in.tip_wrench());
-  return worst(decodeMeasurement(in, in_values.measurement), finite(in_values.wrench.allFinite()));
+  if (in.object_desired_given() > 1) {
+    return Decoded::kMalformed;
+  }
+  in_values.desired_given = in.object_desired_given() == 1;
+  bool desired_finite = true;
+  if (in_values.desired_given) {
+    in_values.desired_object = decode(in.object_desired());
+    desired_finite = isFinite(in_values.desired_object);
+  }
+  return worst(decodeMeasurement(in, in_values.measurement),
+               finite(in_values.wrench.allFinite() && desired_finite));
 }
 
 Decoded decodeMeasurement(const msg::AgentStateMsg& in, AgentMeasurement& m) noexcept {

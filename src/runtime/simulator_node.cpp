@@ -17,11 +17,6 @@ namespace {
 // this long for acknowledgements before the participant goes.
 constexpr double kFinalAckTimeoutS = 1.0;
 
-std::size_t leaderCountOf(const Scenario& s) {
-  return static_cast<std::size_t>(
-      std::count_if(s.leader.begin(), s.leader.end(), [](double b) { return b > 0.0; }));
-}
-
 }  // namespace
 
 SimulatorNode::SimulatorNode(const Scenario& s, const Options& o)
@@ -38,7 +33,6 @@ SimulatorNode::SimulatorNode(const Scenario& s, const Options& o)
       status_(endpoints_.writer<TopicKind::kPlantStatus>()),
       progress_(endpoints_.reader<TopicKind::kRecorderProgress>(Party::kTheNode)),
       ready_(endpoints_.reader<TopicKind::kReady>(Party::kTheNode)),
-      leaders_(static_cast<int>(leaderCountOf(s))),
       plant_(s),
       total_(totalSteps(s)),
       holds_(n_, CommandHold(static_cast<std::uint64_t>(s.realtime.stale_periods))),
@@ -51,6 +45,7 @@ SimulatorNode::SimulatorNode(const Scenario& s, const Options& o)
       rejected_(n_, 0),
       ahead_(n_, 0) {
   for (std::size_t i = 0; i < n_; ++i) {
+    gives_desired_.push_back(topology_.stateCarriesDesired(i) ? 1 : 0);
     state_.push_back(endpoints_.writer<TopicKind::kState>(i));
     wrench_.push_back(endpoints_.writer<TopicKind::kExternalWrench>(i));
     round_trip_.emplace_back(total_);
@@ -86,14 +81,15 @@ void SimulatorNode::connect() {
   awaitReady(ready_, n_ + 1, scenarioDigest(s_), o_);  // the recorder is 0, the agents 1 .. N
 }
 
-// Step k begins: the desired object and each state (with its h_ei) at t_k go out, in that
-// order, so an agent that has its state has the rest.
+// Step k begins: each state at t_k goes out with the tip's h_ei and, for an agent that hears
+// the leader, the desired object; the wrench and desired-object topics only for a listener.
 void SimulatorNode::beginStep(std::size_t k) noexcept {
   plant_.beginStep(k);
   const double t = stepTime(s_, k);
-  if (leaders_ > 0) {
+  const CartesianState& desired = plant_.desiredObject();
+  if (desired_.matched() > 0) {
     codec::stamp(object_msg_.header(), 0, k, t, msg::FRAME_WORLD);
-    codec::encodeObject(plant_.desiredObject(), msg::OBJECT_DESIRED, object_msg_);
+    codec::encodeObject(desired, msg::OBJECT_DESIRED, object_msg_);
     desired_.write(object_msg_);
   }
   // The sensor topics at the scenario's sensor rate in real time; lockstep needs every step.
@@ -107,7 +103,7 @@ void SimulatorNode::beginStep(std::size_t k) noexcept {
     }
     codec::stamp(state_msg_.header(), i, k, t, msg::FRAME_WORLD);
     codec::encodeState(plant_.measurement(i), plant_.appliedTorque(i), plant_.externalWrench(i),
-                       team_loss_, state_msg_);
+                       gives_desired_[i] != 0 ? &desired : nullptr, team_loss_, state_msg_);
     state_[i].write(state_msg_);
   }
   // Round trips run from the state the command answers: the newest one published.

@@ -10,15 +10,16 @@ using End = TopicRule::End;
 
 // The one declaration of the period's topics. Wake: the agent's thread waits on its state and
 // the simulator's on the commands in both modes; lockstep's event pumps wait on every input
-// they step on; the rest is polled. A reader an agent holds only for a fault (the orphan's
-// desired object) is not waited for at discovery. An agent learns of the others' losses from
-// its state (the simulator's word), not by reading every other agent's reference.
+// they step on; the rest is polled. An agent learns of the others' losses from its state (the
+// simulator's word), not by reading every other agent's reference, and takes its tip's wrench
+// and the leader's desired object from the state too: one sample a period wakes it.
 const std::vector<TopicRule> kTopicTable = {
     {TopicKind::kState,
      "state",
      true,
      "AgentStateMsg",
-     "tip pose, twist, accel; joint state; the tip's wrench h_ei; every agent's loss status",
+     "tip pose, twist, accel; joint state; the tip's wrench h_ei; the leader's desired object "
+     "for an agent that hears it; every agent's loss status",
      "state",
      {{Role::kSimulator, Party::kTheNode}},
      {{Role::kAgent, Party::kTheAgent, Wake::kAlways}}},
@@ -52,11 +53,11 @@ const std::vector<TopicRule> kTopicTable = {
      "object/desired",
      false,
      "ObjectStateMsg",
-     "the leader's desired object",
+     "the leader's desired object, written while a reader listens; the agents take it from "
+     "their state",
      "desired object",
      {{Role::kSimulator, Party::kTheNode}},
-     {{Role::kAgent, Party::kLeaders, Wake::kInLockstep},
-      {Role::kAgent, Party::kMayOrphan, Wake::kNever, false}}},
+     {}},
     {TopicKind::kObjectState,
      "object/state",
      false,
@@ -90,10 +91,6 @@ const std::vector<TopicRule> kTopicTable = {
      {{Role::kRecorder, Party::kTheNode}},
      {{Role::kSimulator, Party::kTheNode, Wake::kInLockstep}}},
 };
-
-bool realTimeOnly(Party p) {
-  return p == Party::kMayOrphan;
-}
 
 const char* roleText(Role r) {
   switch (r) {
@@ -171,7 +168,13 @@ std::string Topology::name(TopicKind kind, std::size_t agent) const {
 }
 
 bool Topology::present(const End& end) const {
-  return mode_ == Mode::kRealTime || !realTimeOnly(end.party);
+  return mode_ == Mode::kRealTime || end.party != Party::kMayOrphan;
+}
+
+bool Topology::stateCarriesDesired(std::size_t agent) const {
+  const NodeId node{Role::kAgent, agent};
+  return inParty(node, Party::kLeaders, agent) ||
+         (mode_ == Mode::kRealTime && inParty(node, Party::kMayOrphan, agent));
 }
 
 // Whether `node` is in `party` of a topic of agent `i` (0 for a shared topic).

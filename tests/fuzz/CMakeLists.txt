@@ -41,9 +41,9 @@ coop_fuzz_target(wire SOURCES ${PROJECT_SOURCE_DIR}/src/runtime/codec.cpp
                  LIBRARIES coop_idl coop_sim)
 
 if(NOT COOP_FUZZ)
-  # Rewrites the wire target's seeds: fuzz_make_wire_seeds tests/fuzz/corpus/wire
-  add_executable(fuzz_make_wire_seeds EXCLUDE_FROM_ALL make_wire_seeds.cpp
-                                                       ${PROJECT_SOURCE_DIR}/src/runtime/codec.cpp)
+  # Rewrites the wire target's seeds: fuzz_make_wire_seeds tests/fuzz/corpus/wire. Built with
+  # everything else, so that it keeps compiling as the codec changes.
+  add_executable(fuzz_make_wire_seeds make_wire_seeds.cpp ${PROJECT_SOURCE_DIR}/src/runtime/codec.cpp)
   target_include_directories(fuzz_make_wire_seeds PRIVATE ${PROJECT_SOURCE_DIR}/include)
   target_link_libraries(fuzz_make_wire_seeds PRIVATE coop_idl coop_sim coop_warnings)
 endif()

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "coop/middleware/fastdds_compat.hpp"
 #include "coop/msg/agentPubSubTypes.h"
 #include "coop/msg/objectPubSubTypes.h"
 #include "coop/msg/plantPubSubTypes.h"
@@ -58,7 +59,9 @@ int main(int argc, char** argv) {
   coop::AgentMeasurement m;
   m.tip = movingState();
   msg::AgentStateMsg state;
-  codec::encodeState(m, coop::Vec3(0.1, 0.2, 0.3), coop::Wrench::Ones(), codec::TeamLoss{}, state);
+  const coop::CartesianState desired = movingState();
+  codec::encodeState(m, coop::Vec3(0.1, 0.2, 0.3), coop::Wrench::Ones(), &desired,
+                     codec::TeamLoss{}, state);
   codec::stamp(state.header(), 1, 42, 0.042, msg::FRAME_WORLD);
   writeSeed<msg::AgentStateMsgPubSubType>(dir, "agent_state", WireKind::kAgentState, 0, state);
 

@@ -122,6 +122,8 @@ inline void fill(msg::AgentStateMsg& m, ValueSource& s) {
   fill(m.tip(), s);
   fill(m.joints(), s);
   fill(m.tip_wrench(), s);
+  fill(m.object_desired(), s);
+  m.object_desired_given(1);
   m.agent_count(msg::MAX_AGENTS - 1);
   for (std::uint32_t& code : m.agent_loss()) {
     code = s.u32();

@@ -28,17 +28,19 @@ gtest_discover_tests(test_lockstep_runtime PROPERTIES LABELS slow RUN_SERIAL TRU
                                                       DISCOVERY_TIMEOUT 30)
 
 coop_runtime_test(test_fake_peers)
-gtest_discover_tests(test_fake_peers PROPERTIES LABELS runtime RUN_SERIAL TRUE
+gtest_discover_tests(test_fake_peers PROPERTIES LABELS "runtime;timing" RUN_SERIAL TRUE
                                                 DISCOVERY_TIMEOUT 30)
 
 coop_runtime_test(test_wire_validation)
 gtest_discover_tests(test_wire_validation PROPERTIES LABELS middleware DISCOVERY_TIMEOUT 30)
 
-# Real-time and multi-process runs compete for the two cores: keep them one at a time.
+# Real-time and multi-process runs compete for the two cores: keep them one at a time. Label
+# `timing`: the tests whose verdict depends on a real-time loop keeping its period
+# (scripts/soak_timing_tests.sh repeats them under load).
 coop_runtime_test(test_runtime_processes)
 add_dependencies(test_runtime_processes coop coop_simulator coop_agent coop_recorder)
 target_compile_definitions(test_runtime_processes PRIVATE COOP_VERSION="${PROJECT_VERSION}")
-gtest_discover_tests(test_runtime_processes PROPERTIES LABELS slow RUN_SERIAL TRUE
+gtest_discover_tests(test_runtime_processes PROPERTIES LABELS "slow;timing" RUN_SERIAL TRUE
                                                        DISCOVERY_TIMEOUT 30)
 
 # `coop experiment` end to end: real-time launches as child processes, one test at a time.
@@ -50,7 +52,7 @@ gtest_discover_tests(test_experiment_run PROPERTIES LABELS slow RUN_SERIAL TRUE
 # Faults of a running carry (docs/faults.md): rogue samples, nodes killed mid-run.
 coop_runtime_test(test_faults_realtime)
 add_dependencies(test_faults_realtime coop coop_simulator coop_agent coop_recorder)
-gtest_discover_tests(test_faults_realtime PROPERTIES LABELS slow RUN_SERIAL TRUE
+gtest_discover_tests(test_faults_realtime PROPERTIES LABELS "slow;timing" RUN_SERIAL TRUE
                                                      DISCOVERY_TIMEOUT 30)
 
 coop_runtime_test(test_topology)

@@ -35,7 +35,6 @@ class FakeSimulator {
         topology_(s, o.mode, o.topic_prefix),
         peer_(o.domain, nodeProfiles(s, o, o.profiles.identity)),
         state_(peer_.writer<msg::AgentStateMsgPubSubType>(name(TopicKind::kState))),
-        desired_(peer_.writer<msg::ObjectStateMsgPubSubType>(name(TopicKind::kObjectDesired))),
         ready_(peer_.reader<msg::RecorderProgressMsgPubSubType>(name(TopicKind::kReady))),
         plant_(s) {
     plant_.beginStep(0);  // a plausible state: the arm at rest on its first grasp
@@ -53,25 +52,21 @@ class FakeSimulator {
 
   /// Both sides of every match made and the agent ready, as the simulator waits.
   bool waitReady(double timeout_s = 20.0) {
-    return dds::test::waitUntil(
-        [&] {
-          return state_.matched() >= 1 && desired_.matched() >= 1 && ready_.waitForData(0.01);
-        },
-        timeout_s);
+    return dds::test::waitUntil([&] { return state_.matched() >= 1 && ready_.waitForData(0.01); },
+                                timeout_s);
   }
 
-  /// Step k's desired object and state; `spoil` may change the state first.
+  /// Step k's state, with the desired object for an agent that hears the leader; `spoil` may
+  /// change it first.
   void sendStep(std::uint64_t k, const std::function<void(msg::AgentStateMsg&)>& spoil = {}) {
     const double t = stepTime(s_, static_cast<std::size_t>(k));
-    msg::ObjectStateMsg d;
-    codec::stamp(d.header(), 0, k, t, msg::FRAME_WORLD);
-    codec::encodeObject(plant_.desiredObject(), msg::OBJECT_DESIRED, d);
-    desired_.write(d);
     msg::AgentStateMsg m;
     codec::stamp(m.header(), agent_, k, t, msg::FRAME_WORLD);
     codec::TeamLoss team;  // every agent present
     team.count = static_cast<std::uint32_t>(s_.agentCount());
-    codec::encodeState(plant_.measurement(agent_), Vec3::Zero(), Wrench::Zero(), team, m);
+    const bool hears_leader = topology_.stateCarriesDesired(agent_);
+    codec::encodeState(plant_.measurement(agent_), Vec3::Zero(), Wrench::Zero(),
+                       hears_leader ? &plant_.desiredObject() : nullptr, team, m);
     if (spoil) {
       spoil(m);
     }
@@ -97,7 +92,6 @@ class FakeSimulator {
   Topology topology_;
   dds::Participant peer_;
   dds::Writer<msg::AgentStateMsgPubSubType> state_;
-  dds::Writer<msg::ObjectStateMsgPubSubType> desired_;
   dds::Reader<msg::RecorderProgressMsgPubSubType> ready_;
   std::vector<dds::Reader<msg::ReferenceStateMsgPubSubType>> reference_;
   std::vector<dds::Reader<msg::JointTorqueCommandMsgPubSubType>> command_;
@@ -119,8 +113,7 @@ class FakeAgents {
         topology_(s, o.mode, o.topic_prefix),
         peer_(o.domain, nodeProfiles(s, o, o.profiles.identity)) {
     // Every reader and writer the simulator waits for, as many as the topology says: the
-    // states' readers (the agent's), a desired-object reader per
-    // leader, a ready writer per node.
+    // states' readers (the agent's) and a ready writer per node.
     states_per_agent_ = static_cast<std::size_t>(topology_.awaitedReaders(TopicKind::kState));
     for (std::size_t i = 0; i < n_; ++i) {
       for (std::size_t r = 0; r < states_per_agent_; ++r) {
@@ -129,10 +122,6 @@ class FakeAgents {
       }
       command_.push_back(peer_.writer<msg::JointTorqueCommandMsgPubSubType>(
           topology_.name(TopicKind::kCommand, i)));
-    }
-    for (int r = 0; r < topology_.awaitedReaders(TopicKind::kObjectDesired); ++r) {
-      desired_.push_back(
-          peer_.reader<msg::ObjectStateMsgPubSubType>(topology_.name(TopicKind::kObjectDesired)));
     }
     for (int w = 0; w < topology_.awaitedWriters(TopicKind::kReady); ++w) {
       ready_.push_back(
@@ -184,7 +173,6 @@ class FakeAgents {
   dds::Participant peer_;
   std::vector<dds::Reader<msg::AgentStateMsgPubSubType>> state_;
   std::vector<dds::Writer<msg::JointTorqueCommandMsgPubSubType>> command_;
-  std::vector<dds::Reader<msg::ObjectStateMsgPubSubType>> desired_;
   std::vector<dds::Reader<msg::PlantStatusMsgPubSubType>> status_;
   std::vector<dds::Writer<msg::RecorderProgressMsgPubSubType>> progress_;
   std::vector<dds::Writer<msg::RecorderProgressMsgPubSubType>> ready_;

@@ -42,9 +42,12 @@ TEST(Codec, AStateSurvivesTheWireBitForBit) {
   team.count = 3;
   team.code = {0, 2, 3};
   msg::AgentStateMsg wire;
-  encodeState(m, Vec3(0.1, 0.2, 0.3), Wrench::Ones(), team, wire);
+  const CartesianState desired = someState(3.0);
+  encodeState(m, Vec3(0.1, 0.2, 0.3), Wrench::Ones(), &desired, team, wire);
   AgentInputs inputs;
   ASSERT_EQ(decodeState(wire, inputs), Decoded::kOk);
+  EXPECT_TRUE(inputs.desired_given);
+  expectSame(inputs.desired_object, desired);
   const AgentMeasurement& back = inputs.measurement;
   EXPECT_EQ(back.q_rad, m.q_rad);
   EXPECT_EQ(back.qdot_rad_s, m.qdot_rad_s);
@@ -61,7 +64,7 @@ TEST(Codec, AStateWithATeamPastTheBoundOrAnUnknownLossCodeIsMalformed) {
   TeamLoss team;
   team.count = 2;
   msg::AgentStateMsg wire;
-  encodeState(AgentMeasurement{}, Vec3::Zero(), Wrench::Zero(), team, wire);
+  encodeState(AgentMeasurement{}, Vec3::Zero(), Wrench::Zero(), nullptr, team, wire);
   AgentMeasurement m;
   m.tip.orientation = Quat::Identity();
   wire.agent_loss()[1] = kLossCodes;
@@ -69,6 +72,25 @@ TEST(Codec, AStateWithATeamPastTheBoundOrAnUnknownLossCodeIsMalformed) {
   wire.agent_loss()[1] = 0;
   wire.agent_count(msg::MAX_AGENTS + 1);
   EXPECT_EQ(decodeMeasurement(wire, m), Decoded::kMalformed);
+}
+
+TEST(Codec, AStateForAnAgentOffTheLeaderCarriesNoDesiredObjectAndAnUnknownFlagIsMalformed) {
+  TeamLoss team;
+  team.count = 1;
+  msg::AgentStateMsg wire;
+  AgentMeasurement m;
+  m.tip.orientation = Quat::Identity();
+  encodeState(m, Vec3::Zero(), Wrench::Zero(), nullptr, team, wire);
+  AgentInputs inputs;
+  inputs.desired_object = someState(4.0);
+  ASSERT_EQ(decodeState(wire, inputs), Decoded::kOk);
+  EXPECT_FALSE(inputs.desired_given);
+  wire.object_desired_given(2);
+  EXPECT_EQ(decodeState(wire, inputs), Decoded::kMalformed);
+  const CartesianState desired = someState(5.0);
+  encodeState(m, Vec3::Zero(), Wrench::Zero(), &desired, team, wire);
+  wire.object_desired().twist().linear().y(std::nan(""));
+  EXPECT_EQ(decodeState(wire, inputs), Decoded::kNonFinite);
 }
 
 TEST(Codec, QuaternionsChangeOrderOnlyOnTheWire) {
@@ -98,7 +120,7 @@ TEST(Codec, ACommandKeepsItsStepAndItsStatusStaleIsItsOwn) {
 
 TEST(Codec, RefusesNonFiniteNumbers) {
   msg::AgentStateMsg state;
-  encodeState(AgentMeasurement{}, Vec3::Zero(), Wrench::Zero(), TeamLoss{}, state);
+  encodeState(AgentMeasurement{}, Vec3::Zero(), Wrench::Zero(), nullptr, TeamLoss{}, state);
   state.tip().pose().orientation().w(1.0);
   state.joints().velocity()[1] = kNaN;
   AgentMeasurement m;
@@ -127,7 +149,7 @@ TEST(Codec, RefusesNonFiniteNumbers) {
 
 TEST(Codec, RefusesCountsAndKindsOutOfRange) {
   msg::AgentStateMsg state;
-  encodeState(AgentMeasurement{}, Vec3::Zero(), Wrench::Zero(), TeamLoss{}, state);
+  encodeState(AgentMeasurement{}, Vec3::Zero(), Wrench::Zero(), nullptr, TeamLoss{}, state);
   state.tip().pose().orientation().w(1.0);
   state.joints().joint_count(7);  // the IDL allows 7; the Omni has 3
   AgentMeasurement m;

@@ -321,7 +321,8 @@ TEST(RoguePublisher, RealTimeRefusesItsSamplesCountsThemPerTopicAndCompletes) {
   // replaced before that is never seen. It refused 0-6 per run (none in 4 of 10 runs), so the
   // count is printed, not asserted; FakePeers.RealTimeRefusesABadStateThenFallsBackToIts
   // SafeActionAndEndsOnTime refuses bad states deterministically.
-  EXPECT_EQ(topics["desired"]["samples_rejected"].get<int>(), 0) << "nothing spoiled there";
+  EXPECT_FALSE(topics.contains("desired")) << "no node reads the desired object's topic: it "
+                                              "comes in the state";
   EXPECT_GT(summary["middleware"]["recorder_topics"]["command"]["samples_rejected"].get<int>(), 0);
   const nlohmann::json& rt = summary["runtime"];
   EXPECT_GT(rt["simulator"]["commands_rejected"][0].get<int>(), 0);

@@ -60,7 +60,7 @@ TEST(Topology, EachKindNamesTheIdlTypeItsEndpointsUse) {
 }
 
 // decentralized.yaml: a chain, the leader feeds agent 1, agent 2 hears 1, agent 3 hears 2.
-TEST(Topology, ReadersFollowTheGraphAndTheOrphansReadersExistOnlyInRealTime) {
+TEST(Topology, ReadersFollowTheGraphAndTheOrphansDesiredObjectComesOnlyInRealTime) {
   const Scenario s = loadScenario(kSource + "/scenarios/decentralized.yaml");
   const Topology lockstep(s, Mode::kLockstep, "p");
   const Topology real_time(s, Mode::kRealTime, "p");
@@ -72,21 +72,23 @@ TEST(Topology, ReadersFollowTheGraphAndTheOrphansReadersExistOnlyInRealTime) {
     EXPECT_EQ(lockstep.readsAs(agent, TopicKind::kReference, Party::kHearers), graph.neighbours(i));
     EXPECT_EQ(real_time.readsAs(agent, TopicKind::kReference, Party::kHearers), graph.neighbours(i))
         << "an agent reads no reference but its neighbours', in either mode";
-    // Agents 2 and 3 are off the leader with a neighbour: they may be orphaned.
-    EXPECT_EQ(real_time.readsAs(agent, TopicKind::kObjectDesired, Party::kMayOrphan).size(),
-              i == 0 ? 0u : 1u);
-    EXPECT_TRUE(lockstep.readsAs(agent, TopicKind::kObjectDesired, Party::kMayOrphan).empty());
+    // Agent 1 hears the leader; agents 2 and 3 are off it with a neighbour: they may be
+    // orphaned, and only a real-time state gives them the desired object for that.
+    EXPECT_EQ(lockstep.stateCarriesDesired(i), i == 0);
+    EXPECT_TRUE(real_time.stateCarriesDesired(i));
+    EXPECT_TRUE(real_time.readsAs(agent, TopicKind::kObjectDesired, Party::kMayOrphan).empty())
+        << "the desired object comes in the state";
     EXPECT_EQ(lockstep.readsAs(agent, TopicKind::kState, Party::kTheAgent),
               std::vector<std::size_t>{i});
     EXPECT_TRUE(lockstep.writes(agent, TopicKind::kCommand, i));
     EXPECT_FALSE(lockstep.writes(agent, TopicKind::kCommand, (i + 1) % s.agentCount()));
   }
-  // Each state: its agent; each reference: its hearers and the recorder; the
-  // orphans' desired-object readers not awaited; ready: every agent and the recorder.
+  // Each state: its agent; each reference: its hearers and the recorder; the desired object
+  // and the true object: only listeners outside the run; ready: every agent and the recorder.
   EXPECT_EQ(real_time.awaitedReaders(TopicKind::kState, 0), 1);      // the recorder has the status
   EXPECT_EQ(real_time.awaitedReaders(TopicKind::kReference, 0), 2);  // agent 2 and the recorder
   EXPECT_EQ(real_time.awaitedReaders(TopicKind::kReference, 2), 1);  // nobody hears agent 3
-  EXPECT_EQ(real_time.awaitedReaders(TopicKind::kObjectDesired), 1);
+  EXPECT_EQ(real_time.awaitedReaders(TopicKind::kObjectDesired), 0);
   EXPECT_EQ(real_time.awaitedReaders(TopicKind::kObjectState), 0);
   EXPECT_EQ(real_time.awaitedWriters(TopicKind::kReady), 4);
   EXPECT_EQ(real_time.readersText(TopicKind::kReference, 0), "agents 2 and the recorder");
@@ -105,7 +107,6 @@ TEST(Topology, OnlyTheAwaitedReadersWakeTheirNodeInRealTime) {
   EXPECT_TRUE(real_time.wakes(agent, TopicKind::kState, Party::kTheAgent));
   EXPECT_FALSE(real_time.wakes(agent, TopicKind::kReference, Party::kHearers));
   EXPECT_TRUE(lockstep.wakes(agent, TopicKind::kReference, Party::kHearers));
-  EXPECT_FALSE(real_time.wakes(agent, TopicKind::kObjectDesired, Party::kMayOrphan));
   EXPECT_TRUE(real_time.wakes(simulator, TopicKind::kCommand, Party::kTheNode));
   EXPECT_FALSE(real_time.wakes(simulator, TopicKind::kRecorderProgress, Party::kTheNode));
   EXPECT_FALSE(lockstep.wakes(recorder, TopicKind::kCommand, Party::kTheNode));

@@ -10,7 +10,6 @@
 #include "coop/middleware/participant.hpp"
 #include "coop/middleware/profiles.hpp"
 #include "coop/msg/agentPubSubTypes.h"
-#include "coop/msg/objectPubSubTypes.h"
 #include "coop/msg/plantPubSubTypes.h"
 #include "coop/runtime/runtime.hpp"
 #include "coop/runtime/topology.hpp"
@@ -33,7 +32,6 @@ TEST(WireValidation, AnAgentRefusesANonFiniteStateNamingTopicAndStep) {
   using runtime::TopicKind;
   dds::Participant peer(o.domain, o.profiles);
   auto state = peer.writer<msg::AgentStateMsgPubSubType>(topics.name(TopicKind::kState, 0));
-  auto desired = peer.writer<msg::ObjectStateMsgPubSubType>(topics.name(TopicKind::kObjectDesired));
   auto reference =
       peer.reader<msg::ReferenceStateMsgPubSubType>(topics.name(TopicKind::kReference, 0));
   auto command =
@@ -54,13 +52,9 @@ TEST(WireValidation, AnAgentRefusesANonFiniteStateNamingTopicAndStep) {
     }
   });
   // As the simulator does: both sides of every match made, and the agent ready.
-  ASSERT_TRUE(dds::test::waitUntil(
-      [&] { return state.matched() >= 1 && desired.matched() >= 1 && ready.waitForData(0.01); },
-      20))
+  ASSERT_TRUE(
+      dds::test::waitUntil([&] { return state.matched() >= 1 && ready.waitForData(0.01); }, 20))
       << "agent 1 never ready";
-  msg::ObjectStateMsg d;
-  d.object().pose().orientation().w(1.0);
-  desired.write(d);
   msg::AgentStateMsg bad;
   bad.tip().pose().orientation().w(1.0);
   bad.joints().joint_count(3);

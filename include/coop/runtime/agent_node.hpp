@@ -17,7 +17,6 @@
 #include "coop/middleware/participant.hpp"
 #include "coop/middleware/timing.hpp"
 #include "coop/msg/agentPubSubTypes.h"
-#include "coop/msg/objectPubSubTypes.h"
 #include "coop/msg/plantPubSubTypes.h"
 #include "coop/runtime/codec.hpp"
 #include "coop/runtime/endpoints.hpp"
@@ -39,7 +38,6 @@ class AgentNode {
 
  private:
   using StateReader = dds::Reader<msg::AgentStateMsgPubSubType>;
-  using DesiredReader = dds::Reader<msg::ObjectStateMsgPubSubType>;
   using NeighbourReader = dds::Reader<msg::ReferenceStateMsgPubSubType>;
 
   void publish(std::uint64_t k, const AgentMeasurement& m, const Vec3& torque,
@@ -85,7 +83,6 @@ class AgentNode {
   dds::Participant participant_;
   NodeEndpoints endpoints_;
   StateReader state_;
-  std::vector<DesiredReader> desired_;  // only when hearing the leader
   std::vector<NeighbourReader> neighbours_;
   dds::Writer<msg::ReferenceStateMsgPubSubType> reference_;
   dds::Writer<msg::JointTorqueCommandMsgPubSubType> command_;
@@ -95,14 +92,13 @@ class AgentNode {
   msg::ReferenceStateMsg reference_msg_;
   msg::JointTorqueCommandMsg command_msg_;
   AgentRecord record_;
-  CartesianState desired_object_;
+  CartesianState desired_object_;  // from the state, when it hears the leader
   Wrench wrench_value_ = Wrench::Zero();
   dds::SampleStats state_latency_;  // state written by the simulator -> taken here [us]
   std::uint64_t rejected_ = 0;      // real time: samples the codec refused
 
   // Lockstep.
   LockstepInbox<StateReader, codec::AgentInputs> state_inbox_;
-  std::vector<LockstepInbox<DesiredReader, CartesianState>> desired_inbox_;
   std::vector<LockstepInbox<NeighbourReader, NeighbourSample>> neighbour_inbox_;
   std::vector<std::int64_t> newest_;  // newest step heard per neighbour
   std::atomic<std::size_t> next_{0};  // the step to compute
@@ -110,7 +106,6 @@ class AgentNode {
 
   // Real time.
   msg::AgentStateMsg state_msg_;
-  msg::ObjectStateMsg desired_msg_;
   msg::ReferenceStateMsg neighbour_msg_;
   AgentMeasurement measurement_;
   std::int64_t newest_state_ = -1;   // the newest state's step taken

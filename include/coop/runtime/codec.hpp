@@ -88,12 +88,18 @@ constexpr std::uint32_t kLossCodes = 4;
 struct AgentInputs {
   AgentMeasurement measurement;
   Wrench wrench = Wrench::Zero();  // h_e,i at the tip
+  bool desired_given = false;      // the sample carries the leader's desired object
+  CartesianState desired_object;   // when given
 };
 
+/// `desired_object`: the leader's desired object for an agent that hears the leader, nullptr
+/// for one that does not.
 void encodeState(const AgentMeasurement& m, const Vec3& applied_torque, const Wrench& tip_wrench,
-                 const TeamLoss& team, msg::AgentStateMsg& out) noexcept;
-/// The measurement and the tip's wrench; the team's losses are checked (kMalformed past
-/// MAX_AGENTS or a code past 3) and read with decodeTeamLoss.
+                 const CartesianState* desired_object, const TeamLoss& team,
+                 msg::AgentStateMsg& out) noexcept;
+/// The measurement, the tip's wrench and the desired object when given (kMalformed for a flag
+/// other than 0 or 1); the team's losses are checked (kMalformed past MAX_AGENTS or a code
+/// past 3) and read with decodeTeamLoss.
 Decoded decodeState(const msg::AgentStateMsg& in, AgentInputs& in_values) noexcept;
 /// The measurement alone, checked as decodeState checks it.
 Decoded decodeMeasurement(const msg::AgentStateMsg& in, AgentMeasurement& m) noexcept;

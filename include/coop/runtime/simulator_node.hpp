@@ -76,7 +76,7 @@ class SimulatorNode {
   dds::Writer<msg::PlantStatusMsgPubSubType> status_;
   dds::Reader<msg::RecorderProgressMsgPubSubType> progress_;
   dds::Reader<msg::RecorderProgressMsgPubSubType> ready_;
-  int leaders_;
+  std::vector<std::uint8_t> gives_desired_;  // per agent: its state carries the desired object
 
   PlantSide plant_;
   std::size_t total_;

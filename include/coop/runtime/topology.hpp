@@ -41,8 +41,8 @@ enum class Party : std::uint8_t {
   kTheAgent,    // agent i
   kEveryAgent,  // every agent
   kHearers,     // the agents j that hear agent i (a_ji > 0)
-  kLeaders,     // the agents that hear the leader (b_j > 0)
-  kMayOrphan,   // real time: agents off the leader with neighbours, heard if orphaned
+  kLeaders,     // the agents that hear the leader (b_j > 0): their state carries it
+  kMayOrphan,   // real time: agents off the leader with neighbours, given it for an orphan
 };
 
 /// When a reader's arrivals wake its node's thread. A reader that is never woken polls its
@@ -144,6 +144,9 @@ class Topology {
   /// The readers (writers) discovery waits for on topic `kind` of agent `agent`.
   int awaitedReaders(TopicKind kind, std::size_t agent = 0) const;
   int awaitedWriters(TopicKind kind, std::size_t agent = 0) const;
+  /// Whether agent `agent`'s state carries the leader's desired object: the agent hears the
+  /// leader (b_i > 0) or, in real time, may be orphaned and hear it then.
+  bool stateCarriesDesired(std::size_t agent) const;
   /// "agent 2's reference" or "the desired object", for messages.
   std::string topicText(TopicKind kind, std::size_t agent = 0) const;
   /// The awaited readers (writers) in words: "agent 1 and the recorder".
