@@ -28,7 +28,7 @@ gtest_discover_tests(test_lockstep_runtime PROPERTIES LABELS slow RUN_SERIAL TRU
                                                       DISCOVERY_TIMEOUT 30)
 
 coop_runtime_test(test_fake_peers)
-gtest_discover_tests(test_fake_peers PROPERTIES LABELS "runtime;timing" RUN_SERIAL TRUE
+gtest_discover_tests(test_fake_peers PROPERTIES LABELS timing RUN_SERIAL TRUE
                                                 DISCOVERY_TIMEOUT 30)
 
 coop_runtime_test(test_wire_validation)
@@ -40,7 +40,7 @@ gtest_discover_tests(test_wire_validation PROPERTIES LABELS middleware DISCOVERY
 coop_runtime_test(test_runtime_processes)
 add_dependencies(test_runtime_processes coop coop_simulator coop_agent coop_recorder)
 target_compile_definitions(test_runtime_processes PRIVATE COOP_VERSION="${PROJECT_VERSION}")
-gtest_discover_tests(test_runtime_processes PROPERTIES LABELS "slow;timing" RUN_SERIAL TRUE
+gtest_discover_tests(test_runtime_processes PROPERTIES LABELS timing RUN_SERIAL TRUE
                                                        DISCOVERY_TIMEOUT 30)
 
 # `coop experiment` end to end: real-time launches as child processes, one test at a time.
@@ -52,7 +52,7 @@ gtest_discover_tests(test_experiment_run PROPERTIES LABELS slow RUN_SERIAL TRUE
 # Faults of a running carry (docs/faults.md): rogue samples, nodes killed mid-run.
 coop_runtime_test(test_faults_realtime)
 add_dependencies(test_faults_realtime coop coop_simulator coop_agent coop_recorder)
-gtest_discover_tests(test_faults_realtime PROPERTIES LABELS "slow;timing" RUN_SERIAL TRUE
+gtest_discover_tests(test_faults_realtime PROPERTIES LABELS timing RUN_SERIAL TRUE
                                                      DISCOVERY_TIMEOUT 30)
 
 coop_runtime_test(test_topology)
