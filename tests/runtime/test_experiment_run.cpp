@@ -10,8 +10,10 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <iterator>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -53,6 +55,32 @@ nlohmann::json readJson(const std::string& path) {
   std::ifstream in(path);
   EXPECT_TRUE(in.good()) << path << " is missing";
   return in ? nlohmann::json::parse(in) : nlohmann::json();
+}
+
+// Polls `condition` every 20 ms for at most `timeout_s`.
+bool waitFor(const std::function<bool()>& condition, double timeout_s) {
+  const Clock::time_point until = Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                                                     std::chrono::duration<double>(timeout_s));
+  while (!condition()) {
+    if (Clock::now() > until) {
+      return false;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  return true;
+}
+
+// The number a shell command prints (pgrep -c), 0 when it prints none.
+int countOf(const std::string& command) {
+  FILE* pipe = popen(command.c_str(), "r");
+  int n = 0;
+  if (pipe != nullptr) {
+    if (std::fscanf(pipe, "%d", &n) != 1) {
+      n = 0;
+    }
+    pclose(pipe);
+  }
+  return n;
 }
 
 // `coop <args>` with stdout and stderr into `log`, started but not waited for.
@@ -337,7 +365,11 @@ TEST(Experiment, CtrlCStopsTheRunAndItsLoadAndMarksNothingDone) {
   const Clock::time_point start = Clock::now();
   const pid_t pid =
       startCoop({"experiment", file, "--out", out, "--domain", "155", "--no-report"}, log);
-  std::this_thread::sleep_for(std::chrono::milliseconds(2500));  // the launch is under way
+  // Interrupted while the launch is under way: all five participants of its first run started.
+  const std::string participants =
+      "pgrep -c -f '[c]oop_(simulator|agent|recorder) .*--domain 155 '";
+  ASSERT_TRUE(waitFor([&] { return countOf(participants) == 5; }, 30.0))
+      << "the first run's participants never all started: " << readText(log);
   kill(pid, SIGINT);
   const Outcome o = finish(pid, log, start);
   EXPECT_EQ(o.exit_code, 130) << o.output;
@@ -345,10 +377,10 @@ TEST(Experiment, CtrlCStopsTheRunAndItsLoadAndMarksNothingDone) {
             std::string::npos)
       << o.output;
   EXPECT_FALSE(fs::exists(out + "/cells/c001/rep1/run.json"));
-  std::this_thread::sleep_for(std::chrono::milliseconds(200));  // init reaps the orphans
-  EXPECT_NE(std::system("pgrep -f '^stress-ng' > /dev/null"), 0) << "stress-ng is still running";
-  EXPECT_NE(std::system("pgrep -f '[c]oop_(simulator|agent|recorder) .*--domain 155 ' > /dev/null"),
-            0)
+  // init reaps the orphans within moments
+  EXPECT_TRUE(waitFor([] { return std::system("pgrep -f '^stress-ng' > /dev/null") != 0; }, 10.0))
+      << "stress-ng is still running";
+  EXPECT_TRUE(waitFor([&] { return countOf(participants) == 0; }, 10.0))
       << "participants are still running";
 }
 

@@ -160,6 +160,19 @@ class RunWatcher {
     return -1;
   }
 
+  /// Blocks until the run has reached `step` (agent 1's references say so); false after
+  /// timeout_s.
+  bool waitForStep(std::uint64_t step, double timeout_s) {
+    const auto start = Clock::now();
+    while (currentStep() < step) {
+      if (secondsSince(start) > timeout_s) {
+        return false;
+      }
+      started_.waitForData(0.01);
+    }
+    return true;
+  }
+
   /// The run's current step, from agent 1's newest reference.
   std::uint64_t currentStep() {
     msg::ReferenceStateMsg m;
@@ -515,8 +528,10 @@ TEST(NodesLost, RealTimeAgentsExitWithSimulatorLostWithinTheBound) {
   NodeRun run("realtime", "shm_best_effort", {"timing.duration_s=20"});
   RunWatcher watcher(run);  // only to see the run under way
   Nodes nodes = startNodes(run, 3);
-  ASSERT_GE(watcher.waitForTheRun(30.0), 0) << "the run never started";
-  std::this_thread::sleep_for(std::chrono::milliseconds(1000));
+  const std::int64_t first = watcher.waitForTheRun(30.0);
+  ASSERT_GE(first, 0) << "the run never started";
+  ASSERT_TRUE(watcher.waitForStep(static_cast<std::uint64_t>(first) + 1000, 10.0))
+      << "the run stopped before its second second";
   const auto killed = Clock::now();
   ASSERT_EQ(kill(nodes.simulator, SIGKILL), 0);
   waitFor(nodes.simulator, 5.0);
@@ -552,11 +567,10 @@ TEST(NodesLost, RealTimeRunGoesOnWithoutItsRecorderAndReportsTheLoss) {
   std::int64_t killed_at_step = -1;
   const Outcome o = launch(run, [&](pid_t) {
     const std::int64_t first = watcher.waitForTheRun(30.0);
-    const auto seen = Clock::now();
     ASSERT_GE(first, 0) << "the run never started";
-    std::this_thread::sleep_for(std::chrono::milliseconds(1000));
-    // The step at the kill, counted on the wall clock from the first one seen (1 kHz).
-    killed_at_step = first + std::llround(1e3 * secondsSince(seen));
+    ASSERT_TRUE(watcher.waitForStep(static_cast<std::uint64_t>(first) + 1000, 10.0))
+        << "the run stopped before its second second";
+    killed_at_step = static_cast<std::int64_t>(watcher.currentStep());  // the step at the kill
     killRecorder(run);
   });
   EXPECT_EQ(o.exit_code, 1) << "a run without its record is not a success";
@@ -599,8 +613,10 @@ TEST(NodesLost, LockstepStopsWhenTheRecorderIsLost) {
   NodeRun run("lockstep", "reliable", {"timing.duration_s=30"});
   RunWatcher watcher(run);
   const Outcome o = launch(run, [&](pid_t) {
-    ASSERT_GE(watcher.waitForTheRun(30.0), 0) << "the run never started";
-    std::this_thread::sleep_for(std::chrono::milliseconds(500));
+    const std::int64_t first = watcher.waitForTheRun(30.0);
+    ASSERT_GE(first, 0) << "the run never started";
+    ASSERT_TRUE(watcher.waitForStep(static_cast<std::uint64_t>(first) + 500, 10.0))
+        << "the run stopped before step " << first + 500;
     killRecorder(run);
   });
   EXPECT_NE(o.exit_code, 0);

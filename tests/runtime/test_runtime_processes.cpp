@@ -38,12 +38,13 @@ std::set<std::string> segments() {
   return names;
 }
 
-// No participant of the run named by `prefix` is left, and no shared-memory segment that was
-// not there `before`.
+// No participant of the run named by `prefix` is left (within 10 s of the launcher's end: a
+// child killed with its parent may take a moment), and no shared-memory segment that was not
+// there `before`.
 void expectNothingLeft(const std::string& prefix, const std::set<std::string>& before) {
-  std::this_thread::sleep_for(std::chrono::milliseconds(200));
   const std::string left = "pgrep -f '[c]oop_.*" + prefix + "' > /dev/null";
-  EXPECT_NE(std::system(left.c_str()), 0) << "participants are still running";
+  EXPECT_TRUE(dds::test::waitUntil([&] { return std::system(left.c_str()) != 0; }, 10.0))
+      << "participants are still running";
   std::set<std::string> added;
   for (const std::string& s : segments()) {
     if (before.count(s) == 0) {
@@ -58,8 +59,10 @@ struct Outcome {
   std::string output;
 };
 
-// Runs `coop launch` with the arguments; `during` runs once the launcher has started.
-Outcome launch(const std::vector<std::string>& args, const std::function<void()>& during = {}) {
+// Runs `coop launch` with the arguments; `during` runs once the launcher has started, and is
+// given the file its output goes to.
+Outcome launch(const std::vector<std::string>& args,
+               const std::function<void(const std::string& log)>& during = {}) {
   std::string name = dds::test::testTopic();
   std::replace(name.begin(), name.end(), '/', '_');
   const std::string log = std::string(COOP_TEST_TMP_DIR) + "/" + name + ".log";
@@ -73,7 +76,7 @@ Outcome launch(const std::vector<std::string>& args, const std::function<void()>
   int status = 0;
   runner = std::thread([&] { status = std::system(command.c_str()); });
   if (during) {
-    during();
+    during(log);
   }
   runner.join();
   outcome.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
@@ -153,6 +156,18 @@ std::map<std::string, pid_t> nodeProcesses(const std::string& prefix) {
   return nodes;
 }
 
+// Waits up to 30 s until the run of `prefix` is under way: its five nodes are running and the
+// launcher printed the run's first progress line (step 0 is past discovery and the handshake).
+bool runUnderWay(const std::string& prefix, const std::string& log) {
+  return dds::test::waitUntil(
+      [&] {
+        std::ifstream in(log);
+        const std::string text((std::istreambuf_iterator<char>(in)), {});
+        return text.find("] t = ") != std::string::npos && nodeProcesses(prefix).size() == 5;
+      },
+      30.0);
+}
+
 // Every thread of every node, Fast DDS's receive, delivery and event threads included, runs at
 // its node's SCHED_FIFO priority: the scenario's 80 (simulator), 70 (agents), 20 (recorder),
 // whichever way the node sets them (test_threads.cpp checks the CPU affinity).
@@ -188,8 +203,8 @@ TEST_P(ThreadPriorities, EveryThreadOfEveryNodeRunsAtItsNodesPriority) {
     args.insert(args.end(), {"--set", o});
   }
   std::map<std::string, std::vector<dds::ThreadInfo>> threads;
-  const Outcome o = launch(args, [&] {
-    std::this_thread::sleep_for(std::chrono::milliseconds(2500));  // the run is under way
+  const Outcome o = launch(args, [&](const std::string& log) {
+    ASSERT_TRUE(runUnderWay(prefix, log)) << "the run never got under way";
     for (const auto& [role, pid] : nodeProcesses(prefix)) {
       threads[role] = dds::threadsOf(pid);
     }
@@ -284,14 +299,14 @@ TEST(Launcher, RunsEveryParticipantAsAProcessAndLeavesNoSegments) {
   expectNothingLeft(dds::test::testTopic(), before);
 }
 
-// Launches the full centralized scenario under `prefix` and, once it runs (3 s), sends `signal`
-// to the processes `pattern` matches (pkill -f, with the prefix appended by the caller).
+// Launches the full centralized scenario under `prefix` and, once it runs, sends `signal` to
+// the processes `pattern` matches (pkill -f, with the prefix appended by the caller).
 Outcome launchAndSignal(const std::string& prefix, const char* signal, const std::string& pattern) {
   const std::string out = std::string(COOP_TEST_TMP_DIR) + "/" + prefix;
   return launch({kScenario, "--out", out, "--domain", std::to_string(dds::test::testDomain()),
                  "--topic-prefix", prefix},
-                [&] {
-                  std::this_thread::sleep_for(std::chrono::seconds(3));
+                [&](const std::string& log) {
+                  EXPECT_TRUE(runUnderWay(prefix, log)) << "the run never got under way";
                   const std::string command =
                       std::string("pkill -") + signal + " -f '" + pattern + "'";
                   EXPECT_EQ(std::system(command.c_str()), 0) << "nothing matched " << pattern;
@@ -328,8 +343,8 @@ TEST(Launcher, ItsChildrenDieWithItWhenItIsKilled) {
   const Outcome o =
       launch({kScenario, "--domain", std::to_string(dds::test::testDomain()), "--topic-prefix",
               prefix, "--out", std::string(COOP_TEST_TMP_DIR) + "/" + prefix},
-             [&] {
-               std::this_thread::sleep_for(std::chrono::seconds(3));
+             [&](const std::string& log) {
+               EXPECT_TRUE(runUnderWay(prefix, log)) << "the run never got under way";
                running = nodeProcesses(prefix).size();
                const std::string command = "pkill -KILL -f '[c]oop launch.*" + prefix + "'";
                EXPECT_EQ(std::system(command.c_str()), 0) << "no launcher matched";

@@ -56,6 +56,7 @@
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/domain/DomainParticipantListener.hpp>
 #include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
+#include <fastdds/dds/subscriber/DataReader.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
 #include <memory>
 #include <regex>
@@ -116,6 +117,22 @@ using PropertyPolicy = rtps::PropertyPolicy;
 using UdpV4Descriptor = eprosima::fastdds::rtps::UDPv4TransportDescriptor;
 using TestUdpV4Descriptor = eprosima::fastdds::rtps::test_UDPv4TransportDescriptor;
 using SharedMemDescriptor = eprosima::fastdds::rtps::SharedMemTransportDescriptor;
+
+/// Whether a reader's loaned take hands out the sample in the payload itself (a plain type)
+/// rather than one Fast DDS deserialized into its loan pool: only then may
+/// DataReader::is_sample_valid read the payload's header in front of the sample. Fast DDS 3
+/// asks a reader without a data representation of its own for a type plain in both XCDR
+/// versions; fastddsgen 4 finds none of the project's states plain in XCDR2 (4-byte aligned
+/// doubles after a 4-byte count).
+inline bool takesInPlace(dds::DataReader& reader) {
+#if COOP_FASTDDS_MAJOR >= 3
+  const dds::TypeSupport type = reader.type();
+  return type->is_plain(dds::DataRepresentationId_t::XCDR_DATA_REPRESENTATION) &&
+         type->is_plain(dds::DataRepresentationId_t::XCDR2_DATA_REPRESENTATION);
+#else
+  return reader.type()->is_plain();
+#endif
+}
 
 /// Whether an AUTOMATIC liveliness lease finds a dead writer while other participants live.
 /// Fast DDS 2.9.1 asserts every AUTOMATIC writer it knows on any participant's liveliness

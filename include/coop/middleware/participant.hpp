@@ -259,8 +259,9 @@ class Reader {
       return TakeStatus::kNoSample;
     }
   }
-  /// As take, through a loan of Fast DDS's history: with data sharing and a plain type the
-  /// sample is read in the writer's shared pool, not deserialized. Copies it into `sample` and
+  /// As take, through a loan of Fast DDS's history: with data sharing and a type plain for the
+  /// reader (compat::takesInPlace) the sample is read in the writer's shared pool, not
+  /// deserialized. Copies it into `sample` and
   /// returns the loan; a sample the writer overwrote meanwhile is not taken.
   TakeStatus takeLoaned(Message& sample) noexcept {
     const std::uint64_t arrived = arrivals();
@@ -269,7 +270,9 @@ class Reader {
       fdds::SampleInfoSeq infos;
       const compat::ReturnCode rc = reader_->take(data, infos, 1);
       if (rc == compat::kOk) {
-        const bool usable = infos[0].valid_data && reader_->is_sample_valid(&data[0], &infos[0]);
+        // A sample read in a data-sharing pool may have been overwritten by the writer since.
+        const bool usable = infos[0].valid_data && (!compat::takesInPlace(*reader_) ||
+                                                    reader_->is_sample_valid(&data[0], &infos[0]));
         if (usable) {
           sample = data[0];
           status_->recordTiming(infos[0]);
