@@ -301,11 +301,9 @@
     </qos>
   </data_reader>
   <!-- As in shm_best_effort, the state and command links carry a latency budget, and the command
-       link a deadline. Best effort:
-       a reliable UDP set (heartbeats, acknowledgements, repairs) took both cores of this VM in
-       real time, overflowed the loopback receive buffers and stalled the loop for tens of
-       milliseconds (docs/benchmarks.md, Real time under load); the real-time loop holds, then replaces, a lost
-       sample anyway. -->
+       link a deadline. Best effort: the real-time loop holds, then replaces, a lost sample
+       anyway, and reliable delivery costs the simulator and the recorder more CPU a period;
+       udp_reliable holds the loop too (docs/benchmarks.md, Cost of a period). -->
   <data_writer profile_name="udp_loopback.state.writer">
     <topic>
       <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>

@@ -457,6 +457,9 @@ def cell_run(args, i, c, lockstep, lockstep_rows):
         object_positions(os.path.join(folder, "timeseries.csv")), lockstep_rows)
     if r["rows_matched_pct"] is not None and r["rows_matched_pct"] < 99.0:
         r["notes"].append(f"only {r['rows_matched_pct']:.1f} % of the lockstep rows matched")
+    if not r["rows_matched_pct"]:  # nothing recorded: the summary's RMS of no rows is no figure
+        r["object_rms_mm"] = r["rms_ratio"] = None
+        r["notes"].append("no row of the lockstep run was recorded: no object RMS")
     r["targets"] = verdicts(r)
     return r
 

@@ -365,7 +365,7 @@ bool AgentNode::awaitState(std::uint64_t k, double until_s) noexcept {
         ++rejected_;
         continue;
       }
-      if (!stateInRange(state_msg_.header())) {
+      if (!stateInRange(state_msg_.header(), now)) {
         ++states_ahead_;
         continue;
       }
@@ -395,8 +395,8 @@ bool AgentNode::awaitState(std::uint64_t k, double until_s) noexcept {
 
 // A state more than the stale limit ahead of this agent's period, and ahead of the
 // simulator's schedule, is set aside (state_schedule.hpp): one from a rogue writer would end the
-// agent's run early or move its schedule.
-bool AgentNode::stateInRange(const msg::Header& h) const noexcept {
+// agent's run early or move its schedule. After the stale limit without a state it is taken.
+bool AgentNode::stateInRange(const msg::Header& h, double now_s) const noexcept {
   if (newest_state_ < 0) {
     return true;  // the first state sets the schedule
   }
@@ -404,7 +404,8 @@ bool AgentNode::stateInRange(const msg::Header& h) const noexcept {
                            static_cast<std::uint64_t>(s_.realtime.sensor_period_steps);
   const double published_s = dds::monotonicOfWallClock(codec::decode(h.wall_stamp()));
   return runtime::stateInRange(h.sequence(), published_s, period_,
-                               {step0_s_, s_.controlPeriod(), stale_steps});
+                               {step0_s_, s_.controlPeriod(), stale_steps},
+                               now_s - simulator_.lastHeardS());
 }
 
 // The simulator is lost (peer_watch.hpp) unless the run is at its end anyway: then its last

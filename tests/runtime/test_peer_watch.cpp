@@ -165,23 +165,33 @@ const StateSchedule kSchedule{100.0, 1e-3, 3};
 
 TEST(StateSchedule, AStateWithinTheStaleLimitAheadOfThePeriodIsInRange) {
   // Published early (a clock offset), still within period + stale + 1.
-  EXPECT_TRUE(stateInRange(504, 0.0, 500, kSchedule));
-  EXPECT_TRUE(stateInRange(10, 0.0, 500, kSchedule)) << "a late state is not ahead";
+  EXPECT_TRUE(stateInRange(504, 0.0, 500, kSchedule, 0.0));
+  EXPECT_TRUE(stateInRange(10, 0.0, 500, kSchedule, 0.0)) << "a late state is not ahead";
 }
 
 TEST(StateSchedule, AnAgentThatFellBehindTakesTheSimulatorsStatesAgain) {
   // The agent's thread stalled: it is in period 500 while the simulator published step 900 at
   // its time on the schedule (t = 100.9 s, 0.2 ms late).
-  EXPECT_TRUE(stateInRange(900, 100.9002, 500, kSchedule));
+  EXPECT_TRUE(stateInRange(900, 100.9002, 500, kSchedule, 0.0));
   // Up to the stale limit earlier than the schedule (clock offsets between hosts).
-  EXPECT_TRUE(stateInRange(900, 100.897, 500, kSchedule));
+  EXPECT_TRUE(stateInRange(900, 100.897, 500, kSchedule, 0.0));
 }
 
 TEST(StateSchedule, AStateClaimingAStepTheScheduleHasNotReachedIsSetAside) {
   // At t = 100.5 s (step 500 on the schedule) a writer claims step 900.
-  EXPECT_FALSE(stateInRange(900, 100.5, 500, kSchedule));
+  EXPECT_FALSE(stateInRange(900, 100.5, 500, kSchedule, 0.0));
   // Just beyond the stale limit before its step's time.
-  EXPECT_FALSE(stateInRange(900, 100.8969, 500, kSchedule));
+  EXPECT_FALSE(stateInRange(900, 100.8969, 500, kSchedule, 0.0));
+}
+
+// Every early state came 20 ms late (a stall of the simulator at the start), so the schedule
+// taken from them is 20 ms behind the simulator's: each later state on time claims a step that
+// schedule has not reached. Set aside while states come, taken after the stale limit without
+// one, which moves the schedule to it.
+TEST(StateSchedule, AnAgentWhoseScheduleCameFromLateStatesTakesTheNextAfterTheStaleLimit) {
+  const StateSchedule late{100.020, 1e-3, 3};  // the simulator's step 0 was at t = 100 s
+  EXPECT_FALSE(stateInRange(900, 100.900, 880, late, 0.002));
+  EXPECT_TRUE(stateInRange(900, 100.900, 880, late, 0.0031));
 }
 
 }  // namespace

@@ -84,6 +84,15 @@ class BenchPlan(unittest.TestCase):
         self.assertEqual(out.returncode, 2)
         self.assertIn("rate must be in 10 .. 10000, not 0", out.stderr)
 
+    def test_the_profiles_are_the_sets_the_profile_file_declares(self):
+        sets = self.bench.profile_sets(self.bench.PROFILE_FILE)
+        for name in ("shm_best_effort", "udp_loopback", "reliable", "udp_reliable"):
+            self.assertIn(name, sets)
+        out = subprocess.run([sys.executable, SCRIPT, "--profiles", "reliable,nope"],
+                             capture_output=True, text=True)
+        self.assertEqual(out.returncode, 2)
+        self.assertIn("unknown profile nope", out.stderr)
+
 
 if __name__ == "__main__":
     unittest.main()

@@ -54,7 +54,7 @@ class AgentNode {
   void drainSideInputs() noexcept;
   void releaseInjected(std::size_t channel, double now_s) noexcept;
   bool awaitState(std::uint64_t k, double until_s) noexcept;
-  bool stateInRange(const msg::Header& h) const noexcept;
+  bool stateInRange(const msg::Header& h, double now_s) const noexcept;
   template <typename Reader>
   bool accepted(Reader& reader, codec::Decoded decoded, const msg::Header& h,
                 std::size_t sender) noexcept;
