@@ -57,10 +57,12 @@ TEST(Deadline, AMissedDeadlineIsRaisedForTheAgentWhoseWriterStopped) {
   const std::uint64_t before0 = readers[0].deadlineMissed();
   const std::uint64_t before1 = readers[1].deadlineMissed();
   publish(1, 50);  // 200 ms, agent 1 silent
-  EXPECT_GE(readers[1].deadlineMissed() - before1, 1u)
+  // Fast DDS's event thread reports the miss: on a loaded machine it may come after the loop.
+  EXPECT_TRUE(test::waitUntil([&] { return readers[1].deadlineMissed() > before1; }, 5.0))
       << "agent 1 stopped and no deadline was missed";
   EXPECT_EQ(readers[0].deadlineMissed() - before0, 0u) << "agent 0 kept publishing";
-  EXPECT_GE(writers[1].deadlineMissed(), 1u);  // its writer offered and did not keep up
+  // Its writer offered the deadline and did not keep it.
+  EXPECT_TRUE(test::waitUntil([&] { return writers[1].deadlineMissed() >= 1u; }, 5.0));
 }
 
 class ShippedProfile : public ::testing::TestWithParam<const char*> {};
