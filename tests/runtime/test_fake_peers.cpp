@@ -212,20 +212,25 @@ TEST_P(FakePeers, RealTimeAtALowerSensorRateAnswersEveryStepFromTheHeldState) {
 }
 
 TEST_P(FakePeers, RealTimeSimulatorHoldsThenReplacesASilentAgentsCommand) {
-  // Agent 2 answers only the first 50 of 300 steps, agent 3 sends non-finite torques for a few.
-  // The fake agents answer from this test's thread at normal priority, beside the simulator's
-  // SCHED_FIFO loop on two cores: under load some of agent 1's answers come late, so the bounds
-  // below tell a silent agent from a late one, not a perfect one.
+  // Agent 2 answers only the first 50 of 300 steps, agent 3 sends non-finite torques in its
+  // first five answers from step 100 on. The fake agents answer from this test's thread at
+  // normal priority, beside the simulator's SCHED_FIFO loop on two cores: under load some of
+  // agent 1's answers come late, and the thread may skip many steps (a state history of one),
+  // so the bad answers are counted, not tied to steps, and the bounds below tell a silent agent
+  // from a late one, not a perfect one.
   const Scenario& s = scenario({"timing.duration_s=0.3"});
   const Options o = options(Mode::kRealTime);
   test::FakeAgents agents(s, o);
   start([&s, o] { return runSimulator(s, o); });
-  agents.serve(300, [](std::size_t i, std::uint64_t k, msg::JointTorqueCommandMsg& c) {
-    if (i == 2 && k >= 100 && k < 120) {  // several: a history of one may skip a step
-      c.torque()[0] = std::nan("");
-    }
-    return i != 1 || k < 50;
-  });
+  int bad_answers_left = 5;
+  agents.serve(300,
+               [&bad_answers_left](std::size_t i, std::uint64_t k, msg::JointTorqueCommandMsg& c) {
+                 if (i == 2 && k >= 100 && bad_answers_left > 0) {
+                   --bad_answers_left;
+                   c.torque()[0] = std::nan("");
+                 }
+                 return i != 1 || k < 50;
+               });
   join();
   ASSERT_TRUE(error_.empty()) << error_;
   const auto& safe = stats_["safe_torque_steps"];

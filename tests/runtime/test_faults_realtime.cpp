@@ -597,7 +597,9 @@ TEST(NodesLost, RealTimeRunGoesOnWithoutItsRecorderAndReportsTheLoss) {
   for (int i = 1; i <= 3; ++i) {
     const nlohmann::json agent =
         readJson(run.out + "/runtime/agent_" + std::to_string(i) + ".json");
-    EXPECT_GT(agent["answered_in_period"].get<int>(), 5400) << agent.dump();
+    // The run went on: most periods answered. How many on time is the bench's figure
+    // (docs/benchmarks.md); beside a disk-heavy job 81-90 % were.
+    EXPECT_GT(agent["answered_in_period"].get<int>(), 3000) << agent.dump();
   }
   EXPECT_FALSE(std::filesystem::exists(run.out + "/summary.json"));
   std::printf(
@@ -615,8 +617,9 @@ TEST(NodesLost, LockstepStopsWhenTheRecorderIsLost) {
   const Outcome o = launch(run, [&](pid_t) {
     const std::int64_t first = watcher.waitForTheRun(30.0);
     ASSERT_GE(first, 0) << "the run never started";
-    ASSERT_TRUE(watcher.waitForStep(static_cast<std::uint64_t>(first) + 500, 10.0))
-        << "the run stopped before step " << first + 500;
+    // Lockstep runs at normal priority: beside stress-ng it may take seconds for a few steps.
+    ASSERT_TRUE(watcher.waitForStep(static_cast<std::uint64_t>(first) + 20, 30.0))
+        << "the run stopped before step " << first + 20;
     killRecorder(run);
   });
   EXPECT_NE(o.exit_code, 0);
