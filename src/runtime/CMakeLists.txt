@@ -1,7 +1,9 @@
 # The runtime room: joins the core's loop sides to the middleware's topics. Nodes, the codec,
 # the lockstep protocol (inboxes, event pump, handshake), real-time scheduling, the launcher.
 add_library(coop_runtime STATIC codec.cpp event_pump.cpp handshake.cpp scheduling.cpp
-                                simulator_node.cpp agent_node.cpp recorder_node.cpp runtime.cpp
+                                simulator_node.cpp agent_node.cpp agent_step.cpp
+                                agent_lockstep.cpp agent_realtime.cpp simulator_step.cpp
+                                simulator_lockstep.cpp simulator_realtime.cpp recorder_node.cpp runtime.cpp
                                 launcher.cpp middleware_report.cpp experiment_file.cpp
                                 experiment.cpp topology.cpp)
 target_include_directories(coop_runtime PUBLIC ${PROJECT_SOURCE_DIR}/include)

@@ -304,17 +304,20 @@ TEST(RoguePublisher, RealTimeRefusesItsSamplesCountsThemPerTopicAndCompletes) {
   const Outcome o = launch(run, [&](pid_t launcher) {
     ASSERT_GE(rogue.waitForTheRun(30.0), 0) << "the run never started";
     // Through the middle of the run, a bad reference every 5 ms and, between them, a bad
-    // command and an out-of-range state every 0.5 ms. Those two topics keep one sample, and
-    // the simulator's state (agent 1's command) replaces the rogue's within a period: a node
-    // refuses a rogue sample only if it takes within that window. The simulator and agent 3
-    // take on arrival, the recorder once a millisecond; at one command per 5 ms the recorder
-    // refused none in 1 of 6 runs.
+    // command and an out-of-range state every 0.5 ms (no state on Fast DDS 2.9: a second state
+    // writer can crash agent 3 as it leaves, compat::kSecondWriterMayCrashReaderAtExit). Those two
+    // topics keep one sample, and the simulator's state (agent 1's command) replaces the rogue's
+    // within a period: a node refuses a rogue sample only if it takes within that window. The
+    // simulator and agent 3 take on arrival, the recorder once a millisecond; at one command per 5
+    // ms the recorder refused none in 1 of 6 runs.
     const auto start = Clock::now();
     while (secondsSince(start) < 1.5 && waitpid(launcher, nullptr, WNOHANG) == 0) {
       rogue.badReference();
       for (int burst = 0; burst < 10; ++burst) {
         rogue.badCommand();
-        rogue.outOfRangeState();
+        if (!dds::compat::kSecondWriterMayCrashReaderAtExit) {
+          rogue.outOfRangeState();
+        }
         std::this_thread::sleep_for(std::chrono::microseconds(500));
       }
       ++sent;
@@ -361,7 +364,8 @@ TEST(RoguePublisher, RealTimeRefusesItsSamplesCountsThemPerTopicAndCompletes) {
     }
   }
   std::printf(
-      "rogue: %llu rounds (a reference, ten commands and ten states each); refused: "
+      "rogue: %llu rounds (a reference, ten commands and, on Fast DDS 3, ten states each); "
+      "refused: "
       "command %d, reference %d, state %d, recorder's commands %d\n",
       static_cast<unsigned long long>(sent), topics["command"]["samples_rejected"].get<int>(),
       topics["reference"]["samples_rejected"].get<int>(),
@@ -378,7 +382,7 @@ TEST(RoguePublisher, LockstepStopsOnItsSampleNamingTopicAndStep) {
   });
   EXPECT_NE(o.exit_code, 0) << o.output;
   // The simulator or the recorder, whichever takes it first, names it.
-  const std::regex named("(command of agent 1|agent 1 command) at step [0-9]+.*non-finite");
+  const std::regex named("agent 1's command at step [0-9]+.*non-finite");
   EXPECT_TRUE(std::regex_search(o.output, named)) << o.output;
   EXPECT_NE(o.output.find("stopping the others"), std::string::npos) << o.output;
 }
