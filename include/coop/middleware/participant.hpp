@@ -241,54 +241,37 @@ class Reader {
   /// Takes the oldest unread sample with data (samples that only announce a disposed or
   /// unregistered instance are skipped).
   TakeStatus take(Message& sample) noexcept {
-    fdds::SampleInfo info;
-    const std::uint64_t arrived = arrivals();  // before the take: a later one wakes the wait
-    for (;;) {
+    return takeUsable([&](bool& usable) {
+      fdds::SampleInfo info;
       const compat::ReturnCode rc = reader_->take_next_sample(&sample, &info);
-      if (rc == compat::kOk) {
-        if (info.valid_data) {
-          status_->recordTiming(info);
-          return TakeStatus::kTaken;
-        }
-        continue;
+      usable = rc == compat::kOk && info.valid_data;
+      if (usable) {
+        status_->recordTiming(info);
       }
-      if (rc == compat::kTimeout) {
-        return TakeStatus::kLockTimeout;
-      }
-      status_->arrivals_when_empty = arrived;
-      return TakeStatus::kNoSample;
-    }
+      return rc;
+    });
   }
   /// As take, through a loan of Fast DDS's history: with data sharing and a type plain for the
   /// reader (compat::takesInPlace) the sample is read in the writer's shared pool, not
-  /// deserialized. Copies it into `sample` and
-  /// returns the loan; a sample the writer overwrote meanwhile is not taken.
+  /// deserialized. Copies it into `sample` and returns the loan; a sample the writer overwrote
+  /// meanwhile is not taken.
   TakeStatus takeLoaned(Message& sample) noexcept {
-    const std::uint64_t arrived = arrivals();
-    for (;;) {
+    return takeUsable([&](bool& usable) {
       fdds::LoanableSequence<Message> data;
       fdds::SampleInfoSeq infos;
       const compat::ReturnCode rc = reader_->take(data, infos, 1);
-      if (rc == compat::kOk) {
-        // A sample read in a data-sharing pool may have been overwritten by the writer since.
-        const bool usable = infos[0].valid_data && (!compat::takesInPlace(*reader_) ||
-                                                    reader_->is_sample_valid(&data[0], &infos[0]));
-        if (usable) {
-          sample = data[0];
-          status_->recordTiming(infos[0]);
-        }
-        reader_->return_loan(data, infos);
-        if (usable) {
-          return TakeStatus::kTaken;
-        }
-        continue;
+      if (rc != compat::kOk) {
+        return rc;
       }
-      if (rc == compat::kTimeout) {
-        return TakeStatus::kLockTimeout;
+      usable = infos[0].valid_data &&
+               (!compat::takesInPlace(*reader_) || reader_->is_sample_valid(&data[0], &infos[0]));
+      if (usable) {
+        sample = data[0];
+        status_->recordTiming(infos[0]);
       }
-      status_->arrivals_when_empty = arrived;
-      return TakeStatus::kNoSample;
-    }
+      reader_->return_loan(data, infos);
+      return rc;
+    });
   }
   /// Takes every unread sample, keeping the newest in `sample`; true when one was taken. A lock
   /// timeout ends the drain like an empty reader: what is left is taken next period.
@@ -331,6 +314,28 @@ class Reader {
   fdds::DataReader* raw() const noexcept { return reader_; }
 
  private:
+  /// Calls take_one(usable) until it takes a usable sample, finds the reader empty or times out
+  /// on its lock; a taken sample that is not usable (no data, overwritten) is skipped.
+  template <typename TakeOne>
+  TakeStatus takeUsable(TakeOne take_one) noexcept {
+    const std::uint64_t arrived = arrivals();  // before the take: a later one wakes the wait
+    for (;;) {
+      bool usable = false;
+      const compat::ReturnCode rc = take_one(usable);
+      if (rc == compat::kOk) {
+        if (usable) {
+          return TakeStatus::kTaken;
+        }
+        continue;
+      }
+      if (rc == compat::kTimeout) {
+        return TakeStatus::kLockTimeout;
+      }
+      status_->arrivals_when_empty = arrived;
+      return TakeStatus::kNoSample;
+    }
+  }
+
   fdds::DataReader* reader_;
   ReaderStatus* status_;
 };
