@@ -77,11 +77,14 @@ void AgentStep::connect() {
 void AgentStep::publish(std::uint64_t k, const AgentMeasurement& m, const Vec3& torque,
                         AgentStepStatus status) noexcept {
   const double t = stepTime(s, static_cast<std::size_t>(k));
-  codec::stamp(reference_msg_.header(), i, k, t, msg::FRAME_WORLD);
-  codec::encodeReference(side.outgoing(m), reference_msg_);
-  reference.write(reference_msg_);
+  const NeighbourSample& outgoing = side.outgoing(m);
+  if (reference.matched() > 0) {  // the neighbours' (the recorder has it from the simulator)
+    codec::stamp(reference_msg_.header(), i, k, t, msg::FRAME_WORLD);
+    codec::encodeReference(outgoing, reference_msg_);
+    reference.write(reference_msg_);
+  }
   codec::stamp(command_msg_.header(), i, k, t, msg::FRAME_AGENT_BASE);
-  codec::encodeCommand({torque, k, status}, i, command_msg_);
+  codec::encodeCommand({torque, k, status, outgoing.reference.position}, i, command_msg_);
   command.write(command_msg_);
 }
 

@@ -254,6 +254,7 @@ void encodeCommand(const Command& c, std::size_t agent, msg::JointTorqueCommandM
   }
   out.for_sequence(c.for_step);
   out.status(static_cast<std::uint32_t>(toWire(c.status)));
+  encode(c.reference_position, out.reference_position());
 }
 Decoded decodeCommand(const msg::JointTorqueCommandMsg& in, Command& c) noexcept {
   if (in.joint_count() != kJoints || in.status() > static_cast<std::uint32_t>(WireStatus::kStale)) {
@@ -264,7 +265,9 @@ Decoded decodeCommand(const msg::JointTorqueCommandMsg& in, Command& c) noexcept
   }
   c.for_step = in.for_sequence();
   c.status = fromWire(static_cast<WireStatus>(in.status()));
-  return worst(checkHeader(in.header()), finite(c.torque.allFinite()));
+  c.reference_position = decode(in.reference_position());
+  return worst(checkHeader(in.header()),
+               finite(c.torque.allFinite() && c.reference_position.allFinite()));
 }
 
 void encodePlantStatus(const PlantStatus& p, msg::PlantStatusMsg& out) noexcept {
@@ -286,6 +289,12 @@ void encodePlantStatus(const PlantStatus& p, msg::PlantStatusMsg& out) noexcept 
     encode(r.agents[i].grasp_force, a.grasp_force());
     encode(r.agents[i].internal_force, a.internal_force());
     encode(r.agents[i].actual, a.tip_position());
+    a.command_given(p.command_given[i]);
+    for (std::size_t j = 0; j < kJoints; ++j) {
+      a.commanded_torque()[j] = r.agents[i].torque_commanded(static_cast<int>(j));
+    }
+    a.command_status(static_cast<std::uint32_t>(toWire(r.agents[i].status)));
+    encode(r.agents[i].reference.position, a.reference_position());
   }
 }
 
@@ -302,6 +311,7 @@ Decoded decodePlantStatus(const msg::PlantStatusMsg& in, PlantStatus& status) no
   r.constraint_violation_m = in.constraint_violation_m();
   bool ok = isFinite(r.object_desired) && isFinite(r.object_actual) &&
             r.external_force.allFinite() && std::isfinite(r.constraint_violation_m);
+  bool kinds_ok = true;
   for (std::size_t i = 0; i < r.agents.size(); ++i) {
     const msg::AgentPlantStatus& p = in.agents()[i];
     AgentRecord& a = r.agents[i];
@@ -313,8 +323,21 @@ Decoded decodePlantStatus(const msg::PlantStatusMsg& in, PlantStatus& status) no
     a.internal_force = decode(p.internal_force());
     a.actual = decode(p.tip_position());
     stale[i] = p.command_stale() != 0 ? 1 : 0;
+    status.command_given[i] = p.command_given() != 0 ? 1 : 0;
+    for (std::size_t j = 0; j < kJoints; ++j) {
+      a.torque_commanded(static_cast<int>(j)) = p.commanded_torque()[j];
+    }
+    a.status = fromWire(static_cast<WireStatus>(
+        std::min(p.command_status(), static_cast<std::uint32_t>(WireStatus::kStale))));
+    a.reference.position = decode(p.reference_position());
     ok = ok && a.torque_applied.allFinite() && a.grasp_force.allFinite() &&
-         a.internal_force.allFinite() && a.actual.allFinite() && p.saturated_joints() <= kJoints;
+         a.internal_force.allFinite() && a.actual.allFinite() && p.saturated_joints() <= kJoints &&
+         a.torque_commanded.allFinite() && a.reference.position.allFinite();
+    kinds_ok = kinds_ok && p.command_given() <= 1 &&
+               p.command_status() <= static_cast<std::uint32_t>(WireStatus::kStale);
+  }
+  if (!kinds_ok) {
+    return Decoded::kMalformed;
   }
   return worst(checkHeader(in.header()), finite(ok));
 }

@@ -31,25 +31,15 @@ RecorderNode::RecorderNode(const Scenario& s, const Options& o)
       participant_(o.domain, nodeProfiles(s, o, "recorder")),
       endpoints_(participant_, topology_, {Role::kRecorder}),
       status_(endpoints_.reader<TopicKind::kPlantStatus>(Party::kTheNode)),
-      reference_(endpoints_.readers<TopicKind::kReference>(Party::kTheNode)),
-      command_(endpoints_.readers<TopicKind::kCommand>(Party::kTheNode)),
       progress_(endpoints_.writer<TopicKind::kRecorderProgress>()),
       ready_(endpoints_.writer<TopicKind::kReady>()),
       grasps_(graspsOf(s)),
       total_(totalSteps(s)),
-      references_(n_),
-      commands_(n_),
-      status_inbox_(status_, codec::decodePlantStatus, "recorder: plant status",
+      status_inbox_(status_, codec::decodePlantStatus,
+                    "recorder: " + topology_.topicText(TopicKind::kPlantStatus),
                     codec::PlantStatus(n_)),
-      plant_status_(n_),
-      heard_(n_, 0) {
+      plant_status_(n_) {
   record_.agents.resize(n_);
-  for (std::size_t i = 0; i < n_; ++i) {  // the reader vectors are complete
-    reference_inbox_.emplace_back(reference_[i], codec::decodeReference,
-                                  "recorder: " + topology_.topicText(TopicKind::kReference, i));
-    command_inbox_.emplace_back(command_[i], codec::decodeCommand,
-                                "recorder: " + topology_.topicText(TopicKind::kCommand, i));
-  }
   scheduling_.participantReady();
 }
 
@@ -70,7 +60,6 @@ void RecorderNode::compose(const codec::PlantStatus& plant, std::size_t k) noexc
   for (std::size_t i = 0; i < n_; ++i) {
     AgentRecord& a = record_.agents[i];
     recordAgentPlant(record_.object_desired, grasps_[i], plant.record.agents[i].actual, a);
-    recordAgentCommand(references_[i].reference, commands_[i].torque, commands_[i].status, a);
     stale_commands_ += plant.stale[i];
   }
 }
@@ -114,22 +103,12 @@ Advance RecorderNode::lockstepAdvance() noexcept {
   if (k >= total_) {
     return Advance::kWaiting;
   }
-  bool complete = pollStep(status_inbox_, k, fault_) == StepInput::kReady;
-  for (std::size_t i = 0; i < n_; ++i) {
-    complete = pollStep(reference_inbox_[i], k, fault_) == StepInput::kReady && complete;
-    complete = pollStep(command_inbox_[i], k, fault_) == StepInput::kReady && complete;
-  }
+  const bool complete = pollStep(status_inbox_, k, fault_) == StepInput::kReady;
   if (!fault_.empty()) {
     return Advance::kFailed;
   }
   if (!complete) {
     return Advance::kWaiting;
-  }
-  for (std::size_t i = 0; i < n_; ++i) {
-    references_[i] = reference_inbox_[i].value();
-    commands_[i] = command_inbox_[i].value();
-    reference_inbox_[i].consume();
-    command_inbox_[i].consume();
   }
   compose(status_inbox_.value(), k);
   status_inbox_.consume();
@@ -148,15 +127,8 @@ Advance RecorderNode::lockstepAdvance() noexcept {
 }
 
 std::string RecorderNode::lockstepMissing() const {
-  std::string m = "recorder: step " + std::to_string(next_) + " lacks";
-  m += status_inbox_.ready() ? "" : " the plant status,";
-  for (std::size_t i = 0; i < n_; ++i) {
-    m += reference_inbox_[i].ready() ? ""
-                                     : " " + topology_.topicText(TopicKind::kReference, i) + ",";
-    m += command_inbox_[i].ready() ? "" : " " + topology_.topicText(TopicKind::kCommand, i) + ",";
-  }
-  m.pop_back();
-  return m + " (a best-effort profile may have lost it)";
+  return "recorder: step " + std::to_string(next_) + " lacks " +
+         topology_.topicText(TopicKind::kPlantStatus) + " (a best-effort profile may have lost it)";
 }
 
 // Polled from this thread, never from a delivering one: with intraprocess delivery that would
@@ -173,43 +145,15 @@ void RecorderNode::runLockstep() {
 
 // ---- real time -----------------------------------------------------------------------------
 
-// A taken sample is kept or counted as refused (codec::keepTaken).
-template <typename Reader>
-bool RecorderNode::keep(Reader& reader, codec::Decoded decoded, const msg::Header& h,
-                        std::size_t sender) noexcept {
-  return codec::keepTaken(reader, decoded, h, sender, total_, rejected_);
+// Before every agent's first command is in there is nothing to record.
+bool RecorderNode::everyCommandGiven() const noexcept {
+  return std::all_of(plant_status_.command_given.begin(), plant_status_.command_given.end(),
+                     [](std::uint8_t given) { return given != 0; });
 }
 
-// The newest reference and command of each agent; false until every agent's first reference
-// and command are in (before that there is nothing to record).
-
-bool RecorderNode::takeNewestAgentSamples() noexcept {
-  bool complete = true;
-  NeighbourSample reference;
-  codec::Command command;
-  for (std::size_t i = 0; i < n_; ++i) {
-    while (reference_[i].take(reference_msg_) == dds::TakeStatus::kTaken) {
-      if (keep(reference_[i], codec::decodeReference(reference_msg_, reference),
-               reference_msg_.header(), i)) {
-        references_[i] = reference;
-        heard_[i] |= 1;
-      }
-    }
-    while (command_[i].take(command_msg_) == dds::TakeStatus::kTaken) {
-      if (keep(command_[i], codec::decodeCommand(command_msg_, command), command_msg_.header(),
-               i)) {
-        commands_[i] = command;
-        heard_[i] |= 2;
-      }
-    }
-    complete = complete && heard_[i] == 3;
-  }
-  return complete;
-}
-
-// A row per plant status that arrives, with the newest agent samples; samples a best-effort
-// profile lost are absent. The run ends with the simulator's last step, or when the simulator
-// has gone (its status writer unmatched) or fell silent for the step timeout.
+// A row per plant status that arrives; a status a best-effort profile lost is absent. The run ends
+// with the simulator's last step, or when the simulator has gone (its status writer unmatched) or
+// fell silent for the step timeout.
 void RecorderNode::runRealTime() {
   auto last_status = Clock::now();
   for (;;) {
@@ -225,12 +169,12 @@ void RecorderNode::runRealTime() {
       continue;
     }
     const auto k = static_cast<std::size_t>(status_msg_.header().sequence());
-    if (!keep(status_, codec::decodePlantStatus(status_msg_, plant_status_), status_msg_.header(),
-              0)) {
+    if (!codec::keepTaken(status_, codec::decodePlantStatus(status_msg_, plant_status_),
+                          status_msg_.header(), 0, total_, rejected_)) {
       continue;
     }
     last_status = Clock::now();
-    if (takeNewestAgentSamples()) {
+    if (everyCommandGiven()) {
       compose(plant_status_, k);
       write();
     }

@@ -52,7 +52,7 @@ Advance SimulatorLockstep::advance() noexcept {
     return Advance::kWaiting;
   }
   for (std::size_t i = 0; i < p_.n; ++i) {
-    p_.holds[i].accept(k, inbox_[i].value().torque);
+    p_.holdCommand(i, inbox_[i].value());
     p_.holds[i].torqueFor(k, p_.plant.safeTorque(i), p_.torques[i]);
     inbox_[i].consume();
   }

@@ -46,7 +46,7 @@ void SimulatorRealTime::takeCommands(std::size_t i, std::uint64_t k, double publ
       continue;
     }
     agents_watched_[i].watch.heard(dds::monotonicSeconds());
-    p_.holds[i].accept(c.for_step, c.torque);
+    p_.holdCommand(i, c);
     if (c.for_step == k) {
       ++in_period_[i];
       p_.round_trip[i].add(1e6 * (dds::monotonicSeconds() - published_s));

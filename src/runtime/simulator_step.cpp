@@ -33,7 +33,8 @@ SimulatorStep::SimulatorStep(const Scenario& s_in, const Options& o_in)
       plant(s_in),
       holds(n, CommandHold(static_cast<std::uint64_t>(s_in.realtime.stale_periods))),
       torques(n, Vec3::Zero()),
-      plant_status(n) {
+      plant_status(n),
+      held_commands_(n) {
   for (std::size_t i = 0; i < n; ++i) {
     gives_desired_.push_back(topology.stateCarriesDesired(i) ? 1 : 0);
     state.push_back(endpoints.writer<TopicKind::kState>(i));
@@ -81,6 +82,14 @@ void SimulatorStep::beginStep(std::size_t k) noexcept {
   published_s = sense ? dds::monotonicSeconds() : published_s;
 }
 
+void SimulatorStep::holdCommand(std::size_t i, const codec::Command& c) noexcept {
+  holds[i].accept(c.for_step, c.torque);
+  if (holds[i].newestStep() == c.for_step) {  // CommandHold took it: the newest
+    held_commands_[i] = c;
+    plant_status.command_given[i] = 1;
+  }
+}
+
 bool SimulatorStep::endStep(std::size_t k) noexcept {
   plant.endStep(torques);
   if (const NonFinite bad = firstNonFinite(plant.record())) {
@@ -94,6 +103,12 @@ bool SimulatorStep::endStep(std::size_t k) noexcept {
 // Step k's record for the recorder, once integrated.
 void SimulatorStep::publishStatus(std::size_t k) noexcept {
   plant_status.record = plant.record();
+  for (std::size_t i = 0; i < n; ++i) {
+    const codec::Command& c = held_commands_[i];
+    CartesianState reference;  // the recorder logs its position
+    reference.position = c.reference_position;
+    recordAgentCommand(reference, c.torque, c.status, plant_status.record.agents[i]);
+  }
   const double t = stepTime(s, k);
   codec::stamp(status_msg_.header(), 0, k, t, msg::FRAME_WORLD);
   codec::encodePlantStatus(plant_status, status_msg_);

@@ -12,7 +12,8 @@ using End = TopicRule::End;
 // the simulator's on the commands in both modes; lockstep's event pumps wait on every input
 // they step on; the rest is polled. An agent learns of the others' losses from its state (the
 // simulator's word), not by reading every other agent's reference, and takes its tip's wrench
-// and the leader's desired object from the state too: one sample a period wakes it.
+// and the leader's desired object from the state too: one sample a period wakes it. The
+// recorder has each agent's command, with its reference's position, from the plant status.
 const std::vector<TopicRule> kTopicTable = {
     {TopicKind::kState,
      "state",
@@ -35,20 +36,18 @@ const std::vector<TopicRule> kTopicTable = {
      "reference",
      true,
      "ReferenceStateMsg",
-     "X_ri and the measured X_i",
+     "X_ri and the measured X_i, written while a reader listens",
      "reference",
      {{Role::kAgent, Party::kTheAgent}},
-     {{Role::kAgent, Party::kHearers, Wake::kInLockstep},
-      {Role::kRecorder, Party::kTheNode, Wake::kNever}}},
+     {{Role::kAgent, Party::kHearers, Wake::kInLockstep}}},
     {TopicKind::kCommand,
      "command",
      true,
      "JointTorqueCommandMsg",
-     "joint torques, the state they answer, ok or safe action",
+     "joint torques, the state they answer, ok or safe action, the reference's position",
      "command",
      {{Role::kAgent, Party::kTheAgent}},
-     {{Role::kSimulator, Party::kTheNode, Wake::kAlways},
-      {Role::kRecorder, Party::kTheNode, Wake::kNever}}},
+     {{Role::kSimulator, Party::kTheNode, Wake::kAlways}}},
     {TopicKind::kObjectDesired,
      "object/desired",
      false,
@@ -70,7 +69,8 @@ const std::vector<TopicRule> kTopicTable = {
      "plant/status",
      false,
      "PlantStatusMsg",
-     "grasp and internal forces, applied torques, the tips' positions",
+     "grasp and internal forces, applied torques, the tips' positions, each agent's command as "
+     "the simulator held it",
      "plant status",
      {{Role::kSimulator, Party::kTheNode}},
      {{Role::kRecorder, Party::kTheNode, Wake::kAlways}}},

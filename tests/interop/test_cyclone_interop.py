@@ -3,9 +3,9 @@
 
 Starts the decentralized case in real time over udp_loopback, with a domain and topic prefix of
 its own, and runs cyclone_probe (Eclipse Cyclone DDS, loopback only) beside it. Every topic the
-run's nodes publish must be discovered as a publication and a subscription, with its type name
-and the reliability, deadline and latency budget profiles/coop.xml gives it, and the probe must
-read a state sample from the simulator.
+run's nodes publish must be discovered as a publication (and, where a node reads it, a
+subscription), with its type name and the reliability, deadline and latency budget
+profiles/coop.xml gives it, and the probe must read a state sample from the simulator.
 
     test_cyclone_interop.py COOP_BINARY CYCLONE_PROBE DOMAIN
 """
@@ -20,6 +20,9 @@ import xml.etree.ElementTree as ET
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 PROFILE_SET = "udp_loopback"
 AGENTS = 3  # scenarios/decentralized.yaml
+# Its chain: agent 2 hears agent 1 and agent 3 hears agent 2, so no node subscribes to agent 3's
+# reference (the recorder has every command from the plant status).
+UNHEARD = {"agent_3/reference"}
 NS = {"p": "http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles"}
 
 def run_topics(coop, prefix):
@@ -36,7 +39,7 @@ def run_topics(coop, prefix):
         idl_type = "coop::msg::" + cells[1].split("`")[1]
         for i in range(1, AGENTS + 1) if "agent_i/" in name else [None]:
             topic = name.replace("agent_i/", "agent_%d/" % i) if i else name
-            topics["%s/%s" % (prefix, topic)] = (idl_type, subscribed)
+            topics["%s/%s" % (prefix, topic)] = (idl_type, subscribed and topic not in UNHEARD)
     return topics
 
 

@@ -149,6 +149,7 @@ inline void fill(msg::JointTorqueCommandMsg& m, ValueSource& s) {
   }
   m.for_sequence(s.u64());
   m.status(s.u32());
+  fill(m.reference_position(), s);
 }
 
 inline void fill(msg::ObjectStateMsg& m, ValueSource& s) {
@@ -172,6 +173,12 @@ inline void fill(msg::AgentPlantStatus& a, ValueSource& s) {
   fill(a.grasp_force(), s);
   fill(a.internal_force(), s);
   fill(a.tip_position(), s);
+  a.command_given(s.u32());
+  for (double& tau : a.commanded_torque()) {
+    tau = s.real();
+  }
+  a.command_status(s.u32());
+  fill(a.reference_position(), s);
 }
 
 inline void fill(msg::PlantStatusMsg& m, ValueSource& s) {

@@ -93,6 +93,7 @@ msg::JointTorqueCommandMsg commandSample() {
   command.torque()[4] = 0.1;  // not exact: all 17 digits must survive
   command.for_sequence(987654321ULL);
   command.status(1);
+  command.reference_position().y(-0.125);
   return command;
 }
 
@@ -105,6 +106,8 @@ msg::PlantStatusMsg plantStatusSample() {
   status.agents()[2].applied_torque()[6] = -12.5;
   status.agents()[2].grasp_force().y(40.0);
   status.agents()[7].command_stale(1);
+  status.agents()[1].command_given(1);
+  status.agents()[1].commanded_torque()[2] = 0.5;
   return status;
 }
 
@@ -126,8 +129,10 @@ TEST_P(DynamicTypesPerSet, ACommandIsReadWithoutGeneratedCode) {
   EXPECT_EQ(field(r, "torque[6]"), "4");
   EXPECT_EQ(field(r, "for_sequence"), "987654321");
   EXPECT_EQ(field(r, "status"), "1");
-  // Every leaf, no more: the header's 8, joint_count, torque[7], for_sequence, status; and "type".
-  EXPECT_EQ(r.fields.size(), 19u) << r.output;
+  EXPECT_EQ(field(r, "reference_position.y"), "-0.125");
+  // Every leaf, no more: the header's 8, joint_count, torque[7], for_sequence, status,
+  // reference_position's 3; and "type".
+  EXPECT_EQ(r.fields.size(), 22u) << r.output;
 }
 
 // The sets of the two run modes: real time (shared memory, best effort, data sharing) and
@@ -149,6 +154,8 @@ TEST(DynamicTypes, APlantStatusWithArraysOfStructsIsRead) {
   EXPECT_EQ(field(r, "agents[2].grasp_force.y"), "40");
   EXPECT_EQ(field(r, "agents[7].command_stale"), "1");
   EXPECT_EQ(field(r, "agents[0].command_stale"), "0");
+  EXPECT_EQ(field(r, "agents[1].command_given"), "1");
+  EXPECT_EQ(field(r, "agents[1].commanded_torque[2]"), "0.5");
 }
 
 }  // namespace

@@ -38,8 +38,8 @@ class FakeSimulator {
         ready_(peer_.reader<msg::RecorderProgressMsgPubSubType>(name(TopicKind::kReady))),
         plant_(s) {
     plant_.beginStep(0);  // a plausible state: the arm at rest on its first grasp
-    // Every reader the agent waits for: the recorder's and the hearers' of its reference; the
-    // simulator's (first) and the recorder's of its command.
+    // Every reader the agent waits for, as the topology gives them: the hearers' of its
+    // reference and the simulator's of its command.
     for (int r = 0; r < topology_.awaitedReaders(TopicKind::kReference, agent); ++r) {
       reference_.push_back(
           peer_.reader<msg::ReferenceStateMsgPubSubType>(name(TopicKind::kReference)));

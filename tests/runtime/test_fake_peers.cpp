@@ -283,8 +283,7 @@ TEST_P(FakePeers, ANodeAloneNamesWhatDiscoveryDidNotFind) {
   start([&s, o] { return runRecorder(s, o); });
   join();
   EXPECT_NE(error_.find("recorder: discovery incomplete after 0.5 s: the plant status from the "
-                        "simulator (0 of 1 matched, 0 discovered), agent 1's reference from "
-                        "agent 1"),
+                        "simulator (0 of 1 matched, 0 discovered)"),
             std::string::npos)
       << error_;
 }

@@ -308,8 +308,7 @@ TEST(RoguePublisher, RealTimeRefusesItsSamplesCountsThemPerTopicAndCompletes) {
     // writer can crash agent 3 as it leaves, compat::kSecondWriterMayCrashReaderAtExit). Those two
     // topics keep one sample, and the simulator's state (agent 1's command) replaces the rogue's
     // within a period: a node refuses a rogue sample only if it takes within that window. The
-    // simulator and agent 3 take on arrival, the recorder once a millisecond; at one command per 5
-    // ms the recorder refused none in 1 of 6 runs.
+    // simulator and agent 3 take on arrival.
     const auto start = Clock::now();
     while (secondsSince(start) < 1.5 && waitpid(launcher, nullptr, WNOHANG) == 0) {
       rogue.badReference();
@@ -339,7 +338,8 @@ TEST(RoguePublisher, RealTimeRefusesItsSamplesCountsThemPerTopicAndCompletes) {
   // SafeActionAndEndsOnTime refuses bad states deterministically.
   EXPECT_FALSE(topics.contains("desired")) << "no node reads the desired object's topic: it "
                                               "comes in the state";
-  EXPECT_GT(summary["middleware"]["recorder_topics"]["command"]["samples_rejected"].get<int>(), 0);
+  EXPECT_FALSE(summary["middleware"]["recorder_topics"].contains("command"))
+      << "the recorder has the commands from the plant status";
   const nlohmann::json& rt = summary["runtime"];
   EXPECT_GT(rt["simulator"]["commands_rejected"][0].get<int>(), 0);
   EXPECT_EQ(rt["simulator"]["commands_rejected"][1].get<int>(), 0);
@@ -365,12 +365,10 @@ TEST(RoguePublisher, RealTimeRefusesItsSamplesCountsThemPerTopicAndCompletes) {
   }
   std::printf(
       "rogue: %llu rounds (a reference, ten commands and, on Fast DDS 3, ten states each); "
-      "refused: "
-      "command %d, reference %d, state %d, recorder's commands %d\n",
+      "refused: command %d, reference %d, state %d\n",
       static_cast<unsigned long long>(sent), topics["command"]["samples_rejected"].get<int>(),
       topics["reference"]["samples_rejected"].get<int>(),
-      topics["state"]["samples_rejected"].get<int>(),
-      summary["middleware"]["recorder_topics"]["command"]["samples_rejected"].get<int>());
+      topics["state"]["samples_rejected"].get<int>());
 }
 
 TEST(RoguePublisher, LockstepStopsOnItsSampleNamingTopicAndStep) {
@@ -381,7 +379,7 @@ TEST(RoguePublisher, LockstepStopsOnItsSampleNamingTopicAndStep) {
     rogue.badCommand();
   });
   EXPECT_NE(o.exit_code, 0) << o.output;
-  // The simulator or the recorder, whichever takes it first, names it.
+  // The simulator names it (the recorder reads no command: it has them from the plant status).
   const std::regex named("agent 1's command at step [0-9]+.*non-finite");
   EXPECT_TRUE(std::regex_search(o.output, named)) << o.output;
   EXPECT_NE(o.output.find("stopping the others"), std::string::npos) << o.output;
@@ -403,7 +401,7 @@ TEST(BadSamples, AStretchOfBadStatesGivesTheSafeActionThenTheAgentAnswersAgain) 
   o.topic_prefix = dds::test::testTopic();
   o.discovery_timeout_s = 10;
   o.step_timeout_s = 3;
-  // Centralized: agent 1's reference goes to the recorder only, which the fake plays. At
+  // Centralized: nobody hears agent 1's reference, so it is not written. At
   // 200 Hz: this thread, at normal priority beside the agent's SCHED_FIFO threads, takes 1-2 ms
   // to write a step's three samples on a loaded VM, and at 1 kHz it fell behind the agent's
   // schedule by more than the stale limit, so the safe action (rightly) went on.

@@ -83,17 +83,18 @@ TEST(Topology, ReadersFollowTheGraphAndTheOrphansDesiredObjectComesOnlyInRealTim
     EXPECT_TRUE(lockstep.writes(agent, TopicKind::kCommand, i));
     EXPECT_FALSE(lockstep.writes(agent, TopicKind::kCommand, (i + 1) % s.agentCount()));
   }
-  // Each state: its agent; each reference: its hearers and the recorder; the desired object
+  // Each state: its agent; each reference: its hearers; the desired object
   // and the true object: only listeners outside the run; ready: every agent and the recorder.
   EXPECT_EQ(real_time.awaitedReaders(TopicKind::kState, 0), 1);      // the recorder has the status
-  EXPECT_EQ(real_time.awaitedReaders(TopicKind::kReference, 0), 2);  // agent 2 and the recorder
-  EXPECT_EQ(real_time.awaitedReaders(TopicKind::kReference, 2), 1);  // nobody hears agent 3
+  EXPECT_EQ(real_time.awaitedReaders(TopicKind::kReference, 0), 1);  // agent 2
+  EXPECT_EQ(real_time.awaitedReaders(TopicKind::kReference, 2), 0);  // nobody hears agent 3
+  EXPECT_EQ(real_time.awaitedReaders(TopicKind::kCommand, 0), 1);    // the recorder has the status
   EXPECT_EQ(real_time.awaitedReaders(TopicKind::kObjectDesired), 0);
   EXPECT_EQ(real_time.awaitedReaders(TopicKind::kObjectState), 0);
   EXPECT_EQ(real_time.awaitedWriters(TopicKind::kReady), 4);
-  EXPECT_EQ(real_time.readersText(TopicKind::kReference, 0), "agents 2 and the recorder");
+  EXPECT_EQ(real_time.readersText(TopicKind::kReference, 0), "agents 2");
   EXPECT_EQ(real_time.readersText(TopicKind::kState, 1), "agent 2");
-  EXPECT_EQ(real_time.readersText(TopicKind::kCommand, 1), "the simulator and the recorder");
+  EXPECT_EQ(real_time.readersText(TopicKind::kCommand, 1), "the simulator");
   EXPECT_EQ(real_time.writersText(TopicKind::kReady), "agents 1 2 3 and the recorder");
 }
 
@@ -110,6 +111,7 @@ TEST(Topology, OnlyTheAwaitedReadersWakeTheirNodeInRealTime) {
   EXPECT_TRUE(real_time.wakes(simulator, TopicKind::kCommand, Party::kTheNode));
   EXPECT_FALSE(real_time.wakes(simulator, TopicKind::kRecorderProgress, Party::kTheNode));
   EXPECT_FALSE(lockstep.wakes(recorder, TopicKind::kCommand, Party::kTheNode));
+  EXPECT_TRUE(lockstep.wakes(recorder, TopicKind::kPlantStatus, Party::kTheNode));
   EXPECT_TRUE(real_time.wakes(recorder, TopicKind::kPlantStatus, Party::kTheNode));
 }
 

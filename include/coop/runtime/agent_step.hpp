@@ -44,8 +44,8 @@ class AgentStep {
 
   /// Discovery and the ready handshake.
   void connect();
-  /// Step k's outputs: the reference (with the measured state) for the neighbours and the
-  /// recorder, and the joint torques for the simulator.
+  /// Step k's outputs: the reference (with the measured state) for the neighbours, while one
+  /// listens, and the joint torques, with the reference's position, for the simulator.
   void publish(std::uint64_t k, const AgentMeasurement& m, const Vec3& torque,
                AgentStepStatus status) noexcept;
   /// The controller's step k from `m` and the inputs held, then publish. A torque or a

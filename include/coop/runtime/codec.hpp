@@ -120,18 +120,24 @@ struct Command {
   Vec3 torque = Vec3::Zero();
   std::uint64_t for_step = 0;
   AgentStepStatus status = AgentStepStatus::kOk;
+  Vec3 reference_position = Vec3::Zero();  // the step's admittance reference [m, world]
 };
 void encodeCommand(const Command& c, std::size_t agent, msg::JointTorqueCommandMsg& out) noexcept;
 Decoded decodeCommand(const msg::JointTorqueCommandMsg& in, Command& c) noexcept;
 
-/// The plant's part of step k's record, and which agents' commands were stale (1) that step.
+/// Step k's record as the simulator knows it: the plant's part, and each agent's command it
+/// held (torque, status and reference position in the agent records); which agents' commands
+/// were stale (1) that step, and which agents it has taken a command of (1) by then.
 struct PlantStatus {
-  explicit PlantStatus(std::size_t agents = 0) : stale(agents, 0) { record.agents.resize(agents); }
+  explicit PlantStatus(std::size_t agents = 0) : stale(agents, 0), command_given(agents, 0) {
+    record.agents.resize(agents);
+  }
   StepRecord record;
   std::vector<std::uint8_t> stale;
+  std::vector<std::uint8_t> command_given;
 };
 void encodePlantStatus(const PlantStatus& p, msg::PlantStatusMsg& out) noexcept;
-/// Fills the plant's part of `p.record`; the agent count must be p's.
+/// Fills `p.record` but for the agents' desired states; the agent count must be p's.
 Decoded decodePlantStatus(const msg::PlantStatusMsg& in, PlantStatus& p) noexcept;
 
 }  // namespace coop::runtime::codec

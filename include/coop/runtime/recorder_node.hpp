@@ -1,7 +1,8 @@
 #pragma once
-// The recorder node: every topic of a run into the run folder of the in-process run. It
-// composes each step's record the way the in-process loop does (loop_sides.hpp), from the
-// plant status and the agents' samples of that step.
+// The recorder node: a run into the run folder of the in-process run. It composes each step's
+// record the way the in-process loop does (loop_sides.hpp) from one sample, the plant status,
+// which carries each agent's command of the step as the simulator held it: one topic a period
+// wakes it.
 
 #include <atomic>
 #include <cstdint>
@@ -35,10 +36,8 @@ class RecorderNode {
 
  private:
   using StatusReader = dds::Reader<msg::PlantStatusMsgPubSubType>;
-  using ReferenceReader = dds::Reader<msg::ReferenceStateMsgPubSubType>;
-  using CommandReader = dds::Reader<msg::JointTorqueCommandMsgPubSubType>;
 
-  /// Step k's record from its plant status and each agent's state, reference and command.
+  /// Step k's record from its plant status.
   void compose(const codec::PlantStatus& plant, std::size_t k) noexcept;
   void write();
 
@@ -48,10 +47,7 @@ class RecorderNode {
   void runLockstep();
 
   // Real time.
-  template <typename Reader>
-  bool keep(Reader& reader, codec::Decoded decoded, const msg::Header& h,
-            std::size_t sender) noexcept;
-  bool takeNewestAgentSamples() noexcept;
+  bool everyCommandGiven() const noexcept;
   void runRealTime();
 
   const Scenario& s_;
@@ -62,8 +58,6 @@ class RecorderNode {
   dds::Participant participant_;
   NodeEndpoints endpoints_;
   StatusReader status_;
-  std::vector<ReferenceReader> reference_;
-  std::vector<CommandReader> command_;
   dds::Writer<msg::RecorderProgressMsgPubSubType> progress_;
   dds::Writer<msg::RecorderProgressMsgPubSubType> ready_;
 
@@ -71,8 +65,6 @@ class RecorderNode {
   std::size_t total_;
   std::unique_ptr<RunRecorder> recorder_;
   StepRecord record_;
-  std::vector<NeighbourSample> references_;
-  std::vector<codec::Command> commands_;
   msg::RecorderProgressMsg progress_msg_;
   std::size_t written_ = 0;
   std::uint64_t stale_commands_ = 0;  // agent-steps the simulator ran on the safe torque
@@ -80,19 +72,14 @@ class RecorderNode {
 
   // Lockstep.
   LockstepInbox<StatusReader, codec::PlantStatus> status_inbox_;
-  std::vector<LockstepInbox<ReferenceReader, NeighbourSample>> reference_inbox_;
-  std::vector<LockstepInbox<CommandReader, codec::Command>> command_inbox_;
   std::atomic<std::size_t> next_{0};
   std::uint64_t progress_stride_ = 1;
   std::string fault_;
 
   // Real time.
   msg::PlantStatusMsg status_msg_;
-  msg::ReferenceStateMsg reference_msg_;
-  msg::JointTorqueCommandMsg command_msg_;
   codec::PlantStatus plant_status_;
-  std::vector<std::uint8_t> heard_;  // 1: an agent's first reference is in, 2: its command
-  std::size_t next_heartbeat_ = 0;   // real time: the next step to write progress at
+  std::size_t next_heartbeat_ = 0;  // real time: the next step to write progress at
 };
 
 }  // namespace coop::runtime

@@ -39,6 +39,9 @@ class SimulatorStep {
   /// Step k begins: each agent's state goes out (at the sensor rate in real time), and the
   /// wrench and desired-object topics for a listener.
   void beginStep(std::size_t k) noexcept;
+  /// Agent i's command, taken for the CommandHold rule; the newest is also what the plant
+  /// status passes on to the recorder.
+  void holdCommand(std::size_t i, const codec::Command& c) noexcept;
   /// Step k ends with `torques`: the plant integrated and its record published. False, with
   /// `fault` set, when the plant's state is no longer finite.
   bool endStep(std::size_t k) noexcept;
@@ -81,7 +84,8 @@ class SimulatorStep {
  private:
   void publishStatus(std::size_t k) noexcept;
 
-  std::vector<std::uint8_t> gives_desired_;  // per agent: its state carries the desired object
+  std::vector<std::uint8_t> gives_desired_;    // per agent: its state carries the desired object
+  std::vector<codec::Command> held_commands_;  // per agent: the newest command taken
   msg::AgentStateMsg state_msg_;
   msg::ExternalWrenchMsg wrench_msg_;
   msg::ObjectStateMsg object_msg_;
