@@ -2,7 +2,8 @@
 # The compose scenario on a real Docker engine that this script starts for itself, inside a
 # network namespace of its own (never the machine's root one), and stops again at exit.
 #
-#   sudo scripts/test_containers.sh [--debian 13|12] [--repeat N] [--short-only|--full-only]
+#   sudo scripts/test_containers.sh [--debian 13|12] [--repeat N]
+#                                   [--short-only|--full-only|--realtime-only [--realtime-seconds S]]
 #                                   [--uid U --gid G] [--commit REV] [--rebuild-base]
 #                                   [--temporary-data-root] [--containers-profile FILE] [--keep-logs]
 #
@@ -11,7 +12,10 @@
 # with git archive), which keeps unfinished edits out of a measurement. --containers-profile
 # mounts FILE over the image's profiles/containers.xml in the UDP runs (to compare a profile
 # without building the image again). --keep-logs keeps the work folder (every container's log)
-# when the test passes too; it is always kept when it fails.
+# when the test passes too; it is always kept when it fails. --realtime-only runs the real-time
+# cases alone: centralized and decentralized, over UDP between containers and over shared memory
+# with host IPC, S seconds each (35 by default), --repeat times, each checked against the
+# real-time targets (scripts/realtime_targets.py, docs/containers.md).
 # Phases (each one timed):
 #   install   docker.io, docker-compose, mmdebstrap if missing, starting no service;
 #   base      debian:13 (or 12) made with mmdebstrap from the mirrors of this machine's apt
@@ -48,13 +52,17 @@ gid=${SUDO_GID:-$(id -g)}
 commit=""
 containers_profile=""
 keep_logs=0
-usage() { sed -n '5,9p' "$0" | sed 's/^# *//'; }
+realtime_only=0
+realtime_seconds=35
+usage() { sed -n '5,8p' "$0" | sed 's/^# *//'; }
 while [ $# -gt 0 ]; do
   case "$1" in
     --debian) release=$2; shift 2 ;;
     --repeat) repeat=$2; shift 2 ;;
     --short-only) short_only=1; shift ;;
     --full-only) full_only=1; shift ;;
+    --realtime-only) realtime_only=1; shift ;;
+    --realtime-seconds) realtime_seconds=$2; shift 2 ;;
     --uid) uid=$2; shift 2 ;;
     --gid) gid=$2; shift 2 ;;
     --rebuild-base) rebuild_base=1; shift ;;
@@ -66,6 +74,10 @@ while [ $# -gt 0 ]; do
     *) echo "test_containers: error: unknown argument '$1'" >&2; usage >&2; exit 2 ;;
   esac
 done
+if ! [[ "$realtime_seconds" =~ ^[1-9][0-9]*$ ]]; then
+  echo "test_containers: error: --realtime-seconds needs a whole number of seconds >= 1, got '$realtime_seconds'" >&2
+  exit 2
+fi
 if ! [[ "$repeat" =~ ^[1-9][0-9]*$ ]]; then
   echo "test_containers: error: --repeat needs a whole number >= 1, got '$repeat'" >&2
   exit 2
@@ -310,20 +322,26 @@ build_image() {
 # --- runs --------------------------------------------------------------------------------------
 # Writes a compose file that appends "$@" to every service's command (the short scenario) and,
 # with --containers-profile, mounts that file over the image's profiles/containers.xml.
+# extra_arguments_file OUT [ARG...]: a compose file that appends ARGs to every service's command;
+# with $stats_run set, each node also writes its statistics to results/<run>/stats_<service>.json.
 extra_arguments_file() {
   local out=$1
   shift
   docker-compose "${compose_files[@]}" config | /usr/bin/python3 -c '
 import sys, yaml
-out, profile, extra = sys.argv[1], sys.argv[2], sys.argv[3:]
+out, profile, results, stats_run, extra = sys.argv[1], sys.argv[2], sys.argv[3], sys.argv[4], sys.argv[5:]
 services = yaml.safe_load(sys.stdin)["services"]
 doc = {"services": {}}
 for name, service in services.items():
-    doc["services"][name] = {"command": [str(c) for c in service["command"]] + extra}
-    if profile:
-        doc["services"][name]["volumes"] = [
-            f"{profile}:/opt/coop-dds/profiles/containers.xml:ro"]
-yaml.safe_dump(doc, open(out, "w"))' "$out" "$containers_profile" "$@"
+    command = [str(c) for c in service["command"]] + extra
+    volumes = [f"{profile}:/opt/coop-dds/profiles/containers.xml:ro"] if profile else []
+    if stats_run and name != "recorder":  # the recorder writes its own into the summary
+        command += ["--stats-out", f"/results/{stats_run}/stats_{name}.json"]
+        volumes.append(f"{results}:/results")
+    doc["services"][name] = {"command": command}
+    if volumes:
+        doc["services"][name]["volumes"] = volumes
+yaml.safe_dump(doc, open(out, "w"))' "$out" "$containers_profile" "$repo/results" "${stats_run:-}" "$@"
 }
 
 # Samples /proc/<pid>/net/snmp of each running container (its network namespace) until they
@@ -340,6 +358,12 @@ sample_udp_counters() {
       running=1
       grep '^Udp:' "/proc/$pid/net/snmp" >"$out/$id.tmp" 2>/dev/null &&
         mv "$out/$id.tmp" "$out/$id"
+      # Every thread's real-time priority and policy (1: SCHED_FIFO), as the host sees them.
+      mkdir -p "$out.sched"
+      sed 's/^.*) //' "/proc/$pid/task/"*/stat 2>/dev/null |
+        awk '{ print $38, $39 }' >"$out.sched/$id.tmp" && [ -s "$out.sched/$id.tmp" ] &&
+        echo "$("$docker_bin" inspect -f '{{index .Config.Labels "com.docker.compose.service"}}' "$id")" \
+          | cat - "$out.sched/$id.tmp" >"$out.sched/$id" 2>/dev/null
     done
     [ $running -eq 0 ] && [ -e "$out/.started" ] && break
     [ $running -eq 1 ] && touch "$out/.started"
@@ -370,7 +394,7 @@ run_case() {
   shift 4
   local run=$results_rel/$name files=("${compose_files[@]}") failures_before=${#failures[@]}
   export COOP_SCENARIO=$scenario COOP_RUN_NAME=$run COOP_UID=$uid COOP_GID=$gid
-  if [ $# -gt 0 ] || [ -n "$containers_profile" ]; then
+  if [ $# -gt 0 ] || [ -n "$containers_profile" ] || [ -n "${stats_run:-}" ]; then
     extra_arguments_file "$work/$name.extra.yml" "$@"
     files+=(-f "$work/$name.extra.yml")
   fi
@@ -431,7 +455,7 @@ short_runs() {
   compose_files=("${four[@]}")
   run_case four_arms_short coop-four 1 scenarios/four_arms.yaml "${short[@]}"
   secure_run secure_short
-  realtime_run udp_realtime_short
+  realtime_run udp_realtime_short udp scenarios/centralized.yaml 2
 }
 
 # Lockstep over UDP with DDS Security (docker-compose.secure.yml): a security folder of this
@@ -447,34 +471,64 @@ secure_run() {
   unset COOP_SECURITY_DIR
 }
 
-# Real time over UDP with docker-compose.realtime.yml, the nodes as root: every node must get
-# SCHED_FIFO; the object's error against its desired trajectory and the replaced commands are
-# reported (lockstep's byte identity does not apply).
+# realtime_run NAME udp|shm SCENARIO SECONDS: a real-time run with docker-compose.realtime.yml,
+# the nodes as root, over UDP between containers (container_udp_best_effort) or over shared
+# memory with host IPC (shm_best_effort). Every node writes its statistics; the host reads each
+# thread's policy from /proc; scripts/realtime_targets.py checks the run against the targets,
+# with `coop run` of the same scenario in the image as the reference (lockstep's byte identity
+# does not apply in real time).
 realtime_run() {
-  local name=$1 saved_uid=$uid saved_gid=$gid
-  compose_files=("${udp[@]}" -f docker/docker-compose.realtime.yml)
-  export COOP_MODE=realtime COOP_PROFILE=container_udp_best_effort
+  local name=$1 transport=$2 scenario=$3 seconds=$4 saved_uid=$uid saved_gid=$gid project
+  if [ "$transport" = shm ]; then
+    compose_files=("${shm[@]}" -f docker/docker-compose.realtime.yml)
+    export COOP_PROFILE=shm_best_effort
+    project=coop-shm
+  else
+    compose_files=("${udp[@]}" -f docker/docker-compose.realtime.yml)
+    export COOP_PROFILE=container_udp_best_effort
+    project=coop-udp
+  fi
+  export COOP_MODE=realtime
+  stats_run=$results_rel/$name
   uid=0 gid=0
-  run_case "$name" coop-udp 0 scenarios/centralized.yaml "${short[@]}"
+  mkdir -p "$results/$name"
+  run_case "$name" "$project" 0 "$scenario" --set "timing.duration_s=$seconds"
   uid=$saved_uid gid=$saved_gid
-  unset COOP_MODE COOP_PROFILE
+  unset COOP_MODE COOP_PROFILE stats_run
   if grep -q "SCHED_FIFO .* refused\|mlockall failed" "$work/$name.log"; then
     fail "$name: a node was refused SCHED_FIFO or mlockall: $(grep -m1 "refused\|mlockall" "$work/$name.log")"
   fi
-  local summary=$results/$name/summary.json
-  # An if, not &&: a failed run has no summary, and set -e must not end the script there.
-  if [ -s "$summary" ]; then
-    log "$name: $(/usr/bin/python3 -c '
-import json, sys
-s = json.load(open(sys.argv[1]))
-print("object RMS vs desired %.2f mm, max %.2f mm; stale command steps %d; rows %d of %d"
-      % (1e3 * s["object"]["object_rms_vs_desired_m"], 1e3 * s["object"]["object_max_vs_desired_m"],
-         s["stale_command_steps"], s["steps_recorded"], s["steps_expected"]))
-' "$summary")"
+  [ -s "$results/$name/summary.json" ] || return 0  # run_case has failed it
+  "$docker_bin" run --rm -v "$repo/results:/results" coop-dds:latest \
+    coop run "$scenario" --set "timing.duration_s=$seconds" --out "/results/$results_rel/$name.reference" \
+    --quiet >/dev/null || { fail "$name: coop run in the image failed"; return 0; }
+  local report
+  if report=$(/usr/bin/python3 scripts/realtime_targets.py "$results/$name" \
+      "$results/$name.reference" "$work/$name.snmp.sched" 2>&1); then
+    log "$name: $report"
+  else
+    log "$name: $report"
+    fail "$name: real-time targets missed"
   fi
 }
 
+realtime_runs() {
+  local scenario transport i
+  for scenario in centralized decentralized; do
+    for transport in udp shm; do
+      for i in $(seq 1 "$repeat"); do
+        realtime_run "rt_${scenario}_${transport}_$i" "$transport" "scenarios/$scenario.yaml" \
+          "$realtime_seconds"
+      done
+    done
+  done
+}
+
 all_runs() {
+  if [ "$realtime_only" -eq 1 ]; then
+    realtime_runs
+    return 0
+  fi
   [ "$full_only" -eq 1 ] || short_runs
   [ "$short_only" -eq 1 ] && return 0
   compose_files=("${shm[@]}")

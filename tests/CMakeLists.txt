@@ -23,3 +23,9 @@ add_test(NAME bench_realtime_script
          COMMAND /usr/bin/python3 -m unittest discover -s ${PROJECT_SOURCE_DIR}/tests/scripts -t
                  ${PROJECT_SOURCE_DIR}/tests/scripts -p test_bench_realtime.py)
 set_tests_properties(bench_realtime_script PROPERTIES LABELS scripts)
+# The real-time targets of a run of separate nodes (scripts/realtime_targets.py), which
+# scripts/test_containers.sh checks each real-time container run against.
+add_test(NAME realtime_targets_script
+         COMMAND /usr/bin/python3 -m unittest discover -s ${PROJECT_SOURCE_DIR}/tests/scripts -t
+                 ${PROJECT_SOURCE_DIR}/tests/scripts -p test_realtime_targets.py)
+set_tests_properties(realtime_targets_script PROPERTIES LABELS scripts)

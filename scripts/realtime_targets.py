@@ -1,0 +1,104 @@
+#!/usr/bin/env python3
+"""Checks a real-time run of separate nodes (containers, or network namespaces) against the
+real-time targets of docs/containers.md, and prints one line of its figures.
+
+    realtime_targets.py RUN_FOLDER REFERENCE_FOLDER [SCHED_FOLDER]
+
+RUN_FOLDER holds the recorder's summary.json and each other node's statistics
+(stats_<service>.json, written with --stats-out); REFERENCE_FOLDER the summary.json of `coop
+run` of the same scenario (the lockstep result, which a real-time run would give with no timing
+loss); SCHED_FOLDER, when given, one file per container as the host's /proc shows it: the
+service's name, then a line "<rt_priority> <policy>" per thread (policy 1 is SCHED_FIFO).
+
+Targets: the worst agent's commands in their period >= 99 %, its steps on the safe torque
+<= 0.1 %, the object's RMS error against its desired trajectory within 1.05 of the reference's,
+and every node with a SCHED_FIFO thread at the priority it asked for. Exit 0 when every target
+holds, 1 when one is missed, 2 on unreadable input.
+"""
+import glob
+import json
+import os
+import sys
+
+MIN_IN_PERIOD_PCT = 99.0
+MAX_SAFE_TORQUE_PCT = 0.1
+MAX_RMS_RATIO = 1.05
+
+
+def load(path):
+    try:
+        with open(path) as f:
+            return json.load(f)
+    except (OSError, ValueError) as e:
+        print("realtime_targets: %s: %s" % (path, e), file=sys.stderr)
+        sys.exit(2)
+
+
+def host_policies(folder):
+    """{service: set of (priority, policy)} from the sampler's files."""
+    seen = {}
+    for path in glob.glob(os.path.join(folder, "*")):
+        if path.endswith(".tmp"):
+            continue
+        with open(path) as f:
+            lines = f.read().split("\n")
+        service, threads = lines[0].strip(), set()
+        for line in lines[1:]:
+            fields = line.split()
+            if len(fields) == 2:
+                threads.add((int(fields[0]), int(fields[1])))
+        if service:
+            seen[service] = threads
+    return seen
+
+
+def asked_priorities(run, summary):
+    """{service: the SCHED_FIFO priority the node asked for} from its own statistics."""
+    asked = {"recorder": summary.get("recorder_scheduling", {}).get("priority")}
+    for path in glob.glob(os.path.join(run, "stats_*.json")):
+        service = os.path.basename(path)[len("stats_"):-len(".json")]
+        asked[service] = load(path).get("priority")
+    return asked
+
+
+def main(argv):
+    if len(argv) not in (3, 4):
+        print(__doc__, file=sys.stderr)
+        return 2
+    run, reference = argv[1], argv[2]
+    summary = load(os.path.join(run, "summary.json"))
+    lockstep = load(os.path.join(reference, "summary.json"))
+    simulator = load(os.path.join(run, "stats_simulator.json"))
+    steps = simulator["steps"]
+    in_period = 100.0 * min(simulator["commands_in_period"]) / steps
+    safe = 100.0 * max(simulator["safe_torque_steps"]) / steps
+    rms = summary["object"]["object_rms_vs_desired_m"]
+    rms_lockstep = lockstep["object"]["object_rms_vs_desired_m"]
+    ratio = rms / rms_lockstep
+    missed = []
+    if in_period < MIN_IN_PERIOD_PCT:
+        missed.append("commands in period %.3f %% < %.0f %%" % (in_period, MIN_IN_PERIOD_PCT))
+    if safe > MAX_SAFE_TORQUE_PCT:
+        missed.append("safe torque %.3f %% > %.1f %%" % (safe, MAX_SAFE_TORQUE_PCT))
+    if ratio > MAX_RMS_RATIO:
+        missed.append("object RMS %.3f of the reference's > %.2f" % (ratio, MAX_RMS_RATIO))
+    fifo = []
+    if len(argv) == 4:
+        seen = host_policies(argv[3])
+        for service, priority in sorted(asked_priorities(run, summary).items()):
+            threads = seen.get(service, set())
+            if priority and (priority, 1) in threads:
+                fifo.append("%s %d" % (service, priority))
+            else:
+                missed.append("%s has no SCHED_FIFO thread at priority %s (host /proc: %s)" %
+                              (service, priority, sorted(threads)[:4] or "not sampled"))
+    print("object RMS vs desired %.3f mm (reference %.3f mm, ratio %.3f); commands in period "
+          "%.2f %%; safe torque %.2f %%; rows %d of %d; SCHED_FIFO from the host: %s%s" %
+          (1e3 * rms, 1e3 * rms_lockstep, ratio, in_period, safe, summary["steps_recorded"],
+           summary["steps_expected"], ", ".join(fifo) or "not checked",
+           "; MISSED: " + "; ".join(missed) if missed else ""))
+    return 1 if missed else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv))
