@@ -293,6 +293,12 @@ std::string Participant::discoveryText() const {
                             : ", " + std::to_string(remote_->authenticated()) + " authenticated");
 }
 
+void Participant::closeReaders() {
+  if (subscriber_ != nullptr) {
+    subscriber_->delete_contained_entities();
+  }
+}
+
 Participant::~Participant() {
   if (participant_ != nullptr) {
     participant_->delete_contained_entities();

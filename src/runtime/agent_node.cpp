@@ -17,6 +17,7 @@ nlohmann::json AgentNode::run() {
   const dds::ProcessUsage usage_at_start = dds::processUsage();
   const double start_s = dds::monotonicSeconds();
   nlohmann::json stats = lockstep_ ? lockstep_->run() : realtime_->run();
+  step_.participant.closeReaders();  // before the simulator leaves (Participant::closeReaders)
   step_.lingerForReaders();
   stats["agent"] = step_.i + 1;
   stats["state_one_way_us"] = step_.state_latency.summary();

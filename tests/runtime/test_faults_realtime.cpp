@@ -304,8 +304,8 @@ TEST(RoguePublisher, RealTimeRefusesItsSamplesCountsThemPerTopicAndCompletes) {
   const Outcome o = launch(run, [&](pid_t launcher) {
     ASSERT_GE(rogue.waitForTheRun(30.0), 0) << "the run never started";
     // Through the middle of the run, a bad reference every 5 ms and, between them, a bad
-    // command and an out-of-range state every 0.5 ms (no state on Fast DDS 2.9: a second state
-    // writer can crash agent 3 as it leaves, compat::kSecondWriterMayCrashReaderAtExit). Those two
+    // command and an out-of-range state every 0.5 ms (a second state writer once crashed agent 3
+    // as it left: Participant::closeReaders). Those two
     // topics keep one sample, and the simulator's state (agent 1's command) replaces the rogue's
     // within a period: a node refuses a rogue sample only if it takes within that window. The
     // simulator and agent 3 take on arrival.
@@ -314,9 +314,7 @@ TEST(RoguePublisher, RealTimeRefusesItsSamplesCountsThemPerTopicAndCompletes) {
       rogue.badReference();
       for (int burst = 0; burst < 10; ++burst) {
         rogue.badCommand();
-        if (!dds::compat::kSecondWriterMayCrashReaderAtExit) {
-          rogue.outOfRangeState();
-        }
+        rogue.outOfRangeState();
         std::this_thread::sleep_for(std::chrono::microseconds(500));
       }
       ++sent;
@@ -364,7 +362,7 @@ TEST(RoguePublisher, RealTimeRefusesItsSamplesCountsThemPerTopicAndCompletes) {
     }
   }
   std::printf(
-      "rogue: %llu rounds (a reference, ten commands and, on Fast DDS 3, ten states each); "
+      "rogue: %llu rounds (a reference, ten commands and ten states each); "
       "refused: command %d, reference %d, state %d\n",
       static_cast<unsigned long long>(sent), topics["command"]["samples_rejected"].get<int>(),
       topics["reference"]["samples_rejected"].get<int>(),

@@ -146,12 +146,6 @@ inline constexpr bool kLeaseFindsDeadWriters = COOP_FASTDDS_MAJOR >= 3;
 /// (PR 5494); never in 2.9.
 inline constexpr bool kVolatileReliableWriterMayDeadlock = COOP_FASTDDS_MAJOR < 3;
 
-/// Whether a reader that heard a second writer on its topic may crash as it is deleted: on Fast
-/// DDS 2.9.1 an agent whose state topic also had a rogue writer segfaulted as it left, in its
-/// state reader's change pool (a change whose data-sharing payload owner was already gone;
-/// docs/faults.md, Bad samples). Not seen on 3.1.2.
-inline constexpr bool kSecondWriterMayCrashReaderAtExit = COOP_FASTDDS_MAJOR < 3;
-
 /// The prefix of every shared-memory segment, port and data-sharing file the version makes in
 /// /dev/shm ("fastrtps_" in 2.9, "fastdds_" in 3): 2.9 and 3 cannot talk over shared memory.
 inline constexpr const char* kShmSegmentPrefix = COOP_FASTDDS_MAJOR >= 3 ? "fastdds_" : "fastrtps_";

@@ -383,6 +383,12 @@ class Participant {
     return Reader<PubSub>(r, handle);
   }
 
+  /// Deletes every reader now, while the writers they heard are still there; their Reader
+  /// handles must not take afterwards (their statistics stay). A reader deleted after a writer
+  /// it heard had left crashed its process inside Fast DDS, on 2.9.1 and 3.1.2, when its topic
+  /// had had a second writer (docs/faults.md, Bad samples).
+  void closeReaders();
+
   fdds::DomainParticipant* raw() const noexcept { return participant_; }
   /// Remote writers (readers) of `topic_name` that discovery announced and did not remove.
   int discoveredWriters(const std::string& topic_name) const {
