@@ -622,6 +622,9 @@ TEST(NodesLost, LockstepStopsWhenTheRecorderIsLost) {
         << "the run stopped before step " << first + 20;
     killRecorder(run);
   });
+  if (HasFailure()) {  // the wait above failed: the run's own words say why
+    std::printf("the run's output:\n%s\n", o.output.c_str());
+  }
   EXPECT_NE(o.exit_code, 0);
   EXPECT_NE(o.output.find("recorder (pid"), std::string::npos) << o.output;
   EXPECT_NE(o.output.find("stopping the others"), std::string::npos) << o.output;
