@@ -3,7 +3,8 @@
 add_library(coop_runtime STATIC codec.cpp event_pump.cpp handshake.cpp scheduling.cpp
                                 simulator_node.cpp agent_node.cpp agent_step.cpp
                                 agent_lockstep.cpp agent_realtime.cpp simulator_step.cpp
-                                simulator_lockstep.cpp simulator_realtime.cpp recorder_node.cpp runtime.cpp
+                                simulator_lockstep.cpp simulator_realtime.cpp recorder_step.cpp
+                                recorder_lockstep.cpp recorder_realtime.cpp recorder_node.cpp runtime.cpp
                                 launcher.cpp middleware_report.cpp experiment_file.cpp
                                 experiment.cpp topology.cpp)
 target_include_directories(coop_runtime PUBLIC ${PROJECT_SOURCE_DIR}/include)
