@@ -14,6 +14,7 @@
 #include <regex>
 #include <set>
 #include <sstream>
+#include <string>
 
 #include "coop/middleware/fastdds_compat.hpp"
 
@@ -32,11 +33,30 @@ struct ProfileProbe {
   fdds::Subscriber* subscriber = nullptr;
 };
 
+// Fast DDS loads the file its variable names by itself, with its own reader: 2.9's refuses the
+// elements written as Fast DDS 3 reads them, logging an error for each, and either version then
+// logs our own load of that file's transports as duplicates. The programs load the file
+// themselves (resolveProfileFile, compat::profileTextForThisVersion), so Fast DDS's own load
+// runs with the variable hidden; it is put back for the processes this one starts. Called
+// before any Fast DDS thread exists, so nothing reads the environment meanwhile.
+void loadFastDdsDefaultsWithoutTheVariable(DomainParticipantFactory* factory) {
+  const char* set = std::getenv(compat::kDefaultProfilesVariable);
+  const std::string saved = set != nullptr ? set : "";
+  if (set != nullptr) {
+    ::unsetenv(compat::kDefaultProfilesVariable);
+  }
+  factory->load_profiles();
+  if (set != nullptr) {
+    ::setenv(compat::kDefaultProfilesVariable, saved.c_str(), 1);
+  }
+}
+
 const ProfileProbe& profileProbe() {
   static ProfileProbe probe;
   static std::once_flag once;
   std::call_once(once, [] {
     auto* factory = DomainParticipantFactory::get_instance();
+    loadFastDdsDefaultsWithoutTheVariable(factory);
     fdds::DomainParticipantFactoryQos qos;
     factory->get_qos(qos);
     fdds::DomainParticipantFactoryQos disabled = qos;
