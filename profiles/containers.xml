@@ -27,6 +27,8 @@
                                'shm_best_effort' in coop.xml.
     container_ds               container_udp discovering through two discovery servers (no
                                peer list): docker/docker-compose.discovery-server.yml.
+    container_ds_best_effort   real time through the same servers: container_ds's participant,
+                               container_udp_best_effort's writers and readers.
     container_secure           container_udp with DDS Security, as 'secure_udp' in coop.xml:
                                docker/docker-compose.secure.yml mounts the security folder.
 -->
@@ -191,6 +193,54 @@
     <qos>
       <reliability><kind>RELIABLE</kind></reliability>
       <durability><kind>VOLATILE</kind></durability>
+      <data_sharing><kind>OFF</kind></data_sharing>
+    </qos>
+  </data_reader>
+
+  <!-- container_ds_best_effort ============================================================= -->
+  <!-- Real time with discovery through the servers: the participant of container_ds, the QoS of
+       container_udp_best_effort (Fast DDS profiles cannot name another profile as their base, so
+       both are repeated here; tests/middleware/test_qos_profiles.cpp checks they stay equal). -->
+  <participant profile_name="container_ds_best_effort">
+    <rtps>
+      <builtin>
+        <discovery_config>
+          <discoveryProtocol>CLIENT</discoveryProtocol>
+          <discoveryServersList>
+            <locator><udpv4><address>172.28.0.30</address><port>11811</port></udpv4></locator>
+            <locator><udpv4><address>172.28.0.31</address><port>11811</port></udpv4></locator>
+          </discoveryServersList>
+        </discovery_config>
+        <metatrafficUnicastLocatorList><locator/></metatrafficUnicastLocatorList>
+      </builtin>
+      <defaultUnicastLocatorList><locator/></defaultUnicastLocatorList>
+      <userTransports>
+        <transport_id>coop_udp_hosts</transport_id>
+      </userTransports>
+      <useBuiltinTransports>false</useBuiltinTransports>
+    </rtps>
+  </participant>
+  <data_writer profile_name="container_ds_best_effort.writer">
+    <topic>
+      <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
+    </topic>
+    <qos>
+      <reliability><kind>BEST_EFFORT</kind></reliability>
+      <durability><kind>VOLATILE</kind></durability>
+      <deadline><period><sec>0</sec><nanosec>5000000</nanosec></period></deadline>
+      <latencyBudget><duration><sec>0</sec><nanosec>2000000</nanosec></duration></latencyBudget>
+      <data_sharing><kind>OFF</kind></data_sharing>
+    </qos>
+  </data_writer>
+  <data_reader profile_name="container_ds_best_effort.reader">
+    <topic>
+      <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
+    </topic>
+    <qos>
+      <reliability><kind>BEST_EFFORT</kind></reliability>
+      <durability><kind>VOLATILE</kind></durability>
+      <deadline><period><sec>0</sec><nanosec>5000000</nanosec></period></deadline>
+      <latencyBudget><duration><sec>0</sec><nanosec>2000000</nanosec></duration></latencyBudget>
       <data_sharing><kind>OFF</kind></data_sharing>
     </qos>
   </data_reader>

@@ -19,6 +19,14 @@ add_test(NAME DockerCompose.ServicesRunAsSeparateHostsAndMatchTheInProcessRun
                  --build-dir ${PROJECT_BINARY_DIR})
 set_tests_properties(DockerCompose.ServicesRunAsSeparateHostsAndMatchTheInProcessRun
                      PROPERTIES LABELS "docker;slow" RUN_SERIAL TRUE TIMEOUT 300)
+# Real time between the same hosts (docker-compose.realtime.yml, container_udp_best_effort):
+# 5 s, checked against the real-time targets by scripts/realtime_targets.py. The 35 s runs of
+# docs/containers.md use --seconds 35 and --scenario.
+add_test(NAME DockerCompose.RealTimeServicesMeetTheRealTimeTargets
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_compose_netns.py
+                 --build-dir ${PROJECT_BINARY_DIR} --realtime --seconds 5)
+set_tests_properties(DockerCompose.RealTimeServicesMeetTheRealTimeTargets
+                     PROPERTIES LABELS "docker;slow;timing" RUN_SERIAL TRUE TIMEOUT 300)
 # Discovery through two discovery servers (docker-compose.discovery-server.yml, the
 # container_ds set, no peer list); the first server is killed during the run: matched
 # endpoints need no server, so this one shows only that the loss disturbs nothing.

@@ -20,12 +20,22 @@ this one fails (measured by hand with both servers killed: docs/containers.md).
 security folder made for the test by scripts/make_security.sh; the bind mount it declares is
 stood in for by the host path itself.
 
+--realtime adds docker/docker-compose.realtime.yml (COOP_MODE=realtime, the
+container_udp_best_effort set): every node raises its loop to SCHED_FIFO as it would in its
+container, writes its statistics, and the run is checked against the real-time targets of
+docs/containers.md by scripts/realtime_targets.py, with `coop run` as the reference and every
+thread's policy read from /proc while the run goes on. With --discovery-server it runs the
+container_ds_best_effort set, and no node may count another lost when a server goes.
+--scenario picks the compose file's scenario (COOP_SCENARIO).
+
 Needs root (ip netns). Usage: test_compose_netns.py --build-dir BUILD [--seconds S]
+    [--scenario FILE] [--realtime]
     [--discovery-server [--kill-server during [--kill-server-after S]]
                         [--kill-server before [--kill-servers {1,2}]]] [--secure]"""
 
 import argparse
 import filecmp
+import glob
 import json
 import os
 import re
@@ -104,13 +114,17 @@ def host_path(value, svc):
     return value
 
 
-def start(ns, svc, programs, run_dir, override, log):
+def start(ns, name, svc, programs, run_dir, override, log, realtime):
     """The service's compose command in its namespace, with its compose environment. A node
-    program comes from the build tree, any other (the discovery server) from PATH."""
+    program comes from the build tree, any other (the discovery server) from PATH. In real
+    time each node other than the recorder (whose summary holds them) writes its statistics
+    into the run folder, as scripts/test_containers.sh has it do."""
     command = [host_path(str(c), svc) for c in svc["command"]]
     node = command[0].startswith("coop_")
     if "--out" in command:
         command[command.index("--out") + 1] = run_dir
+    if realtime and node and "--out" not in command:
+        command += ["--stats-out", os.path.join(run_dir, f"stats_{name}.json")]
     env = dict(os.environ)
     for key, value in (svc.get("environment") or {}).items():
         env[key] = host_path(str(value), svc).replace(IMAGE_ROOT, ROOT)
@@ -122,21 +136,51 @@ def start(ns, svc, programs, run_dir, override, log):
                             stdout=log, stderr=subprocess.STDOUT)
 
 
-def wait_nodes(nodes, kill, kill_after_s, discovered):
+def thread_policies(pid):
+    """Every thread's (real-time priority, policy) of process `pid` as /proc shows it (policy 1
+    is SCHED_FIFO); empty once it has gone."""
+    seen = set()
+    for task in glob.glob(f"/proc/{pid}/task/*/stat"):
+        try:
+            with open(task) as f:
+                fields = f.read().rsplit(")", 1)[1].split()
+        except (OSError, IndexError):
+            continue
+        # Fields 40 and 41 of proc(5); the list starts at field 3, after the command's name.
+        seen.add((int(fields[37]), int(fields[38])))
+    return seen
+
+
+def sample_policies(nodes, sched_dir):
+    """Writes each running node's thread policies into sched_dir in realtime_targets.py's
+    format: the service's name, then a line "<priority> <policy>" per distinct pair. The
+    namespace's `ip netns exec` runs the program in its own process, so its pid is the node's."""
+    for name, _, child in nodes:
+        seen = thread_policies(child.pid)
+        if seen:
+            with open(os.path.join(sched_dir, name), "w") as f:
+                f.write(name + "\n" + "".join(f"{p} {q}\n" for p, q in sorted(seen)))
+
+
+def wait_nodes(nodes, kill, kill_after_s, discovered, sched_dir=None):
     """Waits for every node. With a process to `kill`: kills it kill_after_s after every node
     finished its discovery (`discovered()` names them all), while the nodes still run, else
-    the kill proved nothing. Returns the failures."""
+    the kill proved nothing. With a sched_dir, samples every node's thread policies once
+    discovery is over. Returns the failures."""
     failed = []
     done_at = None
-    while kill is not None and any(c.poll() is None for _, _, c in nodes):
+    sampled = sched_dir is None
+    while (kill is not None or not sampled) and any(c.poll() is None for _, _, c in nodes):
         if done_at is None and len(discovered()) == len(nodes):
             done_at = time.monotonic()
-        if done_at is not None and time.monotonic() - done_at >= kill_after_s:
+        if not sampled and done_at is not None and time.monotonic() - done_at >= 0.5:
+            sample_policies(nodes, sched_dir)
+            sampled = True
+        if kill is not None and done_at is not None and time.monotonic() - done_at >= kill_after_s:
             kill.kill()
             print(f"test_compose_netns: killed discovery_server {kill_after_s} s after the "
                   "nodes' discovery, during the run")
             kill = None
-            break
         time.sleep(0.05)
     if kill is not None:
         failed.append("the nodes ended before the discovery server could be killed")
@@ -182,14 +226,54 @@ def discovery_times(work, names):
     return times
 
 
-def check_against_coop_run(services, programs, override, work, run_dir):
+def reference_run(services, programs, override, work):
+    """`coop run` of the services' scenario with the same overrides: its run folder."""
     scenario = [str(c) for c in services["simulator"]["command"]][1]
     reference = os.path.join(work, "reference")
     sh(os.path.join(programs, "coop"), "run", os.path.join(ROOT, scenario), *override,
        "--out", reference, "--quiet")
+    return reference
+
+
+def check_no_profile_errors(work, names):
+    """The compose files name the profile file in Fast DDS's own variable as well; neither
+    Fast DDS's own load of it nor the nodes' may log an error (2.9 did, for the elements
+    written as Fast DDS 3 reads them)."""
+    for name in names:
+        with open(os.path.join(work, f"{name}.log")) as f:
+            errors = [line for line in f if "XMLPARSER" in line]
+        if errors:
+            sys.exit(f"test_compose_netns: {name} logged profile errors: {errors[0].strip()}")
+
+
+def check_against_coop_run(services, programs, override, work, run_dir):
+    reference = reference_run(services, programs, override, work)
     ours = os.path.join(run_dir, "timeseries.csv")
     if not filecmp.cmp(ours, os.path.join(reference, "timeseries.csv"), shallow=False):
         sys.exit(f"test_compose_netns: {ours} differs from the in-process run")
+
+
+def check_realtime_targets(services, programs, override, work, run_dir, sched_dir):
+    """scripts/realtime_targets.py over the run, against `coop run` (the lockstep result)."""
+    reference = reference_run(services, programs, override, work)
+    done = subprocess.run([sys.executable, os.path.join(ROOT, "scripts", "realtime_targets.py"),
+                           run_dir, reference, sched_dir], capture_output=True, text=True)
+    report = (done.stdout + done.stderr).strip()
+    print(f"test_compose_netns: real time: {report}")
+    if done.returncode != 0:
+        sys.exit("test_compose_netns: the real-time targets are missed")
+
+
+def check_nobody_lost(run_dir):
+    """No node counted another lost: a discovery server's loss must not reach the run."""
+    with open(os.path.join(run_dir, "stats_simulator.json")) as f:
+        lost = [f"the simulator lost {p['node']}" for p in json.load(f)["peers_lost"]]
+    for path in sorted(glob.glob(os.path.join(run_dir, "stats_agent_*.json"))):
+        with open(path) as f:
+            stats = json.load(f)
+        lost += [f"agent {stats['agent']} lost agent {a['agent']}" for a in stats["agents_lost"]]
+    if lost:
+        sys.exit("test_compose_netns: " + "; ".join(lost))
 
 
 def check_profile(run_dir, expected):
@@ -219,7 +303,17 @@ def parse_args():
                         "every node's discovery [s] (default 0.5)")
     p.add_argument("--secure", action="store_true",
                    help="DDS Security between the services (docker-compose.secure.yml)")
+    p.add_argument("--realtime", action="store_true",
+                   help="real time (docker-compose.realtime.yml), checked against the targets")
+    p.add_argument("--scenario", help="the services' scenario, relative to the repository "
+                   "(default: the compose file's)")
     args = p.parse_args()
+    if args.seconds <= 0:
+        p.error(f"--seconds {args.seconds} is not a positive duration")
+    if args.scenario and not os.path.isfile(os.path.join(ROOT, args.scenario)):
+        p.error(f"--scenario {args.scenario}: no such file in {ROOT}")
+    if args.realtime and args.secure:
+        p.error("--realtime and --secure are separate variants")
     # A kill option that would do nothing is a mistake: the run would pass as the plain one.
     if args.secure and args.discovery_server:
         p.error("--secure and --discovery-server are separate variants")
@@ -239,15 +333,22 @@ def parse_args():
 def variant(args, work):
     """The compose files added to docker-compose.yml and the environment they are read with."""
     env = dict(os.environ)
+    if args.scenario:
+        env["COOP_SCENARIO"] = args.scenario
+    extra = []
+    if args.realtime:
+        env["COOP_MODE"] = "realtime"
+        env["COOP_PROFILE"] = "container_udp_best_effort"
+        extra.append("docker-compose.realtime.yml")
     if args.discovery_server:
-        env["COOP_PROFILE"] = "container_ds"
-        return ["docker-compose.discovery-server.yml"], env
+        env["COOP_PROFILE"] = "container_ds_best_effort" if args.realtime else "container_ds"
+        return extra + ["docker-compose.discovery-server.yml"], env
     if args.secure:
         env["COOP_SECURITY_DIR"] = os.path.join(work, "security")
         sh(os.path.join(ROOT, "scripts", "make_security.sh"), "--out", env["COOP_SECURITY_DIR"],
            "--agents", "4", "--days", "2")
         return ["docker-compose.secure.yml"], env
-    return [], env
+    return extra, env
 
 
 def start_services(args, services, tag, hub, work, programs, run_dir, override, spaces):
@@ -262,7 +363,7 @@ def start_services(args, services, tag, hub, work, programs, run_dir, override, 
         ns = add_host(tag, hub, i, svc["networks"]["coopnet"]["ipv4_address"])
         spaces.append(ns)
         log = open(os.path.join(work, f"{name}.log"), "w")
-        child = start(ns, svc, programs, run_dir, override, log)
+        child = start(ns, name, svc, programs, run_dir, override, log, args.realtime)
         if name.startswith("discovery"):
             servers.append((name, child))
             if args.kill_server == "before" and len(servers) == server_count:
@@ -304,23 +405,33 @@ def main():
         names = [name for name, _, _ in nodes]
         first_server = (primary_first(servers)[0][1]
                         if servers and args.kill_server == "during" else None)
+        sched_dir = os.path.join(work, "sched") if args.realtime else None
+        if sched_dir:
+            os.makedirs(sched_dir)
         failed = wait_nodes(nodes, first_server, args.kill_server_after,
-                            lambda: discovery_times(work, names))
+                            lambda: discovery_times(work, names), sched_dir)
         drops = ", ".join(f"{name} {rcvbuf_errors(ns)}" for name, ns in zip(
             [n for n, _ in ordered], spaces))
         print(f"test_compose_netns: RcvbufErrors per namespace: {drops}")
         if failed:
             sys.exit("test_compose_netns: services failed:\n" + "\n".join(failed))
+        check_no_profile_errors(work, names)
         times = discovery_times(work, names)
         print("test_compose_netns: discovery took " +
               ", ".join(f"{n} {t:.3f} s" for n, t in sorted(times.items())) +
               (f"; slowest {max(times.values()):.3f} s" if times else ""))
         packets = check_traffic(hub, tag, spaces, args.seconds)
-        check_against_coop_run(services, programs, override, work, run_dir)
+        if args.realtime:
+            check_realtime_targets(services, programs, override, work, run_dir, sched_dir)
+            check_nobody_lost(run_dir)
+            verdict = "real-time targets met, no node lost"
+        else:
+            check_against_coop_run(services, programs, override, work, run_dir)
+            verdict = "time series identical to coop run"
         if args.secure:
             check_profile(run_dir, "container_secure")
         print(f"test_compose_netns: {len(services)} services on {len(spaces)} namespaces, "
-              f"{packets} packets over the bridge, time series identical to coop run")
+              f"{packets} packets over the bridge, {verdict}")
     finally:
         for _, child in servers:
             if child.poll() is None:

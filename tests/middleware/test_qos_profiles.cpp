@@ -5,6 +5,8 @@
 
 #include <chrono>
 #include <fstream>
+#include <iterator>
+#include <string>
 #include <thread>
 #include <vector>
 
@@ -217,6 +219,8 @@ TEST(Profiles, ContainerSetsLoad) {
   EXPECT_EQ(summarizeProfileSet({file, "container_udp"}).history_depth, 128);
   EXPECT_NEAR(summarizeProfileSet({file, "container_udp_best_effort"}).deadline_s, 0.005, 1e-12);
   ASSERT_NO_THROW(loadProfileSet({file, "container_ds"}));
+  ASSERT_NO_THROW(loadProfileSet({file, "container_ds_best_effort"}));
+  EXPECT_FALSE(summarizeProfileSet({file, "container_ds_best_effort"}).reliable);
   ASSERT_NO_THROW(loadProfileSet({file, "container_secure"}));
   EXPECT_TRUE(profileSetDeclaresSecurity({file, "container_secure"}));
   EXPECT_FALSE(profileSetDeclaresSecurity({file, "container_udp"}));
@@ -271,6 +275,35 @@ TEST(Profiles, AMissingOrBrokenFileIsRefusedNamingIt) {
   EXPECT_NE(missing.find("partial_profiles.xml: profile 'lonely' is not defined"),
             std::string::npos)
       << missing;
+}
+
+// The text of `file`'s <kind profile_name="name"> element, its name taken out; "" if absent.
+std::string profileText(const std::string& file, const std::string& kind, const std::string& name) {
+  std::ifstream in(file);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::string open = "<" + kind + " profile_name=\"" + name + "\">";
+  const std::size_t begin = text.find(open);
+  if (begin == std::string::npos) {
+    return "";
+  }
+  const std::size_t end = text.find("</" + kind + ">", begin);
+  return text.substr(begin + open.size(), end - begin - open.size());
+}
+
+// Fast DDS profiles cannot name a base, so the real-time discovery-server set repeats the
+// participant of container_ds and the QoS of container_udp_best_effort: the copies must not
+// drift apart.
+TEST(Profiles, TheRealTimeDiscoveryServerSetRepeatsItsTwoSourcesExactly) {
+  const std::string file = std::string(COOP_SOURCE_DIR) + "/profiles/containers.xml";
+  const std::string participant = profileText(file, "participant", "container_ds");
+  ASSERT_FALSE(participant.empty());
+  EXPECT_EQ(profileText(file, "participant", "container_ds_best_effort"), participant);
+  for (const char* kind : {"data_writer", "data_reader"}) {
+    const std::string suffix = kind == std::string("data_writer") ? ".writer" : ".reader";
+    const std::string qos = profileText(file, kind, "container_udp_best_effort" + suffix);
+    ASSERT_FALSE(qos.empty()) << kind;
+    EXPECT_EQ(profileText(file, kind, "container_ds_best_effort" + suffix), qos) << kind;
+  }
 }
 
 TEST(Profiles, TheEnvironmentVariableChoosesTheFileUnlessTheCommandLineDoes) {
