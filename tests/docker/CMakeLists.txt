@@ -27,6 +27,14 @@ add_test(NAME DockerCompose.RealTimeServicesMeetTheRealTimeTargets
                  --build-dir ${PROJECT_BINARY_DIR} --realtime --seconds 5)
 set_tests_properties(DockerCompose.RealTimeServicesMeetTheRealTimeTargets
                      PROPERTIES LABELS "docker;slow;timing" RUN_SERIAL TRUE TIMEOUT 300)
+# The same in real time through the two discovery servers (container_ds_best_effort), the
+# first one killed 2 s into the run: no node may count another lost.
+add_test(NAME DockerCompose.RealTimeThroughDiscoveryServersLosesNothingWhenOneGoes
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_compose_netns.py
+                 --build-dir ${PROJECT_BINARY_DIR} --realtime --seconds 5 --discovery-server
+                 --kill-server-after 2)
+set_tests_properties(DockerCompose.RealTimeThroughDiscoveryServersLosesNothingWhenOneGoes
+                     PROPERTIES LABELS "docker;slow;timing" RUN_SERIAL TRUE TIMEOUT 300)
 # Discovery through two discovery servers (docker-compose.discovery-server.yml, the
 # container_ds set, no peer list); the first server is killed during the run: matched
 # endpoints need no server, so this one shows only that the loss disturbs nothing.
