@@ -54,8 +54,10 @@ LAUNCH_SLACK_S = 60
 # is stopped after the cell anyway and the timeout only matters if this script is killed hard.
 STRESS_SLACK_S = 15
 
-# The targets, by load. "jitter" bounds the simulator's and the worst agent's p99 wake-up jitter
-# as a multiple of cyclictest's p99 in the same cell.
+# The targets, by load. Under load, "jitter_ratio" bounds the simulator's p99 wake-up jitter as
+# a multiple of cyclictest's p99 in the same cell; the worst agent's p99 is bounded by
+# cyclictest's p99 plus the simulator's step p99 (its compute time): an agent runs below the
+# simulator on the same two cores, so it may wait out a whole step of it.
 TARGETS = {
     "idle": {"safe_torque_pct": 0.1, "commands_in_period_pct": 99.0, "rms_ratio": 1.05},
     "stress": {"safe_torque_pct": 1.0, "commands_in_period_pct": 97.0, "rms_ratio": 1.10,
@@ -278,6 +280,7 @@ def realtime_numbers(summary):
         "commands_in_period_pct": pct(min(in_period)) if in_period else None,
         "overruns_pct": pct(overruns),
         "sim_jitter_p99_us": get(sim + "wake_up_jitter_us.p99"),
+        "sim_step_p99_us": get(sim + "compute_us.p99"),
         "agent_jitter_p99_us": (max(agent_jitter) if agent_jitter and None not in agent_jitter
                                 else None),
         "missed_deadlines": missed,
@@ -450,6 +453,7 @@ def cell_run(args, i, c, lockstep, lockstep_rows):
     for key in ("sim", "agent"):
         jitter = r[f"{key}_jitter_p99_us"]
         r[f"{key}_jitter_ratio"] = jitter / floor_p99 if jitter is not None and floor_p99 else None
+    r["agent_jitter_bound_us"] = agent_jitter_bound(floor_p99, r["sim_step_p99_us"])
     r["lockstep_object_rms_mm"] = lockstep.get("object_rms_mm")
     a, b = r["object_rms_mm"], r["lockstep_object_rms_mm"]
     r["rms_ratio"] = a / b if a is not None and b else None
@@ -464,6 +468,14 @@ def cell_run(args, i, c, lockstep, lockstep_rows):
     return r
 
 
+def agent_jitter_bound(cyclictest_p99_us, sim_step_p99_us):
+    """The worst agent's p99 wake-up jitter target [us]: the machine's floor under the load plus
+    one simulator step; None when either is unknown."""
+    if cyclictest_p99_us is None or sim_step_p99_us is None:
+        return None
+    return cyclictest_p99_us + sim_step_p99_us
+
+
 def verdicts(r):
     """PASS/MISS of each targeted value of a cell (None where the value is n/a)."""
     t = TARGETS[r["load"]]
@@ -475,10 +487,12 @@ def verdicts(r):
     }
     if "jitter_ratio" in t:
         checks["sim_jitter_ratio"] = ("<=", t["jitter_ratio"], r["sim_jitter_ratio"])
-        checks["agent_jitter_ratio"] = ("<=", t["jitter_ratio"], r["agent_jitter_ratio"])
+        checks["agent_jitter_p99_us"] = ("<=", r.get("agent_jitter_bound_us"),
+                                         r["agent_jitter_p99_us"])
     out = {}
     for key, (op, limit, value) in checks.items():
-        ok = None if value is None else value <= limit if op == "<=" else value >= limit
+        ok = (None if value is None or limit is None
+              else value <= limit if op == "<=" else value >= limit)
         out[key] = {"value": value, "op": op, "limit": limit,
                     "verdict": None if ok is None else "PASS" if ok else "MISS"}
     return out
@@ -537,6 +551,7 @@ def row(r):
 # The numbers a cell's passes are summed up by: each one's median over the passes that ran.
 MEDIAN_KEYS = ("safe_torque_pct", "commands_in_period_pct", "overruns_pct", "sim_jitter_p99_us",
                "agent_jitter_p99_us", "sim_jitter_ratio", "agent_jitter_ratio",
+               "sim_step_p99_us", "agent_jitter_bound_us",
                "missed_deadlines", "object_rms_mm", "lockstep_object_rms_mm", "rms_ratio",
                "object_vs_lockstep_rms_mm", "rows_matched_pct", "cyclictest_p99_us",
                "sim_cpu_us_per_period", "agent_cpu_us_per_period",
@@ -583,7 +598,7 @@ LABELS = {"safe_torque_pct": ("safe torque", " %", 2),
           "commands_in_period_pct": ("in period", " %", 2),
           "rms_ratio": ("RMS ratio", "", 3),
           "sim_jitter_ratio": ("sim jitter", "x cyclictest", 2),
-          "agent_jitter_ratio": ("agent jitter", "x cyclictest", 2)}
+          "agent_jitter_p99_us": ("agent jitter", " us", 0)}
 
 
 def cell_line(r):
@@ -600,6 +615,8 @@ def cell_line(r):
         else:
             value = f"x{v['value']:.{digits}f}" if unit == "x cyclictest" \
                 else f"{v['value']:.{digits}f}{unit}"
+            if unit == " us":  # a bound of this cell's own: say it
+                value += f" (<= {v['limit']:.{digits}f})"
             parts.append(f"{label} {value} {v['verdict']}")
     line = f"- {name}: " + "; ".join(parts)
     extra = list(r["notes"])
@@ -642,8 +659,8 @@ def report(args, date, lockstep, cells):
         print("| " + " | ".join(row(r)) + " |")
     print("\nTargets: idle: safe torque <= 0.1 %, commands in period >= 99 %, object RMS within "
           "5 % of lockstep (ratio <= 1.05); stress: safe torque <= 1 %, commands in period "
-          ">= 97 %, ratio <= 1.10, simulator and worst agent jitter p99 <= 1.5x cyclictest; disk "
-          "as stress.\n")
+          ">= 97 %, ratio <= 1.10, simulator jitter p99 <= 1.5x cyclictest, worst agent jitter "
+          "p99 <= cyclictest p99 + the simulator's step p99; disk as stress.\n")
     for r in cells:
         print(cell_line(r))
     verdicts_seen = [v["verdict"] for r in cells if r["status"] == "ok"

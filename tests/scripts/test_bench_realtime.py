@@ -71,6 +71,19 @@ class BenchPlan(unittest.TestCase):
         self.assertTrue(any("pass 3 FAILED" in n for n in cell["notes"]))
         self.assertEqual(cell["targets"]["commands_in_period_pct"]["verdict"], "MISS")
 
+    def test_under_load_the_worst_agent_may_wait_out_one_simulator_step(self):
+        r = run(self.bench, 1, "new")
+        r.update(load="stress", sim_jitter_ratio=1.2, agent_jitter_bound_us=None)
+        r["agent_jitter_bound_us"] = self.bench.agent_jitter_bound(50.0, 180.0)
+        self.assertEqual(r["agent_jitter_bound_us"], 230.0)
+        r["agent_jitter_p99_us"] = 229.0
+        self.assertEqual(self.bench.verdicts(r)["agent_jitter_p99_us"]["verdict"], "PASS")
+        r["agent_jitter_p99_us"] = 231.0
+        self.assertEqual(self.bench.verdicts(r)["agent_jitter_p99_us"]["verdict"], "MISS")
+        # Without the simulator's step time there is no bound, and no verdict.
+        r["agent_jitter_bound_us"] = self.bench.agent_jitter_bound(50.0, None)
+        self.assertIsNone(self.bench.verdicts(r)["agent_jitter_p99_us"]["verdict"])
+
     def test_a_missing_ring_is_named_with_the_command_that_makes_it(self):
         out = subprocess.run([sys.executable, SCRIPT, "--arms", "23"], capture_output=True,
                              text=True)
