@@ -20,6 +20,7 @@ StepInput AgentLockstep::takeNeighbours(std::uint64_t k) noexcept {
       const auto want = static_cast<std::uint64_t>(newest_[c] + 1);
       const StepInput in = pollStep(inbox, want, a_.fault);
       if (in != StepInput::kReady) {
+        awaited_ = static_cast<int>(c);
         return in;
       }
       newest_[c] = static_cast<std::int64_t>(want);
@@ -28,6 +29,7 @@ StepInput AgentLockstep::takeNeighbours(std::uint64_t k) noexcept {
       inbox.consume();
     }
   }
+  awaited_ = -1;
   return StepInput::kReady;
 }
 
@@ -61,11 +63,23 @@ Advance AgentLockstep::advance() noexcept {
   return Advance::kStepped;
 }
 
-// The state first: without it the simulator is what is missing (stopped or lost).
+// The state first: without it the simulator is what is missing (stopped or lost). Then the
+// neighbour's reference that holds the step, with what its reader has seen.
 std::string AgentLockstep::waitingFor() const {
   const std::string k = std::to_string(next_);
-  return a_.me + (state_inbox_.ready() ? ": waiting for its inputs of step " + k
-                                       : ": no state of step " + k + " from the simulator");
+  if (!state_inbox_.ready()) {
+    return a_.me + ": no state of step " + k + " from the simulator";
+  }
+  const int c = awaited_;
+  if (c < 0) {
+    return a_.me + ": waiting for its inputs of step " + k;
+  }
+  const auto n = static_cast<std::size_t>(c);
+  const auto& reader = a_.neighbours[n];
+  return a_.me + ": step " + k + " waits for " +
+         a_.topology.topicText(TopicKind::kReference, a_.side.neighbours()[n]) + " of step " +
+         std::to_string(newest_[n] + 1) + " (its reader: " + std::to_string(reader.matched()) +
+         " writer(s) matched, " + std::to_string(reader.arrivals()) + " sample(s) arrived)";
 }
 
 nlohmann::json AgentLockstep::run() {

@@ -57,9 +57,13 @@ TEST_P(ReaderWait, BlocksOnceDrainedWhateverTwoWritersLeftInTheHistory) {
     b.write(h);
   }
   ASSERT_TRUE(reader.waitForData(5.0)) << "nothing arrived over " << transportName(transport);
-  std::this_thread::sleep_for(std::chrono::milliseconds(100));  // the burst is in
-  while (reader.take(h) == TakeStatus::kTaken) {
-  }
+  // The burst is in once 200 ms pass without a sample (a loaded machine delivers it slowly);
+  // a reader that kept waking with nothing to take would fail below, so 10 s bound the drain.
+  const auto drain = Clock::now();
+  do {
+    while (reader.take(h) == TakeStatus::kTaken) {
+    }
+  } while (reader.waitForData(0.2) && secondsSince(drain) < 10.0);
   const auto start = Clock::now();
   EXPECT_FALSE(reader.waitForData(0.1)) << "woke with nothing to take";
   EXPECT_GE(secondsSince(start), 0.09) << "did not wait";

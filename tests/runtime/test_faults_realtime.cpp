@@ -295,6 +295,26 @@ Outcome launch(const NodeRun& run, const std::function<void(pid_t)>& during = {}
   return o;
 }
 
+// The entry of `list` (peers_lost, agents_lost) whose `key` is `value`, or null.
+nlohmann::json lossOf(const nlohmann::json& list, const char* key, const nlohmann::json& value) {
+  for (const nlohmann::json& entry : list) {
+    if (entry[key] == value) {
+      return entry;
+    }
+  }
+  return nlohmann::json();
+}
+
+// Every other entry ended with its node heard again.
+void expectNoOtherLostAtEnd(const nlohmann::json& list, const char* key,
+                            const nlohmann::json& value) {
+  for (const nlohmann::json& entry : list) {
+    if (entry[key] != value) {
+      EXPECT_FALSE(entry["lost_at_end"].get<bool>()) << entry.dump();
+    }
+  }
+}
+
 // ---- a rogue publisher ---------------------------------------------------------------------
 
 TEST(RoguePublisher, RealTimeRefusesItsSamplesCountsThemPerTopicAndCompletes) {
@@ -582,9 +602,13 @@ TEST(NodesLost, RealTimeRunGoesOnWithoutItsRecorderAndReportsTheLoss) {
   const nlohmann::json sim = readJson(run.out + "/runtime/simulator.json");
   ASSERT_FALSE(sim.is_null()) << o.output;
   EXPECT_EQ(sim["steps"].get<int>(), 6000);
-  ASSERT_EQ(sim["peers_lost"].size(), 1u) << sim["peers_lost"].dump();
-  const nlohmann::json& lost = sim["peers_lost"][0];
-  EXPECT_EQ(lost["node"], "recorder");
+  // The recorder, lost for good; a live node silent past its rule for a moment (the host may
+  // stop this VM's CPUs for 100 ms under load: docs/benchmarks.md, Soak) counts lost until it
+  // is heard again, and must end heard again.
+  const nlohmann::json lost = lossOf(sim["peers_lost"], "node", "recorder");
+  ASSERT_FALSE(lost.is_null()) << sim["peers_lost"].dump();
+  EXPECT_TRUE(lost["lost_at_end"].get<bool>()) << lost.dump();
+  expectNoOtherLostAtEnd(sim["peers_lost"], "node", "recorder");
   // Killed about 1 s into the run, found by its lease at once or 2 s of silence later.
   const LossRule rule;
   EXPECT_GT(lost["lost_at_t_s"].get<double>(), rule.lease ? 0.5 : 2.5);
@@ -631,26 +655,6 @@ TEST(NodesLost, LockstepStopsWhenTheRecorderIsLost) {
 }
 
 // ---- an agent lost mid-carry (docs/faults_model.md) ----------------------------------------
-
-// The entry of `list` (peers_lost, agents_lost) whose `key` is `value`, or null.
-nlohmann::json lossOf(const nlohmann::json& list, const char* key, const nlohmann::json& value) {
-  for (const nlohmann::json& entry : list) {
-    if (entry[key] == value) {
-      return entry;
-    }
-  }
-  return nlohmann::json();
-}
-
-// Every other entry ended with its node heard again.
-void expectNoOtherLostAtEnd(const nlohmann::json& list, const char* key,
-                            const nlohmann::json& value) {
-  for (const nlohmann::json& entry : list) {
-    if (entry[key] != value) {
-      EXPECT_FALSE(entry["lost_at_end"].get<bool>()) << entry.dump();
-    }
-  }
-}
 
 // A run's timeseries.csv: its column names and its complete rows.
 struct TimeSeries {

@@ -30,6 +30,7 @@ class AgentLockstep {
   LockstepInbox<AgentStep::StateReader, codec::AgentInputs> state_inbox_;
   std::vector<LockstepInbox<AgentStep::NeighbourReader, NeighbourSample>> neighbour_inbox_;
   std::vector<std::int64_t> newest_;  // newest step heard per neighbour
+  std::atomic<int> awaited_{-1};      // the neighbour whose reference holds the step, or -1
   std::atomic<std::size_t> next_{0};  // the step to compute
 };
 
