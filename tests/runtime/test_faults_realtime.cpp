@@ -31,6 +31,7 @@
 #include "coop/middleware/participant.hpp"
 #include "coop/middleware/profiles.hpp"
 #include "coop/msg/agentPubSubTypes.h"
+#include "coop/msg/objectPubSubTypes.h"
 #include "coop/msg/plantPubSubTypes.h"
 #include "coop/runtime/codec.hpp"
 #include "coop/runtime/runtime.hpp"
@@ -135,22 +136,26 @@ int waitFor(pid_t pid, double timeout_s) {
   return exitCode(status);
 }
 
-// A participant of the run that is not one of its nodes and writes nothing: it watches agent
-// 1's reference to know the run is under way. A test of lost nodes watches with this one: a
-// live writer of a topic that offers the lease (a Rogue's) would keep its dead node's topic
-// alive to the lease rule (state writers "2 matched, 1 alive, 1 not alive").
+// A participant of the run that is not one of its nodes and writes nothing: it watches the
+// simulator's true object, which no node awaits a reader of, to know the run is under way. A
+// reader of a topic that discovery awaits readers of would count as one of them: the writer's
+// node could then start before it had matched the reader it waits for, and in lockstep that
+// reader loses the run's first samples (a neighbour's reference of step 0 stalled step 1). A
+// test of lost nodes watches with this one: a live writer of a topic that offers the lease (a
+// Rogue's) would keep its dead node's topic alive to the lease rule (state writers "2
+// matched, 1 alive, 1 not alive").
 class RunWatcher {
  public:
   explicit RunWatcher(const NodeRun& run)
       : prefix_(run.prefix),
         participant_(run.domain, profiles(run)),
-        started_(participant_.reader<msg::ReferenceStateMsgPubSubType>(
-            runtime::topicName(prefix_, runtime::TopicKind::kReference, 0))) {}
+        started_(participant_.reader<msg::ObjectStateMsgPubSubType>(
+            runtime::topicName(prefix_, runtime::TopicKind::kObjectState, 0))) {}
 
-  /// Blocks until agent 1's first reference comes (the run is under way); its step, or -1.
+  /// Blocks until the first true object comes (the run is under way); its step, or -1.
   std::int64_t waitForTheRun(double timeout_s) {
     const auto start = Clock::now();
-    msg::ReferenceStateMsg m;
+    msg::ObjectStateMsg m;
     while (secondsSince(start) < timeout_s) {
       if (started_.takeNewest(m)) {
         return static_cast<std::int64_t>(m.header().sequence());
@@ -160,8 +165,8 @@ class RunWatcher {
     return -1;
   }
 
-  /// Blocks until the run has reached `step` (agent 1's references say so); false after
-  /// timeout_s.
+  /// Blocks until the run has reached `step` (the simulator's true object says so); false
+  /// after timeout_s.
   bool waitForStep(std::uint64_t step, double timeout_s) {
     const auto start = Clock::now();
     while (currentStep() < step) {
@@ -173,9 +178,9 @@ class RunWatcher {
     return true;
   }
 
-  /// The run's current step, from agent 1's newest reference.
+  /// The run's current step, from the newest true object.
   std::uint64_t currentStep() {
-    msg::ReferenceStateMsg m;
+    msg::ObjectStateMsg m;
     if (started_.takeNewest(m)) {
       step_ = m.header().sequence();
     }
@@ -197,7 +202,7 @@ class RunWatcher {
   dds::Participant participant_;
 
  private:
-  dds::Reader<msg::ReferenceStateMsgPubSubType> started_;
+  dds::Reader<msg::ObjectStateMsgPubSubType> started_;
   std::uint64_t step_ = 0;
 };
 
@@ -614,8 +619,8 @@ TEST(NodesLost, RealTimeRunGoesOnWithoutItsRecorderAndReportsTheLoss) {
   EXPECT_GT(lost["lost_at_t_s"].get<double>(), rule.lease ? 0.5 : 2.5);
   EXPECT_LT(lost["lost_at_t_s"].get<double>(), rule.lease ? 2.5 : 5.5);
   EXPECT_EQ(lost["sign"], rule.sign);
-  // In steps of 1 ms from the run's step at the kill (the first step seen came a step or two
-  // after the simulator's).
+  // In steps of 1 ms from the run's step at the kill (the true object seen there comes a step
+  // or two after the simulator wrote it).
   const std::int64_t found_after = lost["lost_at_step"].get<std::int64_t>() - killed_at_step;
   EXPECT_LE(found_after, static_cast<std::int64_t>(rule.boundMs(2.0)) + 5) << lost.dump();
   for (int i = 1; i <= 3; ++i) {
