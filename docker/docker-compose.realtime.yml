@@ -9,31 +9,38 @@
 # - IPC_LOCK and SYS_NICE let root in the container call mlockall and take SCHED_FIFO whatever
 #   its resource limits say.
 # - cpu_rt_runtime: on a kernel with real-time group scheduling (cgroup v1 and
-#   CONFIG_RT_GROUP_SCHED, as Debian's), a container's cgroup has no real-time time of its own,
-#   and SCHED_FIFO is refused (EPERM) even to root with SYS_NICE. Each service gets a share of
-#   every 10 ms here; the engine must hold the sum of the shares (0.85 of a CPU), which dockerd
-#   is given with `--cpu-rt-runtime=900000` of its 1 s period (scripts/test_containers.sh does
-#   so). Where the file does not exist (cgroup v2), drop these lines.
-# - cpu_rt_period: a container that has spent its share stops until the next period. With the
-#   kernel's 1 s period a node stopped for most of a second: past the liveliness lease of
-#   Fast DDS 3, so its peers counted it lost (the simulator at step 477 of a 2 s run, 100-159 ms
-#   after its last state). With 10 ms a stop lasts 9 ms at most (docs/containers.md).
+#   CONFIG_RT_GROUP_SCHED), a container's cgroup has no real-time time of its own, and
+#   SCHED_FIFO is refused (EPERM) even to root with SYS_NICE. Each service gets a share of every
+#   rt period, on each CPU it runs on; the engine must hold the sum of the shares, which dockerd
+#   is given with `--cpu-rt-runtime=950000` of its 1 s period (the kernel's whole real-time
+#   time: scripts/test_containers.sh does so). The shares follow
+#       share = h * c / (N * T)
+#   with c a node's CPU time per control period T (`cpu_us_per_period` in its statistics), N
+#   the CPUs its threads spread over (2 here) and h the headroom, the sum at most 0.95: the
+#   costs measured in containers (docs/containers.md, Real-time budgets) leave h = 1.3-1.4.
+#   Debian's own kernel has no real-time group scheduling (CONFIG_RT_GROUP_SCHED is not set),
+#   nor has cgroup v2: there the cgroup files do not exist; drop these lines.
+# - cpu_rt_period: a container that has spent its share stops until the next period. With
+#   10 ms periods the agents' 1 ms shares ran out in 7 % of 50 ms samples and most commands of
+#   the decentralized case came late; with 100 ms a share covers a period's bursts (0.2 % of
+#   samples), and a stop, when one comes, lasts up to 85 ms (docs/containers.md).
 # - A user other than root also needs resource limits: docker-compose.realtime-limits.yml, which
 #   only an engine with CAP_SYS_RESOURCE can grant.
-# With the four-arm file, give agent_4 the agents' block as well.
+# With the four-arm file, give agent_4 the agents' block as well, and every agent 11000: four
+# at 15000 would pass the engine's 0.95.
 
 x-realtime: &realtime
   cap_add: [SYS_NICE, IPC_LOCK]
-  cpu_rt_period: 10000  # [us]
-  cpu_rt_runtime: 1000  # [us] of SCHED_FIFO time per period
+  cpu_rt_period: 100000  # [us]
+  cpu_rt_runtime: 15000  # [us] of SCHED_FIFO time per period: 0.15 of each CPU
 
 services:
   simulator:
     <<: *realtime
-    cpu_rt_runtime: 4000  # the plant, and every agent's command in
+    cpu_rt_runtime: 40000  # the plant, and every agent's command in: 0.40
   agent_1: *realtime
   agent_2: *realtime
   agent_3: *realtime
   recorder:
     <<: *realtime
-    cpu_rt_runtime: 1500  # every topic of the run in
+    cpu_rt_runtime: 10000  # the plant status in, a row out: 0.10

@@ -220,9 +220,18 @@ import_base() {
 
 # --- the engine -------------------------------------------------------------------------------
 # With real-time group scheduling (cgroup v1), the engine's cgroup needs real-time time of its
-# own to hand to the containers of docker-compose.realtime.yml (the sum of their shares).
-engine_rt_runtime() {
-  [ -e /sys/fs/cgroup/cpu/cpu.rt_runtime_us ] && echo "--cpu-rt-runtime=900000" || true
+# own to hand to the containers of docker-compose.realtime.yml (the sum of their shares): all
+# the kernel has (sched_rt_runtime_us). No packet filter rules: the containers reach only each
+# other and the apt relay on the bridge's gateway, and without rules the bridge forwards their
+# datagrams without connection tracking (docs/containers.md, Real-time budgets).
+engine_options() {
+  local options="--iptables=false" rt
+  if [ -e /sys/fs/cgroup/cpu/cpu.rt_runtime_us ]; then
+    rt=$(cat /proc/sys/kernel/sched_rt_runtime_us)
+    [ "$rt" -gt 0 ] || rt=950000  # -1: the kernel sets no limit; the engine still needs a figure
+    options+=" --cpu-rt-runtime=$rt"
+  fi
+  echo "$options"
 }
 
 start_engine() {
@@ -240,7 +249,7 @@ start_engine() {
     mount -t tmpfs -o mode=1777,size=1g shm /dev/shm
     exec dockerd --data-root "$1" --exec-root "$2/exec" --pidfile "$2/dockerd.pid" \
       -H "unix://$2/docker.sock" --storage-driver overlay2 $3 >"$2/dockerd.log" 2>&1' \
-    sh "$data_root" "$work" "$(engine_rt_runtime)" &
+    sh "$data_root" "$work" "$(engine_options)" &
   local i
   for i in $(seq 1 120); do
     "$docker_bin" version >/dev/null 2>&1 && break
