@@ -3,17 +3,6 @@
 #include "coop/runtime/handshake.hpp"
 
 namespace coop::runtime {
-namespace {
-
-std::vector<GraspGeometry> graspsOf(const Scenario& s) {
-  std::vector<GraspGeometry> g;
-  for (const ScenarioAgent& a : s.agents) {
-    g.push_back(a.grasp);
-  }
-  return g;
-}
-
-}  // namespace
 
 RecorderStep::RecorderStep(const Scenario& scenario, const Options& options)
     : s(scenario),

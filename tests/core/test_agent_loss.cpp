@@ -12,6 +12,7 @@
 #include "coop/core/control/agent_loss.hpp"
 #include "coop/core/control/load_distribution.hpp"
 #include "coop/core/run/closed_loop.hpp"
+#include "coop/core/run/loop_sides.hpp"
 #include "coop/core/scenario/yaml_reader.hpp"
 #include "test_support.hpp"
 
@@ -20,14 +21,6 @@ namespace {
 
 Scenario shipped(const std::string& name, const std::vector<std::string>& overrides = {}) {
   return loadScenario(test::sourcePath("scenarios/" + name + ".yaml"), overrides);
-}
-
-std::vector<GraspGeometry> graspsOf(const Scenario& s) {
-  std::vector<GraspGeometry> g;
-  for (const ScenarioAgent& a : s.agents) {
-    g.push_back(a.grasp);
-  }
-  return g;
 }
 
 CarrierMask allBut(std::size_t n, std::size_t lost) {

@@ -21,6 +21,8 @@ CooperativePlantConfig plantConfig(const Scenario& s) {
   return c;
 }
 
+}  // namespace
+
 std::vector<GraspGeometry> graspsOf(const Scenario& s) {
   std::vector<GraspGeometry> g;
   for (const ScenarioAgent& a : s.agents) {
@@ -28,8 +30,6 @@ std::vector<GraspGeometry> graspsOf(const Scenario& s) {
   }
   return g;
 }
-
-}  // namespace
 
 void recordAgentPlant(const CartesianState& object_desired, const GraspGeometry& grasp,
                       const Vec3& tip_position, AgentRecord& record) noexcept {

@@ -52,6 +52,9 @@ struct NeighbourSample {
   CartesianState measured;
 };
 
+/// Each agent's grasp geometry, in agent order.
+std::vector<GraspGeometry> graspsOf(const Scenario& s);
+
 /// The plant's part of agent i's record at the start of a step: where the grasp should be
 /// (from the leader's object) and where the tip is. Every side composes records this way.
 void recordAgentPlant(const CartesianState& object_desired, const GraspGeometry& grasp,
