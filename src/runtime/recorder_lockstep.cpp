@@ -53,6 +53,10 @@ void RecorderLockstep::run() {
                  [this] { return waitingFor(); }},
                 p_.o.step_timeout_s, p_.o.stop, 0.001);
   pump.close();
+  // The simulator ends its run on the last step's progress: it must arrive before this
+  // participant goes, or a datagram lost on UDP is never sent again (the simulator waited for
+  // step 4000 of 4000 until its step timeout).
+  p_.progress.waitForAcknowledgments(p_.o.step_timeout_s);
 }
 
 }  // namespace coop::runtime
