@@ -80,6 +80,9 @@ fdds::DomainParticipant* participantFromProfile(int domain_id, const ProfileSele
   if (p.participant_id >= 0) {
     qos.wire_protocol().participant_id = p.participant_id;
   }
+  if (p.run_node) {
+    qos.name(runNodeName(p.identity));
+  }
   if (declaresSecurity(qos)) {
     addSecurityFiles(p, qos);  // the files of this participant's identity
   }
@@ -232,10 +235,14 @@ void RemoteEndpoints::onEndpoint(fdds::DomainParticipant* self, const compat::Gu
   (is_writer ? writers_ : readers_)[topic] += what == compat::Discovery::kDiscovered ? 1 : -1;
 }
 
-void RemoteEndpoints::onParticipant(const compat::GuidPrefix& remote, compat::Discovery what) {
+void RemoteEndpoints::onParticipant(const compat::GuidPrefix& remote, const std::string& name,
+                                    compat::Discovery what) {
   std::lock_guard<std::mutex> lock(mutex_);
   if (what == compat::Discovery::kDiscovered) {
-    participants_.emplace(remote, Remote{std::chrono::steady_clock::now()});
+    // Authentication may have made the entry already.
+    Remote& entry =
+        participants_.try_emplace(remote, Remote{std::chrono::steady_clock::now()}).first->second;
+    entry.run_node = isRunNodeName(name);
   } else if (what == compat::Discovery::kRemoved) {
     participants_.erase(remote);
   }
@@ -254,6 +261,14 @@ void RemoteEndpoints::onAuthentication(const compat::GuidPrefix& remote, bool au
 int RemoteEndpoints::participants() const {
   std::lock_guard<std::mutex> lock(mutex_);
   return static_cast<int>(participants_.size());
+}
+
+int RemoteEndpoints::ofRunNodes(const std::vector<compat::GuidPrefix>& endpoints) const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return static_cast<int>(std::count_if(endpoints.begin(), endpoints.end(), [&](const auto& p) {
+    const auto it = participants_.find(p);
+    return it != participants_.end() && it->second.run_node;
+  }));
 }
 
 int RemoteEndpoints::authenticated() const {

@@ -28,6 +28,7 @@ std::string nodeName(std::size_t id) {
 dds::ProfileSelection nodeProfiles(const Scenario& s, const Options& o,
                                    const std::string& identity) {
   dds::ProfileSelection p = o.profiles.as(identity);
+  p.run_node = true;
   if (o.mode == Mode::kRealTime) {
     p.overrides.liveliness_lease_s = s.realtime.liveliness_lease_s;
     p.overrides.liveliness_assert_period_s = s.realtime.liveliness_assert_period_s;

@@ -193,19 +193,38 @@ TEST(RemoteEndpoints, OnlyADiscoveredParticipantNeitherAuthenticatedNorRefusedWa
     return p;
   };
   EXPECT_EQ(remote.longestUnauthenticatedS(), 0.0);
-  remote.onParticipant(prefix(1), compat::Discovery::kDiscovered);
-  remote.onParticipant(prefix(2), compat::Discovery::kDiscovered);
+  remote.onParticipant(prefix(1), "", compat::Discovery::kDiscovered);
+  remote.onParticipant(prefix(2), "", compat::Discovery::kDiscovered);
   std::this_thread::sleep_for(std::chrono::milliseconds(20));
   EXPECT_GE(remote.longestUnauthenticatedS(), 0.02);
   EXPECT_EQ(remote.participants(), 2);
   remote.onAuthentication(prefix(1), true);
   remote.onAuthentication(prefix(3), false);  // refused before it was discovered: waits for nothing
-  remote.onParticipant(prefix(3), compat::Discovery::kDiscovered);
+  remote.onParticipant(prefix(3), "", compat::Discovery::kDiscovered);
   EXPECT_GE(remote.longestUnauthenticatedS(), 0.02) << "participant 2 still waits";
   EXPECT_EQ(remote.authenticated(), 1);
-  remote.onParticipant(prefix(2), compat::Discovery::kRemoved);
+  remote.onParticipant(prefix(2), "", compat::Discovery::kRemoved);
   EXPECT_EQ(remote.longestUnauthenticatedS(), 0.0);
   EXPECT_EQ(remote.participants(), 2);
+}
+
+// Discovery's wait counts the matched endpoints of participants named as a run's nodes; the
+// endpoints of any other participant, or of one gone, are listeners outside the run.
+TEST(RemoteEndpoints, CountsOnlyTheEndpointsOfARunsNodes) {
+  RemoteEndpoints remote;
+  auto prefix = [](std::uint8_t id) {
+    compat::GuidPrefix p;
+    p.value[0] = id;
+    return p;
+  };
+  remote.onParticipant(prefix(1), runNodeName("agent_2"), compat::Discovery::kDiscovered);
+  remote.onParticipant(prefix(2), "a monitor", compat::Discovery::kDiscovered);
+  remote.onParticipant(prefix(3), runNodeName("recorder"), compat::Discovery::kDiscovered);
+  EXPECT_EQ(remote.ofRunNodes({prefix(1), prefix(2), prefix(2), prefix(3), prefix(4)}), 2);
+  remote.onParticipant(prefix(3), "", compat::Discovery::kRemoved);
+  EXPECT_EQ(remote.ofRunNodes({prefix(1), prefix(3)}), 1);
+  EXPECT_FALSE(isRunNodeName("coop-dds"));
+  EXPECT_TRUE(isRunNodeName(runNodeName("")));
 }
 
 // The container sets address the compose network's hosts: they load here and carry samples

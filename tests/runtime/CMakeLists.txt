@@ -57,3 +57,7 @@ gtest_discover_tests(test_faults_realtime PROPERTIES LABELS timing RUN_SERIAL TR
 
 coop_runtime_test(test_topology)
 gtest_discover_tests(test_topology PROPERTIES LABELS runtime DISCOVERY_TIMEOUT 30)
+
+# Discovery's wait counts the run's nodes, not listeners outside the run.
+coop_runtime_test(test_discovery_wait)
+gtest_discover_tests(test_discovery_wait PROPERTIES LABELS runtime DISCOVERY_TIMEOUT 30)

@@ -136,14 +136,13 @@ int waitFor(pid_t pid, double timeout_s) {
   return exitCode(status);
 }
 
-// A participant of the run that is not one of its nodes and writes nothing: it watches the
-// simulator's true object, which no node awaits a reader of, to know the run is under way. A
-// reader of a topic that discovery awaits readers of would count as one of them: the writer's
-// node could then start before it had matched the reader it waits for, and in lockstep that
-// reader loses the run's first samples (a neighbour's reference of step 0 stalled step 1). A
-// test of lost nodes watches with this one: a live writer of a topic that offers the lease (a
-// Rogue's) would keep its dead node's topic alive to the lease rule (state writers "2
-// matched, 1 alive, 1 not alive").
+// A listener outside the run that writes nothing: it watches the simulator's true object to
+// know the run is under way. Its participant is not named as a node, so its readers count for
+// no node's discovery wait: a reader that did could let a writer's node start before it had
+// matched the node's reader it waits for, and in lockstep that reader would lose the run's
+// first samples (docs/faults.md, the start of a run). A test of lost nodes watches with this
+// one: a live writer of a topic that offers the lease (a Rogue's) would keep its dead node's
+// topic alive to the lease rule (state writers "2 matched, 1 alive, 1 not alive").
 class RunWatcher {
  public:
   explicit RunWatcher(const NodeRun& run)
@@ -196,7 +195,10 @@ class RunWatcher {
     runtime::Options o;
     o.profiles = p;
     o.mode = run.realtime ? runtime::Mode::kRealTime : runtime::Mode::kLockstep;
-    return runtime::nodeProfiles(loadScenario(kDecentralized), o, p.identity);
+    dds::ProfileSelection watcher =
+        runtime::nodeProfiles(loadScenario(kDecentralized), o, p.identity);
+    watcher.run_node = false;  // a listener outside the run: it fills no node's match count
+    return watcher;
   }
   std::string prefix_;
   dds::Participant participant_;

@@ -30,7 +30,9 @@ TEST(WireValidation, AnAgentRefusesANonFiniteStateNamingTopicAndStep) {
   // This test plays the simulator and the recorder around agent 1.
   const runtime::Topology topics(s, o.mode, o.topic_prefix);
   using runtime::TopicKind;
-  dds::Participant peer(o.domain, o.profiles);
+  dds::ProfileSelection as_nodes = o.profiles;
+  as_nodes.run_node = true;  // the agent counts only nodes of its run in its discovery wait
+  dds::Participant peer(o.domain, as_nodes);
   auto state = peer.writer<msg::AgentStateMsgPubSubType>(topics.name(TopicKind::kState, 0));
   auto reference =
       peer.reader<msg::ReferenceStateMsgPubSubType>(topics.name(TopicKind::kReference, 0));

@@ -52,6 +52,7 @@
 #include <chrono>
 #include <cstdint>
 #include <cstdio>
+#include <fastdds/dds/common/InstanceHandle.hpp>
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/domain/DomainParticipantListener.hpp>
@@ -108,6 +109,15 @@ inline bool ok(bool done) noexcept {
 
 using SerializedPayload = rtps::SerializedPayload_t;
 using GuidPrefix = rtps::GuidPrefix_t;
+/// The participant part of an endpoint's instance handle (its GUID's first 12 bytes), as a
+/// matched status's last_subscription_handle or last_publication_handle carries it.
+inline GuidPrefix participantOf(const dds::InstanceHandle_t& endpoint) noexcept {
+  GuidPrefix prefix;
+  for (std::size_t b = 0; b < GuidPrefix::size; ++b) {
+    prefix.value[b] = endpoint.value[b];
+  }
+  return prefix;
+}
 using CDRMessage = rtps::CDRMessage_t;
 using Locator = rtps::Locator_t;
 using IPLocator = rtps::IPLocator;
@@ -421,7 +431,8 @@ class DiscoveryListener : public dds::DomainParticipantListener {
   /// participant's own prefix) on `topic`.
   virtual void onEndpoint(dds::DomainParticipant* self, const GuidPrefix& remote,
                           const std::string& topic, bool is_writer, Discovery what) = 0;
-  virtual void onParticipant(const GuidPrefix& remote, Discovery what) = 0;
+  /// A participant discovered, gone or changed, with the name it gives itself.
+  virtual void onParticipant(const GuidPrefix& remote, const std::string& name, Discovery what) = 0;
   /// A secure participant's handshake ended: authorized, or refused.
   virtual void onAuthentication(const GuidPrefix& remote, bool authorized) = 0;
 
@@ -449,7 +460,7 @@ class DiscoveryListener : public dds::DomainParticipantListener {
                                 bool& should_be_ignored) override {
     using Status = rtps::ParticipantDiscoveryStatus;
     should_be_ignored = false;
-    onParticipant(info.guid.guidPrefix,
+    onParticipant(info.guid.guidPrefix, info.participant_name.to_string(),
                   reason == Status::DISCOVERED_PARTICIPANT ? Discovery::kDiscovered
                   : reason == Status::REMOVED_PARTICIPANT || reason == Status::DROPPED_PARTICIPANT
                       ? Discovery::kRemoved
@@ -475,12 +486,12 @@ class DiscoveryListener : public dds::DomainParticipantListener {
   void on_participant_discovery(dds::DomainParticipant*,
                                 rtps::ParticipantDiscoveryInfo&& info) override {
     using Status = rtps::ParticipantDiscoveryInfo::DISCOVERY_STATUS;
-    onParticipant(info.info.m_guid.guidPrefix, info.status == Status::DISCOVERED_PARTICIPANT
-                                                   ? Discovery::kDiscovered
-                                               : info.status == Status::REMOVED_PARTICIPANT ||
-                                                       info.status == Status::DROPPED_PARTICIPANT
-                                                   ? Discovery::kRemoved
-                                                   : Discovery::kOther);
+    onParticipant(
+        info.info.m_guid.guidPrefix, info.info.m_participantName.to_string(),
+        info.status == Status::DISCOVERED_PARTICIPANT ? Discovery::kDiscovered
+        : info.status == Status::REMOVED_PARTICIPANT || info.status == Status::DROPPED_PARTICIPANT
+            ? Discovery::kRemoved
+            : Discovery::kOther);
   }
 #endif
 #if HAVE_SECURITY

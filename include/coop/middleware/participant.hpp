@@ -50,11 +50,15 @@ class RemoteEndpoints final : public compat::DiscoveryListener {
  public:
   void onEndpoint(fdds::DomainParticipant* self, const compat::GuidPrefix& remote,
                   const std::string& topic, bool is_writer, compat::Discovery what) override;
-  void onParticipant(const compat::GuidPrefix& remote, compat::Discovery what) override;
+  void onParticipant(const compat::GuidPrefix& remote, const std::string& name,
+                     compat::Discovery what) override;
   void onAuthentication(const compat::GuidPrefix& remote, bool authorized) override;
   int writers(const std::string& topic) const;
   int readers(const std::string& topic) const;
   int participants() const;
+  /// How many of `endpoints` (each a matched endpoint's participant) belong to nodes of a run
+  /// (isRunNodeName): the rest are listeners outside it.
+  int ofRunNodes(const std::vector<compat::GuidPrefix>& endpoints) const;
   int authenticated() const;
   /// The longest time a participant discovered and not gone, neither authenticated nor refused,
   /// has waited for its handshake, in seconds; 0 when none waits.
@@ -65,6 +69,7 @@ class RemoteEndpoints final : public compat::DiscoveryListener {
     std::chrono::steady_clock::time_point discovered;
     bool authenticated = false;
     bool refused = false;
+    bool run_node = false;
   };
   mutable std::mutex mutex_;
   std::map<compat::GuidPrefix, Remote> participants_;
@@ -72,10 +77,37 @@ class RemoteEndpoints final : public compat::DiscoveryListener {
   std::map<std::string, int> readers_;
 };
 
+/// The participants of an endpoint's matched remote endpoints, one entry per endpoint, kept
+/// from the matched callbacks (Fast DDS 2.9.1 does not implement get_matched_subscriptions).
+class MatchedParticipants {
+ public:
+  void update(int count_change, const fdds::InstanceHandle_t& endpoint) {
+    const compat::GuidPrefix prefix = compat::participantOf(endpoint);
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (count_change > 0) {
+      prefixes_.push_back(prefix);
+    } else if (count_change < 0) {
+      const auto it = std::find(prefixes_.begin(), prefixes_.end(), prefix);
+      if (it != prefixes_.end()) {
+        prefixes_.erase(it);
+      }
+    }
+  }
+  std::vector<compat::GuidPrefix> list() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return prefixes_;
+  }
+
+ private:
+  mutable std::mutex mutex_;
+  std::vector<compat::GuidPrefix> prefixes_;
+};
+
 /// Counts what Fast DDS reports about a writer, from its own threads.
 class WriterStatus final : public fdds::DataWriterListener {
  public:
   void on_publication_matched(fdds::DataWriter*, const fdds::PublicationMatchedStatus& s) override {
+    matched_participants.update(s.current_count_change, s.last_subscription_handle);
     matched.store(s.current_count);
   }
   void on_offered_deadline_missed(fdds::DataWriter*,
@@ -83,6 +115,7 @@ class WriterStatus final : public fdds::DataWriterListener {
     deadline_missed.store(static_cast<std::uint64_t>(s.total_count));
   }
   std::atomic<int> matched{0};
+  MatchedParticipants matched_participants;
   std::atomic<std::uint64_t> deadline_missed{0};
 };
 
@@ -100,6 +133,7 @@ class ReaderStatus final : public fdds::DataReaderListener {
   }
   void on_subscription_matched(fdds::DataReader*,
                                const fdds::SubscriptionMatchedStatus& s) override {
+    matched_participants.update(s.current_count_change, s.last_publication_handle);
     matched.store(s.current_count);
   }
   void on_requested_deadline_missed(fdds::DataReader*,
@@ -140,6 +174,7 @@ class ReaderStatus final : public fdds::DataReaderListener {
     budget_violations += latency_budget_us > 0.0 && age_us > latency_budget_us ? 1 : 0;
   }
   std::atomic<int> matched{0};
+  MatchedParticipants matched_participants;
   std::atomic<std::uint64_t> deadline_missed{0};
   std::atomic<std::uint64_t> samples_lost{0};
   std::atomic<int> alive_writers{0};
@@ -218,6 +253,10 @@ class Writer {
     return false;
   }
   int matched() const noexcept { return status_->matched.load(); }
+  /// The participant of each matched reader (Participant::matchedRunNodes counts them).
+  std::vector<compat::GuidPrefix> matchedParticipants() const {
+    return status_->matched_participants.list();
+  }
   std::uint64_t deadlineMissed() const noexcept { return status_->deadline_missed.load(); }
   /// Reliable writers: blocks up to timeout_s until every matched reader has acknowledged what
   /// was written, so a writer deleted after its last sample does not take it along. True when
@@ -295,6 +334,10 @@ class Reader {
         [this] { return status_->arrivals != status_->arrivals_when_empty; });
   }
   int matched() const noexcept { return status_->matched.load(); }
+  /// The participant of each matched writer (Participant::matchedRunNodes counts them).
+  std::vector<compat::GuidPrefix> matchedParticipants() const {
+    return status_->matched_participants.list();
+  }
   std::uint64_t deadlineMissed() const noexcept { return status_->deadline_missed.load(); }
   /// Samples delivered to this reader so far.
   std::uint64_t arrivals() const noexcept {
@@ -396,6 +439,14 @@ class Participant {
   }
   int discoveredReaders(const std::string& topic_name) const {
     return remote_->readers(topic_name);
+  }
+  /// How many of an endpoint's matches are endpoints of a run's nodes (participants named by
+  /// runNodeName), not of a listener outside the run: discovery's wait counts these, since a
+  /// monitor or a second vendor's reader on a topic would otherwise fill a count a node's
+  /// reader was still to fill, and that node would miss the first samples (docs/faults.md).
+  template <typename Endpoint>
+  int matchedRunNodes(const Endpoint& endpoint) const {
+    return remote_->ofRunNodes(endpoint.matchedParticipants());
   }
   /// "3 other participants discovered" (secure sets: ", 2 authenticated"), for the same errors.
   std::string discoveryText() const;

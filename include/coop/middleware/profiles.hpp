@@ -64,6 +64,9 @@ struct ProfileSelection {
   std::string identity;
   /// The participant id (its ports); -1: Fast DDS takes the lowest free one.
   int participant_id = -1;
+  /// A node of a run (or a test's stand-in for one): the participant is named
+  /// runNodeName(identity), and the run's nodes count its endpoints in their discovery wait.
+  bool run_node = false;
 
   /// This selection for the participant named `identity_name`.
   ProfileSelection as(std::string identity_name) const {
@@ -72,6 +75,17 @@ struct ProfileSelection {
     return s;
   }
 };
+
+/// The participant name of a run's node: "coop-dds node " and its identity ("coop-dds node
+/// agent_2"). Tools that list participants show it; a participant named otherwise is a
+/// listener outside the run.
+inline constexpr const char* kRunNodeNamePrefix = "coop-dds node ";
+inline std::string runNodeName(const std::string& identity) {
+  return kRunNodeNamePrefix + identity;
+}
+inline bool isRunNodeName(const std::string& name) {
+  return name.rfind(kRunNodeNamePrefix, 0) == 0;
+}
 
 /// Throws ProfileError naming the field and value of an override that cannot apply.
 void checkQosOverride(const QosOverride& o);

@@ -49,7 +49,8 @@ class NodeEndpoints {
     dds::Writer<PubSubOf<K>> w = participant_.writer<PubSubOf<K>>(topology_.name(K, agent));
     const int needed = topology_.awaitedReaders(K, agent);
     if (needed > 0) {
-      checks_.push_back({[w] { return w.matched(); }, needed,
+      checks_.push_back({[p = &participant_, w] { return p->matchedRunNodes(w); },
+                         [w] { return w.matched(); }, needed,
                          "readers of " + topology_.topicText(K, agent) + " (" +
                              topology_.readersText(K, agent) + ")",
                          topology_.name(K, agent), false});
@@ -70,16 +71,19 @@ class NodeEndpoints {
   std::string unmatched() const {
     UnmatchedReport report(participant_);
     for (const Check& c : checks_) {
-      report.add(c.what, c.matched(), c.needed,
+      const int of_nodes = c.matched();
+      report.add(c.what, of_nodes, c.needed,
                  c.is_reader ? participant_.discoveredWriters(c.topic)
-                             : participant_.discoveredReaders(c.topic));
+                             : participant_.discoveredReaders(c.topic),
+                 c.matched_any() - of_nodes);
     }
     return report.text();
   }
 
  private:
   struct Check {
-    std::function<int()> matched;
+    std::function<int()> matched;      // endpoints of the run's nodes
+    std::function<int()> matched_any;  // and listeners outside the run
     int needed;
     std::string what;
     std::string topic;
@@ -91,7 +95,8 @@ class NodeEndpoints {
     dds::Reader<PubSubOf<K>> r =
         participant_.reader<PubSubOf<K>>(topology_.name(K, agent), topology_.wakes(me_, K, party));
     if (topology_.awaits(me_, K, party)) {
-      checks_.push_back({[r] { return r.matched(); }, topology_.awaitedWriters(K, agent),
+      checks_.push_back({[p = &participant_, r] { return p->matchedRunNodes(r); },
+                         [r] { return r.matched(); }, topology_.awaitedWriters(K, agent),
                          topology_.topicText(K, agent) + " from " + topology_.writersText(K, agent),
                          topology_.name(K, agent), true});
     }

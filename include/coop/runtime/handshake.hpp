@@ -60,12 +60,14 @@ class UnmatchedReport {
     return missing_.empty() ? "nothing (matched just now)"
                             : missing_ + "; " + participant_.discoveryText();
   }
-  /// An endpoint with `matched` of the `needed` remote endpoints, `discovered` announced.
-  void add(const std::string& what, int matched, int needed, int discovered) {
+  /// An endpoint with `matched` of the `needed` remote endpoints of the run's nodes,
+  /// `discovered` announced, and `outsiders` matched endpoints of listeners outside the run.
+  void add(const std::string& what, int matched, int needed, int discovered, int outsiders = 0) {
     if (matched < needed) {
-      missing_ += (missing_.empty() ? "" : ", ") + what + " (" + std::to_string(matched) + " of " +
-                  std::to_string(needed) + " matched, " + std::to_string(discovered) +
-                  " discovered)";
+      missing_ +=
+          (missing_.empty() ? "" : ", ") + what + " (" + std::to_string(matched) + " of " +
+          std::to_string(needed) + " matched, " + std::to_string(discovered) + " discovered" +
+          (outsiders > 0 ? ", " + std::to_string(outsiders) + " outside the run" : "") + ")";
     }
   }
 
