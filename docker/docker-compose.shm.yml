@@ -1,6 +1,10 @@
 # The same participants as docker-compose.yml, as containers of one host that share its memory:
 # host networking and host IPC together are what let Fast DDS see one host and use its
 # shared-memory transport (with host networking alone, discovery works and no data arrives).
+# The host's PID namespace too: Fast DDS's shared segments take a process-shared recursive
+# mutex, which glibc gives to a thread whose id matches the owner's, and containers with PID
+# namespaces of their own number their threads alike (1, 2, ...), so two nodes could hold it at
+# once; their segments broke and nodes crashed at start (docs/containers.md).
 # profiles/coop.xml; nothing goes over the network.
 #
 #   docker-compose -p coop-shm -f docker/docker-compose.shm.yml up --exit-code-from recorder
@@ -15,6 +19,7 @@ x-node: &node
   working_dir: /opt/coop-dds
   network_mode: host
   ipc: host
+  pid: host
   user: "${COOP_UID:-0}:${COOP_GID:-0}"
   cap_add: [SYS_NICE]
   environment:

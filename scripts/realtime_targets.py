@@ -12,7 +12,9 @@ service's name, then a line "<rt_priority> <policy>" per thread (policy 1 is SCH
 
 Targets: the worst agent's commands in their period >= 99 %, its steps on the safe torque
 <= 0.1 %, the object's RMS error against its desired trajectory within 1.05 of the reference's,
-and every node with a SCHED_FIFO thread at the priority it asked for. Exit 0 when every target
+no node counting another lost (the simulator's peers_lost, each agent's agents_lost: a slow
+link, or a discovery server gone, must not reach the run), and every node with a SCHED_FIFO
+thread at the priority it asked for. Exit 0 when every target
 holds, 1 when one is missed, 2 on unreadable input.
 """
 import glob
@@ -61,6 +63,16 @@ def asked_priorities(run, summary):
     return asked
 
 
+def losses(run, simulator):
+    """Each node another node counted lost during the run, in words."""
+    lost = ["the simulator lost %s" % p.get("node", "?") for p in simulator.get("peers_lost", [])]
+    for path in sorted(glob.glob(os.path.join(run, "stats_agent_*.json"))):
+        stats = load(path)
+        lost += ["agent %s lost agent %s" % (stats.get("agent", "?"), a.get("agent", "?"))
+                 for a in stats.get("agents_lost", [])]
+    return lost
+
+
 def main(argv):
     if len(argv) not in (3, 4):
         print(__doc__, file=sys.stderr)
@@ -82,6 +94,9 @@ def main(argv):
         missed.append("safe torque %.3f %% > %.1f %%" % (safe, MAX_SAFE_TORQUE_PCT))
     if ratio > MAX_RMS_RATIO:
         missed.append("object RMS %.3f of the reference's > %.2f" % (ratio, MAX_RMS_RATIO))
+    lost = losses(run, simulator)
+    if lost:
+        missed.append("nodes lost: " + ", ".join(lost))
     fifo = []
     if len(argv) == 4:
         seen = host_policies(argv[3])
@@ -93,9 +108,10 @@ def main(argv):
                 missed.append("%s has no SCHED_FIFO thread at priority %s (host /proc: %s)" %
                               (service, priority, sorted(threads)[:4] or "not sampled"))
     print("object RMS vs desired %.3f mm (reference %.3f mm, ratio %.3f); commands in period "
-          "%.2f %%; safe torque %.2f %%; rows %d of %d; SCHED_FIFO from the host: %s%s" %
+          "%.2f %%; safe torque %.2f %%; rows %d of %d; nodes lost %d; SCHED_FIFO from the "
+          "host: %s%s" %
           (1e3 * rms, 1e3 * rms_lockstep, ratio, in_period, safe, summary["steps_recorded"],
-           summary["steps_expected"], ", ".join(fifo) or "not checked",
+           summary["steps_expected"], len(lost), ", ".join(fifo) or "not checked",
            "; MISSED: " + "; ".join(missed) if missed else ""))
     return 1 if missed else 0
 

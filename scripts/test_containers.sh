@@ -14,7 +14,8 @@
 # without building the image again). --keep-logs keeps the work folder (every container's log)
 # when the test passes too; it is always kept when it fails. --realtime-only runs the real-time
 # cases alone: centralized and decentralized, over UDP between containers and over shared memory
-# with host IPC, S seconds each (35 by default), --repeat times, each checked against the
+# with host IPC, then centralized with discovery through two discovery servers, the first killed
+# halfway through; S seconds each (35 by default), --repeat times, each checked against the
 # real-time targets (scripts/realtime_targets.py, docs/containers.md).
 # Phases (each one timed):
 #   install   docker.io, docker-compose, mmdebstrap if missing, starting no service;
@@ -342,6 +343,8 @@ out, profile, results, stats_run, extra = sys.argv[1], sys.argv[2], sys.argv[3],
 services = yaml.safe_load(sys.stdin)["services"]
 doc = {"services": {}}
 for name, service in services.items():
+    if name.startswith("discovery"):  # the servers take no node arguments
+        continue
     command = [str(c) for c in service["command"]] + extra
     volumes = [f"{profile}:/opt/coop-dds/profiles/containers.xml:ro"] if profile else []
     if stats_run and name != "recorder":  # the recorder writes its own into the summary
@@ -397,6 +400,38 @@ rcvbuf_errors() {  # prints "<service>=<RcvbufErrors>" for every sampled contain
   done
 }
 
+# compose_up PROJECT FILE-ARGS...: `up` until the recorder exits, with its exit code. With
+# $kill_service set, the service is killed $kill_after_s after every node has reported its
+# discovery complete: the run then starts detached and waits for the nodes, since
+# --exit-code-from would stop every container as soon as the killed one exits.
+compose_up() {
+  local project=$1
+  shift
+  if [ -z "${kill_service:-}" ]; then
+    docker-compose -p "$project" "$@" up --no-build --exit-code-from recorder
+    return
+  fi
+  local nodes polls=0
+  mapfile -t nodes < <(docker-compose -p "$project" "$@" config --services | grep -v '^discovery')
+  docker-compose -p "$project" "$@" up --no-build -d || return
+  until [ "$(docker-compose -p "$project" "$@" logs --no-color "${nodes[@]}" 2>/dev/null |
+    grep -c 'discovery complete after')" -ge ${#nodes[@]} ] || [ $polls -ge 1200 ]; do
+    polls=$((polls + 1))
+    sleep 0.1
+  done
+  sleep "$kill_after_s"
+  docker-compose -p "$project" "$@" kill "$kill_service"
+  log "killed $kill_service ${kill_after_s} s after the nodes' discovery"
+  # shellcheck disable=SC2046  # one container id per word
+  "$docker_bin" wait $(docker-compose -p "$project" "$@" ps -q "${nodes[@]}") >/dev/null
+  docker-compose -p "$project" "$@" logs --no-color
+  local rc
+  rc=$("$docker_bin" inspect -f '{{.State.ExitCode}}' \
+    "$(docker-compose -p "$project" "$@" ps -q recorder)")
+  docker-compose -p "$project" "$@" stop >/dev/null 2>&1
+  return "$rc"
+}
+
 # run_case NAME PROJECT LOCKSTEP(0/1) SCENARIO [--set ...]: one compose run with its checks.
 run_case() {
   local name=$1 project=$2 lockstep=$3 scenario=$4
@@ -411,8 +446,7 @@ run_case() {
   start=$(date +%s.%N)
   sample_udp_counters "$project" "$counters" &
   local sampler=$!
-  docker-compose -p "$project" "${files[@]}" up --no-build --exit-code-from recorder \
-    >"$work/$name.log" 2>&1 || rc=$?
+  compose_up "$project" "${files[@]}" >"$work/$name.log" 2>&1 || rc=$?
   took=$(seconds_since "$start")
   # Every container has exited with `up`: the last samples hold the totals. Stop the sampler
   # rather than wait for it, since it polls for minutes when no container ever started.
@@ -422,6 +456,10 @@ run_case() {
   for id in $(project_containers "$project" -a -q); do
     code=$("$docker_bin" inspect -f '{{.State.ExitCode}}' "$id")
     summary+="$("$docker_bin" inspect -f '{{.Name}}' "$id" | sed 's#^/##')=$code "
+    # The servers run until they are killed or stopped.
+    [ -n "${kill_service:-}" ] &&
+      "$docker_bin" inspect -f '{{index .Config.Labels "com.docker.compose.service"}}' "$id" |
+      grep -q '^discovery' && continue
     [ "$code" = 0 ] || fail "$name: container $id exited $code"
   done
   [ "$rc" = 0 ] || fail "$name: docker-compose up --exit-code-from recorder exited $rc"
@@ -480,9 +518,11 @@ secure_run() {
   unset COOP_SECURITY_DIR
 }
 
-# realtime_run NAME udp|shm SCENARIO SECONDS: a real-time run with docker-compose.realtime.yml,
-# the nodes as root, over UDP between containers (container_udp_best_effort) or over shared
-# memory with host IPC (shm_best_effort). Every node writes its statistics; the host reads each
+# realtime_run NAME udp|shm|ds SCENARIO SECONDS: a real-time run with docker-compose.realtime.yml,
+# the nodes as root, over UDP between containers (container_udp_best_effort), over shared
+# memory with host IPC (shm_best_effort), or over UDP with discovery through the two servers of
+# docker-compose.discovery-server.yml (container_ds_best_effort), the first killed halfway
+# through the run: no node may count another lost. Every node writes its statistics; the host reads each
 # thread's policy from /proc; scripts/realtime_targets.py checks the run against the targets,
 # with `coop run` of the same scenario in the image as the reference (lockstep's byte identity
 # does not apply in real time).
@@ -492,6 +532,12 @@ realtime_run() {
     compose_files=("${shm[@]}" -f docker/docker-compose.realtime.yml)
     export COOP_PROFILE=shm_best_effort
     project=coop-shm
+  elif [ "$transport" = ds ]; then
+    compose_files=("${udp[@]}" -f docker/docker-compose.discovery-server.yml
+      -f docker/docker-compose.realtime.yml)
+    export COOP_PROFILE=container_ds_best_effort
+    project=coop-ds
+    kill_service=discovery_server kill_after_s=$((seconds / 2))
   else
     compose_files=("${udp[@]}" -f docker/docker-compose.realtime.yml)
     export COOP_PROFILE=container_udp_best_effort
@@ -503,7 +549,7 @@ realtime_run() {
   mkdir -p "$results/$name"
   run_case "$name" "$project" 0 "$scenario" --set "timing.duration_s=$seconds"
   uid=$saved_uid gid=$saved_gid
-  unset COOP_MODE COOP_PROFILE stats_run
+  unset COOP_MODE COOP_PROFILE stats_run kill_service kill_after_s
   if grep -q "SCHED_FIFO .* refused\|mlockall failed" "$work/$name.log"; then
     fail "$name: a node was refused SCHED_FIFO or mlockall: $(grep -m1 "refused\|mlockall" "$work/$name.log")"
   fi
@@ -530,6 +576,9 @@ realtime_runs() {
           "$realtime_seconds"
       done
     done
+  done
+  for i in $(seq 1 "$repeat"); do
+    realtime_run "rt_centralized_ds_$i" ds scenarios/centralized.yaml "$realtime_seconds"
   done
 }
 

@@ -64,6 +64,7 @@ class RealTimeTargets(unittest.TestCase):
         self.assertIn("safe torque 0.10 %", out)
         self.assertIn("ratio 1.025", out)
         self.assertIn("agent_1 70, recorder 20, simulator 80", out)
+        self.assertIn("nodes lost 0", out)
         self.assertNotIn("MISSED", out)
 
     def test_each_missed_target_is_named(self):
@@ -80,6 +81,14 @@ class RealTimeTargets(unittest.TestCase):
         code, out = self.check()
         self.assertEqual(code, 1, out)
         self.assertIn("agent_1 has no SCHED_FIFO thread at priority 70", out)
+
+    def test_a_node_counted_lost_misses_and_is_named(self):
+        write(os.path.join(self.run, "stats_agent_1.json"),
+              {"priority": 70, "agent": 1, "agents_lost": [{"agent": 3}]})
+        code, out = self.check()
+        self.assertEqual(code, 1, out)
+        self.assertIn("nodes lost: agent 1 lost agent 3", out)
+        self.assertIn("nodes lost 1", out)
 
     def test_an_unreadable_run_folder_is_named(self):
         os.remove(os.path.join(self.run, "stats_simulator.json"))
