@@ -485,7 +485,11 @@ run_case() {
     "$([ -s "$csv" ] && echo $(($(wc -l <"$csv") - 1)) || echo 0)" "${rcvbuf:-n/a}")"
   timings+=("$(printf '%-28s %7s s' "run $name" "$took")")
   runs_done=$((runs_done + 1))
-  [ ${#failures[@]} -eq "$failures_before" ] && runs_passed=$((runs_passed + 1))
+  last_run_passed=0
+  if [ ${#failures[@]} -eq "$failures_before" ]; then
+    runs_passed=$((runs_passed + 1))
+    last_run_passed=1
+  fi
   unset COOP_SCENARIO COOP_RUN_NAME
 }
 
@@ -550,6 +554,17 @@ realtime_run() {
   run_case "$name" "$project" 0 "$scenario" --set "timing.duration_s=$seconds"
   uid=$saved_uid gid=$saved_gid
   unset COOP_MODE COOP_PROFILE stats_run kill_service kill_after_s
+  local failures_before=${#failures[@]}
+  realtime_checks "$name" "$scenario" "$seconds"
+  # run_case counted the run before these checks.
+  if [ "$last_run_passed" = 1 ] && [ ${#failures[@]} -gt "$failures_before" ]; then
+    runs_passed=$((runs_passed - 1))
+  fi
+}
+
+# realtime_checks NAME SCENARIO SECONDS: a real-time run's checks beyond run_case's.
+realtime_checks() {
+  local name=$1 scenario=$2 seconds=$3
   if grep -q "SCHED_FIFO .* refused\|mlockall failed" "$work/$name.log"; then
     fail "$name: a node was refused SCHED_FIFO or mlockall: $(grep -m1 "refused\|mlockall" "$work/$name.log")"
   fi
