@@ -310,7 +310,24 @@ start_apt_proxy() {
     --listen "$gateway:3142" 2>>"$work/apt_proxy.log" &
   proxy_pids+=($!)
   apt_proxy_url=http://$gateway:3142
-  log "apt relay: $apt_proxy_url"
+  # The build starts only once a request through both halves gets an answer from the first apt
+  # host: a build that finds no relay yet would fail on its first apt step.
+  local answer=""
+  for i in $(seq 1 50); do
+    answer=$(ip netns exec "$ns" /usr/bin/python3 - "$gateway" "${hosts[0]}" <<'PROBE' 2>/dev/null || true
+import socket, sys
+gateway, host = sys.argv[1], sys.argv[2]
+with socket.create_connection((gateway, 3142), timeout=5) as s:
+    s.sendall(f"HEAD http://{host}/ HTTP/1.0\r\nHost: {host}\r\n\r\n".encode())
+    print(s.recv(64).split(b"\r\n")[0].decode())
+PROBE
+    )
+    [[ "$answer" == HTTP/* ]] && break
+    sleep 0.2
+  done
+  [[ "$answer" == HTTP/* ]] ||
+    { log "the apt relay at $apt_proxy_url does not reach ${hosts[0]} after 10 s"; return 1; }
+  log "apt relay: $apt_proxy_url (${hosts[0]} answers: $answer)"
 }
 
 # --- image -------------------------------------------------------------------------------------
