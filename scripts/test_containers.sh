@@ -296,16 +296,18 @@ start_apt_proxy() {
   /usr/bin/python3 docker/apt_proxy.py serve --socket "$work/apt_proxy.sock" "${allow[@]}" \
     2>"$work/apt_proxy.log" &
   proxy_pids+=($!)
-  # A bridge that dockerd is still setting up has no gateway yet; without one, apt in the build
-  # would go around the relay.
+  # The relay listens on the default bridge's own address, read from the interface in the
+  # engine's namespace: a new engine's `docker network inspect bridge` lists no gateway (only the
+  # subnet) until later, and a bridge still being set up has no address yet. Without one, apt
+  # in the build would go around the relay ("Temporary failure resolving").
   local i
   for i in $(seq 1 50); do
-    gateway=$("$docker_bin" network inspect bridge -f '{{(index .IPAM.Config 0).Gateway}}' \
-      2>/dev/null || true)
+    gateway=$(ip netns exec "$ns" ip -4 -o addr show dev docker0 2>/dev/null |
+      awk '{ split($4, a, "/"); print a[1]; exit }')
     [ -n "$gateway" ] && break
     sleep 0.2
   done
-  [ -n "$gateway" ] || { log "the engine's bridge has no gateway after 10 s"; return 1; }
+  [ -n "$gateway" ] || { log "the engine's bridge docker0 has no IPv4 address after 10 s"; return 1; }
   ip netns exec "$ns" /usr/bin/python3 docker/apt_proxy.py relay --socket "$work/apt_proxy.sock" \
     --listen "$gateway:3142" 2>>"$work/apt_proxy.log" &
   proxy_pids+=($!)

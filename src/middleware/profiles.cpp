@@ -98,6 +98,23 @@ std::set<std::string> profileNames(const std::string& text) {
   return names;
 }
 
+// Fast DDS keeps the profiles of a process for its whole life and logs an error for every
+// profile of a text loaded again (a test process loads a set per test): each text goes in once.
+// False when Fast DDS rejected the text; a rejected text is tried again on the next call.
+bool loadTextOnce(DomainParticipantFactory& factory, const std::string& text) {
+  static std::mutex mutex;
+  static std::set<std::string> loaded;
+  std::lock_guard<std::mutex> lock(mutex);
+  if (loaded.count(text) != 0) {
+    return true;
+  }
+  if (!compat::ok(factory.load_XML_profiles_string(text.c_str(), text.size()))) {
+    return false;
+  }
+  loaded.insert(text);
+  return true;
+}
+
 }  // namespace
 
 std::string resolveProfileFile(const std::string& cli_file, const std::string& fallback) {
@@ -125,8 +142,7 @@ void loadProfileSet(const ProfileSelection& s) {
   profileProbe();  // before the file: the probe's participant takes the default QoS
   auto* factory = DomainParticipantFactory::get_instance();
   const std::string for_this_version = compat::profileTextForThisVersion(text.str());
-  if (!compat::ok(
-          factory->load_XML_profiles_string(for_this_version.c_str(), for_this_version.size()))) {
+  if (!loadTextOnce(*factory, for_this_version)) {
     throw ProfileError(s.file +
                        ": Fast DDS rejected the file (not well-formed XML, or not a profiles file; "
                        "Fast DDS logged the reason above)");
