@@ -376,29 +376,31 @@ yaml.safe_dump(doc, open(out, "w"))' "$out" "$containers_profile" "$repo/results
 }
 
 # Samples /proc/<pid>/net/snmp of each running container (its network namespace) until they
-# stop; the last sample of each holds its totals.
+# stop; the last sample of each holds its totals. One `docker inspect` per poll gives every
+# container's pid and service: a short real-time run ends within seconds, and a call per
+# container under load missed a node's threads altogether.
 sample_udp_counters() {
-  local project=$1 out=$2 id pid polls=0
-  mkdir -p "$out"
-  while [ $polls -lt 1200 ]; do
-    local running=0
+  local project=$1 out=$2 id pid service polls=0
+  mkdir -p "$out" "$out.sched"
+  while [ $polls -lt 3000 ]; do
+    local running=0 ids
     polls=$((polls + 1))
-    for id in $(project_containers "$project" -q); do
-      pid=$("$docker_bin" inspect -f '{{.State.Pid}}' "$id" 2>/dev/null || echo 0)
-      [ "$pid" -gt 0 ] || continue
+    ids=$(project_containers "$project" -q)
+    while read -r id pid service; do
+      [ -n "$id" ] && [ "${pid:-0}" -gt 0 ] || continue
       running=1
       grep '^Udp:' "/proc/$pid/net/snmp" >"$out/$id.tmp" 2>/dev/null &&
         mv "$out/$id.tmp" "$out/$id"
       # Every thread's real-time priority and policy (1: SCHED_FIFO), as the host sees them.
-      mkdir -p "$out.sched"
-      sed 's/^.*) //' "/proc/$pid/task/"*/stat 2>/dev/null |
-        awk '{ print $38, $39 }' >"$out.sched/$id.tmp" && [ -s "$out.sched/$id.tmp" ] &&
-        echo "$("$docker_bin" inspect -f '{{index .Config.Labels "com.docker.compose.service"}}' "$id")" \
-          | cat - "$out.sched/$id.tmp" >"$out.sched/$id" 2>/dev/null
-    done
+      { echo "$service"; sed 's/^.*) //' "/proc/$pid/task/"*/stat 2>/dev/null |
+        awk '{ print $38, $39 }'; } >"$out.sched/$id.tmp" &&
+        [ "$(wc -l <"$out.sched/$id.tmp")" -gt 1 ] && mv "$out.sched/$id.tmp" "$out.sched/$id"
+    done < <([ -n "$ids" ] && "$docker_bin" inspect -f \
+      '{{.Id}} {{.State.Pid}} {{index .Config.Labels "com.docker.compose.service"}}' $ids \
+      2>/dev/null | cut -c1-12,65-)
     [ $running -eq 0 ] && [ -e "$out/.started" ] && break
     [ $running -eq 1 ] && touch "$out/.started"
-    sleep 0.5
+    sleep 0.2
   done
 }
 

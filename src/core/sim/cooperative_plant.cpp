@@ -43,6 +43,7 @@ CooperativePlant::CooperativePlant(const ArmModel<3, 3>& arm, CooperativePlantCo
   const auto rows = static_cast<Eigen::Index>(3 * n);
   mobility_.setZero(rows, rows);
   factorization_ = Eigen::LDLT<Eigen::MatrixXd>(rows);
+  mobility_q_.assign(n, Vec3::Zero());
   rhs_.setZero(rows);
   multipliers_.setZero(rows);
   for (State* s : {&state_, &stage_}) {
@@ -100,6 +101,11 @@ void CooperativePlant::buildMobility(const State& s) noexcept {
     w.mobility = w.world_jacobian * w.inverse_inertia * w.world_jacobian.transpose();
     w.offset_world = rotation * config_.agents[i].grasp.offset_object_m;
   }
+  if (mobility_current_ && s.object_orientation.coeffs() == mobility_orientation_.coeffs() &&
+      std::equal(s.arms.begin(), s.arms.end(), mobility_q_.begin(),
+                 [](const ArmState& a, const Vec3& q) { return a.q == q; })) {
+    return;  // the same configuration: the same W, bit for bit
+  }
   // W_ik = delta_ik Jw_i M_i^-1 Jw_i^T + B_i M_o^-1 B_k^T with B_i = [-I, S(d_i)].
   for (std::size_t i = 0; i < n; ++i) {
     const Mat3 si = skew(agents_[i].offset_world);
@@ -118,6 +124,11 @@ void CooperativePlant::buildMobility(const State& s) noexcept {
     }
   }
   factorization_.compute(mobility_);
+  for (std::size_t i = 0; i < n; ++i) {
+    mobility_q_[i] = s.arms[i].q;
+  }
+  mobility_orientation_ = s.object_orientation;
+  mobility_current_ = true;
 }
 
 void CooperativePlant::evaluate(const State& s, const Wrench& external_wrench,
@@ -205,6 +216,7 @@ void CooperativePlant::applyCorrection(State& s, bool positions) noexcept {
 
 void CooperativePlant::project(State& s) noexcept {
   const std::size_t n = agents_.size();
+  bool built_at_s = false;  // the last buildMobility saw s as it is now: no need for another
   for (int iteration = 0; iteration < 4; ++iteration) {
     buildMobility(s);
     double worst = 0.0;
@@ -216,11 +228,14 @@ void CooperativePlant::project(State& s) noexcept {
       worst = std::max(worst, phi.cwiseAbs().maxCoeff());
     }
     if (worst < 1e-15) {
+      built_at_s = true;
       break;
     }
     applyCorrection(s, true);
   }
-  buildMobility(s);
+  if (!built_at_s) {
+    buildMobility(s);
+  }
   for (std::size_t i = 0; i < n; ++i) {
     const AgentWork& w = agents_[i];
     rhs_.segment<3>(static_cast<Eigen::Index>(3 * i)) =
@@ -363,6 +378,7 @@ double CooperativePlant::constraintViolation() const noexcept {
 
 void CooperativePlant::releaseGrasp(std::size_t i) noexcept {
   attached_[i] = 0;
+  mobility_current_ = false;
   agents_[i].lambda.setZero();
   internal_force_[i].setZero();
 }

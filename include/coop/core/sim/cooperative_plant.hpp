@@ -143,6 +143,12 @@ class CooperativePlant {
   // Scratch, sized once: the 3N x 3N constraint-space mass matrix and its factorization.
   Eigen::MatrixXd mobility_;
   Eigen::LDLT<Eigen::MatrixXd> factorization_;
+  // W and its factorization depend on the joint angles, the object's orientation and the
+  // grasps only: the configuration they were last built at, so that a state that moved only
+  // its velocities (a projection's last correction, then the first RK4 stage) reuses them.
+  std::vector<Vec3> mobility_q_;
+  Quat mobility_orientation_ = Quat::Identity();
+  bool mobility_current_ = false;
   Eigen::VectorXd rhs_;
   Eigen::VectorXd multipliers_;
   State stage_;
