@@ -527,7 +527,9 @@ short_runs() {
   compose_files=("${four[@]}")
   run_case four_arms_short coop-four 1 scenarios/four_arms.yaml "${short[@]}"
   secure_run secure_short
-  realtime_run udp_realtime_short udp scenarios/centralized.yaml 2
+  # 5 s, not 2: the first half second's late commands (the nodes' start, about 20 of them)
+  # alone took a 2 s run below the 99 % target in one run of four.
+  realtime_run udp_realtime_short udp scenarios/centralized.yaml 5
 }
 
 # Lockstep over UDP with DDS Security (docker-compose.secure.yml): a security folder of this
