@@ -28,8 +28,8 @@
 #             docker/apt_proxy.py (a Unix socket across the namespaces, the apt hosts only);
 #   runs      docker-compose.yml (UDP between containers), docker-compose.shm.yml (shared
 #             memory), the four-arm variant, DDS Security (docker-compose.secure.yml, with a
-#             security folder made by scripts/make_security.sh) and a real-time run, each on a
-#             2 s scenario; then
+#             security folder made by scripts/make_security.sh), each on a 2 s scenario, and a
+#             5 s real-time run; then
 #             the full scenario over UDP (--repeat times) and over shared memory. Each run
 #             checks every container's exit code, the exit code of
 #             `up --exit-code-from recorder`, the owner of the results, and (lockstep) that the
