@@ -183,15 +183,17 @@ TEST(RemoteEndpoints, AreCountedPerTopicFromDiscoveryUntilTheyLeave) {
   EXPECT_NE(writer.raw(), nullptr);
 }
 
+// A remote participant's GUID prefix, told apart by its first byte.
+compat::GuidPrefix prefix(std::uint8_t id) {
+  compat::GuidPrefix p;
+  p.value[0] = id;
+  return p;
+}
+
 // What a node's wait for discovery reads to tell a stalled security handshake (handshake.hpp):
 // a participant discovered and neither authenticated nor refused waits; nothing else does.
 TEST(RemoteEndpoints, OnlyADiscoveredParticipantNeitherAuthenticatedNorRefusedWaits) {
   RemoteEndpoints remote;
-  auto prefix = [](std::uint8_t id) {
-    compat::GuidPrefix p;
-    p.value[0] = id;
-    return p;
-  };
   EXPECT_EQ(remote.longestUnauthenticatedS(), 0.0);
   remote.onParticipant(prefix(1), "", compat::Discovery::kDiscovered);
   remote.onParticipant(prefix(2), "", compat::Discovery::kDiscovered);
@@ -212,11 +214,6 @@ TEST(RemoteEndpoints, OnlyADiscoveredParticipantNeitherAuthenticatedNorRefusedWa
 // endpoints of any other participant, or of one gone, are listeners outside the run.
 TEST(RemoteEndpoints, CountsOnlyTheEndpointsOfARunsNodes) {
   RemoteEndpoints remote;
-  auto prefix = [](std::uint8_t id) {
-    compat::GuidPrefix p;
-    p.value[0] = id;
-    return p;
-  };
   remote.onParticipant(prefix(1), runNodeName("agent_2"), compat::Discovery::kDiscovered);
   remote.onParticipant(prefix(2), "a monitor", compat::Discovery::kDiscovered);
   remote.onParticipant(prefix(3), runNodeName("recorder"), compat::Discovery::kDiscovered);
