@@ -24,10 +24,14 @@ const std::string kProfiles = std::string(COOP_SOURCE_DIR) + "/profiles/coop.xml
 
 TEST(Deadline, AMissedDeadlineIsRaisedForTheAgentWhoseWriterStopped) {
   // One topic per agent, as the runtime uses: agent 1's publisher stops, agent 0's goes on.
+  // A reader's deadline clock starts at its first sample, so each reader must have one before
+  // agent 1 stops; and agent 0 publishes until every check is made, so that its reader's count
+  // covers only time in which samples came.
+  constexpr double kDeadline_s = 0.05;  // 12 writes of 4 ms each: a stall must be long to miss
   fdds::DataWriterQos writer_qos = fdds::DATAWRITER_QOS_DEFAULT;
   fdds::DataReaderQos reader_qos = fdds::DATAREADER_QOS_DEFAULT;
-  writer_qos.deadline().period = compat::Duration(0.02);
-  reader_qos.deadline().period = compat::Duration(0.02);
+  writer_qos.deadline().period = compat::Duration(kDeadline_s);
+  reader_qos.deadline().period = compat::Duration(kDeadline_s);
   const fdds::DomainParticipantQos qos =
       configureTransport(Transport::kSharedMemory, writer_qos, reader_qos);
   Participant simulator(test::testDomain(), qos, writer_qos, reader_qos);
@@ -39,32 +43,49 @@ TEST(Deadline, AMissedDeadlineIsRaisedForTheAgentWhoseWriterStopped) {
     writers.push_back(simulator.writer<msg::AgentStateMsgPubSubType>(topic));
     readers.push_back(controller.reader<msg::AgentStateMsgPubSubType>(topic));
   }
-  ASSERT_TRUE(
-      test::waitUntil([&] { return readers[0].matched() == 1 && readers[1].matched() == 1; }, 10));
+  // A writer delivers only to readers it has matched itself: the readers' side is not enough.
+  ASSERT_TRUE(test::waitUntil(
+      [&] {
+        return readers[0].matched() == 1 && readers[1].matched() == 1 &&
+               writers[0].matched() == 1 && writers[1].matched() == 1;
+      },
+      10));
   msg::AgentStateMsg sample;
   msg::AgentStateMsg sink;
-  auto publish = [&](int agents, int periods) {
-    for (int k = 0; k < periods; ++k) {
-      for (int agent = 0; agent < agents; ++agent) {
-        writers[static_cast<std::size_t>(agent)].write(sample);
-      }
-      std::this_thread::sleep_for(std::chrono::milliseconds(4));
-      for (auto& r : readers) {
-        while (r.take(sink) == dds::TakeStatus::kTaken) {
-        }
+  std::vector<bool> received(2, false);
+  auto period = [&](int agents) {
+    for (int agent = 0; agent < agents; ++agent) {
+      writers[static_cast<std::size_t>(agent)].write(sample);
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(4));
+    for (std::size_t agent = 0; agent < readers.size(); ++agent) {
+      while (readers[agent].take(sink) == dds::TakeStatus::kTaken) {
+        received[agent] = true;
       }
     }
   };
-  publish(2, 25);  // 100 ms, both alive: 4 ms between samples, deadline 20 ms
+  ASSERT_TRUE(test::waitUntil(
+      [&] {
+        period(2);
+        return received[0] && received[1];
+      },
+      10))
+      << "a reader had no sample from its matched writer";
   const std::uint64_t before0 = readers[0].deadlineMissed();
   const std::uint64_t before1 = readers[1].deadlineMissed();
-  publish(1, 50);  // 200 ms, agent 1 silent
-  // Fast DDS's event thread reports the miss: on a loaded machine it may come after the loop.
-  EXPECT_TRUE(test::waitUntil([&] { return readers[1].deadlineMissed() > before1; }, 5.0))
-      << "agent 1 stopped and no deadline was missed";
+  const std::uint64_t offered_before1 = writers[1].deadlineMissed();
+  // Agent 1 silent, agent 0 still publishing. Fast DDS's event thread reports the miss: on a
+  // loaded machine it may come a while after the deadline.
+  EXPECT_TRUE(test::waitUntil(
+      [&] {
+        period(1);
+        return readers[1].deadlineMissed() > before1 &&
+               writers[1].deadlineMissed() > offered_before1;
+      },
+      10.0))
+      << "agent 1 stopped and its reader or writer missed no deadline";
+  period(1);
   EXPECT_EQ(readers[0].deadlineMissed() - before0, 0u) << "agent 0 kept publishing";
-  // Its writer offered the deadline and did not keep it.
-  EXPECT_TRUE(test::waitUntil([&] { return writers[1].deadlineMissed() >= 1u; }, 5.0));
 }
 
 class ShippedProfile : public ::testing::TestWithParam<const char*> {};
