@@ -3,7 +3,8 @@
 # network namespace of its own (never the machine's root one), and stops again at exit.
 #
 #   sudo scripts/test_containers.sh [--debian 13|12] [--repeat N]
-#                                   [--short-only|--full-only|--realtime-only [--realtime-seconds S]]
+#                                   [--short-only|--full-only|--realtime-only [--realtime-seconds S]
+#                                    [--realtime-cases LIST] [--sample-threads]]
 #                                   [--uid U --gid G] [--commit REV] [--rebuild-base]
 #                                   [--temporary-data-root] [--containers-profile FILE] [--keep-logs]
 #
@@ -16,7 +17,11 @@
 # cases alone: centralized and decentralized, over UDP between containers and over shared memory
 # with host IPC, then centralized with discovery through two discovery servers, the first killed
 # halfway through; S seconds each (35 by default), --repeat times, each checked against the
-# real-time targets (scripts/realtime_targets.py, docs/containers.md).
+# real-time targets (scripts/realtime_targets.py, docs/containers.md). --realtime-cases picks
+# some of them (implies --realtime-only): a comma-separated list of centralized_udp,
+# centralized_shm, decentralized_udp, decentralized_shm and centralized_ds. --sample-threads
+# records every container thread's CPU and runnable wait over each real-time run, every 0.1 s
+# (tests/manual/sample_threads.py; <case>.threads.csv in the work folder, kept).
 # Phases (each one timed):
 #   install   docker.io, docker-compose, mmdebstrap if missing, starting no service;
 #   base      debian:13 (or 12) made with mmdebstrap from the mirrors of this machine's apt
@@ -55,7 +60,9 @@ containers_profile=""
 keep_logs=0
 realtime_only=0
 realtime_seconds=35
-usage() { sed -n '5,8p' "$0" | sed 's/^# *//'; }
+realtime_cases=centralized_udp,centralized_shm,decentralized_udp,decentralized_shm,centralized_ds
+sample_threads=0
+usage() { sed -n '5,9p' "$0" | sed 's/^# *//'; }
 while [ $# -gt 0 ]; do
   case "$1" in
     --debian) release=$2; shift 2 ;;
@@ -64,6 +71,8 @@ while [ $# -gt 0 ]; do
     --full-only) full_only=1; shift ;;
     --realtime-only) realtime_only=1; shift ;;
     --realtime-seconds) realtime_seconds=$2; shift 2 ;;
+    --realtime-cases) realtime_cases=$2; realtime_only=1; shift 2 ;;
+    --sample-threads) sample_threads=1; keep_logs=1; shift ;;
     --uid) uid=$2; shift 2 ;;
     --gid) gid=$2; shift 2 ;;
     --rebuild-base) rebuild_base=1; shift ;;
@@ -83,6 +92,13 @@ if ! [[ "$repeat" =~ ^[1-9][0-9]*$ ]]; then
   echo "test_containers: error: --repeat needs a whole number >= 1, got '$repeat'" >&2
   exit 2
 fi
+for case_name in ${realtime_cases//,/ }; do
+  case $case_name in
+    centralized_udp|centralized_shm|decentralized_udp|decentralized_shm|centralized_ds) ;;
+    *) echo "test_containers: error: --realtime-cases: unknown case '$case_name' (centralized_udp, centralized_shm, decentralized_udp, decentralized_shm, centralized_ds)" >&2
+       exit 2 ;;
+  esac
+done
 case $release in
   12) codename=bookworm ;;
   13) codename=trixie ;;
@@ -442,6 +458,8 @@ compose_up() {
   done
   sleep "$kill_after_s"
   docker-compose -p "$project" "$@" kill "$kill_service"
+  # CLOCK_MONOTONIC, the clock of the thread samples (--sample-threads); $name is run_case's.
+  /usr/bin/python3 -c 'import time; print(f"{time.monotonic():.3f}")' >"$work/$name.killed_at"
   log "killed $kill_service ${kill_after_s} s after the nodes' discovery"
   # shellcheck disable=SC2046  # one container id per word
   "$docker_bin" wait $(docker-compose -p "$project" "$@" ps -q "${nodes[@]}") >/dev/null
@@ -574,7 +592,19 @@ realtime_run() {
   stats_run=$results_rel/$name
   uid=0 gid=0
   mkdir -p "$results/$name"
+  local thread_sampler=""
+  if [ "$sample_threads" -eq 1 ]; then
+    /usr/bin/python3 tests/manual/sample_threads.py "$work/$name.threads.csv" &
+    thread_sampler=$!
+  fi
   run_case "$name" "$project" 0 "$scenario" --set "timing.duration_s=$seconds"
+  if [ -n "$thread_sampler" ]; then
+    kill "$thread_sampler" && wait "$thread_sampler" || true
+    # The samples name containers by id: their services, for reading them.
+    # shellcheck disable=SC2046  # one container id per word
+    "$docker_bin" inspect -f '{{.Id}} {{index .Config.Labels "com.docker.compose.service"}}' \
+      $(project_containers "$project" -a -q) | cut -c1-12,65- >"$work/$name.services"
+  fi
   uid=$saved_uid gid=$saved_gid
   unset COOP_MODE COOP_PROFILE stats_run kill_service kill_after_s
   local failures_before=${#failures[@]}
@@ -606,17 +636,15 @@ realtime_checks() {
 }
 
 realtime_runs() {
-  local scenario transport i
+  local scenario transport case_name i
   for scenario in centralized decentralized; do
-    for transport in udp shm; do
+    for transport in udp shm ds; do
+      case_name=${scenario}_$transport
+      [[ ",$realtime_cases," == *",$case_name,"* ]] || continue
       for i in $(seq 1 "$repeat"); do
-        realtime_run "rt_${scenario}_${transport}_$i" "$transport" "scenarios/$scenario.yaml" \
-          "$realtime_seconds"
+        realtime_run "rt_${case_name}_$i" "$transport" "scenarios/$scenario.yaml" "$realtime_seconds"
       done
     done
-  done
-  for i in $(seq 1 "$repeat"); do
-    realtime_run "rt_centralized_ds_$i" ds scenarios/centralized.yaml "$realtime_seconds"
   done
 }
 
