@@ -124,6 +124,8 @@ realtime:                       # `coop launch --mode realtime` only (docs/bench
     amplitude_s: 0.0            # form as communication_delay, which it adds to
     period_range_s: [1.0, 3.0]
     seed: 20240602
+  # Host settings, down to recorder_cpus: each host may set its own (the scenario digest
+  # that nodes compare leaves them out).
   simulator_priority: 80        # SCHED_FIFO; the simulator sets the pace
   agent_priority: 70
   recorder_priority: 20         # below the control path, above normal-priority work

@@ -321,6 +321,22 @@ TEST(Scenario, TheEffectiveConfigurationLoadsBackToTheSameScenario) {
   }
 }
 
+TEST(Scenario, TheDigestLeavesOutHowEachHostPlacesAndRanksItsThreads) {
+  // Nodes on two hosts, one pinning its threads and ranking them otherwise, run one scenario.
+  const Scenario here = loadScenario(scenarioPath("centralized.yaml"));
+  const Scenario there = loadScenario(
+      scenarioPath("centralized.yaml"),
+      {"realtime.simulator_priority=90", "realtime.agent_priority=60",
+       "realtime.recorder_priority=10", "realtime.participant_threads=set_after",
+       "realtime.simulator_cpus=[1]", "realtime.agent_cpus=[0, 1]", "realtime.recorder_cpus=[0]"});
+  EXPECT_EQ(scenarioDigest(there), scenarioDigest(here));
+  EXPECT_NE(canonicalScenarioYaml(there), canonicalScenarioYaml(here)) << "the record keeps them";
+  // What the nodes must agree on still counts.
+  const Scenario later =
+      loadScenario(scenarioPath("centralized.yaml"), {"realtime.stale_periods=7"});
+  EXPECT_NE(scenarioDigest(later), scenarioDigest(here));
+}
+
 TEST(Scenario, TheDigestFollowsTheValuesNotTheFileNames) {
   const Scenario a = loadScenario(scenarioPath("centralized.yaml"), {"timing.duration_s=3"});
   const Scenario b = loadScenario(scenarioPath("centralized.yaml"), {"timing.duration_s=3.0"});

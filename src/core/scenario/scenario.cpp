@@ -186,6 +186,12 @@ const Field<RealTime> kRealTime[] = {
      AT(liveliness_assert_period_s), nullptr, true},
     {"sensor_rate_hz", "Hz", closed(1.0, 1e5, "at most the control rate (checked after)"),
      AT(sensor_rate_hz)},
+};
+
+// The host settings of the same section: how urgently and where each node's threads run on its
+// machine. Nodes on different hosts may set them differently and still run one scenario, so
+// the digest leaves them out (canonicalYaml).
+const Field<RealTime> kRealTimeHost[] = {
     {"simulator_priority", "", closed(1, 99, kPriority), AT(simulator_priority)},
     {"agent_priority", "", closed(1, 99, kPriority), AT(agent_priority)},
     {"recorder_priority", "", closed(1, 99, kPriority), AT(recorder_priority)},
@@ -394,7 +400,12 @@ void checkSensorRate(const YamlNode& r, Scenario& s) {
 void loadRealTime(const YamlNode& root, Scenario& s) {
   const YamlNode r = root.child("realtime");
   RealTime& rt = s.realtime;
-  schema::readSection(r, kRealTime, rt, {"injected_delay"});
+  std::vector<std::string> keys = schema::keysOf(kRealTime, {"injected_delay"});
+  const std::vector<std::string> host_keys = schema::keysOf(kRealTimeHost);
+  keys.insert(keys.end(), host_keys.begin(), host_keys.end());
+  r.allowOnly(keys);
+  schema::readFields(r, kRealTime, rt);
+  schema::readFields(r, kRealTimeHost, rt);
   if (rt.agent_phase >= rt.answer_window) {
     r.fail("agent_phase", "agents would wake at " + readable(rt.agent_phase) +
                               " of the period, not before answer_window " +
@@ -653,9 +664,10 @@ void emitFaults(YAML::Emitter& out, const RunFaults& faults) {
 constexpr std::uint64_t kFnvOffset = 14695981039346656037ull;
 constexpr std::uint64_t kFnvPrime = 1099511628211ull;
 
-}  // namespace
+constexpr bool kWithHostSettings = true;
 
-std::string canonicalScenarioYaml(const Scenario& s) {
+// The canonical text, with or without realtime's host settings (kRealTimeHost).
+std::string canonicalYaml(const Scenario& s, bool with_host_settings) {
   YAML::Emitter out;
   out << YAML::BeginMap;
   schema::emitFields(out, kRoot, s);
@@ -668,11 +680,20 @@ std::string canonicalScenarioYaml(const Scenario& s) {
   emitDelay(out, "communication_delay", s.delay, &s);
   out << YAML::Key << "realtime" << YAML::Value << YAML::BeginMap;
   schema::emitFields(out, kRealTime, s.realtime);
+  if (with_host_settings) {
+    schema::emitFields(out, kRealTimeHost, s.realtime);
+  }
   emitDelay(out, "injected_delay", s.realtime.injected_delay);
   out << YAML::EndMap;
   emitFaults(out, s.faults);
   out << YAML::EndMap;
   return std::string(out.c_str()) + "\n";
+}
+
+}  // namespace
+
+std::string canonicalScenarioYaml(const Scenario& s) {
+  return canonicalYaml(s, kWithHostSettings);
 }
 
 std::string effectiveScenarioYaml(const Scenario& s) {
@@ -686,13 +707,14 @@ std::string effectiveScenarioYaml(const Scenario& s) {
     head += "# The arm is inline: the values of " + s.arm_file_path + ".\n";
   }
   head += "# `coop run` on this file repeats the run. Digest " + digestText(scenarioDigest(s)) +
-          " (FNV-1a of the lines below).\n";
+          " (FNV-1a of the lines below without realtime's host settings: the priorities, the\n"
+          "# CPU lists and participant_threads).\n";
   return head + canonicalScenarioYaml(s);
 }
 
 std::uint64_t scenarioDigest(const Scenario& s) {
   std::uint64_t hash = kFnvOffset;
-  for (const char c : canonicalScenarioYaml(s)) {
+  for (const char c : canonicalYaml(s, !kWithHostSettings)) {
     hash = (hash ^ static_cast<unsigned char>(c)) * kFnvPrime;
   }
   return hash;
@@ -716,6 +738,7 @@ std::vector<schema::RowDescription> scenarioSchema() {
         schema::describe(kPulse, "external_force.pulses[k]."),
         schema::describe(kDelayEnabled, "communication_delay."),
         schema::describe(kDelay, "communication_delay."), schema::describe(kRealTime, "realtime."),
+        schema::describe(kRealTimeHost, "realtime."),
         schema::describe(kDelay, "realtime.injected_delay."), schema::describe(kFaults, "faults."),
         schema::describe(kLostAgent, "faults.lost_agents[k].")}) {
     rows.insert(rows.end(), part.begin(), part.end());

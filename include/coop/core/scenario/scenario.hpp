@@ -133,8 +133,10 @@ std::string canonicalScenarioYaml(const Scenario& scenario);
 /// the arm file and the digest: the run folder's scenario.yaml.
 std::string effectiveScenarioYaml(const Scenario& scenario);
 
-/// FNV-1a (64 bit) of canonicalScenarioYaml: nodes that loaded the same configuration have the
-/// same digest, whatever the files were called or where they were.
+/// FNV-1a (64 bit) of canonicalScenarioYaml without realtime's host settings (the nodes'
+/// priorities, CPU lists and participant_threads): nodes that loaded the same configuration
+/// have the same digest, whatever the files were called, where they were, and however each host
+/// places and ranks its nodes' threads.
 std::uint64_t scenarioDigest(const Scenario& scenario);
 /// The digest as 16 hexadecimal digits.
 std::string digestText(std::uint64_t digest);
