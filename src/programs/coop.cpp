@@ -24,6 +24,7 @@
 #include "coop/core/scenario/scenario.hpp"
 #include "coop/core/scenario/yaml_reader.hpp"
 #include "coop/middleware/shared_memory.hpp"
+#include "coop/runtime/child_process.hpp"
 #include "coop/runtime/experiment.hpp"
 #include "coop/runtime/experiment_file.hpp"
 #include "coop/runtime/launcher.hpp"
@@ -109,13 +110,15 @@ void addFigureOptions(CLI::App* cmd, FigureArgs& f, const char* what) {
 // python3-matplotlib, whatever else is first on PATH).
 // One call per folder: given several, the script also draws their comparison (into an --out).
 void plot(const std::vector<RunResult>& runs, const FigureArgs& figures) {
-  const std::string format =
-      figures.format.empty() ? "png" : figures.format;  // checked: safe in a shell
+  const std::string format = figures.format.empty() ? "png" : figures.format;
+  const std::string script = std::string(COOP_SOURCE_DIR) + "/scripts/plot_run.py";
   for (const RunResult& r : runs) {
-    const std::string command = "/usr/bin/python3 '" + std::string(COOP_SOURCE_DIR) +
-                                "/scripts/plot_run.py' --format " + format + " '" + r.folder + "'";
-    if (std::system(command.c_str()) != 0) {
-      throw std::runtime_error("drawing the figures failed (" + command + ")");
+    // No shell: a folder named with quotes or spaces reaches the script as it is.
+    const int exit_code =
+        coop::runtime::runToEnd({"/usr/bin/python3", script, "--format", format, r.folder});
+    if (exit_code != 0) {
+      throw std::runtime_error("drawing the figures of " + r.folder + " failed (" + script +
+                               " exited with " + std::to_string(exit_code) + ")");
     }
   }
 }

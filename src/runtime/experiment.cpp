@@ -1,9 +1,6 @@
 #include "coop/runtime/experiment.hpp"
 
-#include <fcntl.h>
 #include <signal.h>
-#include <sys/prctl.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -28,6 +25,7 @@
 #include "coop/core/scenario/scenario.hpp"
 #include "coop/core/scenario/yaml_reader.hpp"
 #include "coop/middleware/profiles.hpp"
+#include "coop/runtime/child_process.hpp"
 #include "coop/runtime/handshake.hpp"
 
 namespace coop::runtime {
@@ -44,7 +42,6 @@ constexpr double kLaunchOverheadS = 3.0;
 // `coop launch` gives its nodes 5 s to stop before it kills them; this leaves it room for that.
 constexpr double kLaunchStopGraceS = 15.0;
 // What any child gets between SIGTERM and SIGKILL when this program stops it for good.
-constexpr double kChildStopGraceS = 2.0;
 // stress-ng ends by itself this long after the run should have: a bound on its life should
 // this program be killed too hard to stop it (it also gets SIGTERM when this program dies).
 constexpr double kCpuLoadTimeoutMarginS = 60.0;
@@ -200,146 +197,6 @@ std::vector<std::string> cpuLoadCommand(int workers, double duration_s) {
 }
 
 // ---- child processes ----------------------------------------------------------------------
-
-class SpawnError : public std::runtime_error {
- public:
-  SpawnError(const std::string& program, int error)
-      : std::runtime_error("cannot start " + program + ": " + std::strerror(error)) {}
-};
-
-// In the child between fork and exec: async-signal-safe calls only (Fast DDS may have started
-// threads in the parent). An exec failure goes back to the parent as its errno.
-[[noreturn]] void execInChild(char* const* argv, int output_fd, bool with_stderr, int report_fd,
-                              pid_t parent) {
-  // Should this program die, even by SIGKILL, the kernel stops the child: none outlives it.
-  prctl(PR_SET_PDEATHSIG, SIGTERM);
-  if (getppid() != parent) {
-    _exit(127);  // the parent died before the line above
-  }
-  if (output_fd >= 0) {
-    dup2(output_fd, STDOUT_FILENO);
-    if (with_stderr) {
-      dup2(output_fd, STDERR_FILENO);
-    }
-  }
-  execvp(argv[0], argv);
-  const int error = errno;
-  const ssize_t written = write(report_fd, &error, sizeof(error));
-  static_cast<void>(written);
-  _exit(127);
-}
-
-// A child program, stopped and reaped if this object goes away while it still runs (an
-// exception, a stop request), so no child outlives the run that started it.
-class ChildProcess {
- public:
-  // stdout (and stderr if `with_stderr`) go to `output_path`; "" keeps this program's.
-  // argv[0] without a '/' is looked up on PATH. Throws SpawnError when it cannot be started.
-  ChildProcess(const std::vector<std::string>& argv, const std::string& output_path,
-               bool with_stderr) {
-    int output_fd = -1;
-    if (!output_path.empty()) {
-      output_fd = open(output_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-      if (output_fd < 0) {
-        throw std::runtime_error("cannot write " + output_path + ": " + std::strerror(errno));
-      }
-    }
-    try {
-      pid_ = spawn(argv, output_fd, with_stderr);
-    } catch (...) {
-      if (output_fd >= 0) {
-        close(output_fd);
-      }
-      throw;
-    }
-    if (output_fd >= 0) {
-      close(output_fd);
-    }
-  }
-  ChildProcess(const ChildProcess&) = delete;
-  ChildProcess& operator=(const ChildProcess&) = delete;
-  ~ChildProcess() { stop(kChildStopGraceS); }
-
-  void signal(int signal_number) const {
-    if (running_) {
-      kill(pid_, signal_number);
-    }
-  }
-  // Non-blocking: true once the child has ended (and been reaped).
-  bool ended() {
-    if (running_) {
-      int status = 0;
-      if (waitpid(pid_, &status, WNOHANG) == pid_) {
-        markEnded(status);
-      }
-    }
-    return !running_;
-  }
-  bool waitFor(double timeout_s) {
-    const Clock::time_point start = Clock::now();
-    while (!ended() && secondsSince(start) < timeout_s) {
-      std::this_thread::sleep_for(std::chrono::milliseconds(10));
-    }
-    return !running_;
-  }
-  // SIGTERM, then SIGKILL after `grace_s`; returns once the child is reaped.
-  void stop(double grace_s) {
-    signal(SIGTERM);
-    if (!waitFor(grace_s)) {
-      signal(SIGKILL);
-      int status = 0;
-      while (waitpid(pid_, &status, 0) < 0 && errno == EINTR) {
-      }
-      markEnded(status);
-    }
-  }
-  // As a shell reports it: the exit status, or 128 + the signal that killed it.
-  int exitCode() const { return exit_code_; }
-
- private:
-  static pid_t spawn(const std::vector<std::string>& argv, int output_fd, bool with_stderr) {
-    std::vector<char*> args;
-    for (const std::string& a : argv) {
-      args.push_back(const_cast<char*>(a.c_str()));
-    }
-    args.push_back(nullptr);
-    int exec_report[2];
-    if (pipe2(exec_report, O_CLOEXEC) != 0) {
-      throw std::runtime_error("cannot start " + argv[0] + ": no pipe (" + std::strerror(errno) +
-                               ")");
-    }
-    const pid_t parent = getpid();
-    const pid_t pid = fork();
-    if (pid == 0) {
-      execInChild(args.data(), output_fd, with_stderr, exec_report[1], parent);
-    }
-    close(exec_report[1]);
-    if (pid < 0) {
-      close(exec_report[0]);
-      throw std::runtime_error("cannot fork to start " + argv[0]);
-    }
-    // The pipe closes on a successful exec: end of file. Otherwise it carries the errno.
-    int error = 0;
-    ssize_t got = 0;
-    do {
-      got = read(exec_report[0], &error, sizeof(error));
-    } while (got < 0 && errno == EINTR);
-    close(exec_report[0]);
-    if (got == static_cast<ssize_t>(sizeof(error))) {
-      waitpid(pid, nullptr, 0);
-      throw SpawnError(argv[0], error);
-    }
-    return pid;
-  }
-  void markEnded(int status) {
-    running_ = false;
-    exit_code_ = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-  }
-
-  pid_t pid_ = -1;
-  bool running_ = true;
-  int exit_code_ = -1;
-};
 
 struct ChildEnd {
   int exit_code = -1;
@@ -754,7 +611,7 @@ std::unique_ptr<ChildProcess> ExperimentRunner::startCpuLoad(const RunPlan& run)
   }
   try {
     return std::make_unique<ChildProcess>(cpuLoadCommand(run.cpu_load_workers, e_.duration_s),
-                                          "/dev/null", true);
+                                          ChildOptions{"/dev/null", true});
   } catch (const SpawnError& error) {
     throw std::runtime_error("cell " + run.cell_id + " runs beside stress-ng (cpu_load_workers: " +
                              std::to_string(run.cpu_load_workers) + "), but " + error.what() +
@@ -775,7 +632,7 @@ RunEnd ExperimentRunner::execute(const RunPlan& run) const {
   fs::create_directories(run.folder);
   const Clock::time_point start = Clock::now();
   std::unique_ptr<ChildProcess> cpu_load = startCpuLoad(run);
-  ChildProcess child(run.command, run.log_file, true);
+  ChildProcess child(run.command, ChildOptions{run.log_file, true});
   const ChildEnd child_end = awaitChild(child, o_.stop);
   cpu_load.reset();  // the load is part of this run only
   RunEnd end{RunOutcome::kFailed, child_end.exit_code, secondsSince(start)};
@@ -911,12 +768,10 @@ std::string writeExperimentReport(const std::string& results_dir,
     throw ConfigError(experiment_json + ": missing (not a `coop experiment` results folder)");
   }
   // The script prints only the report's path, which the caller prints; its errors go to stderr.
-  ChildProcess script({kPython, report_script, results_dir}, "/dev/null", false);
-  while (!script.waitFor(1.0)) {
-  }
-  if (script.exitCode() != 0) {
+  const int exit_code = runToEnd({kPython, report_script, results_dir}, {"/dev/null"});
+  if (exit_code != 0) {
     throw std::runtime_error(report_script + " failed on " + results_dir + " (exit " +
-                             std::to_string(script.exitCode()) + "; its message is above)");
+                             std::to_string(exit_code) + "; its message is above)");
   }
   return results_dir + "/report.md";
 }

@@ -1,9 +1,6 @@
 #include "coop/runtime/launcher.hpp"
 
 #include <signal.h>
-#include <sys/prctl.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include <algorithm>
 #include <chrono>
@@ -13,10 +10,12 @@
 #include <fstream>
 #include <functional>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <stdexcept>
 #include <thread>
 #include <utility>
 
+#include "coop/runtime/child_process.hpp"
 #include "coop/runtime/runtime.hpp"
 
 namespace coop::runtime {
@@ -26,51 +25,17 @@ using Clock = std::chrono::steady_clock;
 
 struct Child {
   std::string name;
-  pid_t pid = -1;
-  bool running = true;
+  std::optional<ChildProcess> process;  // empty while it waits to rejoin
   /// Started again with `--rejoin` this long after the scenario's kill (0: never).
   double rejoin_after_s = 0.0;
-  std::function<pid_t()> restart;
+  std::function<ChildProcess()> restart;
   Clock::time_point restart_at = Clock::time_point::max();
 };
 
-pid_t spawn(const std::string& program, const std::vector<std::string>& args) {
-  std::vector<char*> argv;
-  argv.push_back(const_cast<char*>(program.c_str()));
-  for (const std::string& a : args) {
-    argv.push_back(const_cast<char*>(a.c_str()));
-  }
-  argv.push_back(nullptr);
-  const pid_t parent = getpid();
-  const pid_t pid = fork();
-  if (pid == 0) {
-    // A launcher killed with SIGKILL cannot stop its children: the kernel does it for it.
-    prctl(PR_SET_PDEATHSIG, SIGTERM);
-    if (getppid() != parent) {
-      _exit(1);  // the launcher died before the line above
-    }
-    execv(program.c_str(), argv.data());
-    std::perror(("coop: cannot start " + program).c_str());
-    _exit(127);
-  }
-  if (pid < 0) {
-    throw std::runtime_error("cannot fork to start " + program);
-  }
-  return pid;
-}
-
-std::string describeExit(int status) {
-  if (WIFEXITED(status)) {
-    return "exited with status " + std::to_string(WEXITSTATUS(status));
-  }
-  if (WIFSIGNALED(status)) {
-    return std::string("was killed by signal ") + strsignal(WTERMSIG(status));
-  }
-  return "stopped";
-}
-
-bool failed(int status) {
-  return !(WIFEXITED(status) && WEXITSTATUS(status) == 0);
+// A node program; it gets SIGTERM if the launcher dies, even by SIGKILL.
+ChildProcess spawn(const std::string& program, std::vector<std::string> args) {
+  args.insert(args.begin(), program);
+  return ChildProcess(args, ChildOptions{"", false, SIGTERM});
 }
 
 // What the launcher tolerates in real time, where the carry matters more than its record: the
@@ -82,6 +47,53 @@ struct Tolerated {
   bool spared = false;                     // the spare failed
 };
 
+enum class EndKind { kClean, kExpected, kFailure, kSpared };
+
+// What a child's end means for the run, reported on stderr when it is not a clean one.
+EndKind judgeEnd(Child& c, const ChildProcess& ended, bool stopping, Tolerated& tolerated) {
+  if (ended.succeeded()) {
+    return EndKind::kClean;
+  }
+  const auto& killed = tolerated.killed_agents;
+  if (!stopping && ended.killedBy(SIGKILL) &&
+      std::find(killed.begin(), killed.end(), c.name) != killed.end()) {
+    std::fprintf(stderr,
+                 "coop launch: %s (pid %d) %s, as the scenario's faults declare; real time: "
+                 "the others carry on without it\n",
+                 c.name.c_str(), ended.pid(), ended.describeEnd().c_str());
+    if (c.rejoin_after_s > 0.0) {
+      c.restart_at = Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                                        std::chrono::duration<double>(c.rejoin_after_s));
+      c.rejoin_after_s = 0.0;  // once
+    }
+    return EndKind::kExpected;
+  }
+  if (!stopping && c.name == tolerated.spare) {
+    tolerated.spared = true;
+    std::fprintf(stderr,
+                 "coop launch: %s (pid %d) %s; real time: the run goes on without it (no "
+                 "summary.json; timeseries.csv ends where it stopped)\n",
+                 c.name.c_str(), ended.pid(), ended.describeEnd().c_str());
+    return EndKind::kSpared;
+  }
+  if (!stopping) {
+    std::fprintf(stderr, "coop launch: %s (pid %d) %s; stopping the others\n", c.name.c_str(),
+                 ended.pid(), ended.describeEnd().c_str());
+  }
+  return EndKind::kFailure;
+}
+
+// Starts a child whose rejoin time has come; true while it runs or waits to rejoin.
+bool restartIfDue(Child& c, bool stopping) {
+  if (!c.process && !stopping && Clock::now() >= c.restart_at) {
+    c.restart_at = Clock::time_point::max();
+    c.process = c.restart();
+    std::fprintf(stderr, "coop launch: %s started again (pid %d) to rejoin the run\n",
+                 c.name.c_str(), c.process->pid());
+  }
+  return c.process.has_value() || c.restart_at != Clock::time_point::max();
+}
+
 // Watches the children until all have ended: the first failure, or a stop request, sends
 // every other one SIGTERM, and SIGKILL 5 s later. Returns the number of failures.
 int supervise(std::vector<Child>& children, const std::atomic<bool>* stop, Tolerated& tolerated) {
@@ -90,8 +102,8 @@ int supervise(std::vector<Child>& children, const std::atomic<bool>* stop, Toler
   auto deadline = Clock::time_point::max();
   auto stopAll = [&](int signal_number) {
     for (Child& c : children) {
-      if (c.running) {
-        kill(c.pid, signal_number);
+      if (c.process) {
+        c.process->signal(signal_number);
       }
     }
   };
@@ -103,52 +115,15 @@ int supervise(std::vector<Child>& children, const std::atomic<bool>* stop, Toler
   for (bool any_running = true; any_running;) {
     any_running = false;
     for (Child& c : children) {
-      int status = 0;
-      if (!c.running && !stopping && Clock::now() >= c.restart_at) {
-        c.restart_at = Clock::time_point::max();
-        c.pid = c.restart();
-        c.running = true;
-        std::fprintf(stderr, "coop launch: %s started again (pid %d) to rejoin the run\n",
-                     c.name.c_str(), c.pid);
-      }
-      any_running = any_running || c.restart_at != Clock::time_point::max();
-      if (!c.running) {
+      any_running = restartIfDue(c, stopping) || any_running;
+      if (!c.process || !c.process->ended()) {
         continue;
       }
-      if (waitpid(c.pid, &status, WNOHANG) != c.pid) {
-        any_running = true;
-        continue;
-      }
-      c.running = false;
-      if (!failed(status)) {
-        continue;
-      }
-      const auto& killed = tolerated.killed_agents;
-      if (!stopping && WIFSIGNALED(status) && WTERMSIG(status) == SIGKILL &&
-          std::find(killed.begin(), killed.end(), c.name) != killed.end()) {
-        std::fprintf(stderr,
-                     "coop launch: %s (pid %d) %s, as the scenario's faults declare; real time: "
-                     "the others carry on without it\n",
-                     c.name.c_str(), c.pid, describeExit(status).c_str());
-        if (c.rejoin_after_s > 0.0) {
-          c.restart_at = Clock::now() + std::chrono::duration_cast<Clock::duration>(
-                                            std::chrono::duration<double>(c.rejoin_after_s));
-          c.rejoin_after_s = 0.0;  // once
-        }
-        continue;
-      }
-      ++failures;
-      if (!stopping && c.name == tolerated.spare) {
-        tolerated.spared = true;
-        std::fprintf(stderr,
-                     "coop launch: %s (pid %d) %s; real time: the run goes on without it (no "
-                     "summary.json; timeseries.csv ends where it stopped)\n",
-                     c.name.c_str(), c.pid, describeExit(status).c_str());
-        continue;
-      }
-      if (!stopping) {
-        std::fprintf(stderr, "coop launch: %s (pid %d) %s; stopping the others\n", c.name.c_str(),
-                     c.pid, describeExit(status).c_str());
+      const ChildProcess ended = std::move(*c.process);
+      c.process.reset();
+      const EndKind kind = judgeEnd(c, ended, stopping, tolerated);
+      failures += kind == EndKind::kFailure || kind == EndKind::kSpared ? 1 : 0;
+      if (kind == EndKind::kFailure && !stopping) {
         beginStop();
       }
     }
@@ -181,7 +156,7 @@ int launchProcesses(const Scenario& scenario, const LaunchPlan& plan) {
     args.insert(args.end(), extra.begin(), extra.end());
     Child child;
     child.name = name;
-    child.pid = spawn((here / program).string(), args);
+    child.process = spawn((here / program).string(), args);
     children.push_back(std::move(child));
   };
   const std::string stats_dir = plan.out_dir + "/runtime";

@@ -10,6 +10,8 @@ endfunction()
 
 coop_runtime_test(test_codec)
 gtest_discover_tests(test_codec PROPERTIES LABELS runtime DISCOVERY_TIMEOUT 30)
+coop_runtime_test(test_child_process)
+gtest_discover_tests(test_child_process PROPERTIES LABELS runtime DISCOVERY_TIMEOUT 30)
 coop_runtime_test(test_command_line)
 target_compile_definitions(test_command_line PRIVATE COOP_VERSION="${PROJECT_VERSION}")
 add_dependencies(test_command_line coop coop_simulator coop_agent coop_recorder)

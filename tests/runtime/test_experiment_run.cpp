@@ -2,10 +2,8 @@
 // a second run resumes; loss really drops messages; bad files fail at once; --dry-run runs
 // nothing; Ctrl-C leaves nothing running and nothing marked done.
 
-#include <fcntl.h>
 #include <gtest/gtest.h>
 #include <signal.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <chrono>
@@ -20,11 +18,15 @@
 #include <thread>
 #include <vector>
 
+#include "coop/runtime/child_process.hpp"
+
 namespace coop {
 namespace {
 
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
+using runtime::ChildOptions;
+using runtime::ChildProcess;
 
 const std::string kScenario = std::string(COOP_SOURCE_DIR) + "/scenarios/centralized.yaml";
 // Far beyond any run here: only a hung child reaches it.
@@ -83,24 +85,12 @@ int countOf(const std::string& command) {
   return n;
 }
 
-// `coop <args>` with stdout and stderr into `log`, started but not waited for.
-pid_t startCoop(const std::vector<std::string>& args, const std::string& log) {
+// `coop <args>` with stdout and stderr into `log`, started but not waited for; killed should
+// this test die.
+ChildProcess startCoop(const std::vector<std::string>& args, const std::string& log) {
   std::vector<std::string> argv{COOP_BINARY};
   argv.insert(argv.end(), args.begin(), args.end());
-  std::vector<char*> c_argv;
-  for (std::string& a : argv) {
-    c_argv.push_back(a.data());
-  }
-  c_argv.push_back(nullptr);
-  const pid_t pid = fork();
-  if (pid == 0) {
-    const int fd = open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    dup2(fd, STDOUT_FILENO);
-    dup2(fd, STDERR_FILENO);
-    execv(c_argv[0], c_argv.data());
-    _exit(127);
-  }
-  return pid;
+  return ChildProcess(argv, ChildOptions{log, true, SIGKILL});
 }
 
 struct Outcome {
@@ -109,16 +99,15 @@ struct Outcome {
   double wall_s = 0.0;
 };
 
-Outcome finish(pid_t pid, const std::string& log, Clock::time_point start) {
-  int status = 0;
-  while (waitpid(pid, &status, WNOHANG) != pid) {
-    if (std::chrono::duration<double>(Clock::now() - start).count() > kChildTimeoutS) {
-      kill(pid, SIGKILL);
-    }
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+Outcome finish(ChildProcess& coop, const std::string& log, Clock::time_point start) {
+  const double left_s =
+      kChildTimeoutS - std::chrono::duration<double>(Clock::now() - start).count();
+  if (!coop.waitFor(left_s)) {
+    coop.signal(SIGKILL);
+    coop.stop(0.0);
   }
   Outcome o;
-  o.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  o.exit_code = coop.exitCode();
   o.output = readText(log);
   o.wall_s = std::chrono::duration<double>(Clock::now() - start).count();
   return o;
@@ -132,7 +121,8 @@ Outcome experiment(const std::string& file, const std::vector<std::string>& args
   std::vector<std::string> all{"experiment", file};
   all.insert(all.end(), args.begin(), args.end());
   const Clock::time_point start = Clock::now();
-  return finish(startCoop(all, log), log, start);
+  ChildProcess coop = startCoop(all, log);
+  return finish(coop, log, start);
 }
 
 std::size_t countOf(const std::string& text, const std::string& what) {
@@ -363,15 +353,15 @@ TEST(Experiment, CtrlCStopsTheRunAndItsLoadAndMarksNothingDone) {
   const std::string out = dir + "/results";
   const std::string log = dir + "/coop.log";
   const Clock::time_point start = Clock::now();
-  const pid_t pid =
+  ChildProcess coop =
       startCoop({"experiment", file, "--out", out, "--domain", "155", "--no-report"}, log);
   // Interrupted while the launch is under way: all five participants of its first run started.
   const std::string participants =
       "pgrep -c -f '[c]oop_(simulator|agent|recorder) .*--domain 155 '";
   ASSERT_TRUE(waitFor([&] { return countOf(participants) == 5; }, 30.0))
       << "the first run's participants never all started: " << readText(log);
-  kill(pid, SIGINT);
-  const Outcome o = finish(pid, log, start);
+  coop.signal(SIGINT);
+  const Outcome o = finish(coop, log, start);
   EXPECT_EQ(o.exit_code, 130) << o.output;
   EXPECT_NE(o.output.find("interrupted; rerun the same command to resume (0 runs done)"),
             std::string::npos)

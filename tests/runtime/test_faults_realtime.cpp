@@ -4,11 +4,8 @@
 // has every agent exit with "simulator lost" within the bound; a recorder killed mid-run in
 // real time leaves the carry going, and the loss is reported.
 
-#include <fcntl.h>
 #include <gtest/gtest.h>
 #include <signal.h>
-#include <sys/prctl.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <atomic>
@@ -21,6 +18,7 @@
 #include <limits>
 #include <map>
 #include <memory>
+#include <optional>
 #include <regex>
 #include <sstream>
 #include <string>
@@ -33,6 +31,7 @@
 #include "coop/msg/agentPubSubTypes.h"
 #include "coop/msg/objectPubSubTypes.h"
 #include "coop/msg/plantPubSubTypes.h"
+#include "coop/runtime/child_process.hpp"
 #include "coop/runtime/codec.hpp"
 #include "coop/runtime/runtime.hpp"
 #include "coop/runtime/topology.hpp"
@@ -42,6 +41,8 @@ namespace coop {
 namespace {
 
 using Clock = std::chrono::steady_clock;
+using runtime::ChildOptions;
+using runtime::ChildProcess;
 const std::string kDecentralized = std::string(COOP_SOURCE_DIR) + "/scenarios/decentralized.yaml";
 const std::string kProfiles = std::string(COOP_SOURCE_DIR) + "/profiles/coop.xml";
 
@@ -96,44 +97,22 @@ struct NodeRun {
 
 // A child process running `program` beside the coop binary, its output in `log`; it dies with
 // this test (parent-death signal).
-pid_t spawn(const std::string& program, const std::vector<std::string>& args,
-            const std::string& log) {
-  const std::string path =
-      std::filesystem::path(COOP_BINARY).parent_path().string() + "/" + program;
-  std::vector<char*> argv{const_cast<char*>(path.c_str())};
-  for (const std::string& a : args) {
-    argv.push_back(const_cast<char*>(a.c_str()));
-  }
-  argv.push_back(nullptr);
-  const pid_t pid = fork();
-  if (pid == 0) {
-    prctl(PR_SET_PDEATHSIG, SIGKILL);
-    const int fd = open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    dup2(fd, 1);
-    dup2(fd, 2);
-    execv(path.c_str(), argv.data());
-    _exit(127);
-  }
-  return pid;
+ChildProcess spawn(const std::string& program, const std::vector<std::string>& args,
+                   const std::string& log) {
+  std::vector<std::string> argv{std::filesystem::path(COOP_BINARY).parent_path().string() + "/" +
+                                program};
+  argv.insert(argv.end(), args.begin(), args.end());
+  return ChildProcess(argv, ChildOptions{log, true, SIGKILL});
 }
 
-int exitCode(int status) {
-  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-}
-
-// Waits for `pid` up to timeout_s; its exit code, or -1 (then killed) when it did not end.
-int waitFor(pid_t pid, double timeout_s) {
-  const auto start = Clock::now();
-  int status = 0;
-  while (waitpid(pid, &status, WNOHANG) != pid) {
-    if (secondsSince(start) > timeout_s) {
-      kill(pid, SIGKILL);
-      waitpid(pid, &status, 0);
-      return -1;
-    }
-    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+// Waits for `child` up to timeout_s; its exit code, or -1 (then killed) when it did not end.
+int waitFor(ChildProcess& child, double timeout_s) {
+  if (!child.waitFor(timeout_s)) {
+    child.signal(SIGKILL);
+    child.stop(0.0);
+    return -1;
   }
-  return exitCode(status);
+  return child.exitCode();
 }
 
 // A listener outside the run that writes nothing: it watches the simulator's true object to
@@ -291,12 +270,12 @@ Outcome launch(const NodeRun& run, const std::function<void(pid_t)>& during = {}
   args.insert(args.end(), {"--out", run.out});
   const std::string log = run.out + ".log";
   const auto start = Clock::now();
-  const pid_t pid = spawn("coop", args, log);
+  ChildProcess coop = spawn("coop", args, log);
   if (during) {
-    during(pid);
+    during(coop.pid());
   }
   Outcome o;
-  o.exit_code = waitFor(pid, 120.0);
+  o.exit_code = waitFor(coop, 120.0);
   o.took_s = secondsSince(start);
   o.output = readFile(log);
   return o;
@@ -507,9 +486,9 @@ TEST(BadSamples, AStretchOfBadStatesGivesTheSafeActionThenTheAgentAnswersAgain) 
 // ---- nodes lost ----------------------------------------------------------------------------
 
 struct Nodes {
-  pid_t recorder = -1;
-  std::vector<pid_t> agents;
-  pid_t simulator = -1;
+  std::optional<ChildProcess> recorder;
+  std::vector<ChildProcess> agents;
+  std::optional<ChildProcess> simulator;
   std::string log_dir;
 };
 
@@ -560,8 +539,8 @@ TEST(NodesLost, RealTimeAgentsExitWithSimulatorLostWithinTheBound) {
   ASSERT_TRUE(watcher.waitForStep(static_cast<std::uint64_t>(first) + 1000, 10.0))
       << "the run stopped before its second second";
   const auto killed = Clock::now();
-  ASSERT_EQ(kill(nodes.simulator, SIGKILL), 0);
-  waitFor(nodes.simulator, 5.0);
+  ASSERT_EQ(kill(nodes.simulator->pid(), SIGKILL), 0);
+  waitFor(*nodes.simulator, 5.0);
   const double bound_s = 2.0 + 2.0;
   for (std::size_t i = 0; i < nodes.agents.size(); ++i) {
     const int code = waitFor(nodes.agents[i], bound_s + 5.0);
@@ -583,7 +562,7 @@ TEST(NodesLost, RealTimeAgentsExitWithSimulatorLostWithinTheBound) {
                 took, m[2].str().c_str());
   }
   // The recorder ends by itself once the simulator is gone (its status unmatched or silent).
-  EXPECT_NE(waitFor(nodes.recorder, 30.0), -1);
+  EXPECT_NE(waitFor(*nodes.recorder, 30.0), -1);
 }
 
 // The simulator finds the recorder lost by its lease, or without one by the silence of its

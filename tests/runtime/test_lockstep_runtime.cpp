@@ -10,6 +10,7 @@
 #include "coop/core/run/finite_check.hpp"
 #include "coop/core/run/run_scenario.hpp"
 #include "coop/middleware/profiles.hpp"
+#include "coop/runtime/child_process.hpp"
 #include "coop/runtime/runtime.hpp"
 
 namespace coop {
@@ -113,22 +114,33 @@ TEST_P(LockstepTransports, DelayedChainIsBitIdenticalToTheInProcessRun) {
   if (transport == "intraprocess") {
     runtime::runInOneProcess(s, lockstepOptions(base + "/dds", "lockstep_best_effort"));
   } else {
-    std::string security;
+    std::vector<std::string> security;
     if (transport == "secure") {
-      const std::string make = std::string(COOP_SOURCE_DIR) +
-                               "/scripts/make_security.sh --agents 3 --days 2 --out '" + base +
-                               "/security' --topic-prefix '" + dds::test::testTopic() + "' > '" +
-                               base + ".security.log' 2>&1";
-      ASSERT_EQ(std::system(make.c_str()), 0) << readFile(base + ".security.log");
-      security = " --security-dir '" + base + "/security' --discovery-timeout 120";
+      const std::vector<std::string> make{
+          "bash",           std::string(COOP_SOURCE_DIR) + "/scripts/make_security.sh",
+          "--agents",       "3",
+          "--days",         "2",
+          "--out",          base + "/security",
+          "--topic-prefix", dds::test::testTopic()};
+      ASSERT_EQ(runtime::runToEnd(make, {base + ".security.log", true}), 0)
+          << readFile(base + ".security.log");
+      security = {"--security-dir", base + "/security", "--discovery-timeout", "120"};
     }
-    const std::string command =
-        std::string(COOP_BINARY) + " launch " + COOP_SOURCE_DIR +
-        "/scenarios/decentralized.yaml --set timing.duration_s=6 --profile " +
-        profileFor(transport) + security + " --out '" + base + "/dds' --domain " +
-        std::to_string(dds::test::testDomain()) + " --topic-prefix '" + dds::test::testTopic() +
-        "' > '" + base + ".log' 2>&1";
-    ASSERT_EQ(std::system(command.c_str()), 0) << readFile(base + ".log");
+    std::vector<std::string> launch{COOP_BINARY,
+                                    "launch",
+                                    std::string(COOP_SOURCE_DIR) + "/scenarios/decentralized.yaml",
+                                    "--set",
+                                    "timing.duration_s=6",
+                                    "--profile",
+                                    profileFor(transport),
+                                    "--out",
+                                    base + "/dds",
+                                    "--domain",
+                                    std::to_string(dds::test::testDomain()),
+                                    "--topic-prefix",
+                                    dds::test::testTopic()};
+    launch.insert(launch.end(), security.begin(), security.end());
+    ASSERT_EQ(runtime::runToEnd(launch, {base + ".log", true}), 0) << readFile(base + ".log");
   }
   const std::string actual = readFile(base + "/dds/timeseries.csv");
   ASSERT_GT(expected.size(), 10000u);

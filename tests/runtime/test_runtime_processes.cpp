@@ -19,6 +19,7 @@
 #include "../middleware/loopback_support.hpp"
 #include "coop/middleware/profiles.hpp"
 #include "coop/middleware/threads.hpp"
+#include "coop/runtime/child_process.hpp"
 #include "coop/runtime/runtime.hpp"
 
 namespace coop {
@@ -42,8 +43,9 @@ std::set<std::string> segments() {
 // child killed with its parent may take a moment), and no shared-memory segment that was not
 // there `before`.
 void expectNothingLeft(const std::string& prefix, const std::set<std::string>& before) {
-  const std::string left = "pgrep -f '[c]oop_.*" + prefix + "' > /dev/null";
-  EXPECT_TRUE(dds::test::waitUntil([&] { return std::system(left.c_str()) != 0; }, 10.0))
+  const std::vector<std::string> left{"pgrep", "-f", "[c]oop_.*" + prefix};
+  EXPECT_TRUE(dds::test::waitUntil(
+      [&] { return runtime::runToEnd(left, runtime::ChildOptions{"/dev/null"}) != 0; }, 10.0))
       << "participants are still running";
   std::set<std::string> added;
   for (const std::string& s : segments()) {
@@ -66,20 +68,20 @@ Outcome launch(const std::vector<std::string>& args,
   std::string name = dds::test::testTopic();
   std::replace(name.begin(), name.end(), '/', '_');
   const std::string log = std::string(COOP_TEST_TMP_DIR) + "/" + name + ".log";
-  std::string command = std::string(COOP_BINARY) + " launch";
-  for (const std::string& a : args) {
-    command += " '" + a + "'";
-  }
-  command += " > '" + log + "' 2>&1";
+  std::vector<std::string> argv{COOP_BINARY, "launch"};
+  argv.insert(argv.end(), args.begin(), args.end());
   std::thread runner;
   Outcome outcome;
-  int status = 0;
-  runner = std::thread([&] { status = std::system(command.c_str()); });
+  int exit_code = -1;
+  // A thread of its own, so `during` runs beside the launch; the child dies with this test.
+  runner = std::thread([&] {
+    exit_code = runtime::runToEnd(argv, runtime::ChildOptions{log, true, SIGKILL});
+  });
   if (during) {
     during(log);
   }
   runner.join();
-  outcome.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  outcome.exit_code = exit_code;
   std::ifstream in(log);
   outcome.output.assign(std::istreambuf_iterator<char>(in), {});
   return outcome;
@@ -311,14 +313,14 @@ TEST(Launcher, RunsEveryParticipantAsAProcessAndLeavesNoSegments) {
 // the processes `pattern` matches (pkill -f, with the prefix appended by the caller).
 Outcome launchAndSignal(const std::string& prefix, const char* signal, const std::string& pattern) {
   const std::string out = std::string(COOP_TEST_TMP_DIR) + "/" + prefix;
-  return launch({kScenario, "--out", out, "--domain", std::to_string(dds::test::testDomain()),
-                 "--topic-prefix", prefix},
-                [&](const std::string& log) {
-                  EXPECT_TRUE(runUnderWay(prefix, log)) << "the run never got under way";
-                  const std::string command =
-                      std::string("pkill -") + signal + " -f '" + pattern + "'";
-                  EXPECT_EQ(std::system(command.c_str()), 0) << "nothing matched " << pattern;
-                });
+  return launch(
+      {kScenario, "--out", out, "--domain", std::to_string(dds::test::testDomain()),
+       "--topic-prefix", prefix},
+      [&](const std::string& log) {
+        EXPECT_TRUE(runUnderWay(prefix, log)) << "the run never got under way";
+        EXPECT_EQ(runtime::runToEnd({"pkill", std::string("-") + signal, "-f", pattern}), 0)
+            << "nothing matched " << pattern;
+      });
 }
 
 TEST(Launcher, StopsEverythingWithAClearMessageWhenAParticipantDies) {
@@ -354,8 +356,8 @@ TEST(Launcher, ItsChildrenDieWithItWhenItIsKilled) {
              [&](const std::string& log) {
                EXPECT_TRUE(runUnderWay(prefix, log)) << "the run never got under way";
                running = nodeProcesses(prefix).size();
-               const std::string command = "pkill -KILL -f '[c]oop launch.*" + prefix + "'";
-               EXPECT_EQ(std::system(command.c_str()), 0) << "no launcher matched";
+               EXPECT_EQ(runtime::runToEnd({"pkill", "-KILL", "-f", "[c]oop launch.*" + prefix}), 0)
+                   << "no launcher matched";
              });
   EXPECT_EQ(running, 5u) << "the simulator, three agents and the recorder ran: " << o.output;
   const auto killed = std::chrono::steady_clock::now();
@@ -374,11 +376,11 @@ TEST(Summary, NamesTheFolderThatIsNotARun) {
   std::filesystem::create_directories(dir);
   auto summaryOf = [&](std::string& output) {
     const std::string log = dir + ".log";
-    const int status = std::system(
-        (std::string(COOP_BINARY) + " summary '" + dir + "' > '" + log + "' 2>&1").c_str());
+    const int exit_code =
+        runtime::runToEnd({COOP_BINARY, "summary", dir}, runtime::ChildOptions{log, true});
     std::ifstream in(log);
     output.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    return exit_code;
   };
   std::string output;
   EXPECT_NE(summaryOf(output), 0);
