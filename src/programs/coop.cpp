@@ -344,6 +344,10 @@ int main(int argc, char** argv) {
       "topics",
       "Print the topics of a run: each kind, its IDL type, its writers and its readers, and "
       "whether a reader wakes its node or is polled (Markdown, as in docs/runtime.md).");
+  CLI::App* shm_clean_cmd = app.add_subcommand(
+      "shm-clean",
+      "Remove the Fast DDS shared-memory segments in /dev/shm that no live process maps or holds "
+      "open: what a killed run left behind. Segments of running participants stay.");
 
   if (const auto rc = rejectUnknownCommand(app, argc, argv)) {
     return *rc;
@@ -355,6 +359,13 @@ int main(int argc, char** argv) {
   if (topics_cmd->parsed()) {
     std::fputs(coop::runtime::topicTableMarkdown().c_str(), stdout);
     return 0;
+  }
+  if (shm_clean_cmd->parsed()) {
+    return coop::runtime::reportErrors("coop", [] {
+      const std::size_t removed = coop::dds::removeStaleSegments({});
+      std::printf("shm-clean: removed %zu unused Fast DDS segment%s from /dev/shm\n", removed,
+                  removed == 1 ? "" : "s");
+    });
   }
   if (summary_cmd->parsed()) {
     return coop::runtime::reportErrors("coop", [&] { printSummaries(summary_folders); });

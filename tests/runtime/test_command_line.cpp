@@ -2,12 +2,14 @@
 // pointer to --help; an unknown subcommand is named; bounds are readable; --version.
 
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 
-#include <array>
-#include <cstdio>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <string>
+#include <vector>
+
+#include "coop/runtime/child_process.hpp"
 
 namespace {
 
@@ -16,27 +18,25 @@ struct Outcome {
   std::string output;  // stdout and stderr
 };
 
-Outcome run(const std::string& program, const std::string& args) {
-  const std::string path =
-      (std::filesystem::path(COOP_BINARY).parent_path() / program).string() + " " + args + " 2>&1";
+// Runs a program beside coop with `args` (no shell), its stdout and stderr together.
+Outcome run(const std::string& program, const std::vector<std::string>& args) {
+  static int call = 0;
+  const std::string log =
+      std::string(COOP_TEST_TMP_DIR) + "/command_line_" + std::to_string(++call) + ".log";
+  std::vector<std::string> argv{
+      (std::filesystem::path(COOP_BINARY).parent_path() / program).string()};
+  argv.insert(argv.end(), args.begin(), args.end());
   Outcome o;
-  FILE* pipe = popen(path.c_str(), "r");
-  if (pipe == nullptr) {
-    return o;
-  }
-  std::array<char, 4096> buffer{};
-  while (std::fgets(buffer.data(), buffer.size(), pipe) != nullptr) {
-    o.output += buffer.data();
-  }
-  const int status = pclose(pipe);
-  o.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  o.exit_code = coop::runtime::runToEnd(argv, coop::runtime::ChildOptions{log, true});
+  std::ifstream in(log);
+  o.output.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
   return o;
 }
 
 const std::string kScenario = std::string(COOP_SOURCE_DIR) + "/scenarios/centralized.yaml";
 
 TEST(CommandLine, AnUnknownSubcommandIsNamedWithTheKnownOnes) {
-  const Outcome o = run("coop", "bogus");
+  const Outcome o = run("coop", {"bogus"});
   EXPECT_EQ(o.exit_code, 2) << o.output;
   EXPECT_NE(o.output.find("coop: error: 'bogus' is not a coop command"), std::string::npos)
       << o.output;
@@ -45,7 +45,9 @@ TEST(CommandLine, AnUnknownSubcommandIsNamedWithTheKnownOnes) {
 
 TEST(CommandLine, AParseErrorExitsTwoWithTheProgramsPrefixInEveryProgram) {
   for (const char* program : {"coop", "coop_simulator", "coop_agent", "coop_recorder"}) {
-    const std::string args = std::string(program) == "coop" ? "run --no-such-option" : "--nope";
+    const std::vector<std::string> args = std::string(program) == "coop"
+                                              ? std::vector<std::string>{"run", "--no-such-option"}
+                                              : std::vector<std::string>{"--nope"};
     const Outcome o = run(program, args);
     EXPECT_EQ(o.exit_code, 2) << program << ": " << o.output;
     EXPECT_EQ(o.output.rfind(std::string(program) + ": error: ", 0), 0u) << o.output;
@@ -55,24 +57,24 @@ TEST(CommandLine, AParseErrorExitsTwoWithTheProgramsPrefixInEveryProgram) {
 
 // The option that is wrong, not the scenario that is missing because of it.
 TEST(CommandLine, AnUnknownOptionIsNamedEvenWithoutTheScenario) {
-  const Outcome o = run("coop", "run --bogus");
+  const Outcome o = run("coop", {"run", "--bogus"});
   EXPECT_EQ(o.exit_code, 2) << o.output;
   EXPECT_EQ(o.output.rfind("coop: error: The following argument was not expected: --bogus", 0), 0u)
       << o.output;
 }
 
 TEST(CommandLine, ABoundIsPrintedAsWrittenNotAsAThreeHundredDigitNumber) {
-  const Outcome o = run("coop", "launch " + kScenario + " --step-timeout -1");
+  const Outcome o = run("coop", {"launch", kScenario, "--step-timeout", "-1"});
   EXPECT_EQ(o.exit_code, 2) << o.output;
   EXPECT_NE(o.output.find("'-1' is not in (0, 3600]"), std::string::npos) << o.output;
   EXPECT_LT(o.output.size(), 400u) << o.output;
 }
 
 TEST(CommandLine, VersionAndHelpEndWell) {
-  const Outcome version = run("coop", "--version");
+  const Outcome version = run("coop", {"--version"});
   EXPECT_EQ(version.exit_code, 0) << version.output;
   EXPECT_EQ(version.output.rfind(std::string("coop ") + COOP_VERSION, 0), 0u) << version.output;
-  const Outcome help = run("coop", "launch --help");
+  const Outcome help = run("coop", {"launch", "--help"});
   EXPECT_EQ(help.exit_code, 0) << help.output;
   EXPECT_NE(help.output.find("--discovery-timeout"), std::string::npos);
   EXPECT_NE(help.output.find("20"), std::string::npos) << "defaults are shown";
@@ -81,25 +83,25 @@ TEST(CommandLine, VersionAndHelpEndWell) {
 // A default --help shows is one the option takes: not an unset marker outside its range, not
 // the empty list of a repeatable option.
 TEST(CommandLine, HelpShowsNoDefaultThatIsOnlyAnUnsetValue) {
-  const Outcome agent = run("coop_agent", "--help");
+  const Outcome agent = run("coop_agent", {"--help"});
   EXPECT_EQ(agent.exit_code, 0) << agent.output;
   EXPECT_NE(agent.output.find("--agent INT:INT in [1 - 1000] REQUIRED"), std::string::npos)
       << agent.output;
   for (const char* unset : {"=[]", "=-1", "10000]=0", "--set TEXT="}) {
     EXPECT_EQ(agent.output.find(unset), std::string::npos) << unset << " in " << agent.output;
   }
-  const Outcome coop_run = run("coop", "run --help");
+  const Outcome coop_run = run("coop", {"run", "--help"});
   EXPECT_EQ(coop_run.output.find("=[]"), std::string::npos) << coop_run.output;
 }
 
 // Each scenario's run folder gets its own figures when several run at once.
 TEST(CommandLine, PlotDrawsEveryRunOfSeveralScenarios) {
-  const std::string out = std::string(COOP_TEST_TMP_DIR) + "/plot_several";
+  // A quote and a space in the folder: it reaches the plotting script as it is.
+  const std::string out = std::string(COOP_TEST_TMP_DIR) + "/plot it's several";
   std::filesystem::remove_all(out);
-  const Outcome o = run("coop", "run " + kScenario + " " + std::string(COOP_SOURCE_DIR) +
-                                    "/scenarios/impedance.yaml --set timing.duration_s=0.2 "
-                                    "--quiet --plot --out " +
-                                    out);
+  const Outcome o =
+      run("coop", {"run", kScenario, std::string(COOP_SOURCE_DIR) + "/scenarios/impedance.yaml",
+                   "--set", "timing.duration_s=0.2", "--quiet", "--plot", "--out", out});
   EXPECT_EQ(o.exit_code, 0) << o.output;
   EXPECT_TRUE(std::filesystem::exists(out + "/centralized/world.png")) << o.output;
   EXPECT_TRUE(std::filesystem::exists(out + "/impedance/world.png")) << o.output;

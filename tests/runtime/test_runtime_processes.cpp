@@ -369,6 +369,28 @@ TEST(Launcher, ItsChildrenDieWithItWhenItIsKilled) {
   expectNothingLeft(prefix, before);
 }
 
+// A killed run's segments go; a segment some process holds open stays.
+// Serial (this file runs alone): no other test's participant is making its segments meanwhile.
+TEST(ShmClean, RemovesOnlyTheSegmentsNoProcessHolds) {
+  const std::string stale = "/dev/shm/fastdds_coop_test_" + std::to_string(getpid()) + "_stale";
+  const std::string held = "/dev/shm/fastdds_coop_test_" + std::to_string(getpid()) + "_held";
+  std::ofstream(stale) << "left by a killed run";
+  std::ofstream holder(held);
+  holder << "in use";
+  holder.flush();
+  const std::string log = std::string(COOP_TEST_TMP_DIR) + "/shm_clean.log";
+  const int exit_code =
+      runtime::runToEnd({COOP_BINARY, "shm-clean"}, runtime::ChildOptions{log, true});
+  std::ifstream in(log);
+  const std::string output((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_EQ(exit_code, 0) << output;
+  EXPECT_NE(output.find("shm-clean: removed "), std::string::npos) << output;
+  EXPECT_FALSE(std::filesystem::exists(stale)) << output;
+  EXPECT_TRUE(std::filesystem::exists(held)) << "a segment held open was removed";
+  holder.close();
+  std::filesystem::remove(held);
+}
+
 // `coop summary` on folders that are not finished runs: the error names the file.
 TEST(Summary, NamesTheFolderThatIsNotARun) {
   const std::string dir = std::string(COOP_TEST_TMP_DIR) + "/summary_not_a_run";
