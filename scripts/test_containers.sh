@@ -4,15 +4,18 @@
 #
 #   sudo scripts/test_containers.sh [--debian 13|12] [--repeat N]
 #                                   [--short-only|--full-only|--realtime-only [--realtime-seconds S]
-#                                    [--realtime-cases LIST] [--sample-threads]]
+#                                    [--realtime-cases LIST] [--sample-threads]
+#                                    [--server-loss kill|pause|none]] [--engine-latency]
 #                                   [--uid U --gid G] [--commit REV] [--rebuild-base]
-#                                   [--temporary-data-root] [--containers-profile FILE] [--keep-logs]
+#                                   [--temporary-data-root] [--containers-profile FILE]
+#                                   [--realtime-overlay FILE] [--keep-logs]
 #
 # --debian picks the image's Debian release: 13 (Fast DDS 3.1.2, the default) or 12 (2.9.1).
 # The image is built from the working tree, or with --commit from that commit alone (exported
 # with git archive), which keeps unfinished edits out of a measurement. --containers-profile
 # mounts FILE over the image's profiles/containers.xml in the UDP runs (to compare a profile
-# without building the image again). --keep-logs keeps the work folder (every container's log)
+# without building the image again). --realtime-overlay uses FILE in place of
+# docker/docker-compose.realtime.yml (other real-time budgets, for instance). --keep-logs keeps the work folder (every container's log)
 # when the test passes too; it is always kept when it fails. --realtime-only runs the real-time
 # cases alone: centralized and decentralized, over UDP between containers and over shared memory
 # with host IPC, then centralized with discovery through two discovery servers, the first killed
@@ -21,7 +24,11 @@
 # some of them (implies --realtime-only): a comma-separated list of centralized_udp,
 # centralized_shm, decentralized_udp, decentralized_shm and centralized_ds. --sample-threads
 # records every container thread's CPU and runnable wait over each real-time run, every 0.1 s
-# (tests/manual/sample_threads.py; <case>.threads.csv in the work folder, kept).
+# (tests/manual/sample_threads.py; <case>.threads.csv in the work folder, kept). --server-loss
+# is how the discovery case loses its first server: kill its container, pause it (frozen,
+# silent, its network left as it was), or none (the same run with both servers throughout). --engine-latency runs no scenario: it measures, with
+# cyclictest on the host (one SCHED_FIFO thread per CPU), the wake-up latency while the engine
+# pauses, unpauses and kills an idle container on the bridge, beside runs with nothing done.
 # Phases (each one timed):
 #   install   docker.io, docker-compose, mmdebstrap if missing, starting no service;
 #   base      debian:13 (or 12) made with mmdebstrap from the mirrors of this machine's apt
@@ -57,12 +64,15 @@ uid=${SUDO_UID:-$(id -u)}
 gid=${SUDO_GID:-$(id -g)}
 commit=""
 containers_profile=""
+realtime_overlay=""
 keep_logs=0
 realtime_only=0
 realtime_seconds=35
 realtime_cases=centralized_udp,centralized_shm,decentralized_udp,decentralized_shm,centralized_ds
 sample_threads=0
-usage() { sed -n '5,9p' "$0" | sed 's/^# *//'; }
+server_loss=kill
+engine_latency=0
+usage() { sed -n '5,11p' "$0" | sed 's/^# *//'; }
 while [ $# -gt 0 ]; do
   case "$1" in
     --debian) release=$2; shift 2 ;;
@@ -73,11 +83,14 @@ while [ $# -gt 0 ]; do
     --realtime-seconds) realtime_seconds=$2; shift 2 ;;
     --realtime-cases) realtime_cases=$2; realtime_only=1; shift 2 ;;
     --sample-threads) sample_threads=1; keep_logs=1; shift ;;
+    --server-loss) server_loss=$2; shift 2 ;;
+    --engine-latency) engine_latency=1; shift ;;
     --uid) uid=$2; shift 2 ;;
     --gid) gid=$2; shift 2 ;;
     --rebuild-base) rebuild_base=1; shift ;;
     --commit) commit=$2; shift 2 ;;
     --containers-profile) containers_profile=$(realpath "$2"); shift 2 ;;
+    --realtime-overlay) realtime_overlay=$(realpath "$2"); shift 2 ;;
     --temporary-data-root) temporary_data_root=1; shift ;;
     --keep-logs) keep_logs=1; shift ;;
     -h|--help) usage; exit 0 ;;
@@ -99,6 +112,10 @@ for case_name in ${realtime_cases//,/ }; do
        exit 2 ;;
   esac
 done
+case $server_loss in
+  kill|pause|none) ;;
+  *) echo "test_containers: error: --server-loss takes kill, pause or none, got '$server_loss'" >&2; exit 2 ;;
+esac
 case $release in
   12) codename=bookworm ;;
   13) codename=trixie ;;
@@ -457,16 +474,18 @@ compose_up() {
     sleep 0.1
   done
   sleep "$kill_after_s"
-  docker-compose -p "$project" "$@" kill "$kill_service"
+  [ "$server_loss" = none ] || docker-compose -p "$project" "$@" "$server_loss" "$kill_service"
   # CLOCK_MONOTONIC, the clock of the thread samples (--sample-threads); $name is run_case's.
   /usr/bin/python3 -c 'import time; print(f"{time.monotonic():.3f}")' >"$work/$name.killed_at"
-  log "killed $kill_service ${kill_after_s} s after the nodes' discovery"
+  [ "$server_loss" = none ] ||
+    log "${server_loss%e}ed $kill_service ${kill_after_s} s after the nodes' discovery"
   # shellcheck disable=SC2046  # one container id per word
   "$docker_bin" wait $(docker-compose -p "$project" "$@" ps -q "${nodes[@]}") >/dev/null
   docker-compose -p "$project" "$@" logs --no-color
   local rc
   rc=$("$docker_bin" inspect -f '{{.State.ExitCode}}' \
     "$(docker-compose -p "$project" "$@" ps -q recorder)")
+  [ "$server_loss" = pause ] && docker-compose -p "$project" "$@" unpause "$kill_service"
   docker-compose -p "$project" "$@" stop >/dev/null 2>&1
   return "$rc"
 }
@@ -573,18 +592,19 @@ secure_run() {
 # does not apply in real time).
 realtime_run() {
   local name=$1 transport=$2 scenario=$3 seconds=$4 saved_uid=$uid saved_gid=$gid project
+  local rt_overlay=${realtime_overlay:-docker/docker-compose.realtime.yml}
   if [ "$transport" = shm ]; then
-    compose_files=("${shm[@]}" -f docker/docker-compose.realtime.yml)
+    compose_files=("${shm[@]}" -f "$rt_overlay")
     export COOP_PROFILE=shm_best_effort
     project=coop-shm
   elif [ "$transport" = ds ]; then
     compose_files=("${udp[@]}" -f docker/docker-compose.discovery-server.yml
-      -f docker/docker-compose.realtime.yml)
+      -f "$rt_overlay")
     export COOP_PROFILE=container_ds_best_effort
     project=coop-ds
     kill_service=discovery_server kill_after_s=$((seconds / 2))
   else
-    compose_files=("${udp[@]}" -f docker/docker-compose.realtime.yml)
+    compose_files=("${udp[@]}" -f "$rt_overlay")
     export COOP_PROFILE=container_udp_best_effort
     project=coop-udp
   fi
@@ -594,16 +614,17 @@ realtime_run() {
   mkdir -p "$results/$name"
   local thread_sampler=""
   if [ "$sample_threads" -eq 1 ]; then
-    /usr/bin/python3 tests/manual/sample_threads.py "$work/$name.threads.csv" &
+    /usr/bin/python3 "$repo/tests/manual/sample_threads.py" "$work/$name.threads.csv" &
     thread_sampler=$!
   fi
   run_case "$name" "$project" 0 "$scenario" --set "timing.duration_s=$seconds"
   if [ -n "$thread_sampler" ]; then
     kill "$thread_sampler" && wait "$thread_sampler" || true
-    # The samples name containers by id: their services, for reading them.
-    # shellcheck disable=SC2046  # one container id per word
-    "$docker_bin" inspect -f '{{.Id}} {{index .Config.Labels "com.docker.compose.service"}}' \
-      $(project_containers "$project" -a -q) | cut -c1-12,65- >"$work/$name.services"
+    # The samples name containers by id: their services (the policy sampler's first lines).
+    local sampled
+    for sampled in "$work/$name.snmp.sched"/*; do
+      [ "${sampled%.tmp}" = "$sampled" ] && echo "$(basename "$sampled") $(head -1 "$sampled")"
+    done >"$work/$name.services"
   fi
   uid=$saved_uid gid=$saved_gid
   unset COOP_MODE COOP_PROFILE stats_run kill_service kill_after_s
@@ -648,7 +669,36 @@ realtime_runs() {
   done
 }
 
+# engine_latency_runs: cyclictest's worst wake-up on each CPU over 14 s, while the engine does
+# one operation on an idle container 3 s in (none: the baseline), --repeat times each. The
+# window reaches past the operation: a killed container's network goes seconds later.
+engine_latency_runs() {
+  local op i out
+  for i in $(seq 1 "$repeat"); do
+    for op in none pause unpause kill; do
+      if [ "$op" = none ] || [ "$op" = pause ] || [ "$op" = kill ]; then
+        "$docker_bin" rm -f coop-latency-idle >/dev/null 2>&1 || true
+        "$docker_bin" run -d --name coop-latency-idle coop-dds:latest sleep 600 \
+          >/dev/null
+      fi
+      out=$work/latency_${op}_$i.txt
+      cyclictest -S -m -p 95 -i 500 -D 14 -q >"$out" 2>&1 &
+      local probe=$!
+      sleep 3
+      [ "$op" = none ] || "$docker_bin" "$op" coop-latency-idle >/dev/null
+      wait "$probe" || true
+      log "engine latency, $op $i: worst wake-up per CPU (us): $(grep -o 'Max: *[0-9]*' "$out" |
+        tr -s ' ' | cut -d' ' -f2 | tr '\n' ' ')"
+    done
+  done
+  "$docker_bin" rm -f coop-latency-idle >/dev/null 2>&1 || true
+}
+
 all_runs() {
+  if [ "$engine_latency" -eq 1 ]; then
+    engine_latency_runs
+    return 0
+  fi
   if [ "$realtime_only" -eq 1 ]; then
     realtime_runs
     return 0
