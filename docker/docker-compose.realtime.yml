@@ -20,27 +20,31 @@
 #   costs measured in containers (docs/containers.md, Real-time budgets) leave h = 1.3-1.4.
 #   Debian's own kernel has no real-time group scheduling (CONFIG_RT_GROUP_SCHED is not set),
 #   nor has cgroup v2: there the cgroup files do not exist; drop these lines.
-# - cpu_rt_period: a container that has spent its share stops until the next period. With
-#   10 ms periods the agents' 1 ms shares ran out in 7 % of 50 ms samples and most commands of
-#   the decentralized case came late; with 100 ms a share covers a period's bursts (0.2 % of
-#   samples), and a stop, when one comes, lasts up to 85 ms (docs/containers.md).
+# - cpu_rt_period: a container that has spent its share on a CPU stops there until the next
+#   period. With 10 ms periods the agents' 1 ms shares ran out in 7 % of 50 ms samples and
+#   most commands of the decentralized case came late; with 100 ms a share covered most
+#   bursts, but a node whose load rose for a few hundred milliseconds (at start-up, or as the
+#   engine paused or killed a neighbour) still had single threads held ~100 ms at a time; with
+#   1 s periods the same shares passed 15 of 16 real-time runs beside 9 of 10 with 100 ms in the
+#   same session (docs/containers.md, Real-time budgets). A share spent in full now stops its
+#   node for the rest of the second: the shares' headroom is what keeps that from happening.
 # - A user other than root also needs resource limits: docker-compose.realtime-limits.yml, which
 #   only an engine with CAP_SYS_RESOURCE can grant.
-# With the four-arm file, give agent_4 the agents' block as well, and every agent 11000: four
-# at 15000 would pass the engine's 0.95.
+# With the four-arm file, give agent_4 the agents' block as well, and every agent 110000: four
+# at 150000 would pass the engine's 0.95.
 
 x-realtime: &realtime
   cap_add: [SYS_NICE, IPC_LOCK]
-  cpu_rt_period: 100000  # [us]
-  cpu_rt_runtime: 15000  # [us] of SCHED_FIFO time per period: 0.15 of each CPU
+  cpu_rt_period: 1000000  # [us]
+  cpu_rt_runtime: 150000  # [us] of SCHED_FIFO time per period: 0.15 of each CPU
 
 services:
   simulator:
     <<: *realtime
-    cpu_rt_runtime: 40000  # the plant, and every agent's command in: 0.40
+    cpu_rt_runtime: 400000  # the plant, and every agent's command in: 0.40
   agent_1: *realtime
   agent_2: *realtime
   agent_3: *realtime
   recorder:
     <<: *realtime
-    cpu_rt_runtime: 10000  # the plant status in, a row out: 0.10
+    cpu_rt_runtime: 100000  # the plant status in, a row out: 0.10

@@ -20,9 +20,11 @@ struct Outcome {
 
 // Runs a program beside coop with `args` (no shell), its stdout and stderr together.
 Outcome run(const std::string& program, const std::vector<std::string>& args) {
+  // ctest runs each test as a process of its own, side by side: a log per test and call.
   static int call = 0;
-  const std::string log =
-      std::string(COOP_TEST_TMP_DIR) + "/command_line_" + std::to_string(++call) + ".log";
+  const ::testing::TestInfo* test = ::testing::UnitTest::GetInstance()->current_test_info();
+  const std::string log = std::string(COOP_TEST_TMP_DIR) + "/command_line_" + test->name() + "_" +
+                          std::to_string(++call) + ".log";
   std::vector<std::string> argv{
       (std::filesystem::path(COOP_BINARY).parent_path() / program).string()};
   argv.insert(argv.end(), args.begin(), args.end());
