@@ -25,8 +25,8 @@
 #   most commands of the decentralized case came late; with 100 ms a share covered most
 #   bursts, but a node whose load rose for a few hundred milliseconds (at start-up, or as the
 #   engine paused or killed a neighbour) still had single threads held ~100 ms at a time; with
-#   1 s periods the same shares passed 15 of 16 real-time runs beside 9 of 10 with 100 ms in the
-#   same session (docs/containers.md, Real-time budgets). A share spent in full now stops its
+#   1 s periods the same shares passed 10 of 10 real-time runs beside 9 of 10 with 100 ms in the
+#   same session, and 24 of 25 in all (docs/containers.md, Real-time budgets). A share spent in full now stops its
 #   node for the rest of the second: the shares' headroom is what keeps that from happening.
 # - A user other than root also needs resource limits: docker-compose.realtime-limits.yml, which
 #   only an engine with CAP_SYS_RESOURCE can grant.
