@@ -711,9 +711,20 @@ def series(members, metric, x_of):
     return [(x, s["median"], s["min"], s["max"]) for x, s in sorted(points, key=lambda p: p[0])]
 
 
+# A log axis only when the values span at least this ratio: below it a linear axis from zero
+# shows a spread of a few percent as the few percent it is.
+LOG_AXIS_MIN_SPAN = 10.0
+
+
+def wants_log_axis(lows, highs):
+    """Whether values from min(lows) to max(highs) read better on a log axis than a linear one
+    from zero: all positive, and spanning at least LOG_AXIS_MIN_SPAN."""
+    return bool(lows) and min(lows) > 0 and max(highs) / min(lows) >= LOG_AXIS_MIN_SPAN
+
+
 def draw_metric(ax, cells, condition, metric, x_of):
     """One errorbar line per group; returns whether anything was drawn."""
-    drawn = []
+    lows, highs = [], []
     for label, members in groups_of(cells, condition).values():
         points = series(members, metric, x_of)
         if not points:
@@ -721,12 +732,15 @@ def draw_metric(ax, cells, condition, metric, x_of):
         x, median, low, high = (np.array(v) for v in zip(*points))
         ax.errorbar(x, median, yerr=[median - low, high - median], marker="o", capsize=3,
                     label=label)
-        drawn.extend(low)
-    # A log axis makes small and large errors readable together, but cannot show zeros.
-    if drawn and min(drawn) > 0:
+        lows.extend(low)
+        highs.extend(high)
+    if wants_log_axis(lows, highs):
         ax.set_yscale("log")
+    elif lows:
+        top = max(highs)
+        ax.set_ylim(bottom=min(0.0, min(lows)), top=top * 1.08 if top > 0 else None)
     ax.grid(True, which="both", alpha=0.3)
-    return bool(drawn)
+    return bool(lows)
 
 
 def plot_error_vs(cells, path, condition, x_of, xlabel, panels, title, decorate=None):

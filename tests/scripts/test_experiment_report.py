@@ -334,6 +334,12 @@ class Pieces(unittest.TestCase):
         self.assertEqual((margin["last_good_s"], margin["first_bad_s"]), (0.0, 0.1))
         self.assertIn("carries well again at 0.2 s", margin["text"])
 
+    def test_a_log_axis_only_for_values_spanning_a_decade(self):
+        self.assertFalse(self.report.wants_log_axis([3.89, 3.91], [3.90, 4.13]))
+        self.assertTrue(self.report.wants_log_axis([0.03, 0.1], [0.12, 0.51]))
+        self.assertFalse(self.report.wants_log_axis([0.0, 0.2], [0.1, 5.0]), "zero has no log")
+        self.assertFalse(self.report.wants_log_axis([], []))
+
     def test_margin_without_failure(self):
         margin = self.report.describe_margin([(0.0, True), (0.3, True)])
         self.assertIsNone(margin["first_bad_s"])
