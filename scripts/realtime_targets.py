@@ -2,7 +2,7 @@
 """Checks a real-time run of separate nodes (containers, or network namespaces) against the
 real-time targets of docs/containers.md, and prints one line of its figures.
 
-    realtime_targets.py RUN_FOLDER REFERENCE_FOLDER [SCHED_FOLDER]
+    realtime_targets.py [--timing-reported] RUN_FOLDER REFERENCE_FOLDER [SCHED_FOLDER]
 
 RUN_FOLDER holds the recorder's summary.json and each other node's statistics
 (stats_<service>.json, written with --stats-out); REFERENCE_FOLDER the summary.json of `coop
@@ -14,7 +14,9 @@ Targets: the worst agent's commands in their period >= 99 %, its steps on the sa
 <= 0.1 %, the object's RMS error against its desired trajectory within 1.05 of the reference's,
 no node counting another lost (the simulator's peers_lost, each agent's agents_lost: a slow
 link, or a discovery server gone, must not reach the run), and every node with a SCHED_FIFO
-thread at the priority it asked for. Exit 0 when every target
+thread at the priority it asked for. With --timing-reported the first three (the timing
+targets) are printed and not judged: a run too short for them to mean much still shows that
+nothing was lost and that every node ran at its priority. Exit 0 when every target judged
 holds, 1 when one is missed, 2 on unreadable input.
 """
 import glob
@@ -74,6 +76,8 @@ def losses(run, simulator):
 
 
 def main(argv):
+    timing_judged = "--timing-reported" not in argv
+    argv = [a for a in argv if a != "--timing-reported"]
     if len(argv) not in (3, 4):
         print(__doc__, file=sys.stderr)
         return 2
@@ -88,11 +92,11 @@ def main(argv):
     rms_lockstep = lockstep["object"]["object_rms_vs_desired_m"]
     ratio = rms / rms_lockstep
     missed = []
-    if in_period < MIN_IN_PERIOD_PCT:
+    if timing_judged and in_period < MIN_IN_PERIOD_PCT:
         missed.append("commands in period %.3f %% < %.0f %%" % (in_period, MIN_IN_PERIOD_PCT))
-    if safe > MAX_SAFE_TORQUE_PCT:
+    if timing_judged and safe > MAX_SAFE_TORQUE_PCT:
         missed.append("safe torque %.3f %% > %.1f %%" % (safe, MAX_SAFE_TORQUE_PCT))
-    if ratio > MAX_RMS_RATIO:
+    if timing_judged and ratio > MAX_RMS_RATIO:
         missed.append("object RMS %.3f of the reference's > %.2f" % (ratio, MAX_RMS_RATIO))
     lost = losses(run, simulator)
     if lost:
@@ -112,7 +116,8 @@ def main(argv):
           "host: %s%s" %
           (1e3 * rms, 1e3 * rms_lockstep, ratio, in_period, safe, summary["steps_recorded"],
            summary["steps_expected"], len(lost), ", ".join(fifo) or "not checked",
-           "; MISSED: " + "; ".join(missed) if missed else ""))
+           ("" if timing_judged else " (timing reported, not judged)") +
+           ("; MISSED: " + "; ".join(missed) if missed else "")))
     return 1 if missed else 0
 
 

@@ -26,10 +26,12 @@ container, writes its statistics, and the run is checked against the real-time t
 docs/containers.md by scripts/realtime_targets.py, with `coop run` as the reference and every
 thread's policy read from /proc while the run goes on. With --discovery-server it runs the
 container_ds_best_effort set, and no node may count another lost when a server goes.
+--timing-reported prints the timing targets' figures without judging them (a run too short for
+them to mean much); nothing lost and every node at its priority are still judged.
 --scenario picks the compose file's scenario (COOP_SCENARIO).
 
 Needs root (ip netns). Usage: test_compose_netns.py --build-dir BUILD [--seconds S]
-    [--scenario FILE] [--realtime]
+    [--scenario FILE] [--realtime [--timing-reported]]
     [--discovery-server [--kill-server during [--kill-server-after S]]
                         [--kill-server before [--kill-servers {1,2}]]] [--secure]"""
 
@@ -253,11 +255,13 @@ def check_against_coop_run(services, programs, override, work, run_dir):
         sys.exit(f"test_compose_netns: {ours} differs from the in-process run")
 
 
-def check_realtime_targets(services, programs, override, work, run_dir, sched_dir):
+def check_realtime_targets(services, programs, override, work, run_dir, sched_dir,
+                           timing_reported):
     """scripts/realtime_targets.py over the run, against `coop run` (the lockstep result)."""
     reference = reference_run(services, programs, override, work)
+    flags = ["--timing-reported"] if timing_reported else []
     done = subprocess.run([sys.executable, os.path.join(ROOT, "scripts", "realtime_targets.py"),
-                           run_dir, reference, sched_dir], capture_output=True, text=True)
+                           *flags, run_dir, reference, sched_dir], capture_output=True, text=True)
     report = (done.stdout + done.stderr).strip()
     print(f"test_compose_netns: real time: {report}")
     if done.returncode != 0:
@@ -293,6 +297,9 @@ def parse_args():
                    help="DDS Security between the services (docker-compose.secure.yml)")
     p.add_argument("--realtime", action="store_true",
                    help="real time (docker-compose.realtime.yml), checked against the targets")
+    p.add_argument("--timing-reported", action="store_true",
+                   help="with --realtime: print the timing targets' figures, judge only that "
+                        "nothing was lost and every node ran at its priority")
     p.add_argument("--scenario", help="the services' scenario, relative to the repository "
                    "(default: the compose file's)")
     args = p.parse_args()
@@ -300,6 +307,8 @@ def parse_args():
         p.error(f"--seconds {args.seconds} is not a positive duration")
     if args.scenario and not os.path.isfile(os.path.join(ROOT, args.scenario)):
         p.error(f"--scenario {args.scenario}: no such file in {ROOT}")
+    if args.timing_reported and not args.realtime:
+        p.error("--timing-reported needs --realtime")
     if args.realtime and args.secure:
         p.error("--realtime and --secure are separate variants")
     # A kill option that would do nothing is a mistake: the run would pass as the plain one.
@@ -410,8 +419,10 @@ def main():
               (f"; slowest {max(times.values()):.3f} s" if times else ""))
         packets = check_traffic(hub, tag, spaces, args.seconds)
         if args.realtime:
-            check_realtime_targets(services, programs, override, work, run_dir, sched_dir)
-            verdict = "real-time targets met, no node lost"
+            check_realtime_targets(services, programs, override, work, run_dir, sched_dir,
+                                   args.timing_reported)
+            verdict = ("no node lost, every node at its priority" if args.timing_reported
+                       else "real-time targets met, no node lost")
         else:
             check_against_coop_run(services, programs, override, work, run_dir)
             verdict = "time series identical to coop run"

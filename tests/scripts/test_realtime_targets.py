@@ -51,8 +51,8 @@ class RealTimeTargets(unittest.TestCase):
         with open(os.path.join(self.sched, "c_" + service), "w") as f:
             f.write("\n".join([service] + lines) + "\n")
 
-    def check(self):
-        r = subprocess.run(["/usr/bin/python3", SCRIPT, self.run, self.ref, self.sched],
+    def check(self, *flags):
+        r = subprocess.run(["/usr/bin/python3", SCRIPT, *flags, self.run, self.ref, self.sched],
                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
         return r.returncode, r.stdout
 
@@ -75,6 +75,19 @@ class RealTimeTargets(unittest.TestCase):
         self.assertIn("commands in period 98.900 % < 99 %", out)
         self.assertIn("safe torque 0.110 % > 0.1 %", out)
         self.assertIn("object RMS 1.075 of the reference's > 1.05", out)
+
+    def test_timing_reported_prints_the_timing_and_judges_losses_and_priorities(self):
+        self.simulator(in_period=[9890, 9990, 9990], safe=[11, 0, 0])
+        code, out = self.check("--timing-reported")
+        self.assertEqual(code, 0, out)
+        self.assertIn("safe torque 0.11 %", out)
+        self.assertIn("(timing reported, not judged)", out)
+        write(os.path.join(self.run, "stats_agent_1.json"),
+              {"priority": 70, "agent": 1, "agents_lost": [{"agent": 3}]})
+        code, out = self.check("--timing-reported")
+        self.assertEqual(code, 1, out)
+        self.assertIn("nodes lost: agent 1 lost agent 3", out)
+        self.assertNotIn("safe torque 0.110 % > 0.1 %", out)
 
     def test_a_node_without_sched_fifo_at_its_priority_misses(self):
         self.threads("agent_1", ["0 0", "70 0"])  # priority set, policy SCHED_OTHER
