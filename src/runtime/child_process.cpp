@@ -146,6 +146,17 @@ bool ChildProcess::waitFor(double timeout_s) noexcept {
   return !running_;
 }
 
+void ChildProcess::wait() noexcept {
+  if (!running_) {
+    return;
+  }
+  int status = 0;
+  while (waitpid(pid_, &status, 0) < 0 && errno == EINTR) {
+  }
+  running_ = false;
+  status_ = status;
+}
+
 void ChildProcess::stop(double grace_s) noexcept {
   if (!running_) {
     return;
@@ -153,11 +164,7 @@ void ChildProcess::stop(double grace_s) noexcept {
   signal(SIGTERM);
   if (!waitFor(grace_s)) {
     signal(SIGKILL);
-    int status = 0;
-    while (waitpid(pid_, &status, 0) < 0 && errno == EINTR) {
-    }
-    running_ = false;
-    status_ = status;
+    wait();
   }
 }
 
@@ -187,8 +194,7 @@ std::string ChildProcess::describeEnd() const {
 
 int runToEnd(const std::vector<std::string>& argv, const ChildOptions& options) {
   ChildProcess child(argv, options);
-  while (!child.waitFor(3600.0)) {
-  }
+  child.wait();
   return child.exitCode();
 }
 

@@ -104,7 +104,7 @@ Outcome finish(ChildProcess& coop, const std::string& log, Clock::time_point sta
       kChildTimeoutS - std::chrono::duration<double>(Clock::now() - start).count();
   if (!coop.waitFor(left_s)) {
     coop.signal(SIGKILL);
-    coop.stop(0.0);
+    coop.wait();
   }
   Outcome o;
   o.exit_code = coop.exitCode();

@@ -109,7 +109,7 @@ ChildProcess spawn(const std::string& program, const std::vector<std::string>& a
 int waitFor(ChildProcess& child, double timeout_s) {
   if (!child.waitFor(timeout_s)) {
     child.signal(SIGKILL);
-    child.stop(0.0);
+    child.wait();
     return -1;
   }
   return child.exitCode();

@@ -50,6 +50,8 @@ class ChildProcess {
   bool ended() noexcept;
   /// Waits up to timeout_s for the end; true if it came.
   bool waitFor(double timeout_s) noexcept;
+  /// Blocks until the child has ended (and been reaped).
+  void wait() noexcept;
   /// SIGTERM, then SIGKILL after grace_s; returns once the child is reaped.
   void stop(double grace_s) noexcept;
 
