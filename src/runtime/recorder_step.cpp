@@ -41,6 +41,7 @@ void RecorderStep::record(const codec::PlantStatus& plant, std::size_t k) {
   for (std::size_t i = 0; i < n; ++i) {
     recordAgentPlant(record_.object_desired, grasps_[i], plant.record.agents[i].actual,
                      record_.agents[i]);
+    record_.agents[i].simulator_safe_torque = plant.stale[i] != 0;
     stale_commands += plant.stale[i];
   }
   recorder->record(record_);

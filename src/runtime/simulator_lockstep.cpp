@@ -53,7 +53,9 @@ Advance SimulatorLockstep::advance() noexcept {
   }
   for (std::size_t i = 0; i < p_.n; ++i) {
     p_.holdCommand(i, inbox_[i].value());
-    p_.holds[i].torqueFor(k, p_.plant.safeTorque(i), p_.torques[i]);
+    const CommandHold::Source source =
+        p_.holds[i].torqueFor(k, p_.plant.safeTorque(i), p_.torques[i]);
+    p_.plant_status.stale[i] = source == CommandHold::Source::kSafe ? 1 : 0;
     inbox_[i].consume();
   }
   if (!p_.endStep(k)) {

@@ -4,10 +4,12 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <sstream>
 
 #include "coop/core/run/finite_check.hpp"
 #include "coop/core/run/run_scenario.hpp"
@@ -66,6 +68,45 @@ TEST(Replay, ARunFolderReplaysByteForByteFromWhereverItIsMoved) {
     EXPECT_EQ(scenarioDigest(replayed), scenarioDigest(original)) << name;
     EXPECT_EQ(canonicalScenarioYaml(replayed), canonicalScenarioYaml(original)) << name;
   }
+}
+
+// The time series marks the steps an arm ran on a safe torque: in process only a lost agent's,
+// from its loss on (its arm gets the held command and then the safe torque, as over a network).
+TEST(Replay, TheTimeSeriesMarksTheStepsOnTheSafeTorque) {
+  const Scenario s = loadScenario(test::sourcePath("scenarios/faults/four_arms_hold.yaml"),
+                                  {"timing.duration_s=0.6", "faults.lost_agents.0.time_s=0.3"});
+  const std::string folder = tmp("replay/safe_torque");
+  runScenario(s, folder);
+  std::istringstream csv(test::readFile(folder + "/timeseries.csv"));
+  std::string line;
+  std::getline(csv, line);
+  std::vector<std::string> header;
+  std::istringstream names(line);
+  for (std::string name; std::getline(names, name, ',');) {
+    header.push_back(name);
+  }
+  std::vector<std::size_t> safe;
+  for (int arm = 1; arm <= 4; ++arm) {
+    const auto it =
+        std::find(header.begin(), header.end(), "a" + std::to_string(arm) + "_safe_torque");
+    ASSERT_NE(it, header.end()) << "arm " << arm;
+    safe.push_back(static_cast<std::size_t>(it - header.begin()));
+  }
+  int rows = 0;
+  while (std::getline(csv, line)) {
+    std::vector<std::string> cells;
+    std::istringstream values(line);
+    for (std::string v; std::getline(values, v, ',');) {
+      cells.push_back(v);
+    }
+    ASSERT_EQ(cells.size(), header.size());
+    for (std::size_t i = 0; i < safe.size(); ++i) {
+      const bool lost = i == 1 && rows >= 300;  // step 300 at 1 kHz: t = 0.3 s
+      EXPECT_EQ(cells[safe[i]], lost ? "1" : "0") << "arm " << i + 1 << " at step " << rows;
+    }
+    ++rows;
+  }
+  EXPECT_EQ(rows, 600);
 }
 
 TEST(Replay, TheCheckNamesTheFirstNonFiniteQuantityOfAStep) {

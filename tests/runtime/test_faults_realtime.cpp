@@ -753,24 +753,70 @@ TEST(AgentLost, FourArmsCarryOnWhenAgentTwoIsKilledAndLetsGo) {
               found, 1e3 * drop);
 }
 
-// The largest change of arm `arm`'s applied torque from one step to the next [N m] over
-// [from_s, to_s), from the run's time series.
-double largestTorqueStep(const std::string& csv_path, int arm, double from_s, double to_s) {
+// Each arm's largest change of applied torque from one step to the next [N m] over
+// [from_s, to_s), from the run's time series. Timing events are not the control law and are not
+// judged, nor are the steps of settle_s after them, in which every arm's controller answers the
+// object's motion: a safe torque that begins in the span, on any arm (a late command), and a gap
+// of more than one row (the recorder, best effort, lost those between, which may hide a safe
+// torque). Across one lost row, which the recorder often has at the rejoin, the change is
+// judged per step: a safe torque hidden there begins and ends within it.
+// Under `stress-ng --cpu 2 --io 1` this VM stops every SCHED_FIFO thread, cyclictest's too, for
+// about 10 ms every 0.1 s; idle there are none. A safe torque an arm was on before the span
+// (the killed arm's, up to its rejoin) is judged: its way out is the step the rejoin must not
+// make.
+struct TorqueSteps {
+  std::vector<double> largest_n_m;  // by arm, from arm 1
+  int timing_events = 0;
+  int judged_steps = 0;
+  int steps = 0;  // in the span
+};
+
+TorqueSteps largestTorqueSteps(const std::string& csv_path, std::size_t arms, double from_s,
+                               double to_s, double period_s) {
+  constexpr double kSettleS = 0.02;
   const TimeSeries ts = readTimeSeries(csv_path);
-  std::vector<std::size_t> columns;
-  for (int j = 1; j <= 3; ++j) {
-    columns.push_back(
-        ts.column("a" + std::to_string(arm) + "_tau_applied_" + std::to_string(j) + "_n_m"));
+  std::vector<std::vector<std::size_t>> torque(arms);
+  std::vector<std::size_t> safe(arms);
+  for (std::size_t i = 0; i < arms; ++i) {
+    const std::string a = "a" + std::to_string(i + 1) + "_";
+    for (int j = 1; j <= 3; ++j) {
+      torque[i].push_back(ts.column(a + "tau_applied_" + std::to_string(j) + "_n_m"));
+    }
+    safe[i] = ts.column(a + "safe_torque");
   }
-  double largest = 0.0;
-  for (std::size_t r = 1; r < ts.rows.size(); ++r) {
-    if (ts.rows[r][0] >= from_s && ts.rows[r][0] < to_s) {
-      for (std::size_t c : columns) {
-        largest = std::max(largest, std::abs(ts.rows[r][c] - ts.rows[r - 1][c]));
+  TorqueSteps out;
+  out.largest_n_m.assign(arms, 0.0);
+  std::vector<bool> earlier_spell(arms, false);  // on a safe torque since before from_s
+  double last_event_s = -1e9;
+  for (std::size_t r = 1; r < ts.rows.size() && ts.rows[r][0] < to_s; ++r) {
+    const std::vector<double>& row = ts.rows[r];
+    const double steps = std::round((row[0] - ts.rows[r - 1][0]) / period_s);
+    bool event = steps > 2.0;
+    for (std::size_t i = 0; i < arms; ++i) {
+      const bool safe_now = row[safe[i]] != 0.0;
+      earlier_spell[i] = (row[0] < from_s || earlier_spell[i]) && safe_now;
+      event = event || (safe_now && !earlier_spell[i]);
+    }
+    if (row[0] < from_s) {
+      continue;
+    }
+    ++out.steps;
+    if (event) {
+      last_event_s = row[0];
+      ++out.timing_events;
+    }
+    if (row[0] - last_event_s < kSettleS) {
+      continue;
+    }
+    ++out.judged_steps;
+    for (std::size_t i = 0; i < arms; ++i) {
+      for (std::size_t c : torque[i]) {
+        out.largest_n_m[i] =
+            std::max(out.largest_n_m[i], std::abs(row[c] - ts.rows[r - 1][c]) / steps);
       }
     }
   }
-  return largest;
+  return out;
 }
 
 // Agent 2 killed at 5 s and started again 1 s later with --rejoin: it joins the running carry,
@@ -808,17 +854,23 @@ TEST(AgentLost, AKilledAgentRestartedRejoinsTheCarryWithoutATorqueStep) {
   }
   const std::string csv = run.out + "/timeseries.csv";
   const double t_rejoin = rejoined * dt;
-  const double ramp_step = largestTorqueStep(csv, 2, t_rejoin, t_rejoin + 1.0);
+  const TorqueSteps steps = largestTorqueSteps(csv, 4, t_rejoin, t_rejoin + 1.0, dt);
   // Without the ramp the share comes back in one step of about 0.04 N m (the kill's own step,
   // the other way); the ramp spreads it over 0.5 s.
-  EXPECT_LT(ramp_step, 0.005) << "arm 2's torque jumped on rejoining";
+  EXPECT_LT(steps.largest_n_m[1], 0.005) << "arm 2's torque jumped on rejoining";
   // The others hand the share back over the same ramp: without it arm 1's torque stepped by
   // 0.032 N m when it counted agent 2 back (measured).
   for (int arm : {1, 3, 4}) {
-    EXPECT_LT(largestTorqueStep(csv, arm, t_rejoin, t_rejoin + 1.0), 0.005) << "arm " << arm;
+    EXPECT_LT(steps.largest_n_m[static_cast<std::size_t>(arm - 1)], 0.005) << "arm " << arm;
   }
-  std::printf("rejoined at step %d; arm 2's largest torque step over the next second %.5f N m\n",
-              rejoined, ramp_step);
+  // A second of timing events would prove nothing: a quarter of its steps at least are judged
+  // (`stress-ng --cpu 2 --io 1` leaves about two thirds).
+  EXPECT_GE(4 * steps.judged_steps, steps.steps) << steps.timing_events << " timing events";
+  std::printf(
+      "rejoined at step %d; largest torque step over the next second by arm: %.5f %.5f %.5f "
+      "%.5f N m; %d of %d steps judged (%d timing events)\n",
+      rejoined, steps.largest_n_m[0], steps.largest_n_m[1], steps.largest_n_m[2],
+      steps.largest_n_m[3], steps.judged_steps, steps.steps, steps.timing_events);
 }
 
 }  // namespace

@@ -53,7 +53,9 @@ void ClosedLoop::step() noexcept {
     const AgentMeasurement& m = plant_.measurement(i);
     if (lost_[i] != 0) {
       // No command comes: the arm gets the held one, then the safe torque, as over a network.
-      holds_[i].torqueFor(steps_, plant_.safeTorque(i), torques_[i]);
+      const CommandHold::Source source =
+          holds_[i].torqueFor(steps_, plant_.safeTorque(i), torques_[i]);
+      record.agents[i].simulator_safe_torque = source == CommandHold::Source::kSafe;
       recordAgentCommand(agents_[i].controller().referenceWorld(), torques_[i],
                          AgentStepStatus::kStale, record.agents[i]);
       continue;
@@ -62,7 +64,9 @@ void ClosedLoop::step() noexcept {
         steps_, agents_[i]
                     .step(t, m, plant_.desiredObject(), plant_.externalWrench(i), record.agents[i])
                     .joint_torque);
-    holds_[i].torqueFor(steps_, plant_.safeTorque(i), torques_[i]);
+    const CommandHold::Source source =
+        holds_[i].torqueFor(steps_, plant_.safeTorque(i), torques_[i]);
+    record.agents[i].simulator_safe_torque = source == CommandHold::Source::kSafe;
     outgoing_[i] = agents_[i].outgoing(m);
   }
   // Sent at t, read from step k + 1 on (after the channel's delay), as over a network.

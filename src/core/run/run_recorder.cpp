@@ -120,6 +120,7 @@ void RunRecorder::writeHeader() {
         h += a + what + "_" + axis + "_n";
       }
     }
+    h += a + "safe_torque";
   }
   h += "\n";
   std::fputs(h.c_str(), csv_);
@@ -160,6 +161,10 @@ void RunRecorder::writeRow(const StepRecord& step) {
     append3(r.torque_applied);
     append3(r.grasp_force);
     append3(r.internal_force);
+    // 1 when the arm ran on a safe torque this step, the simulator's or the agent's own: a
+    // timing event, told apart from what the control law did.
+    const bool safe = r.simulator_safe_torque || r.status == AgentStepStatus::kStale;
+    line_.append(safe ? ",1" : ",0");
   }
   line_.push_back('\n');
   std::fwrite(line_.data(), 1, line_.size(), csv_);

@@ -30,6 +30,8 @@ struct AgentRecord {
   Vec3 torque_applied = Vec3::Zero();    // after saturation
   int saturated_joints = 0;
   AgentStepStatus status = AgentStepStatus::kOk;
+  // The simulator held the arm on its safe torque: no command came within the stale limit.
+  bool simulator_safe_torque = false;
   Vec3 grasp_force = Vec3::Zero();     // force the tip applies to the object at t [N]
   Vec3 internal_force = Vec3::Zero();  // its null-space part [N]
 };
