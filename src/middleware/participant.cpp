@@ -133,7 +133,7 @@ void applyOverride(const QosOverride& o, Qos& qos) {
     qos.liveliness().announcement_period = compat::kInfinite;
   }
   if (!o.transport.empty()) {
-    if (o.transport == "data_sharing") {
+    if (o.transport == transportName(Transport::kDataSharing)) {
       qos.data_sharing().automatic();
     } else {
       qos.data_sharing().off();

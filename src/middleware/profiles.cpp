@@ -1,6 +1,7 @@
 #include "coop/middleware/profiles.hpp"
 
 #include <algorithm>
+#include <cstdio>
 #include <cstdlib>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
@@ -17,6 +18,7 @@
 #include <string>
 
 #include "coop/middleware/fastdds_compat.hpp"
+#include "coop/middleware/transports.hpp"
 
 namespace coop::dds {
 namespace {
@@ -246,30 +248,58 @@ ProfileSummary summarizeProfileSet(const ProfileSelection& s) {
   return summary;
 }
 
+const std::vector<std::string>& reliabilityNames() {
+  static const std::vector<std::string> names = {"best_effort", "reliable"};
+  return names;
+}
+
+namespace {
+
+bool isOneOf(const std::string& word, const std::vector<std::string>& words) {
+  return std::find(words.begin(), words.end(), word) != words.end();
+}
+
+std::string numberText(double value) {
+  char text[32];
+  std::snprintf(text, sizeof(text), "%g", value);
+  return text;
+}
+
+std::string listed(const std::vector<std::string>& words) {
+  std::string list;
+  for (std::size_t i = 0; i < words.size(); ++i) {
+    list += (i == 0 ? "" : i + 1 == words.size() ? " or " : ", ") + words[i];
+  }
+  return list;
+}
+
+}  // namespace
+
 void checkQosOverride(const QosOverride& o) {
   auto fail = [](const std::string& field, const std::string& value, const std::string& why) {
     throw ProfileError("QoS override " + field + "=" + value + ": " + why);
   };
   const std::string& t = o.transport;
-  if (!t.empty() && t != "intraprocess" && t != "shared_memory" && t != "data_sharing" &&
-      t != "udp_loopback") {
-    fail("transport", t, "expected intraprocess, shared_memory, data_sharing or udp_loopback");
+  if (!t.empty() && !isOneOf(t, transportNames())) {
+    fail("transport", t, "expected " + listed(transportNames()));
   }
-  if (!o.reliability.empty() && o.reliability != "best_effort" && o.reliability != "reliable") {
-    fail("reliability", o.reliability, "expected best_effort or reliable");
+  if (!o.reliability.empty() && !isOneOf(o.reliability, reliabilityNames())) {
+    fail("reliability", o.reliability, "expected " + listed(reliabilityNames()));
   }
-  if (o.history_depth < 0 || o.history_depth > 10000) {
-    fail("history_depth", std::to_string(o.history_depth), "expected 1 .. 10000");
+  if (o.history_depth < 0 || o.history_depth > kMaxHistoryDepth) {
+    fail("history_depth", std::to_string(o.history_depth),
+         "expected 1 .. " + std::to_string(kMaxHistoryDepth));
   }
-  if (!(o.deadline_s >= 0.0) || o.deadline_s > 3600.0) {
-    fail("deadline_s", std::to_string(o.deadline_s), "expected a period in (0, 3600] s");
+  if (!(o.deadline_s >= 0.0) || o.deadline_s > kMaxDeadlineS) {
+    fail("deadline_s", std::to_string(o.deadline_s),
+         "expected a period in (0, " + numberText(kMaxDeadlineS) + "] s");
   }
   if (o.drop_data_percent < -1 || o.drop_data_percent > 100) {
     fail("drop_data_percent", std::to_string(o.drop_data_percent), "expected 0 .. 100");
   }
-  if (!(o.liveliness_lease_s >= 0.0) || o.liveliness_lease_s > 3600.0) {
+  if (!(o.liveliness_lease_s >= 0.0) || o.liveliness_lease_s > kMaxLivelinessLeaseS) {
     fail("liveliness_lease_s", std::to_string(o.liveliness_lease_s),
-         "expected a lease in (0, 3600] s");
+         "expected a lease in (0, " + numberText(kMaxLivelinessLeaseS) + "] s");
   }
   if (o.liveliness_lease_s > 0.0 && !(o.liveliness_assert_period_s > 0.0 &&
                                       o.liveliness_assert_period_s < o.liveliness_lease_s)) {
@@ -277,7 +307,7 @@ void checkQosOverride(const QosOverride& o) {
          "expected a period in (0, liveliness_lease_s " + std::to_string(o.liveliness_lease_s) +
              ") s");
   }
-  if (o.drop_data_percent >= 0 && t != "udp_loopback") {
+  if (o.drop_data_percent >= 0 && t != transportName(Transport::kUdpLoopback)) {
     fail("drop_data_percent", std::to_string(o.drop_data_percent),
          "the test transport that drops is UDP: it needs transport=udp_loopback");
   }

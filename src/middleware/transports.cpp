@@ -8,6 +8,7 @@
 #include <mutex>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "coop/middleware/fastdds_compat.hpp"
 
@@ -27,15 +28,32 @@ const char* transportName(Transport t) noexcept {
   return "unknown";
 }
 
+namespace {
+
+constexpr Transport kTransports[] = {Transport::kIntraprocess, Transport::kSharedMemory,
+                                     Transport::kDataSharing, Transport::kUdpLoopback};
+
+}  // namespace
+
 bool transportFromName(const std::string& name, Transport& t) noexcept {
-  for (Transport candidate : {Transport::kIntraprocess, Transport::kDataSharing,
-                              Transport::kSharedMemory, Transport::kUdpLoopback}) {
+  for (Transport candidate : kTransports) {
     if (name == transportName(candidate)) {
       t = candidate;
       return true;
     }
   }
   return false;
+}
+
+const std::vector<std::string>& transportNames() {
+  static const std::vector<std::string> names = [] {
+    std::vector<std::string> all;
+    for (Transport t : kTransports) {
+      all.emplace_back(transportName(t));
+    }
+    return all;
+  }();
+  return names;
 }
 
 void setIntraprocessDelivery(Transport transport) {

@@ -17,6 +17,7 @@
 #include "coop/middleware/profiles.hpp"
 #include "coop/middleware/security.hpp"
 #include "coop/middleware/shared_memory.hpp"
+#include "coop/middleware/transports.hpp"
 #include "coop/runtime/options.hpp"
 #include "coop/runtime/runtime.hpp"
 
@@ -71,7 +72,7 @@ struct NodeCli {
     app.add_option("--domain", domain, "DDS domain id")->check(CLI::Range(0, 232));
     app.add_option("--topic-prefix", topic_prefix, "Prefix of every topic name (keeps runs apart)");
     app.add_option("--mode", mode, "lockstep (deterministic, as fast as possible) or realtime")
-        ->check(CLI::IsMember({"lockstep", "realtime"}));
+        ->check(CLI::IsMember(runtime::modeNames()));
     app.add_option("--discovery-timeout", discovery_timeout_s, "Seconds to wait for the peers")
         ->check(programs::numberIn(0.0, 3600.0, true));
     app.add_option("--step-timeout", step_timeout_s,
@@ -93,18 +94,18 @@ struct NodeCli {
     app.add_option("--transport", qos.transport,
                    "Replace the set's transport: intraprocess, shared_memory, data_sharing (the "
                    "two with shared memory for discovery) or udp_loopback")
-        ->check(CLI::IsMember({"intraprocess", "shared_memory", "data_sharing", "udp_loopback"}))
+        ->check(CLI::IsMember(dds::transportNames()))
         ->group(group);
     app.add_option("--reliability", qos.reliability, "best_effort or reliable")
-        ->check(CLI::IsMember({"best_effort", "reliable"}))
+        ->check(CLI::IsMember(dds::reliabilityNames()))
         ->group(group);
     app.add_option("--history-depth", qos.history_depth, "KEEP_LAST depth")
-        ->check(CLI::Range(1, 10000))
+        ->check(CLI::Range(1, dds::kMaxHistoryDepth))
         ->default_str("")  // unset: the profile's own value
         ->group(group);
     app.add_option("--deadline-ms", deadline_ms,
                    "Deadline period of the topics whose profile declares one [ms]")
-        ->check(programs::numberIn(0.0, 3.6e6, true))
+        ->check(programs::numberIn(0.0, 1e3 * dds::kMaxDeadlineS, true))
         ->default_str("")  // unset: the profile's own value
         ->group(group);
     app.add_option("--drop-percent", qos.drop_data_percent,
@@ -166,11 +167,12 @@ struct NodeCli {
     o.overrides = overrides;
     o.profiles.file = dds::resolveProfileFile(profiles_file, default_profiles_file);
     const char* lockstep_default = one_process ? "lockstep_best_effort" : "reliable";
-    o.profiles.name =
-        !profile.empty() ? profile : (mode == "lockstep" ? lockstep_default : "shm_best_effort");
+    modeFromName(mode, o.mode);  // the command line took one of modeNames()
+    o.profiles.name = !profile.empty()            ? profile
+                      : o.mode == Mode::kLockstep ? lockstep_default
+                                                  : "shm_best_effort";
     o.domain = domain;
     o.topic_prefix = topic_prefix;
-    o.mode = mode == "lockstep" ? Mode::kLockstep : Mode::kRealTime;
     o.discovery_timeout_s = discovery_timeout_s;
     o.step_timeout_s = step_timeout_s;
     o.stats_file = stats_out;

@@ -25,6 +25,7 @@
 #include "coop/core/scenario/scenario.hpp"
 #include "coop/core/scenario/yaml_reader.hpp"
 #include "coop/middleware/profiles.hpp"
+#include "coop/middleware/transports.hpp"
 #include "coop/runtime/child_process.hpp"
 #include "coop/runtime/handshake.hpp"
 
@@ -134,14 +135,16 @@ dds::QosOverride qosOf(const ExperimentConditions& c, bool lossy_experiment) {
   // Only the test UDP transport drops; a loss cell without a transport runs over it (the
   // experiment file has checked that its profile set is a UDP one).
   if (c.loss_percent > 0 && q.transport.empty()) {
-    q.transport = "udp_loopback";
+    q.transport = dds::transportName(dds::Transport::kUdpLoopback);
   }
   q.reliability = c.reliability;
   q.history_depth = c.history_depth;
   q.deadline_s = 1e-3 * c.deadline_ms;
-  q.drop_data_percent = c.loss_percent > 0 || (lossy_experiment && q.transport == "udp_loopback")
-                            ? c.loss_percent
-                            : -1;
+  q.drop_data_percent =
+      c.loss_percent > 0 ||
+              (lossy_experiment && q.transport == dds::transportName(dds::Transport::kUdpLoopback))
+          ? c.loss_percent
+          : -1;
   return q;
 }
 
@@ -149,7 +152,7 @@ void appendQosArguments(const ExperimentConditions& c, bool lossy_experiment,
                         std::vector<std::string>& a) {
   const dds::QosOverride q = qosOf(c, lossy_experiment);
   // Intraprocess delivery needs every participant in one process.
-  if (q.transport == "intraprocess") {
+  if (q.transport == dds::transportName(dds::Transport::kIntraprocess)) {
     a.push_back("--in-process");
   }
   if (!q.transport.empty()) {
@@ -344,7 +347,7 @@ std::vector<std::string> checkCells(const Experiment& e, const ExperimentRunOpti
                                             qosOf(cell.conditions, dropsMessages(e)));
       dds::checkQosOverride(selection.overrides);
       dds::loadProfileSet(selection);
-      if (cell.conditions.mode == "lockstep") {
+      if (cell.conditions.mode == modeName(Mode::kLockstep)) {
         Options lockstep;  // what `coop launch` would refuse at its start
         lockstep.profiles = selection;
         lockstep.mode = Mode::kLockstep;

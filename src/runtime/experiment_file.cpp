@@ -10,6 +10,9 @@
 #include <sstream>
 
 #include "coop/core/scenario/yaml_reader.hpp"
+#include "coop/middleware/profiles.hpp"
+#include "coop/middleware/transports.hpp"
+#include "coop/runtime/options.hpp"
 
 namespace coop::runtime {
 namespace {
@@ -241,23 +244,21 @@ struct ConditionKey {
 
 // The one table of condition keys: `fixed` and `matrix` both read through it.
 const ConditionKey kConditionKeys[] = {
-    {"mode",
-     [](const YamlNode& v, const Experiment&, ExperimentConditions& c) {
-       c.mode = oneOf(v, {"realtime", "lockstep"});
-     }},
-    {"transport",
-     [](const YamlNode& v, const Experiment&, ExperimentConditions& c) {
-       c.transport = oneOf(v, {"intraprocess", "shared_memory", "data_sharing", "udp_loopback"});
-     }},
+    {"mode", [](const YamlNode& v, const Experiment&,
+                ExperimentConditions& c) { c.mode = oneOf(v, modeNames()); }},
+    {"transport", [](const YamlNode& v, const Experiment&,
+                     ExperimentConditions& c) { c.transport = oneOf(v, dds::transportNames()); }},
     {"reliability",
      [](const YamlNode& v, const Experiment&, ExperimentConditions& c) {
-       c.reliability = oneOf(v, {"best_effort", "reliable"});
+       c.reliability = oneOf(v, dds::reliabilityNames());
      }},
-    {"history_depth", [](const YamlNode& v, const Experiment&,
-                         ExperimentConditions& c) { c.history_depth = integerIn(v, 1, 10000); }},
+    {"history_depth",
+     [](const YamlNode& v, const Experiment&, ExperimentConditions& c) {
+       c.history_depth = integerIn(v, 1, dds::kMaxHistoryDepth);
+     }},
     {"deadline_ms",
      [](const YamlNode& v, const Experiment&, ExperimentConditions& c) {
-       c.deadline_ms = numberIn(v, {0.0, true});
+       c.deadline_ms = numberIn(v, {0.0, true, 1e3 * dds::kMaxDeadlineS});
      }},
     {"sensor_rate_hz",
      [](const YamlNode& v, const Experiment&, ExperimentConditions& c) {
@@ -417,7 +418,7 @@ void applySetting(const Setting& s, const YamlNode& value, const Experiment& e, 
 void checkCell(const CellDraft& d) {
   const ExperimentConditions& c = d.cell.conditions;
   const std::string in_cell = " in " + cellLabel(d);
-  if (c.mode == "lockstep") {
+  if (c.mode == modeName(Mode::kLockstep)) {
     // Lockstep runs on simulated time: a wall-clock delay or a slower sensor means nothing there.
     const std::pair<const char*, double> realtime_only[] = {
         {"sensor_rate_hz", c.sensor_rate_hz},
@@ -437,7 +438,7 @@ void checkCell(const CellDraft& d) {
            "must not exceed delay_mean_s (" + mean_text + ")" + in_cell);
   }
   // Only the test UDP transport can drop messages; other transports would ignore the setting.
-  const bool udp = c.transport == "udp_loopback" ||
+  const bool udp = c.transport == dds::transportName(dds::Transport::kUdpLoopback) ||
                    (c.transport.empty() && d.cell.profile.find("udp") != std::string::npos);
   if (c.loss_percent > 0 && !udp) {
     const std::string transport =

@@ -16,6 +16,7 @@
 #include <utility>
 
 #include "coop/runtime/child_process.hpp"
+#include "coop/runtime/options.hpp"
 #include "coop/runtime/runtime.hpp"
 
 namespace coop::runtime {
@@ -170,7 +171,7 @@ int launchProcesses(const Scenario& scenario, const LaunchPlan& plan) {
                                          agentStats(i)};
     start("agent " + std::to_string(i + 1), "coop_agent", extra);
     const AgentFault* fault = faultOf(scenario.faults, i);
-    if (plan.mode == "realtime" && fault != nullptr && fault->rejoin_after_s > 0.0) {
+    if (plan.mode == modeName(Mode::kRealTime) && fault != nullptr && fault->rejoin_after_s > 0.0) {
       std::vector<std::string> args = plan.arguments;
       args.insert(args.end(), extra.begin(), extra.end());
       args.push_back("--rejoin");
@@ -184,7 +185,7 @@ int launchProcesses(const Scenario& scenario, const LaunchPlan& plan) {
                children.size(), plan.mode.c_str(),
                plan.profile.empty() ? "default" : plan.profile.c_str(), plan.domain);
   Tolerated tolerated;
-  if (plan.mode == "realtime") {
+  if (plan.mode == modeName(Mode::kRealTime)) {
     tolerated.spare = "recorder";
     for (const AgentFault& f : scenario.faults.lost_agents) {
       tolerated.killed_agents.push_back("agent " + std::to_string(f.agent + 1));

@@ -10,6 +10,7 @@
 
 #include "coop/middleware/fastdds_compat.hpp"
 #include "coop/middleware/security.hpp"
+#include "coop/middleware/transports.hpp"
 #include "coop/runtime/agent_node.hpp"
 #include "coop/runtime/handshake.hpp"
 #include "coop/runtime/middleware_report.hpp"
@@ -17,6 +18,26 @@
 #include "coop/runtime/simulator_node.hpp"
 
 namespace coop::runtime {
+
+const char* modeName(Mode mode) noexcept {
+  return mode == Mode::kLockstep ? "lockstep" : "realtime";
+}
+
+bool modeFromName(const std::string& name, Mode& mode) noexcept {
+  for (Mode candidate : {Mode::kLockstep, Mode::kRealTime}) {
+    if (name == modeName(candidate)) {
+      mode = candidate;
+      return true;
+    }
+  }
+  return false;
+}
+
+const std::vector<std::string>& modeNames() {
+  static const std::vector<std::string> names = {modeName(Mode::kLockstep),
+                                                 modeName(Mode::kRealTime)};
+  return names;
+}
 
 namespace {
 
@@ -28,7 +49,7 @@ std::string whoCarriesTheSamples(const Options& o) {
   if (dds::profileSetDeclaresSecurity(o.profiles)) {
     return "with DDS Security they carry the samples: run a process per node for real time";
   }
-  if (!transport.empty() && transport != "intraprocess") {
+  if (!transport.empty() && transport != dds::transportName(dds::Transport::kIntraprocess)) {
     return "with --transport " + transport +
            " they carry the samples: run a process per node for real time";
   }

@@ -3,8 +3,9 @@
 # libFuzzer binary fuzz_<target>. In the normal build each target's entry point is linked with a
 # replay driver instead (fuzz_<target>_replay), and ctest replays the target's seeds, its
 # committed corpus and its regressions (inputs that once failed) on it.
-# A target compiles the one source file it fuzzes (codec.cpp, profiles.cpp) rather than linking
-# its room's library, so the instrumented fuzz build compiles only what the targets need.
+# A target compiles the source files it fuzzes (codec.cpp; profiles.cpp with transports.cpp,
+# which names the transports) rather than linking its room's library, so the instrumented fuzz
+# build compiles only what the targets need.
 
 if(COOP_FUZZ AND NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
   message(FATAL_ERROR "COOP_FUZZ needs clang (libFuzzer): configure with CXX=clang++")
@@ -36,6 +37,7 @@ file(GLOB profiles_seeds ${PROJECT_SOURCE_DIR}/profiles/*.xml)
 coop_fuzz_target(scenario LIBRARIES coop_scenario SEEDS ${scenario_seeds})
 coop_fuzz_target(arm_file LIBRARIES coop_scenario SEEDS ${arm_file_seeds})
 coop_fuzz_target(profiles SOURCES ${PROJECT_SOURCE_DIR}/src/middleware/profiles.cpp
+                 ${PROJECT_SOURCE_DIR}/src/middleware/transports.cpp
                  LIBRARIES ${COOP_FASTDDS} fastcdr SEEDS ${profiles_seeds})
 coop_fuzz_target(wire SOURCES ${PROJECT_SOURCE_DIR}/src/runtime/codec.cpp
                  LIBRARIES coop_idl coop_sim)

@@ -292,13 +292,16 @@ TEST(ExperimentFileErrors, NonIntegerHistoryDepth) {
 
 TEST(ExperimentFileErrors, ValuesOutOfRangeOrNotInTheList) {
   expectError(required() + "fixed:\n  mode: paused\n", "fixed.mode",
-              "must be one of: realtime, lockstep", "paused");
+              "must be one of: lockstep, realtime", "paused");
   expectError(required() + "matrix:\n  sensor_rate_hz: [100, 200000]\n", "matrix.sensor_rate_hz.1",
               "must be a number > 0 and <= 100000", "200000");
   expectError(required() + "fixed:\n  delay_mean_s: 11\n", "fixed.delay_mean_s",
               "must be a number in 0 .. 10", "11");
   expectError(required() + "fixed:\n  cpu_load_workers: 65\n", "fixed.cpu_load_workers",
               "must be an integer in 0 .. 64", "65");
+  // The command line's and the middleware's bound: an hour.
+  expectError(required() + "fixed:\n  deadline_ms: 3600001\n", "fixed.deadline_ms",
+              "must be a number > 0 and <= 3.6e+06", "3600001");
 }
 
 TEST(ExperimentFileErrors, RepeatedMatrixValue) {

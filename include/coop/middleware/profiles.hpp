@@ -6,6 +6,7 @@
 #include <stdexcept>
 #include <string>
 #include <utility>
+#include <vector>
 
 namespace coop::dds {
 
@@ -13,6 +14,13 @@ class ProfileError : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
 };
+
+/// The reliability words of a QoS override, and the override's bounds: the command line, the
+/// experiment files and checkQosOverride all take theirs from here.
+const std::vector<std::string>& reliabilityNames();
+constexpr int kMaxHistoryDepth = 10000;
+constexpr double kMaxDeadlineS = 3600.0;
+constexpr double kMaxLivelinessLeaseS = 3600.0;
 
 /// Changes to a profile set's QoS for one run, for experiments that vary one choice at a time
 /// (coop experiment). Left at its default, a field keeps what the profile says.

@@ -6,6 +6,7 @@
 #include <fastdds/dds/publisher/qos/DataWriterQos.hpp>
 #include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
 #include <string>
+#include <vector>
 
 namespace coop::dds {
 
@@ -19,6 +20,8 @@ enum class Transport {
 const char* transportName(Transport t) noexcept;
 /// The transport of a name transportName gives; false for any other text.
 bool transportFromName(const std::string& name, Transport& t) noexcept;
+/// Every transport's name, in the order the command line and the docs give them.
+const std::vector<std::string>& transportNames();
 
 /// Turns Fast DDS's process-wide intraprocess delivery on (kIntraprocess) or off (any other).
 /// Fast DDS 3 cannot change it while a participant of the process exists: then it throws

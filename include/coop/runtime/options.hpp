@@ -18,6 +18,12 @@ enum class Mode {
   kRealTime,  // every node on the wall clock at the control rate
 };
 
+/// "lockstep" or "realtime": the command line's and the experiment files' word for a mode.
+const char* modeName(Mode mode) noexcept;
+/// The mode of a word modeName gives; false for any other text.
+bool modeFromName(const std::string& name, Mode& mode) noexcept;
+const std::vector<std::string>& modeNames();
+
 struct Options {
   std::string scenario_path;
   std::vector<std::string> overrides;  // scenario --set edits, the same for every node
