@@ -56,6 +56,11 @@ coop_runtime_test(test_faults_realtime)
 add_dependencies(test_faults_realtime coop coop_simulator coop_agent coop_recorder)
 gtest_discover_tests(test_faults_realtime PROPERTIES LABELS timing RUN_SERIAL TRUE
                                                      DISCOVERY_TIMEOUT 30)
+# An agent lost mid-carry, and restarted (docs/faults_model.md, section 7).
+coop_runtime_test(test_agent_lost)
+add_dependencies(test_agent_lost coop coop_simulator coop_agent coop_recorder)
+gtest_discover_tests(test_agent_lost PROPERTIES LABELS timing RUN_SERIAL TRUE
+                                                DISCOVERY_TIMEOUT 30)
 
 coop_runtime_test(test_topology)
 gtest_discover_tests(test_topology PROPERTIES LABELS runtime DISCOVERY_TIMEOUT 30)
