@@ -60,6 +60,15 @@ else()
 endif()
 message(STATUS "coop-dds: Fast DDS ${COOP_FASTDDS_VERSION}, Fast CDR ${fastcdr_VERSION}")
 
+# `cmake --install build --prefix P`: the programs in P/bin, and in P/share/coop-dds what they
+# read (profiles, scenarios, experiment files and the figure scripts), laid out as in the source
+# tree so that the scenarios' and experiments' relative paths hold.
+include(GNUInstallDirs)
+set(COOP_INSTALL_DATADIR ${CMAKE_INSTALL_DATADIR}/coop-dds)
+install(DIRECTORY profiles scenarios experiments DESTINATION ${COOP_INSTALL_DATADIR})
+install(PROGRAMS scripts/plot_run.py scripts/experiment_report.py
+        DESTINATION ${COOP_INSTALL_DATADIR}/scripts)
+
 add_subdirectory(idl)
 add_subdirectory(src)
 

@@ -29,3 +29,9 @@ add_test(NAME realtime_targets_script
          COMMAND /usr/bin/python3 -m unittest discover -s ${PROJECT_SOURCE_DIR}/tests/scripts -t
                  ${PROJECT_SOURCE_DIR}/tests/scripts -p test_realtime_targets.py)
 set_tests_properties(realtime_targets_script PROPERTIES LABELS scripts)
+# `cmake --install` of this build, and the installed coop run from its prefix.
+add_test(NAME installed_coop
+         COMMAND /usr/bin/python3 -m unittest discover -s ${PROJECT_SOURCE_DIR}/tests/scripts -t
+                 ${PROJECT_SOURCE_DIR}/tests/scripts -p test_install.py)
+set_tests_properties(installed_coop PROPERTIES LABELS scripts ENVIRONMENT
+                                               COOP_BUILD_DIR=${PROJECT_BINARY_DIR})

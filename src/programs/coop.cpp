@@ -83,9 +83,10 @@ void printTable(const std::vector<RunResult>& runs) {
   }
   std::printf(
       "(worst agent per column; x = actual tip, x_r = reference, x_d = desired, world frame)\n");
+  const std::string plot_script = coop::programs::dataDir() + "/scripts/plot_run.py";
   for (const RunResult& r : runs) {
-    std::printf("%s: %s (figures: /usr/bin/python3 scripts/plot_run.py %s)\n", r.name.c_str(),
-                r.folder.c_str(), r.folder.c_str());
+    std::printf("%s: %s (figures: /usr/bin/python3 %s %s)\n", r.name.c_str(), r.folder.c_str(),
+                plot_script.c_str(), r.folder.c_str());
   }
 }
 
@@ -111,7 +112,7 @@ void addFigureOptions(CLI::App* cmd, FigureArgs& f, const char* what) {
 // One call per folder: given several, the script also draws their comparison (into an --out).
 void plot(const std::vector<RunResult>& runs, const FigureArgs& figures) {
   const std::string format = figures.format.empty() ? "png" : figures.format;
-  const std::string script = std::string(COOP_SOURCE_DIR) + "/scripts/plot_run.py";
+  const std::string script = coop::programs::dataDir() + "/scripts/plot_run.py";
   for (const RunResult& r : runs) {
     // No shell: a folder named with quotes or spaces reaches the script as it is.
     const int exit_code =
@@ -183,7 +184,9 @@ struct ExperimentArgs {
   coop::runtime::ExperimentRunOptions options;
 };
 
-const char* const kReportScript = COOP_SOURCE_DIR "/scripts/experiment_report.py";
+std::string reportScript() {
+  return coop::programs::dataDir() + "/scripts/experiment_report.py";
+}
 
 CLI::App* addExperimentCommand(CLI::App& app, ExperimentArgs& a) {
   CLI::App* cmd = app.add_subcommand(
@@ -214,7 +217,7 @@ CLI::App* addExperimentCommand(CLI::App& app, ExperimentArgs& a) {
 
 int runExperimentFile(ExperimentArgs& a) {
   const coop::runtime::Experiment experiment = coop::runtime::loadExperiment(a.file);
-  a.options.report_script = kReportScript;
+  a.options.report_script = reportScript();
   a.options.default_profiles_file = coop::runtime::defaultProfilesFile();
   a.options.stop = &coop::runtime::stopFlag();
   return coop::runtime::runExperiment(experiment, a.options);
@@ -373,7 +376,7 @@ int main(int argc, char** argv) {
   if (report_cmd->parsed()) {
     return coop::runtime::reportErrors("coop", [&] {
       std::printf("report: %s\n",
-                  coop::runtime::writeExperimentReport(report_folder, kReportScript).c_str());
+                  coop::runtime::writeExperimentReport(report_folder, reportScript()).c_str());
     });
   }
   if (experiment_cmd->parsed()) {

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "command_line.hpp"
+#include "data_dir.hpp"
 #include "coop/core/scenario/scenario.hpp"
 #include "coop/core/scenario/yaml_reader.hpp"
 #include "coop/middleware/profiles.hpp"
@@ -196,9 +197,9 @@ inline void installStopHandlers() {
   std::signal(SIGTERM, [](int) { stopFlag().store(true); });
 }
 
-/// profiles/coop.xml beside the source tree this binary was built from.
+/// profiles/coop.xml of the programs' files (data_dir.hpp).
 inline std::string defaultProfilesFile() {
-  return std::string(COOP_SOURCE_DIR) + "/profiles/coop.xml";
+  return programs::dataDir() + "/profiles/coop.xml";
 }
 
 /// Runs `body`, turning the project's errors into a message and an exit code.
