@@ -12,7 +12,6 @@
 #include <vector>
 
 #include "command_line.hpp"
-#include "data_dir.hpp"
 #include "coop/core/scenario/scenario.hpp"
 #include "coop/core/scenario/yaml_reader.hpp"
 #include "coop/middleware/profiles.hpp"
@@ -21,6 +20,7 @@
 #include "coop/middleware/transports.hpp"
 #include "coop/runtime/options.hpp"
 #include "coop/runtime/runtime.hpp"
+#include "data_dir.hpp"
 
 namespace coop::runtime {
 
