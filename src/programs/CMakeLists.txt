@@ -17,7 +17,8 @@ foreach(program coop_simulator coop_agent coop_recorder)
   target_link_libraries(${program} PRIVATE coop_cli coop_warnings)
 endforeach()
 # The launcher starts the node programs from coop's own folder.
-install(TARGETS coop coop_simulator coop_agent coop_recorder RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(TARGETS coop coop_simulator coop_agent coop_recorder
+        RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
 add_executable(coop_bench_pingpong bench/coop_bench_pingpong.cpp)
 target_link_libraries(coop_bench_pingpong PRIVATE coop_middleware CLI11::CLI11 coop_warnings)
