@@ -598,8 +598,29 @@ def group_key(cell, excluded):
     return (cell.scenario_name, cell.profile, others)
 
 
+# How a condition's value reads in a legend: words stand alone ("chain", "udp_loopback"),
+# numbers with their unit.
+CONDITION_LEGENDS = {
+    "history_depth": lambda v: f"depth {v}",
+    "deadline_ms": lambda v: f"deadline {v:g} ms",
+    "sensor_rate_hz": lambda v: f"sensor {v:g} Hz",
+    "loss_percent": lambda v: f"{v} % loss",
+    "delay_mean_s": lambda v: f"delay {1e3 * v:g} ms",
+    "delay_amplitude_s": lambda v: f"delay +/- {1e3 * v:g} ms",
+    "cpu_load_workers": lambda v: f"{v} CPU load workers",
+}
+
+
+def condition_legend(key, value):
+    if key in CONDITION_LEGENDS and isinstance(value, (int, float)):
+        return CONDITION_LEGENDS[key](value)
+    if isinstance(value, str):
+        return value
+    return f"{key.replace('_', ' ')} {value}"
+
+
 def group_label(cell, excluded):
-    pairs = [f"{k}={v}" for k, v in cell.varied if k != excluded]
+    pairs = [condition_legend(k, v) for k, v in cell.varied if k != excluded]
     return ", ".join(pairs) or "all cells"
 
 

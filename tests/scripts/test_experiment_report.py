@@ -346,5 +346,21 @@ class Pieces(unittest.TestCase):
         self.assertIn("up to the largest delay tried (0.3 s)", margin["text"])
 
 
+
+class Legends(unittest.TestCase):
+    """A legend names a condition's value as a reader says it, not as key=value."""
+
+    def setUp(self):
+        self.report = load_script_module()
+
+    def test_words_stand_alone_and_numbers_carry_their_unit(self):
+        legend = self.report.condition_legend
+        self.assertEqual(legend("variant", "chain"), "chain")
+        self.assertEqual(legend("transport", "udp_loopback"), "udp_loopback")
+        self.assertEqual(legend("loss_percent", 5), "5 % loss")
+        self.assertEqual(legend("delay_mean_s", 0.02), "delay 20 ms")
+        self.assertEqual(legend("sensor_rate_hz", 250.0), "sensor 250 Hz")
+        self.assertEqual(legend("some_new_key", 3), "some new key 3")
+
 if __name__ == "__main__":
     unittest.main()
