@@ -1,0 +1,63 @@
+// The plan of an experiment (experiment.cpp runs it): the lockstep baselines and the cell
+// runs, each with its command line and folder; whether a run is done already; and the
+// experiment's own files in its results folder. Internal to the runtime.
+
+#pragma once
+
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "coop/runtime/experiment.hpp"
+#include "coop/runtime/experiment_file.hpp"
+
+namespace coop::runtime {
+
+struct RunPlan {
+  std::string label;    // "run 5 of 12 (c002-loss_percent=5, repeat 2 of 3)"
+  std::string cell_id;  // "" for a baseline
+  std::string folder;
+  std::string log_file;
+  std::vector<std::string> command;
+  int cpu_load_workers = 0;
+};
+
+struct CellPlan {
+  const ExperimentCell* cell;
+  std::string scenario_name;
+  std::vector<std::string> command;  // without --out
+};
+
+struct Plan {
+  std::vector<CellPlan> cells;
+  std::vector<RunPlan> baselines;
+  std::vector<RunPlan> runs;  // cells x repeats
+};
+
+std::string commandLine(const std::vector<std::string>& argv);
+
+/// Commands name files by absolute path: a run.json's command reproduces its run from anywhere.
+std::string absolutePath(const std::string& path);
+
+std::vector<std::string> cpuLoadCommand(int workers, double duration_s);
+
+/// Written beside and renamed into place: an interrupted write never leaves half a file that a
+/// resume would read.
+void writeFileAtomically(const std::string& path, const std::string& text);
+
+nlohmann::json readJsonOrNull(const std::string& path);
+
+/// A done run's wall time; nothing when the run is not done. Done: it ended with exit code 0,
+/// left its summary.json, and was this same run (an edited experiment file, say a new
+/// duration, makes it a new one).
+std::optional<double> doneWallSeconds(const RunPlan& run);
+
+Plan makePlan(const Experiment& e, const ExperimentRunOptions& o);
+
+/// --fresh: the runs, the baselines and the report go; nothing else of the folder is touched.
+void removeEarlierResults(const std::string& out_dir);
+
+void writeExperimentFiles(const Experiment& e, const Plan& plan, const std::string& out_dir);
+
+}  // namespace coop::runtime

@@ -1,0 +1,450 @@
+#include "coop/runtime/experiment_plan.hpp"
+
+#include <signal.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <set>
+#include <sstream>
+#include <stdexcept>
+#include <thread>
+#include <vector>
+
+#include "coop/core/scenario/scenario.hpp"
+#include "coop/core/scenario/yaml_reader.hpp"
+#include "coop/middleware/profiles.hpp"
+#include "coop/middleware/transports.hpp"
+#include "coop/runtime/child_process.hpp"
+#include "coop/runtime/handshake.hpp"
+
+namespace coop::runtime {
+namespace {
+
+namespace fs = std::filesystem;
+
+const char* const kTopicPrefix = "coop_exp";
+// What any child gets between SIGTERM and SIGKILL when this program stops it for good.
+// stress-ng ends by itself this long after the run should have: a bound on its life should
+// this program be killed too hard to stop it (it also gets SIGTERM when this program dies).
+constexpr double kCpuLoadTimeoutMarginS = 60.0;
+// The files scripts/experiment_report.py writes, removed by --fresh with the runs.
+const char* const kReportFiles[] = {"report.md",          "report.json",
+                                    "latency_cdf.png",    "error_vs_loss.png",
+                                    "error_vs_delay.png", "error_vs_sensor_rate.png"};
+
+// ---- numbers and command lines ------------------------------------------------------------
+
+// The shortest text that reads back as the same double, so a command says "0.1" where the file
+// did, not "0.10000000000000001".
+std::string shortestNumber(double value) {
+  char text[32] = "";
+  int precision = 1;
+  for (; precision <= 17; ++precision) {
+    std::snprintf(text, sizeof(text), "%.*g", precision, value);
+    if (std::strtod(text, nullptr) == value) {
+      break;
+    }
+  }
+  // At fewer digits than a number's integer part %g switches to "5e+02": keep those digits.
+  const double magnitude = std::abs(value);
+  if (magnitude >= 1.0 && magnitude < 1e17) {
+    const int integer_digits = static_cast<int>(std::floor(std::log10(magnitude))) + 1;
+    if (integer_digits > precision) {
+      std::snprintf(text, sizeof(text), "%.*g", integer_digits, value);
+    }
+  }
+  return text;
+}
+
+std::string shellQuoted(const std::string& arg) {
+  const char* plain = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789_./=:,+-@%";
+  if (!arg.empty() && arg.find_first_not_of(plain) == std::string::npos) {
+    return arg;
+  }
+  std::string quoted = "'";
+  for (const char ch : arg) {
+    quoted += ch == '\'' ? std::string("'\\''") : std::string(1, ch);
+  }
+  return quoted + "'";
+}
+
+// The scenario edits of a cell, in the order they apply: the run length, the variant's own
+// edits, then the conditions that are scenario values.
+std::vector<std::string> scenarioOverrides(const Experiment& e, const ExperimentCell& cell) {
+  std::vector<std::string> overrides{"timing.duration_s=" + shortestNumber(e.duration_s)};
+  overrides.insert(overrides.end(), cell.overrides.begin(), cell.overrides.end());
+  const ExperimentConditions& c = cell.conditions;
+  if (c.sensor_rate_hz > 0.0) {
+    overrides.push_back("realtime.sensor_rate_hz=" + shortestNumber(c.sensor_rate_hz));
+  }
+  if (c.delay_mean_s > 0.0) {
+    overrides.push_back("realtime.injected_delay.mean_s=" + shortestNumber(c.delay_mean_s));
+    overrides.push_back("realtime.injected_delay.amplitude_s=" +
+                        shortestNumber(c.delay_amplitude_s));
+  }
+  return overrides;
+}
+
+// The cell's QoS changes as `coop launch` applies them to its profile set.
+// True when some cell drops messages: then every UDP cell runs over the test transport, its
+// 0 % cells included, so the loss is the only difference between them.
+bool dropsMessages(const Experiment& e) {
+  return std::any_of(e.cells.begin(), e.cells.end(),
+                     [](const ExperimentCell& c) { return c.conditions.loss_percent > 0; });
+}
+
+dds::QosOverride qosOf(const ExperimentConditions& c, bool lossy_experiment) {
+  dds::QosOverride q;
+  q.transport = c.transport;
+  // Only the test UDP transport drops; a loss cell without a transport runs over it (the
+  // experiment file has checked that its profile set is a UDP one).
+  if (c.loss_percent > 0 && q.transport.empty()) {
+    q.transport = dds::transportName(dds::Transport::kUdpLoopback);
+  }
+  q.reliability = c.reliability;
+  q.history_depth = c.history_depth;
+  q.deadline_s = 1e-3 * c.deadline_ms;
+  q.drop_data_percent =
+      c.loss_percent > 0 ||
+              (lossy_experiment && q.transport == dds::transportName(dds::Transport::kUdpLoopback))
+          ? c.loss_percent
+          : -1;
+  return q;
+}
+
+void appendQosArguments(const ExperimentConditions& c, bool lossy_experiment,
+                        std::vector<std::string>& a) {
+  const dds::QosOverride q = qosOf(c, lossy_experiment);
+  // Intraprocess delivery needs every participant in one process.
+  if (q.transport == dds::transportName(dds::Transport::kIntraprocess)) {
+    a.push_back("--in-process");
+  }
+  if (!q.transport.empty()) {
+    a.insert(a.end(), {"--transport", q.transport});
+  }
+  if (!q.reliability.empty()) {
+    a.insert(a.end(), {"--reliability", q.reliability});
+  }
+  if (q.history_depth > 0) {
+    a.insert(a.end(), {"--history-depth", std::to_string(q.history_depth)});
+  }
+  if (c.deadline_ms > 0.0) {
+    a.insert(a.end(), {"--deadline-ms", shortestNumber(c.deadline_ms)});
+  }
+  if (q.drop_data_percent >= 0) {
+    a.insert(a.end(), {"--drop-percent", std::to_string(q.drop_data_percent)});
+  }
+}
+
+// The `coop launch` of a cell, without the run folder (--out) that each repeat adds.
+std::vector<std::string> launchCommand(const Experiment& e, const ExperimentCell& cell,
+                                       const ExperimentRunOptions& o) {
+  std::vector<std::string> a{o.coop_binary, "launch", absolutePath(cell.scenario_file), "--mode",
+                             cell.conditions.mode};
+  for (const std::string& edit : scenarioOverrides(e, cell)) {
+    a.insert(a.end(), {"--set", edit});
+  }
+  a.insert(a.end(), {"--profile", cell.profile});
+  if (!e.profiles_file.empty()) {
+    a.insert(a.end(), {"--profiles", absolutePath(e.profiles_file)});
+  }
+  a.insert(a.end(), {"--domain", std::to_string(o.domain), "--topic-prefix", kTopicPrefix});
+  appendQosArguments(cell.conditions, dropsMessages(e), a);
+  return a;
+}
+
+bool onPath(const std::string& program) {
+  const char* path = std::getenv("PATH");
+  std::stringstream dirs(path != nullptr ? path : "/usr/local/bin:/usr/bin:/bin");
+  for (std::string dir; std::getline(dirs, dir, ':');) {
+    const std::string candidate = (dir.empty() ? std::string(".") : dir) + "/" + program;
+    if (access(candidate.c_str(), X_OK) == 0) {
+      return true;
+    }
+  }
+  return false;
+}
+
+// ---- the plan -----------------------------------------------------------------------------
+
+// What makes two runs the same run: the command without the program's path, the domain and the
+// run folder, which may differ between invocations (another build, a moved results folder).
+std::vector<std::string> runIdentity(std::vector<std::string> command) {
+  if (!command.empty()) {
+    command.erase(command.begin());
+  }
+  for (std::size_t k = 0; k + 1 < command.size(); ++k) {
+    if (command[k] == "--domain" || command[k] == "--out") {
+      command[k + 1].clear();
+    }
+  }
+  return command;
+}
+
+// Loads every cell's scenario with the cell's edits and its profile set with the cell's QoS
+// changes, so that a bad cell fails the experiment before its first run. Returns each cell's
+// scenario name.
+std::vector<std::string> checkCells(const Experiment& e, const ExperimentRunOptions& o) {
+  std::vector<std::string> names;
+  const std::string profiles_file =
+      dds::resolveProfileFile(e.profiles_file, o.default_profiles_file);
+  for (const ExperimentCell& cell : e.cells) {
+    const std::string in_cell = " (cell " + cell.id + " of " + e.file + ")";
+    try {
+      names.push_back(loadScenario(cell.scenario_file, scenarioOverrides(e, cell)).name);
+    } catch (const ConfigError& error) {
+      throw ConfigError(error.what() + in_cell);
+    }
+    try {
+      const dds::ProfileSelection selection(profiles_file, cell.profile,
+                                            qosOf(cell.conditions, dropsMessages(e)));
+      dds::checkQosOverride(selection.overrides);
+      dds::loadProfileSet(selection);
+      if (cell.conditions.mode == modeName(Mode::kLockstep)) {
+        Options lockstep;  // what `coop launch` would refuse at its start
+        lockstep.profiles = selection;
+        lockstep.mode = Mode::kLockstep;
+        recorderWindow(lockstep);
+      }
+    } catch (const dds::ProfileError& error) {
+      throw dds::ProfileError(error.what() + in_cell);
+    } catch (const RuntimeError& error) {
+      throw dds::ProfileError(error.what() + in_cell);
+    }
+    if (cell.conditions.cpu_load_workers > 0 && !onPath("stress-ng")) {
+      throw std::runtime_error("cell " + cell.id + " of " + e.file +
+                               " needs stress-ng (cpu_load_workers: " +
+                               std::to_string(cell.conditions.cpu_load_workers) +
+                               "), which is not installed: apt-get install stress-ng");
+    }
+  }
+  return names;
+}
+
+// Baselines are kept per scenario name: two files that share one would share a folder.
+void checkBaselineNames(const std::vector<CellPlan>& cells) {
+  std::map<std::string, std::string> file_of;
+  for (const CellPlan& c : cells) {
+    const auto [at, added] = file_of.emplace(c.scenario_name, c.cell->scenario_file);
+    if (!added && at->second != c.cell->scenario_file) {
+      throw ConfigError(c.cell->scenario_file + ": name: " + c.scenario_name +
+                        " is also the name of " + at->second +
+                        "; the lockstep baselines are kept by name (baselines/" + c.scenario_name +
+                        "), so scenarios of one experiment need distinct names");
+    }
+  }
+}
+
+// A cell's lockstep reference: its scenario with its variant's overrides (a variant changes
+// the graph or the gains, so the base scenario would not be the same system).
+std::string baselineName(const CellPlan& c) {
+  const std::string& variant = c.cell->conditions.variant;
+  return variant.empty() ? c.scenario_name : c.scenario_name + "-" + variant;
+}
+
+std::vector<RunPlan> planBaselines(const Experiment& e, const std::vector<CellPlan>& cells,
+                                   const ExperimentRunOptions& o) {
+  std::vector<RunPlan> baselines;
+  std::set<std::string> planned;
+  for (const CellPlan& c : cells) {
+    const std::string name = baselineName(c);
+    if (!planned.insert(name).second) {
+      continue;
+    }
+    RunPlan b;
+    b.label = "baseline " + name + " (lockstep reference)";
+    b.folder = o.out_dir + "/baselines/" + name;
+    b.log_file = b.folder + "/run.log";
+    // In one process a lockstep run is bit-identical to lockstep over DDS, and much faster.
+    b.command = {o.coop_binary, "run", absolutePath(c.cell->scenario_file), "--set",
+                 "timing.duration_s=" + shortestNumber(e.duration_s)};
+    for (const std::string& override_text : c.cell->overrides) {
+      b.command.insert(b.command.end(), {"--set", override_text});
+    }
+    b.command.insert(b.command.end(), {"--out", b.folder, "--quiet"});
+    baselines.push_back(std::move(b));
+  }
+  return baselines;
+}
+
+std::vector<RunPlan> planRuns(const Experiment& e, const std::vector<CellPlan>& cells,
+                              const ExperimentRunOptions& o) {
+  std::vector<RunPlan> runs;
+  const std::size_t total = cells.size() * static_cast<std::size_t>(e.repeats);
+  for (const CellPlan& c : cells) {
+    for (int r = 1; r <= e.repeats; ++r) {
+      RunPlan run;
+      run.label = "run " + std::to_string(runs.size() + 1) + " of " + std::to_string(total) + " (" +
+                  c.cell->id + ", repeat " + std::to_string(r) + " of " +
+                  std::to_string(e.repeats) + ")";
+      run.cell_id = c.cell->id;
+      run.folder = o.out_dir + "/cells/" + c.cell->id + "/rep" + std::to_string(r);
+      run.log_file = run.folder + "/launch.log";
+      run.command = c.command;
+      run.command.insert(run.command.end(), {"--out", run.folder});
+      run.cpu_load_workers = c.cell->conditions.cpu_load_workers;
+      runs.push_back(std::move(run));
+    }
+  }
+  return runs;
+}
+
+// ---- experiment.json ----------------------------------------------------------------------
+
+nlohmann::json conditionsJson(const ExperimentConditions& c) {
+  return {{"mode", c.mode},
+          {"transport", c.transport},
+          {"reliability", c.reliability},
+          {"history_depth", c.history_depth},
+          {"deadline_ms", c.deadline_ms},
+          {"sensor_rate_hz", c.sensor_rate_hz},
+          {"loss_percent", c.loss_percent},
+          {"delay_mean_s", c.delay_mean_s},
+          {"delay_amplitude_s", c.delay_amplitude_s},
+          {"cpu_load_workers", c.cpu_load_workers},
+          {"variant", c.variant}};
+}
+
+nlohmann::json experimentJson(const Experiment& e, const Plan& plan) {
+  nlohmann::json cells = nlohmann::json::array();
+  for (const CellPlan& c : plan.cells) {
+    nlohmann::json varied = nlohmann::json::array();
+    for (const auto& [key, value] : c.cell->varied) {
+      varied.push_back({key, value});
+    }
+    cells.push_back({{"id", c.cell->id},
+                     {"scenario_file", absolutePath(c.cell->scenario_file)},
+                     {"scenario_name", c.scenario_name},
+                     {"baseline", baselineName(c)},
+                     {"profile", c.cell->profile},
+                     {"conditions", conditionsJson(c.cell->conditions)},
+                     {"overrides", c.cell->overrides},
+                     {"varied", varied},
+                     {"command", c.command}});
+  }
+  return {{"name", e.name},
+          {"description", e.description},
+          {"file", absolutePath(e.file)},
+          {"duration_s", e.duration_s},
+          {"repeats", e.repeats},
+          {"cells", cells}};
+}
+
+}  // namespace
+
+// ---- what experiment.cpp uses (experiment_plan.hpp) ----------------------------------------
+
+std::string commandLine(const std::vector<std::string>& argv) {
+  std::string line;
+  for (const std::string& arg : argv) {
+    line += (line.empty() ? "" : " ") + shellQuoted(arg);
+  }
+  return line;
+}
+
+// Commands name files by absolute path: a run.json's command reproduces its run from anywhere.
+std::string absolutePath(const std::string& path) {
+  return fs::absolute(path).lexically_normal().string();
+}
+
+std::vector<std::string> cpuLoadCommand(int workers, double duration_s) {
+  const double timeout_s = duration_s + kCpuLoadTimeoutMarginS;
+  return {"stress-ng",
+          "--cpu",
+          std::to_string(workers),
+          "--timeout",
+          shortestNumber(std::ceil(timeout_s)) + "s",
+          "--quiet"};
+}
+
+// Written beside and renamed into place: an interrupted write never leaves half a file that a
+// resume would read.
+void writeFileAtomically(const std::string& path, const std::string& text) {
+  const std::string partial = path + ".partial";
+  {
+    std::ofstream out(partial, std::ios::binary | std::ios::trunc);
+    out << text;
+    if (!out.flush()) {
+      throw std::runtime_error("cannot write " + partial);
+    }
+  }
+  fs::rename(partial, path);
+}
+
+nlohmann::json readJsonOrNull(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) {
+    return nullptr;
+  }
+  nlohmann::json value = nlohmann::json::parse(in, nullptr, false);
+  return value.is_discarded() ? nlohmann::json() : value;
+}
+
+// A done run's wall time; nothing when the run is not done. Done: it ended with exit code 0,
+// left its summary.json, and was this same run (an edited experiment file, say a new
+// duration, makes it a new one).
+std::optional<double> doneWallSeconds(const RunPlan& run) {
+  const nlohmann::json info = readJsonOrNull(run.folder + "/run.json");
+  if (!info.is_object() || !fs::exists(run.folder + "/summary.json")) {
+    return std::nullopt;
+  }
+  const auto code = info.find("exit_code");
+  const auto command = info.find("command");
+  if (code == info.end() || !code->is_number_integer() || code->get<int>() != 0 ||
+      command == info.end() || !command->is_array()) {
+    return std::nullopt;
+  }
+  std::vector<std::string> recorded;
+  for (const auto& arg : *command) {
+    if (!arg.is_string()) {
+      return std::nullopt;
+    }
+    recorded.push_back(arg.get<std::string>());
+  }
+  if (runIdentity(recorded) != runIdentity(run.command)) {
+    return std::nullopt;
+  }
+  const auto wall = info.find("wall_s");
+  return wall != info.end() && wall->is_number() ? wall->get<double>() : 0.0;
+}
+
+Plan makePlan(const Experiment& e, const ExperimentRunOptions& o) {
+  const std::vector<std::string> names = checkCells(e, o);
+  Plan plan;
+  for (std::size_t k = 0; k < e.cells.size(); ++k) {
+    plan.cells.push_back({&e.cells[k], names[k], launchCommand(e, e.cells[k], o)});
+  }
+  checkBaselineNames(plan.cells);
+  plan.baselines = planBaselines(e, plan.cells, o);
+  plan.runs = planRuns(e, plan.cells, o);
+  return plan;
+}
+
+// --fresh: the runs, the baselines and the report go; nothing else of the folder is touched.
+void removeEarlierResults(const std::string& out_dir) {
+  fs::remove_all(out_dir + "/cells");
+  fs::remove_all(out_dir + "/baselines");
+  for (const char* file : kReportFiles) {
+    fs::remove(out_dir + "/" + file);
+  }
+}
+
+void writeExperimentFiles(const Experiment& e, const Plan& plan, const std::string& out_dir) {
+  fs::create_directories(out_dir);
+  fs::copy_file(e.file, out_dir + "/experiment.yaml", fs::copy_options::overwrite_existing);
+  writeFileAtomically(out_dir + "/experiment.json", experimentJson(e, plan).dump(2) + "\n");
+}
+
+}  // namespace coop::runtime
