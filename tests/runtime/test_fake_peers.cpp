@@ -125,8 +125,10 @@ TEST_P(FakePeers, LockstepRefusesANonFiniteStateNamingTopicAndStep) {
 
 TEST_P(FakePeers, RealTimeRefusesABadStateThenFallsBackToItsSafeActionAndEndsOnTime) {
   // 60 steps: states for 0 .. 19 at the control rate, step 10's non-finite, then silence. A
-  // stale limit of 5 periods: this test's own thread runs at normal priority.
-  const Scenario& s = scenario({"timing.duration_s=0.06", "realtime.stale_periods=5"});
+  // stale limit of 20 periods: this test's own thread runs at normal priority, and with 5 a
+  // stop of that thread of about 6 ms (the Debian 13 suite, once) had the agent on its safe
+  // action at step 16, states 10 on arriving too late to be read.
+  const Scenario& s = scenario({"timing.duration_s=0.06", "realtime.stale_periods=20"});
   const Options o = options(Mode::kRealTime);
   test::FakeSimulator sim(s, o, 0);
   const auto begin = std::chrono::steady_clock::now();
@@ -134,9 +136,11 @@ TEST_P(FakePeers, RealTimeRefusesABadStateThenFallsBackToItsSafeActionAndEndsOnT
   ASSERT_TRUE(sim.waitReady()) << "agent 1 never ready";
   bool stale_seen = false;
   bool answered_the_bad_step = false;
+  std::uint64_t newest_answered = 0;
   auto inspect = [&] {  // every command on the wire, while the agent runs (a history of one)
     codec::Command c;
     while (sim.takeCommand(c, 0.0)) {  // no wait: the states keep the control rate
+      newest_answered = std::max(newest_answered, c.for_step);
       answered_the_bad_step =
           answered_the_bad_step || (c.for_step == 10 && c.status == AgentStepStatus::kOk);
       if (c.status == AgentStepStatus::kStale) {
@@ -149,11 +153,20 @@ TEST_P(FakePeers, RealTimeRefusesABadStateThenFallsBackToItsSafeActionAndEndsOnT
   const auto first = std::chrono::steady_clock::now();
   for (std::uint64_t k = 0; k < 20; ++k) {
     std::this_thread::sleep_until(first + std::chrono::milliseconds(k));  // the control rate
+    if (k == 10) {
+      // The agent keeps the newest state only: after a stop of this thread the late states go
+      // out back to back, and the bad one must not be overwritten before the agent reads it.
+      // So it goes once step 9 is answered, and the next one 3 ms after it.
+      dds::test::waitUntil([&] { return inspect(), newest_answered >= 9; }, 1.0);
+    }
     sim.sendStep(k, [k](msg::AgentStateMsg& m) {
       if (k == 10) {
         m.tip().pose().position().z(std::numeric_limits<double>::infinity());
       }
     });
+    if (k == 10) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(3));
+    }
     inspect();
   }
   while (!finished_) {
