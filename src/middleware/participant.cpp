@@ -7,6 +7,7 @@
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/log/Log.hpp>
 #include <mutex>
+#include <thread>
 
 #include "coop/middleware/security.hpp"
 #include "coop/middleware/transports.hpp"
@@ -191,6 +192,44 @@ void keepAcknowledgedSamples(fdds::DataWriterQos& qos, const std::string& declar
 // runs with every node a thread of one process, beside stress-ng: docs/runtime.md, Design
 // notes). Later calls wait for the first to finish (it runs once). Both constructors call it.
 
+namespace {
+
+// The participants of this process, by their discovery listeners: a participant deleted waits
+// until every other has processed its removal (compat::kLocalReaderOutlivedByItsProxies). The
+// lock is held over each deletion and its wait, so no two deletions overlap, and a listener is
+// read only while its participant is listed.
+struct LiveParticipants {
+  std::mutex lock;
+  std::vector<const RemoteEndpoints*> listeners;
+};
+
+LiveParticipants& liveParticipants() {
+  static LiveParticipants live;
+  return live;
+}
+
+void listLive(const RemoteEndpoints* listener) {
+  LiveParticipants& live = liveParticipants();
+  std::lock_guard<std::mutex> guard(live.lock);
+  live.listeners.push_back(listener);
+}
+
+// Called with the lock held. A removal is one discovery message on a local transport, a few
+// milliseconds; a lost one leaves the peer to its lease, which this wait does not cover.
+void awaitRemovalEverywhere(const LiveParticipants& live, const compat::GuidPrefix& removed) {
+  constexpr auto kLongestWait = std::chrono::seconds(2);
+  const auto give_up = std::chrono::steady_clock::now() + kLongestWait;
+  const auto someone_knows = [&] {
+    return std::any_of(live.listeners.begin(), live.listeners.end(),
+                       [&](const RemoteEndpoints* r) { return r->knows(removed); });
+  };
+  while (someone_knows() && std::chrono::steady_clock::now() < give_up) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+}
+
+}  // namespace
+
 Participant::Participant(int domain_id, const ProfileSelection& profiles)
     : profile_name_(profiles.name), profile_file_(profiles.file), overrides_(profiles.overrides) {
   checkQosOverride(overrides_);
@@ -203,6 +242,7 @@ Participant::Participant(int domain_id, const ProfileSelection& profiles)
                        identityText() + " (see its log above)");
   }
   createPublisherAndSubscriber();
+  listLive(remote_.get());
 }
 
 Participant::Participant(int domain_id, const fdds::DomainParticipantQos& participant_qos,
@@ -215,6 +255,7 @@ Participant::Participant(int domain_id, const fdds::DomainParticipantQos& partic
     throw ProfileError("Fast DDS could not create a participant from the given QoS");
   }
   createPublisherAndSubscriber();
+  listLive(remote_.get());
 }
 
 void Participant::createPublisherAndSubscriber() {
@@ -261,6 +302,13 @@ void RemoteEndpoints::onAuthentication(const compat::GuidPrefix& remote, bool au
 int RemoteEndpoints::participants() const {
   std::lock_guard<std::mutex> lock(mutex_);
   return static_cast<int>(participants_.size());
+}
+
+bool RemoteEndpoints::knows(const compat::GuidPrefix& remote) const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  // A refused participant matched no endpoint, and its entry stays after it is gone.
+  const auto it = participants_.find(remote);
+  return it != participants_.end() && !it->second.refused;
 }
 
 int RemoteEndpoints::ofRunNodes(const std::vector<compat::GuidPrefix>& endpoints) const {
@@ -315,9 +363,18 @@ void Participant::closeReaders() {
 }
 
 Participant::~Participant() {
-  if (participant_ != nullptr) {
-    participant_->delete_contained_entities();
-    fdds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
+  if (participant_ == nullptr) {
+    return;
+  }
+  LiveParticipants& live = liveParticipants();
+  std::lock_guard<std::mutex> guard(live.lock);
+  live.listeners.erase(std::remove(live.listeners.begin(), live.listeners.end(), remote_.get()),
+                       live.listeners.end());
+  const compat::GuidPrefix self = participant_->guid().guidPrefix;
+  participant_->delete_contained_entities();
+  fdds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
+  if (compat::kLocalReaderOutlivedByItsProxies) {
+    awaitRemovalEverywhere(live, self);
   }
 }
 

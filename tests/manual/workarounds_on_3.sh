@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Does a Fast DDS version still need the 2.9.1 workarounds? (docs/fastdds_versions.md,
-# "The 2.9.1 workarounds on 3.1.2"). Three probes, each beside its load, as root:
+# "The 2.9.1 workarounds on 3.1.2"). Four probes, each beside its load, as root:
 #
 #   tests/manual/workarounds_on_3.sh handshake [N]   the secure five-process lockstep test
 #        beside stress-ng --cpu 2, N times (22): passes, and how many handshakes stalled and
@@ -9,6 +9,11 @@
 #        stress-ng --cpu 2, N times (150), with every reliable writer volatile: passes and hangs
 #   tests/manual/workarounds_on_3.sh inprocess [N]   N (40) in-process real-time runs of the
 #        decentralized case with the liveliness lease on: passes, hangs (60 s) and failures
+#   tests/manual/workarounds_on_3.sh removal [N]     DiscoveryWait's two tests (several
+#        participants of one process, made and deleted in turn) N times (150) each, the two in
+#        parallel beside stress-ng --cpu 2: segfaults (the intraprocess pointer to a deleted
+#        participant's reader) and other failures; the tree as it is, so a commit before the
+#        removal wait (compat::kLocalReaderOutlivedByItsProxies) shows the defect
 #
 # volatile and inprocess need a scratch build with tests/manual/workarounds_off.patch applied
 # (git apply; it adds the environment switches COOP_EXP_VOLATILE, COOP_EXP_INPROCESS_LEASE and,
@@ -17,7 +22,7 @@
 #   scripts/test_debian13.sh --run "tests/manual/workarounds_on_3.sh handshake"
 set -euo pipefail
 cd "$(dirname "$0")/../.."
-probe=${1:?usage: workarounds_on_3.sh handshake|volatile|inprocess [N]}
+probe=${1:?usage: workarounds_on_3.sh handshake|volatile|inprocess|removal [N]}
 out=$(mktemp -d "${TMPDIR:-/tmp}/workarounds.XXXXXX")
 pass=0; fail=0; hang=0; restarts=0
 stress() { stress-ng --cpu 2 --timeout 3600 >/dev/null 2>&1 & stress_pid=$!; }
@@ -57,7 +62,25 @@ case $probe in
       count $rc
     done
     echo "inprocess: $pass passed, $hang hung, $fail failed of $n" ;;
-  *) echo "workarounds_on_3: error: unknown probe '$probe' (handshake, volatile or inprocess)" >&2
+  removal)
+    n=${2:-150}; stress
+    segfaults=0
+    for test in 'AWriterWaitsForItsNodesReadersNotForAListenerOutsideTheRun/udp_reliable' \
+                'AReaderWaitsForItsNodesWriterNotForAWriterOutsideTheRun/reliable'; do
+      (for i in $(seq 1 "$n"); do
+         rc=0
+         timeout 60 build/tests/runtime/test_discovery_wait \
+           --gtest_filter="Transports/DiscoveryWait.$test" >"$out/${test%%/*}_$i.log" 2>&1 || rc=$?
+         echo "$rc"
+       done >"$out/${test%%/*}.rc") &
+    done
+    wait $(jobs -p | grep -v "^$stress_pid\$")
+    unstress
+    for rc in $(cat "$out"/*.rc); do
+      if [ "$rc" = 139 ]; then segfaults=$((segfaults + 1)); else count "$rc"; fi
+    done
+    echo "removal: $pass passed, $segfaults segfaulted, $fail failed of $((2 * n))" ;;
+  *) echo "workarounds_on_3: error: unknown probe '$probe' (handshake, volatile, inprocess or removal)" >&2
      exit 2 ;;
 esac
 echo "logs in $out"

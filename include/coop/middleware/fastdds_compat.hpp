@@ -156,6 +156,14 @@ inline constexpr bool kLeaseFindsDeadWriters = COOP_FASTDDS_MAJOR >= 3;
 /// (PR 5494); never in 2.9.
 inline constexpr bool kVolatileReliableWriterMayDeadlock = COOP_FASTDDS_MAJOR < 3;
 
+/// Whether a participant's writers may keep, after another participant of this process is
+/// deleted, a pointer to that participant's discovery readers for intraprocess delivery. Fast
+/// DDS 2.9.1 drops them only once it processes the removal, and a writer that sends meanwhile
+/// (its participant deletes an endpoint) follows the freed pointer: a segfault in
+/// StatefulWriter::intraprocess_gap. Fixed upstream by PR 5034 (reference-counted local
+/// readers), in every 3.x; Participant's destructor waits for the removal where it is not.
+inline constexpr bool kLocalReaderOutlivedByItsProxies = COOP_FASTDDS_MAJOR < 3;
+
 /// The prefix of every shared-memory segment, port and data-sharing file the version makes in
 /// /dev/shm ("fastrtps_" in 2.9, "fastdds_" in 3): 2.9 and 3 cannot talk over shared memory.
 inline constexpr const char* kShmSegmentPrefix = COOP_FASTDDS_MAJOR >= 3 ? "fastdds_" : "fastrtps_";

@@ -56,6 +56,8 @@ class RemoteEndpoints final : public compat::DiscoveryListener {
   int writers(const std::string& topic) const;
   int readers(const std::string& topic) const;
   int participants() const;
+  /// Whether the participant `remote` is discovered (or authenticated) and not yet removed.
+  bool knows(const compat::GuidPrefix& remote) const;
   /// How many of `endpoints` (each a matched endpoint's participant) belong to nodes of a run
   /// (isRunNodeName): the rest are listeners outside it.
   int ofRunNodes(const std::vector<compat::GuidPrefix>& endpoints) const;
