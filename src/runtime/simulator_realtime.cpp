@@ -85,6 +85,10 @@ void SimulatorRealTime::collectCommands(std::uint64_t k, double answer_by_s) noe
 void SimulatorRealTime::step(std::size_t k, double period_start_s) noexcept {
   const double woke = dds::monotonicSeconds();
   p_.beginStep(k);
+  const double published = dds::monotonicSeconds();
+  for (Watched& w : agents_watched_) {
+    w.watch.asked(published);  // each agent owes an answer to state k from here
+  }
   const double wait_from = dds::monotonicSeconds();
   collectCommands(k, period_start_s + p_.s.realtime.answer_window * p_.s.controlPeriod());
   const double waited = dds::monotonicSeconds() - wait_from;

@@ -39,6 +39,24 @@ TEST(PeerWatch, SilenceAloneLosesANodeAfterItsLimit) {
   EXPECT_TRUE(w.lost());
 }
 
+// The simulator's loop stood still (stopped, or held by the kernel's real-time cap): it
+// published no state, so its agents had nothing to answer. Their silence counts from the first
+// state they left unanswered, after the stop, not from their last command before it.
+TEST(PeerWatch, ANodeThatAnswersIsSilentOnlyFromTheFirstAskItLeftUnanswered) {
+  PeerWatch w({0.05, 0.003});
+  w.asked(10.0);
+  w.heard(10.0005);
+  // This node stops for 80 ms, then asks again.
+  w.asked(10.0805);
+  EXPECT_EQ(w.update(10.081, kAlive), PeerChange::kNone) << "its stop is not the node's silence";
+  w.heard(10.0812);
+  w.asked(10.0815);
+  w.asked(10.0825);  // a second ask does not restart the count
+  EXPECT_EQ(w.update(10.1310, kAlive), PeerChange::kNone) << "49.5 ms since the open ask";
+  EXPECT_EQ(w.update(10.1320, kAlive), PeerChange::kLost) << "50.5 ms since the open ask";
+  EXPECT_EQ(w.sign(), LossSign::kSilent);
+}
+
 TEST(PeerWatch, ALapsedLeaseCountsOnlyAfterTheGraceWithoutSamples) {
   PeerWatch w({1.0, 0.003});
   w.heard(10.0);

@@ -7,11 +7,13 @@
 // command), an agent a neighbour (its reference). Polled from the node's own loop; no allocation,
 // no throw.
 //
-// The rule: a node is lost when no valid sample came from it for `silence_s`, or when its
-// writer's lease lapsed (no matched writer of the topic is alive) or its match went, and no
-// valid sample came for `grace_s`. The grace keeps a lease that lapses under load while samples
-// still flow from counting as a loss; a rejected sample is not a sample from the node (it may
-// come from another writer), and neither is another writer's lapsed lease while one lives.
+// The rule: a node is lost when no valid sample came from it for `silence_s` (for a node that
+// answers this one, as an agent answers the simulator's states, counted from the first ask it
+// left unanswered), or when its writer's lease lapsed (no matched writer of the topic is alive)
+// or its match went, and no valid sample came for `grace_s`. The grace keeps a lease that lapses
+// under load while samples still flow from counting as a loss; a rejected sample is not a sample
+// from the node (it may come from another writer), and neither is another writer's lapsed lease
+// while one lives.
 
 #include <cstdint>
 #include <limits>
@@ -66,6 +68,19 @@ class PeerWatch {
   void heard(double now_s) noexcept {
     started_ = true;
     last_heard_s_ = now_s;
+    owes_ = false;
+  }
+
+  /// The node was asked at now_s for a sample it answers (an agent, for the state just
+  /// published). Once a watch is told of asks, the node's silence counts from the first ask it
+  /// has not answered, not from its last sample: while this node's own loop stood still it
+  /// asked nothing, and the node's silence then is this node's doing, not a sign of its loss.
+  void asked(double now_s) noexcept {
+    answers_asks_ = true;
+    if (!owes_) {
+      owes_ = true;
+      owed_since_s_ = now_s;
+    }
   }
 
   /// Judges the node at now_s from what the reader reports of its writer.
@@ -81,7 +96,9 @@ class PeerWatch {
       }
       return PeerChange::kNone;
     }
-    const double quiet = now_s - last_heard_s_;
+    const double quiet = !answers_asks_ ? now_s - last_heard_s_
+                         : owes_        ? now_s - owed_since_s_
+                                        : 0.0;
     const bool past_grace = quiet > limits_.grace_s;
     sign_ = quiet > limits_.silence_s                                 ? LossSign::kSilent
             : past_grace && writer.not_alive > 0 && writer.alive == 0 ? LossSign::kLivelinessLost
@@ -112,6 +129,9 @@ class PeerWatch {
   bool lost_ = false;
   LossSign sign_ = LossSign::kNone;
   double last_heard_s_ = 0.0;
+  bool answers_asks_ = false;  // asked() was called: silence counts from the first open ask
+  bool owes_ = false;          // an ask is not answered yet
+  double owed_since_s_ = 0.0;  // the first unanswered ask [s]
   double lost_at_s_ = 0.0;
   std::uint64_t losses_ = 0;
 };
