@@ -488,6 +488,42 @@ TEST(NodesLost, RealTimeRunGoesOnWithoutItsRecorderAndReportsTheLoss) {
       lost["sign"].get<std::string>().c_str(), static_cast<long long>(found_after), o.took_s);
 }
 
+// A stop of the simulator's own loop (SIGSTOP here; the kernel's real-time cap or a host that
+// stops the VM's CPUs do the same) publishes no state, so no agent has anything to answer: its
+// silence meanwhile is no sign of its loss. 150 ms is three times the 50 ms silence that loses
+// an agent on Fast DDS 2.9.1, and below the 0.25 s lease of 3.x.
+TEST(NodesLost, AStoppedSimulatorCountsNoAgentLost) {
+  NodeRun run("realtime", "shm_best_effort", {"timing.duration_s=3"});
+  RunWatcher watcher(run);
+  std::int64_t stopped_at_step = -1;
+  const Outcome o = launch(run, [&](pid_t) {
+    const std::int64_t first = watcher.waitForTheRun(30.0);
+    ASSERT_GE(first, 0) << "the run never started";
+    ASSERT_TRUE(watcher.waitForStep(static_cast<std::uint64_t>(first) + 1000, 10.0))
+        << "the run stopped before its second second";
+    const pid_t simulator = pidOf("coop_simulator", run.prefix);
+    ASSERT_GT(simulator, 0) << "the simulator is not running";
+    stopped_at_step = static_cast<std::int64_t>(watcher.currentStep());
+    ASSERT_EQ(kill(simulator, SIGSTOP), 0);
+    std::this_thread::sleep_for(std::chrono::milliseconds(150));
+    ASSERT_EQ(kill(simulator, SIGCONT), 0);
+  });
+  EXPECT_EQ(o.exit_code, 0) << o.output;
+  const nlohmann::json sim = readJson(run.out + "/runtime/simulator.json");
+  ASSERT_FALSE(sim.is_null()) << o.output;
+  // Judged over the stop and the second after it, where the stop's losses were found; a live
+  // agent held up on its own elsewhere in the run is the bench's figure, not this test's.
+  const auto in_window = [stopped_at_step](const nlohmann::json& step) {
+    return step.get<std::int64_t>() >= stopped_at_step &&
+           step.get<std::int64_t>() <= stopped_at_step + 1000;
+  };
+  for (const nlohmann::json& entry : sim["peers_lost"]) {
+    EXPECT_FALSE(entry["node"] != "recorder" &&
+                 (in_window(entry["lost_at_step"]) || in_window(entry["last_lost_at_step"])))
+        << "stopped at step " << stopped_at_step << ": " << entry.dump();
+  }
+}
+
 // The recorder is part of the lockstep barrier (the simulator runs at most a window ahead of
 // it): its loss stops the run, and the launcher names it.
 TEST(NodesLost, LockstepStopsWhenTheRecorderIsLost) {
