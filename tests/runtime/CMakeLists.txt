@@ -51,11 +51,16 @@ add_dependencies(test_experiment_run coop coop_simulator coop_agent coop_recorde
 gtest_discover_tests(test_experiment_run PROPERTIES LABELS slow RUN_SERIAL TRUE
                                                     DISCOVERY_TIMEOUT 30)
 
-# Faults of a running carry (docs/faults.md): rogue samples, nodes killed mid-run.
+# Bad samples in a running carry (docs/faults.md): a rogue publisher, bad states at a node.
 coop_runtime_test(test_faults_realtime)
 add_dependencies(test_faults_realtime coop coop_simulator coop_agent coop_recorder)
 gtest_discover_tests(test_faults_realtime PROPERTIES LABELS timing RUN_SERIAL TRUE
                                                      DISCOVERY_TIMEOUT 30)
+# Nodes that die or stop mid-run (docs/faults.md, Nodes lost).
+coop_runtime_test(test_nodes_lost)
+add_dependencies(test_nodes_lost coop coop_simulator coop_agent coop_recorder)
+gtest_discover_tests(test_nodes_lost PROPERTIES LABELS timing RUN_SERIAL TRUE
+                                                DISCOVERY_TIMEOUT 30)
 # An agent lost mid-carry, and restarted (docs/faults_model.md, section 7).
 coop_runtime_test(test_agent_lost)
 add_dependencies(test_agent_lost coop coop_simulator coop_agent coop_recorder)
