@@ -36,6 +36,11 @@ import sys
 import time
 import xml.etree.ElementTree as ET
 
+# scripts/run_folder.py, beside this file; scripts/ holds programs, so no __pycache__ beside them.
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+sys.dont_write_bytecode = True
+import run_folder  # noqa: E402
+
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 COOP = os.path.join(ROOT, "build", "src", "programs", "coop")
 SCENARIOS = ("centralized", "decentralized")
@@ -229,6 +234,14 @@ def read_json(path):
         return None
 
 
+def read_summary(folder):
+    """A run folder's summary.json, or None when it is missing or not one (run_folder.py)."""
+    try:
+        return run_folder.read_summary(folder)
+    except run_folder.RunFolderError:
+        return None
+
+
 def realtime_numbers(summary):
     """The table's numbers of one real-time run; None for each one summary.json cannot give, and
     the keys it lacked."""
@@ -297,11 +310,16 @@ def object_positions(path):
     """time (ms, rounded) -> actual object position, from a run's timeseries.csv; None if the
     file or its columns are missing. A row that does not parse (the cut-off last line of a
     stopped run) is skipped."""
-    columns = ("time_s", "object_actual_x_m", "object_actual_y_m", "object_actual_z_m")
+    columns = ["time_s"] + [c for c in run_folder.timeseries_columns(0)
+                            if c.startswith("object_actual_")]
+    try:
+        header = run_folder.read_header(path)
+    except run_folder.RunFolderError:
+        return None
     try:
         with open(path, newline="") as f:
             reader = csv.reader(f)
-            header = next(reader, [])
+            next(reader, [])
             if not all(c in header for c in columns):
                 return None
             at = [header.index(c) for c in columns]
@@ -367,8 +385,8 @@ def lockstep_run(args, coop, name, rate_hz, folder):
     rc, timed_out = finish(start(cmd, log), max(120.0, 10.0 * args.seconds))
     r = {"command": shlex.join(cmd), "folder": folder, "exit_code": rc,
          "wall_s": time.monotonic() - began}
-    summary_path = os.path.join(folder, "summary.json")
-    summary = read_json(summary_path) if rc == 0 else None
+    summary_path = os.path.join(folder, run_folder.SUMMARY)
+    summary = read_summary(folder) if rc == 0 else None
     if summary is not None and os.path.getmtime(summary_path) < started:
         summary = None  # an earlier bench's
     if summary is None:
@@ -379,7 +397,7 @@ def lockstep_run(args, coop, name, rate_hz, folder):
         return r, None
     rms = dig(summary, "object.object_rms_vs_desired_m")
     r["object_rms_mm"] = 1e3 * rms if is_number(rms) else None
-    return r, object_positions(os.path.join(folder, "timeseries.csv"))
+    return r, object_positions(os.path.join(folder, run_folder.TIMESERIES))
 
 
 def cell_run(args, i, c, lockstep, lockstep_rows):
@@ -430,8 +448,8 @@ def cell_run(args, i, c, lockstep, lockstep_rows):
                 stop(proc, grace_s=grace_s)
     r["wall_s"] = time.monotonic() - began
 
-    summary_path = os.path.join(folder, "summary.json")
-    summary = read_json(summary_path) if rc == 0 else None
+    summary_path = os.path.join(folder, run_folder.SUMMARY)
+    summary = read_summary(folder) if rc == 0 else None
     # A summary.json from an earlier bench is not this run's.
     if summary is not None and os.path.getmtime(summary_path) < launched:
         summary = None
@@ -458,7 +476,7 @@ def cell_run(args, i, c, lockstep, lockstep_rows):
     a, b = r["object_rms_mm"], r["lockstep_object_rms_mm"]
     r["rms_ratio"] = a / b if a is not None and b else None
     r["object_vs_lockstep_rms_mm"], r["rows_matched_pct"] = deviation(
-        object_positions(os.path.join(folder, "timeseries.csv")), lockstep_rows)
+        object_positions(os.path.join(folder, run_folder.TIMESERIES)), lockstep_rows)
     if r["rows_matched_pct"] is not None and r["rows_matched_pct"] < 99.0:
         r["notes"].append(f"only {r['rows_matched_pct']:.1f} % of the lockstep rows matched")
     if not r["rows_matched_pct"]:  # nothing recorded: the summary's RMS of no rows is no figure

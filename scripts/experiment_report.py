@@ -8,12 +8,10 @@ RESULTS_DIR. It only reads what is already there, so it can be rerun at any time
 partly finished experiment: missing or failed repeats are counted and listed, not fatal.
 """
 import argparse
-import csv
 import json
 import math
 import os
 import sys
-import warnings
 from collections import defaultdict, namedtuple
 
 try:
@@ -25,6 +23,12 @@ except ImportError as exc:  # reported after argparse so --help still works
     IMPORT_ERROR = exc
 else:
     IMPORT_ERROR = None
+
+# scripts/run_folder.py, beside this file, however this one is started or loaded; scripts/
+# holds programs, so no __pycache__ is left beside them.
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+sys.dont_write_bytecode = True
+import run_folder  # noqa: E402
 
 PROG = "experiment_report.py"
 # "Carries the object well": every one of these medians at or below its limit.
@@ -207,23 +211,16 @@ def scenario_name_of(cell):
 
 # ----------------------------------------------------------------------------- time series
 
-OBJECT_COLUMNS = ["time_s"] + [f"object_{kind}_{axis}_m" for kind in ("desired", "actual")
-                               for axis in "xyz"]
+# time_s, then the object's desired and actual positions (x, y, z each).
+OBJECT_COLUMNS = [c for c in run_folder.timeseries_columns(0)
+                  if c == "time_s" or c.startswith("object_")]
 
 
 def read_object_track(path):
-    """The object's desired and actual positions from a timeseries.csv; ValueError if unusable."""
-    with open(path, newline="", encoding="utf-8") as f:
-        header = [h.strip() for h in next(csv.reader(f), [])]
-    missing = [c for c in OBJECT_COLUMNS if c not in header]
-    if missing:
-        raise ValueError(f"no column '{missing[0]}'")
-    with warnings.catch_warnings():  # an empty file warns; reported just below instead
-        warnings.simplefilter("ignore")
-        data = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2,
-                          usecols=[header.index(c) for c in OBJECT_COLUMNS])
-    if len(data) == 0:
-        raise ValueError("no data rows")
+    """The object's desired and actual positions from a timeseries.csv; RunFolderError (its text
+    names the file) if unusable."""
+    cols = run_folder.read_columns(path, OBJECT_COLUMNS)
+    data = np.column_stack([cols[c] for c in OBJECT_COLUMNS])
     return Track(time=data[:, 0], desired=data[:, 1:4], actual=data[:, 4:7])
 
 
@@ -295,18 +292,15 @@ class Baseline:
         self.control_rate_hz = control_rate_of(self.track)
 
     def _read_track(self):
-        path = os.path.join(self.folder, "timeseries.csv")
         try:
-            self.track = read_object_track(path)
-        except FileNotFoundError:
-            self.problems.append(f"{path}: missing")
-        except (OSError, ValueError) as exc:
-            self.problems.append(f"{path}: {exc}")
+            self.track = read_object_track(os.path.join(self.folder, run_folder.TIMESERIES))
+        except run_folder.RunFolderError as exc:
+            self.problems.append(str(exc))
 
     def _read_summary(self):
         try:
-            self.summary = read_json(os.path.join(self.folder, "summary.json"))
-        except ReportError as exc:
+            self.summary = run_folder.read_summary(self.folder)
+        except run_folder.RunFolderError as exc:
             self.problems.append(str(exc))
 
     def to_json(self):
@@ -438,12 +432,9 @@ def evaluate_repeat(folder, repeat, baseline):
         result.reason = f"exit code {result.exit_code}"
         return result
     try:
-        summary = read_json(os.path.join(folder, "summary.json"))
-    except ReportError as exc:
+        summary = run_folder.read_summary(folder)
+    except run_folder.RunFolderError as exc:
         result.reason = str(exc)
-        return result
-    if not isinstance(summary, dict):
-        result.reason = "summary.json is not a JSON object"
         return result
     result.ok = True
     result.metrics = summary_metrics(summary)
@@ -466,11 +457,10 @@ def read_run_info(result):
 
 def track_metrics(result, baseline):
     """Metrics that need the run's time series: growth of the oscillation, lockstep deviation."""
-    path = os.path.join(result.folder, "timeseries.csv")
     try:
-        track = read_object_track(path)
-    except (OSError, ValueError) as exc:
-        result.notes.append(f"{path}: {exc}")
+        track = read_object_track(os.path.join(result.folder, run_folder.TIMESERIES))
+    except run_folder.RunFolderError as exc:
+        result.notes.append(str(exc))
         return {}
     metrics = {"oscillation_growth": oscillation_growth(track)}
     if baseline.track is None:

@@ -27,7 +27,6 @@ that second (the baseline's over the same second in brackets).
 """
 
 import argparse
-import csv
 import json
 import math
 import os
@@ -35,17 +34,17 @@ import sys
 
 import yaml  # python3-yaml, Debian's
 
+# scripts/run_folder.py, beside this file; scripts/ holds programs, so no __pycache__ beside them.
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+sys.dont_write_bytecode = True
+import run_folder  # noqa: E402
+
 
 def read_rows(folder):
-    path = os.path.join(folder, "timeseries.csv")
     try:
-        with open(path, newline="") as f:
-            rows = list(csv.DictReader(f))
-    except OSError as e:
-        sys.exit(f"fault_report: {path}: {e.strerror}")
-    if not rows:
-        sys.exit(f"fault_report: {path}: no rows")
-    return rows
+        return run_folder.read_rows(os.path.join(folder, run_folder.TIMESERIES))
+    except run_folder.RunFolderError as e:
+        sys.exit(f"fault_report: {e}")
 
 
 def read_scenario(folder):

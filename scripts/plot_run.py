@@ -7,12 +7,9 @@ Cooperative Manipulators" from a run's timeseries.csv, scenario.yaml and
 summary.json.
 """
 import argparse
-import csv
-import json
 import os
 import re
 import sys
-import warnings
 from functools import partial
 
 try:
@@ -24,6 +21,12 @@ except ImportError as exc:  # reported after argparse so --help still works
     IMPORT_ERROR = exc
 else:
     IMPORT_ERROR = None
+
+# scripts/run_folder.py, beside this file, however this one is started or loaded; scripts/
+# holds programs, so no __pycache__ is left beside them.
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+sys.dont_write_bytecode = True
+import run_folder  # noqa: E402
 
 try:
     import yaml  # Debian: python3-yaml
@@ -70,35 +73,21 @@ def load_run(run_dir):
     Validates up front so a bad file gives one clear message instead of a
     KeyError deep inside some plotting call.
     """
-    path = os.path.join(run_dir, "timeseries.csv")
     if not os.path.isdir(run_dir):
         raise RunError(f"run folder not found: {run_dir}")
-    if not os.path.isfile(path):
-        raise RunError(f"missing {path}")
-    with open(path, newline="") as f:
-        header = [h.strip() for h in next(csv.reader(f), [])]
-    if not header:
-        raise RunError(f"{path}: file is empty (no header row)")
-    agents = [int(m.group(1)) for m in map(re.compile(r"a(\d+)_").match,
-                                           header) if m]
-    if not agents:
-        raise RunError(f"{path}: header has no agent columns (aK_...)")
-    required = required_columns(max(agents))
-    missing = [c for c in required if c not in header]
-    if missing:
-        more = f" (and {len(missing) - 1} more)" if len(missing) > 1 else ""
-        raise RunError(f"{path}: missing column '{missing[0]}'{more}")
+    path = os.path.join(run_dir, run_folder.TIMESERIES)
     try:
-        with warnings.catch_warnings():  # "no data" is reported below
-            warnings.simplefilter("ignore")
-            data = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2,
-                              usecols=[header.index(c) for c in required])
-    except ValueError:
-        raise RunError(f"{path}: {find_bad_row(path, header, required)}") \
-            from None
-    if data.shape[0] < 2:
+        header = run_folder.read_header(path)
+        agents = [int(m.group(1)) for m in map(re.compile(r"a(\d+)_").match, header) if m]
+        if not agents:
+            raise RunError(f"{path}: header has no agent columns (aK_...)")
+        required = required_columns(max(agents))
+        cols = run_folder.read_columns(path, required)
+    except run_folder.RunFolderError as e:
+        raise RunError(str(e)) from None
+    if len(cols["time_s"]) < 2:
         raise RunError(f"{path}: needs at least two data rows")
-    return dict(zip(required, data.T)), max(agents), load_meta(run_dir)
+    return cols, max(agents), load_meta(run_dir)
 
 
 def load_meta(run_dir):
@@ -111,11 +100,10 @@ def load_meta(run_dir):
             "controller": "unknown controller", "description": "",
             "torque_limits_n_m": None}
     try:
-        with open(os.path.join(run_dir, "summary.json")) as f:
-            summary = json.load(f)
+        summary = run_folder.read_summary(run_dir)
         meta.update({k: str(summary[k]) for k in ("scenario", "controller")
                      if summary.get(k)})
-    except (OSError, ValueError, AttributeError):
+    except run_folder.RunFolderError:
         pass
     path = os.path.join(run_dir, "scenario.yaml")
     if os.path.isfile(path):
@@ -165,27 +153,6 @@ def read_scenario_fallback(text):
             values = limits.group(1)  # reported as malformed by read_scenario
         doc["arm"] = {"torque_limits_n_m": values}
     return doc
-
-
-def find_bad_row(path, header, wanted):
-    """Describe the first bad line by its file line number (error path
-    only: numpy's own messages count rows inconsistently)."""
-    wanted = set(wanted)
-    with open(path, newline="") as f:
-        reader = csv.reader(f)
-        next(reader)
-        for line_no, row in enumerate(reader, start=2):
-            if len(row) != len(header):
-                return (f"malformed row at line {line_no}: {len(row)} "
-                        f"fields, header has {len(header)}")
-            for name, field in zip(header, row):
-                try:
-                    if name in wanted:
-                        float(field)
-                except ValueError:
-                    return (f"malformed row at line {line_no}: column "
-                            f"'{name}' is not a number: {field!r}")
-    return "malformed row (numpy could not parse the file)"
 
 
 def vec(cols, prefix, suffix):

@@ -29,6 +29,13 @@ add_test(NAME realtime_targets_script
          COMMAND /usr/bin/python3 -m unittest discover -s ${PROJECT_SOURCE_DIR}/tests/scripts -t
                  ${PROJECT_SOURCE_DIR}/tests/scripts -p test_realtime_targets.py)
 set_tests_properties(realtime_targets_script PROPERTIES LABELS scripts)
+# The run folder's declared format (scripts/run_folder.json): its Python reader, and what
+# `coop run` of this build writes.
+add_test(NAME run_folder_format
+         COMMAND /usr/bin/python3 -m unittest discover -s ${PROJECT_SOURCE_DIR}/tests/scripts -t
+                 ${PROJECT_SOURCE_DIR}/tests/scripts -p test_run_folder.py)
+set_tests_properties(run_folder_format PROPERTIES LABELS scripts ENVIRONMENT
+                                                  COOP_BUILD_DIR=${PROJECT_BINARY_DIR})
 # `cmake --install` of this build, and the installed coop run from its prefix.
 add_test(NAME installed_coop
          COMMAND /usr/bin/python3 -m unittest discover -s ${PROJECT_SOURCE_DIR}/tests/scripts -t

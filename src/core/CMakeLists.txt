@@ -20,9 +20,19 @@ add_library(coop_scenario STATIC scenario/yaml_reader.cpp scenario/arm_file.cpp
                                  scenario/faults.cpp)
 target_link_libraries(coop_scenario PUBLIC coop_control coop_sim yaml-cpp PRIVATE coop_warnings)
 
+# The run folder's format is declared once, in scripts/run_folder.json, which the Python tools
+# read as it is; the C++ side gets it compiled in.
+set(coop_run_folder_json ${PROJECT_SOURCE_DIR}/scripts/run_folder.json)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${coop_run_folder_json})
+file(READ ${coop_run_folder_json} COOP_RUN_FOLDER_JSON)
+configure_file(run/run_folder_declaration.hpp.in
+               ${CMAKE_CURRENT_BINARY_DIR}/generated/coop/generated/run_folder_declaration.hpp
+               @ONLY)
+
 # The in-process runner and its run folder.
 add_library(coop_run STATIC run/loop_sides.cpp run/closed_loop.cpp run/run_recorder.cpp
-                            run/run_scenario.cpp)
+                            run/run_folder.cpp run/run_scenario.cpp)
+target_include_directories(coop_run PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(coop_run PUBLIC coop_scenario coop_control coop_sim nlohmann_json::nlohmann_json
                                PRIVATE coop_warnings)
 target_compile_definitions(coop_run PRIVATE COOP_VERSION="${PROJECT_VERSION}")

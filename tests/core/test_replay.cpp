@@ -9,9 +9,11 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <nlohmann/json.hpp>
 #include <sstream>
 
 #include "coop/core/run/finite_check.hpp"
+#include "coop/core/run/run_folder.hpp"
 #include "coop/core/run/run_scenario.hpp"
 #include "test_support.hpp"
 
@@ -107,6 +109,38 @@ TEST(Replay, TheTimeSeriesMarksTheStepsOnTheSafeTorque) {
     ++rows;
   }
   EXPECT_EQ(rows, 600);
+}
+
+// The header is scripts/run_folder.json's columns, which the Python tools read by; each row has
+// as many values; summary.json carries the format's version.
+TEST(Replay, TheRunFolderIsInItsDeclaredFormat) {
+  const Scenario s =
+      loadScenario(test::sourcePath("scenarios/centralized.yaml"), {"timing.duration_s=0.01"});
+  const std::string folder = tmp("replay/format");
+  runScenario(s, folder);
+  const std::vector<std::string> declared = timeseriesColumns(3, 3);
+  ASSERT_EQ(declared.size(), 10u + 3u * 31u);
+  EXPECT_EQ(declared.front(), "time_s");
+  EXPECT_EQ(declared.back(), "a3_safe_torque");
+  std::string expected;
+  for (const std::string& name : declared) {
+    expected += (expected.empty() ? "" : ",") + name;
+  }
+  std::istringstream csv(test::readFile(folder + "/timeseries.csv"));
+  std::string line;
+  std::getline(csv, line);
+  EXPECT_EQ(line, expected);
+  int rows = 0;
+  while (std::getline(csv, line)) {
+    EXPECT_EQ(static_cast<std::size_t>(std::count(line.begin(), line.end(), ',')) + 1,
+              declared.size())
+        << "row " << rows;
+    ++rows;
+  }
+  EXPECT_EQ(rows, 10);
+  const nlohmann::json summary = nlohmann::json::parse(test::readFile(folder + "/summary.json"));
+  EXPECT_EQ(summary.at(runFolderVersionKey()).get<int>(), runFolderVersion());
+  EXPECT_EQ(runFolderVersion(), 2);
 }
 
 TEST(Replay, TheCheckNamesTheFirstNonFiniteQuantityOfAStep) {

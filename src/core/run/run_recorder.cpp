@@ -7,10 +7,10 @@
 #include <fstream>
 #include <stdexcept>
 
+#include "coop/core/run/run_folder.hpp"
+
 namespace coop {
 namespace {
-
-constexpr const char* kAxes[3] = {"x", "y", "z"};
 
 void writeText(const std::string& path, const std::string& text) {
   std::ofstream out(path);
@@ -92,35 +92,11 @@ RunRecorder::~RunRecorder() {
 }
 
 void RunRecorder::writeHeader() {
-  std::string h = "time_s";
-  for (const char* what : {"desired", "actual"}) {
-    for (const char* axis : kAxes) {
-      h += std::string(",object_") + what + "_" + axis + "_m";
-    }
-  }
-  for (const char* axis : kAxes) {
-    h += std::string(",external_force_") + axis + "_n";
-  }
-  for (std::size_t i = 0; i < scenario_.agentCount(); ++i) {
-    const std::string a = ",a" + std::to_string(i + 1) + "_";
-    for (const char* frame : {"local", "world"}) {
-      for (const char* what : {"desired", "reference", "actual"}) {
-        for (const char* axis : kAxes) {
-          h += a + what + "_" + frame + "_" + axis + "_m";
-        }
-      }
-    }
-    for (const char* what : {"tau_cmd", "tau_applied"}) {
-      for (int j = 1; j <= 3; ++j) {
-        h += a + what + "_" + std::to_string(j) + "_n_m";
-      }
-    }
-    for (const char* what : {"grasp_force", "internal_force"}) {
-      for (const char* axis : kAxes) {
-        h += a + what + "_" + axis + "_n";
-      }
-    }
-    h += a + "safe_torque";
+  // The columns scripts/run_folder.json declares; writeRow appends the values in that order.
+  // Three joints per arm: the records hold a torque as a Vec3.
+  std::string h;
+  for (const std::string& column : timeseriesColumns(scenario_.agentCount(), 3)) {
+    h += (h.empty() ? "" : ",") + column;
   }
   h += "\n";
   std::fputs(h.c_str(), csv_);
@@ -221,6 +197,7 @@ nlohmann::json RunRecorder::finish(double wall_time_s, const nlohmann::json& ext
   const double duration = static_cast<double>(steps_) * s.controlPeriod();
   nlohmann::json j;
   j["coop_version"] = COOP_VERSION;  // which build made the run
+  j[runFolderVersionKey()] = runFolderVersion();
   j["scenario"] = s.name;
   j["scenario_file"] = s.path;
   j["scenario_digest"] = digestText(scenarioDigest(s));
