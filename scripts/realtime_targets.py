@@ -65,12 +65,24 @@ def asked_priorities(run, summary):
     return asked
 
 
+def when(loss):
+    """The steps of a loss record in words, ' (silent at step 2638, back at 2655)'; '' when the
+    record has none."""
+    if "lost_at_step" not in loss:
+        return ""
+    back = loss.get("back_at_step", -1)
+    return " (%s at step %s, %s)" % (loss.get("sign", "lost"), loss["lost_at_step"],
+                                    "back at %s" % back if back >= 0 else "not back")
+
+
 def losses(run, simulator):
-    """Each node another node counted lost during the run, in words."""
-    lost = ["the simulator lost %s" % p.get("node", "?") for p in simulator.get("peers_lost", [])]
+    """Each node another node counted lost during the run, in words, with its steps."""
+    lost = ["the simulator lost %s%s" % (p.get("node", "?"), when(p))
+            for p in simulator.get("peers_lost", [])]
     for path in sorted(glob.glob(os.path.join(run, "stats_agent_*.json"))):
         stats = load(path)
-        lost += ["agent %s lost agent %s" % (stats.get("agent", "?"), a.get("agent", "?"))
+        lost += ["agent %s lost agent %s%s" % (stats.get("agent", "?"), a.get("agent", "?"),
+                                               when(a))
                  for a in stats.get("agents_lost", [])]
     return lost
 

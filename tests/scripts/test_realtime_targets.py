@@ -103,6 +103,16 @@ class RealTimeTargets(unittest.TestCase):
         self.assertIn("nodes lost: agent 1 lost agent 3", out)
         self.assertIn("nodes lost 1", out)
 
+    def test_a_loss_is_told_with_its_steps(self):
+        write(os.path.join(self.run, "stats_agent_1.json"),
+              {"priority": 70, "agent": 1, "agents_lost": [
+                  {"agent": 3, "sign": "silent", "lost_at_step": 40, "back_at_step": 55},
+                  {"agent": 2, "sign": "unmatched", "lost_at_step": 70, "back_at_step": -1}]})
+        code, out = self.check()
+        self.assertEqual(code, 1, out)
+        self.assertIn("agent 1 lost agent 3 (silent at step 40, back at 55)", out)
+        self.assertIn("agent 1 lost agent 2 (unmatched at step 70, not back)", out)
+
     def test_an_unreadable_run_folder_is_named(self):
         os.remove(os.path.join(self.run, "stats_simulator.json"))
         code, out = self.check()
