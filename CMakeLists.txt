@@ -68,8 +68,10 @@ set(COOP_INSTALL_DATADIR ${CMAKE_INSTALL_DATADIR}/coop-dds)
 install(DIRECTORY profiles scenarios experiments DESTINATION ${COOP_INSTALL_DATADIR})
 install(PROGRAMS scripts/plot_run.py scripts/experiment_report.py
         DESTINATION ${COOP_INSTALL_DATADIR}/scripts)
-# What both scripts read a run folder with: its declared format and the reader of it.
-install(FILES scripts/run_folder.py scripts/run_folder.json
+# Their modules: the run folder's declared format and its reader, and the experiment report's
+# parts.
+install(FILES scripts/run_folder.py scripts/run_folder.json scripts/experiment_results.py
+              scripts/experiment_groups.py scripts/experiment_plots.py
         DESTINATION ${COOP_INSTALL_DATADIR}/scripts)
 
 add_subdirectory(idl)

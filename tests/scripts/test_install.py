@@ -25,7 +25,9 @@ class InstalledCoop(unittest.TestCase):
         for path in ("profiles/coop.xml", "scenarios/centralized.yaml",
                      "scenarios/arms/phantom_omni.yaml", "experiments/loss.yaml",
                      "scripts/plot_run.py", "scripts/experiment_report.py",
-                     "scripts/run_folder.py", "scripts/run_folder.json"):
+                     "scripts/run_folder.py", "scripts/run_folder.json",
+                     "scripts/experiment_results.py", "scripts/experiment_groups.py",
+                     "scripts/experiment_plots.py"):
             self.assertTrue(os.path.isfile(os.path.join(self.data, path)), path)
 
     def test_an_installed_launch_reads_the_installed_files(self):
