@@ -275,6 +275,37 @@ std::string listed(const std::vector<std::string>& words) {
 
 }  // namespace
 
+const std::vector<QosParameterRow>& qosParameterRows() {
+  using Kind = QosParameterRow::Kind;
+  static const std::vector<QosParameterRow> rows = {
+      {QosParameter::kTransport, "transport", "--transport", Kind::kWord, "", 0, false, 0,
+       transportNames,
+       "Replace the set's transport: intraprocess, shared_memory, data_sharing (the two with "
+       "shared memory for discovery) or udp_loopback"},
+      {QosParameter::kReliability, "reliability", "--reliability", Kind::kWord, "", 0, false, 0,
+       reliabilityNames, "best_effort or reliable"},
+      {QosParameter::kHistoryDepth, "history_depth", "--history-depth", Kind::kInteger, "", 1,
+       false, kMaxHistoryDepth, nullptr, "KEEP_LAST depth"},
+      {QosParameter::kDeadline, "deadline_ms", "--deadline-ms", Kind::kNumber, "ms", 0, true,
+       1e3 * kMaxDeadlineS, nullptr, "Deadline period of the topics whose profile declares one"},
+      // Experiment files call it a loss, which is what it makes of the link.
+      {QosParameter::kDropPercent, "loss_percent", "--drop-percent", Kind::kInteger, "%", 0, false,
+       100, nullptr,
+       "Share of data messages dropped by Fast DDS's test UDPv4 transport (needs --transport "
+       "udp_loopback)"},
+  };
+  return rows;
+}
+
+const QosParameterRow& qosParameterRow(QosParameter id) {
+  for (const QosParameterRow& row : qosParameterRows()) {
+    if (row.id == id) {
+      return row;
+    }
+  }
+  throw std::logic_error("a QoS parameter without a row");
+}
+
 void checkQosOverride(const QosOverride& o) {
   auto fail = [](const std::string& field, const std::string& value, const std::string& why) {
     throw ProfileError("QoS override " + field + "=" + value + ": " + why);
@@ -286,16 +317,20 @@ void checkQosOverride(const QosOverride& o) {
   if (!o.reliability.empty() && !isOneOf(o.reliability, reliabilityNames())) {
     fail("reliability", o.reliability, "expected " + listed(reliabilityNames()));
   }
-  if (o.history_depth < 0 || o.history_depth > kMaxHistoryDepth) {
+  const QosParameterRow& depth = qosParameterRow(QosParameter::kHistoryDepth);
+  if (o.history_depth < 0 || o.history_depth > depth.maximum) {
     fail("history_depth", std::to_string(o.history_depth),
-         "expected 1 .. " + std::to_string(kMaxHistoryDepth));
+         "expected " + numberText(depth.minimum) + " .. " + numberText(depth.maximum));
   }
-  if (!(o.deadline_s >= 0.0) || o.deadline_s > kMaxDeadlineS) {
+  const double deadline_max_s = 1e-3 * qosParameterRow(QosParameter::kDeadline).maximum;
+  if (!(o.deadline_s >= 0.0) || o.deadline_s > deadline_max_s) {
     fail("deadline_s", std::to_string(o.deadline_s),
-         "expected a period in (0, " + numberText(kMaxDeadlineS) + "] s");
+         "expected a period in (0, " + numberText(deadline_max_s) + "] s");
   }
-  if (o.drop_data_percent < -1 || o.drop_data_percent > 100) {
-    fail("drop_data_percent", std::to_string(o.drop_data_percent), "expected 0 .. 100");
+  const QosParameterRow& drop = qosParameterRow(QosParameter::kDropPercent);
+  if (o.drop_data_percent < -1 || o.drop_data_percent > drop.maximum) {
+    fail("drop_data_percent", std::to_string(o.drop_data_percent),
+         "expected " + numberText(drop.minimum) + " .. " + numberText(drop.maximum));
   }
   if (!(o.liveliness_lease_s >= 0.0) || o.liveliness_lease_s > kMaxLivelinessLeaseS) {
     fail("liveliness_lease_s", std::to_string(o.liveliness_lease_s),

@@ -90,36 +90,67 @@ struct NodeCli {
     addQosOverrides(app);
   }
 
+  // Every QoS override from its row (dds::qosParameterRows): flag, help, unit and check.
   void addQosOverrides(CLI::App& app) {
     const char* group = "QoS overrides (every topic of the profile set)";
-    app.add_option("--transport", qos.transport,
-                   "Replace the set's transport: intraprocess, shared_memory, data_sharing (the "
-                   "two with shared memory for discovery) or udp_loopback")
-        ->check(CLI::IsMember(dds::transportNames()))
-        ->group(group);
-    app.add_option("--reliability", qos.reliability, "best_effort or reliable")
-        ->check(CLI::IsMember(dds::reliabilityNames()))
-        ->group(group);
-    app.add_option("--history-depth", qos.history_depth, "KEEP_LAST depth")
-        ->check(CLI::Range(1, dds::kMaxHistoryDepth))
-        ->default_str("")  // unset: the profile's own value
-        ->group(group);
-    app.add_option("--deadline-ms", deadline_ms,
-                   "Deadline period of the topics whose profile declares one [ms]")
-        ->check(programs::numberIn(0.0, 1e3 * dds::kMaxDeadlineS, true))
-        ->default_str("")  // unset: the profile's own value
-        ->group(group);
-    app.add_option("--drop-percent", qos.drop_data_percent,
-                   "Share of data messages dropped by Fast DDS's test UDPv4 transport (needs "
-                   "--transport udp_loopback)")
-        ->check(CLI::Range(0, 100))
-        ->default_str("")  // unset: the profile's own value
-        ->group(group);
+    for (const dds::QosParameterRow& row : dds::qosParameterRows()) {
+      const std::string help = row.unit[0] == '\0' ? std::string(row.help)
+                                                   : std::string(row.help) + " [" + row.unit + "]";
+      CLI::Option* option = addQosOption(app, row.id, row.flag, help);
+      option->group(group);
+      switch (row.kind) {
+        case dds::QosParameterRow::Kind::kWord:
+          option->check(CLI::IsMember(row.words()));
+          break;
+        case dds::QosParameterRow::Kind::kInteger:
+          option->check(CLI::Range(static_cast<int>(row.minimum), static_cast<int>(row.maximum)));
+          option->default_str("");  // unset: the profile's own value
+          break;
+        case dds::QosParameterRow::Kind::kNumber:
+          option->check(programs::numberIn(row.minimum, row.maximum, row.minimum_excluded));
+          option->default_str("");  // unset: the profile's own value
+          break;
+      }
+    }
     app.add_flag("--type-information", qos.type_information,
                  "Fast DDS 2.9: announce each type's TypeInformation, for tools that read the "
                  "topics without generated code (other vendors refuse it; Fast DDS 3 always "
                  "announces it)")
         ->group(group);
+  }
+
+  CLI::Option* addQosOption(CLI::App& app, dds::QosParameter id, const char* flag,
+                            const std::string& help) {
+    switch (id) {
+      case dds::QosParameter::kTransport:
+        return app.add_option(flag, qos.transport, help);
+      case dds::QosParameter::kReliability:
+        return app.add_option(flag, qos.reliability, help);
+      case dds::QosParameter::kHistoryDepth:
+        return app.add_option(flag, qos.history_depth, help);
+      case dds::QosParameter::kDeadline:
+        return app.add_option(flag, deadline_ms, help);
+      case dds::QosParameter::kDropPercent:
+        break;
+    }
+    return app.add_option(flag, qos.drop_data_percent, help);
+  }
+
+  /// A QoS override's value as its flag takes it; "" when it is not given.
+  std::string qosText(dds::QosParameter id) const {
+    switch (id) {
+      case dds::QosParameter::kTransport:
+        return qos.transport;
+      case dds::QosParameter::kReliability:
+        return qos.reliability;
+      case dds::QosParameter::kHistoryDepth:
+        return qos.history_depth > 0 ? std::to_string(qos.history_depth) : "";
+      case dds::QosParameter::kDeadline:
+        return deadline_ms > 0.0 ? std::to_string(deadline_ms) : "";
+      case dds::QosParameter::kDropPercent:
+        break;
+    }
+    return qos.drop_data_percent >= 0 ? std::to_string(qos.drop_data_percent) : "";
   }
 
   /// Arguments that reproduce these options, for a child program.
@@ -140,16 +171,12 @@ struct NodeCli {
     a.insert(a.end(), {"--domain", std::to_string(domain), "--topic-prefix", topic_prefix, "--mode",
                        mode, "--discovery-timeout", std::to_string(discovery_timeout_s),
                        "--step-timeout", std::to_string(step_timeout_s)});
-    auto pass = [&a](const char* flag, const std::string& value, bool given) {
-      if (given) {
-        a.insert(a.end(), {flag, value});
+    for (const dds::QosParameterRow& row : dds::qosParameterRows()) {
+      const std::string value = qosText(row.id);
+      if (!value.empty()) {
+        a.insert(a.end(), {row.flag, value});
       }
-    };
-    pass("--transport", qos.transport, !qos.transport.empty());
-    pass("--reliability", qos.reliability, !qos.reliability.empty());
-    pass("--history-depth", std::to_string(qos.history_depth), qos.history_depth > 0);
-    pass("--deadline-ms", std::to_string(deadline_ms), deadline_ms > 0.0);
-    pass("--drop-percent", std::to_string(qos.drop_data_percent), qos.drop_data_percent >= 0);
+    }
     if (qos.type_information) {
       a.push_back("--type-information");
     }

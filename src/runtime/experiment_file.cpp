@@ -234,6 +234,23 @@ std::string definedVariants(const Experiment& e) {
   return names.empty() ? "none are defined" : "defined: " + joined(names);
 }
 
+// A QoS condition's value, checked as its row says (dds::qosParameterRows), as the command line
+// checks the same override.
+std::string qosWord(const YamlNode& value, dds::QosParameter id) {
+  return oneOf(value, dds::qosParameterRow(id).words());
+}
+int qosInteger(const YamlNode& value, dds::QosParameter id) {
+  const dds::QosParameterRow& row = dds::qosParameterRow(id);
+  return integerIn(value, static_cast<int>(row.minimum), static_cast<int>(row.maximum));
+}
+double qosNumber(const YamlNode& value, dds::QosParameter id) {
+  const dds::QosParameterRow& row = dds::qosParameterRow(id);
+  return numberIn(value, {row.minimum, row.minimum_excluded, row.maximum});
+}
+const char* qosKey(dds::QosParameter id) {
+  return dds::qosParameterRow(id).key;
+}
+
 using ApplyCondition = void (*)(const YamlNode& value, const Experiment& e,
                                 ExperimentConditions& c);
 
@@ -246,26 +263,30 @@ struct ConditionKey {
 const ConditionKey kConditionKeys[] = {
     {"mode", [](const YamlNode& v, const Experiment&,
                 ExperimentConditions& c) { c.mode = oneOf(v, modeNames()); }},
-    {"transport", [](const YamlNode& v, const Experiment&,
-                     ExperimentConditions& c) { c.transport = oneOf(v, dds::transportNames()); }},
-    {"reliability",
+    {qosKey(dds::QosParameter::kTransport),
      [](const YamlNode& v, const Experiment&, ExperimentConditions& c) {
-       c.reliability = oneOf(v, dds::reliabilityNames());
+       c.transport = qosWord(v, dds::QosParameter::kTransport);
      }},
-    {"history_depth",
+    {qosKey(dds::QosParameter::kReliability),
      [](const YamlNode& v, const Experiment&, ExperimentConditions& c) {
-       c.history_depth = integerIn(v, 1, dds::kMaxHistoryDepth);
+       c.reliability = qosWord(v, dds::QosParameter::kReliability);
      }},
-    {"deadline_ms",
+    {qosKey(dds::QosParameter::kHistoryDepth),
      [](const YamlNode& v, const Experiment&, ExperimentConditions& c) {
-       c.deadline_ms = numberIn(v, {0.0, true, 1e3 * dds::kMaxDeadlineS});
+       c.history_depth = qosInteger(v, dds::QosParameter::kHistoryDepth);
+     }},
+    {qosKey(dds::QosParameter::kDeadline),
+     [](const YamlNode& v, const Experiment&, ExperimentConditions& c) {
+       c.deadline_ms = qosNumber(v, dds::QosParameter::kDeadline);
      }},
     {"sensor_rate_hz",
      [](const YamlNode& v, const Experiment&, ExperimentConditions& c) {
        c.sensor_rate_hz = numberIn(v, {0.0, true, 100000.0});
      }},
-    {"loss_percent", [](const YamlNode& v, const Experiment&,
-                        ExperimentConditions& c) { c.loss_percent = integerIn(v, 0, 100); }},
+    {qosKey(dds::QosParameter::kDropPercent),
+     [](const YamlNode& v, const Experiment&, ExperimentConditions& c) {
+       c.loss_percent = qosInteger(v, dds::QosParameter::kDropPercent);
+     }},
     {"delay_mean_s",
      [](const YamlNode& v, const Experiment&, ExperimentConditions& c) {
        c.delay_mean_s = numberIn(v, {0.0, false, 10.0});

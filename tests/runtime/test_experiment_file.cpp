@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "coop/core/scenario/yaml_reader.hpp"
+#include "coop/middleware/profiles.hpp"
 #include "coop/runtime/experiment_file.hpp"
 
 namespace coop::runtime {
@@ -302,6 +303,24 @@ TEST(ExperimentFileErrors, ValuesOutOfRangeOrNotInTheList) {
   // The command line's and the middleware's bound: an hour.
   expectError(required() + "fixed:\n  deadline_ms: 3600001\n", "fixed.deadline_ms",
               "must be a number > 0 and <= 3.6e+06", "3600001");
+}
+
+// Each QoS condition is checked by its row (dds::qosParameterRows), as the command line checks
+// the same override: a value past the row's bound, or outside its words, is refused by key.
+TEST(ExperimentFileErrors, EveryQosConditionIsCheckedByItsRow) {
+  for (const dds::QosParameterRow& row : dds::qosParameterRows()) {
+    const std::string key = row.key;
+    const bool word = row.kind == dds::QosParameterRow::Kind::kWord;
+    const std::string value =
+        word ? "nonsense" : std::to_string(static_cast<long long>(2 * row.maximum + 1));
+    const std::string problem = word ? "must be one of: " + row.words().front()
+                                : row.kind == dds::QosParameterRow::Kind::kInteger
+                                    ? "must be an integer in "
+                                    : "must be a number ";
+    // loss_percent needs a UDP profile set to mean anything; the range is checked first.
+    expectError(required() + "profiles: [udp_loopback]\nfixed:\n  " + key + ": " + value + "\n",
+                "fixed." + key, problem, value);
+  }
 }
 
 TEST(ExperimentFileErrors, RepeatedMatrixValue) {

@@ -15,12 +15,33 @@ class ProfileError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-/// The reliability words of a QoS override, and the override's bounds: the command line, the
-/// experiment files and checkQosOverride all take theirs from here.
+/// The reliability words of a QoS override, and the overrides' bounds, of which their rows
+/// (qosParameterRows, below) are made.
 const std::vector<std::string>& reliabilityNames();
 constexpr int kMaxHistoryDepth = 10000;
 constexpr double kMaxDeadlineS = 3600.0;
 constexpr double kMaxLivelinessLeaseS = 3600.0;
+
+/// The QoS overrides a user sets by name, on the command line and in experiment files.
+enum class QosParameter { kTransport, kReliability, kHistoryDepth, kDeadline, kDropPercent };
+
+/// One of them, declared once: the command line's option, the experiment files' key, their
+/// checks and their error messages are all made from its row.
+struct QosParameterRow {
+  enum class Kind { kWord, kInteger, kNumber };
+  QosParameter id;
+  const char* key;   // in experiment files and messages
+  const char* flag;  // on the command line
+  Kind kind;
+  const char* unit;                            // "" for words and counts
+  double minimum;                              // integers and numbers
+  bool minimum_excluded;                       // true: the value must exceed `minimum`
+  double maximum;                              // inclusive
+  const std::vector<std::string>& (*words)();  // kWord: the accepted words
+  const char* help;
+};
+const std::vector<QosParameterRow>& qosParameterRows();
+const QosParameterRow& qosParameterRow(QosParameter id);
 
 /// Changes to a profile set's QoS for one run, for experiments that vary one choice at a time
 /// (coop experiment). Left at its default, a field keeps what the profile says.
