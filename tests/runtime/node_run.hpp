@@ -1,7 +1,7 @@
 // What the tests of a running carry's faults share (test_faults_realtime.cpp,
-// test_nodes_lost.cpp, test_agent_lost.cpp): a run's names and node arguments, `coop launch` and the node programs
-// as children of the test, the run folder's loss records, and how this Fast DDS finds a lost
-// node.
+// test_nodes_lost.cpp, test_agent_lost.cpp): a run's names and node arguments, `coop launch` and
+// the node programs as children of the test, the run folder's loss records, and how this Fast DDS
+// finds a lost node.
 
 #pragma once
 
