@@ -64,6 +64,20 @@ class RunWatcher {
     return true;
   }
 
+  /// Blocks until the run is under way (within 30 s) and `steps` past its first step (within
+  /// timeout_s more); "" then, else what went wrong, for the test's failure.
+  std::string waitUntilStepsIn(std::uint64_t steps, double timeout_s) {
+    const std::int64_t first = waitForTheRun(30.0);
+    if (first < 0) {
+      return "the run never started";
+    }
+    if (!waitForStep(static_cast<std::uint64_t>(first) + steps, timeout_s)) {
+      return "the run stopped before step " +
+             std::to_string(first + static_cast<std::int64_t>(steps));
+    }
+    return "";
+  }
+
   /// The run's current step, from the newest true object.
   std::uint64_t currentStep() {
     msg::ObjectStateMsg m;

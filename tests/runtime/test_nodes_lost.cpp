@@ -65,10 +65,8 @@ TEST(NodesLost, RealTimeAgentsExitWithSimulatorLostWithinTheBound) {
   NodeRun run("realtime", "shm_best_effort", {"timing.duration_s=20"});
   RunWatcher watcher(run);  // only to see the run under way
   Nodes nodes = startNodes(run, 3);
-  const std::int64_t first = watcher.waitForTheRun(30.0);
-  ASSERT_GE(first, 0) << "the run never started";
-  ASSERT_TRUE(watcher.waitForStep(static_cast<std::uint64_t>(first) + 1000, 10.0))
-      << "the run stopped before its second second";
+  const std::string not_under_way = watcher.waitUntilStepsIn(1000, 10.0);  // a second in
+  ASSERT_TRUE(not_under_way.empty()) << not_under_way;
   const auto killed = Clock::now();
   ASSERT_EQ(kill(nodes.simulator->pid(), SIGKILL), 0);
   waitFor(*nodes.simulator, 5.0);
@@ -103,10 +101,8 @@ TEST(NodesLost, RealTimeRunGoesOnWithoutItsRecorderAndReportsTheLoss) {
   RunWatcher watcher(run);
   std::int64_t killed_at_step = -1;
   const Outcome o = launch(run, [&](pid_t) {
-    const std::int64_t first = watcher.waitForTheRun(30.0);
-    ASSERT_GE(first, 0) << "the run never started";
-    ASSERT_TRUE(watcher.waitForStep(static_cast<std::uint64_t>(first) + 1000, 10.0))
-        << "the run stopped before its second second";
+    const std::string not_under_way = watcher.waitUntilStepsIn(1000, 10.0);  // a second in
+    ASSERT_TRUE(not_under_way.empty()) << not_under_way;
     killed_at_step = static_cast<std::int64_t>(watcher.currentStep());  // the step at the kill
     killRecorder(run);
   });
@@ -159,10 +155,8 @@ TEST(NodesLost, AStoppedSimulatorCountsNoAgentLost) {
   RunWatcher watcher(run);
   std::int64_t stopped_at_step = -1;
   const Outcome o = launch(run, [&](pid_t) {
-    const std::int64_t first = watcher.waitForTheRun(30.0);
-    ASSERT_GE(first, 0) << "the run never started";
-    ASSERT_TRUE(watcher.waitForStep(static_cast<std::uint64_t>(first) + 1000, 10.0))
-        << "the run stopped before its second second";
+    const std::string not_under_way = watcher.waitUntilStepsIn(1000, 10.0);  // a second in
+    ASSERT_TRUE(not_under_way.empty()) << not_under_way;
     const pid_t simulator = pidOf("coop_simulator", run.prefix);
     ASSERT_GT(simulator, 0) << "the simulator is not running";
     stopped_at_step = static_cast<std::int64_t>(watcher.currentStep());
@@ -192,11 +186,9 @@ TEST(NodesLost, LockstepStopsWhenTheRecorderIsLost) {
   NodeRun run("lockstep", "reliable", {"timing.duration_s=30"});
   RunWatcher watcher(run);
   const Outcome o = launch(run, [&](pid_t) {
-    const std::int64_t first = watcher.waitForTheRun(30.0);
-    ASSERT_GE(first, 0) << "the run never started";
     // Lockstep runs at normal priority: beside stress-ng it may take seconds for a few steps.
-    ASSERT_TRUE(watcher.waitForStep(static_cast<std::uint64_t>(first) + 20, 30.0))
-        << "the run stopped before step " << first + 20;
+    const std::string not_under_way = watcher.waitUntilStepsIn(20, 30.0);
+    ASSERT_TRUE(not_under_way.empty()) << not_under_way;
     killRecorder(run);
   });
   if (HasFailure()) {  // the wait above failed: the run's own words say why
