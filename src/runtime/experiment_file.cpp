@@ -8,6 +8,9 @@
 #include <limits>
 #include <map>
 #include <sstream>
+#include <string>
+#include <variant>
+#include <vector>
 
 #include "coop/core/scenario/yaml_reader.hpp"
 #include "coop/middleware/profiles.hpp"
@@ -234,81 +237,83 @@ std::string definedVariants(const Experiment& e) {
   return names.empty() ? "none are defined" : "defined: " + joined(names);
 }
 
-// A QoS condition's value, checked as its row says (dds::qosParameterRows), as the command line
-// checks the same override.
-std::string qosWord(const YamlNode& value, dds::QosParameter id) {
-  return oneOf(value, dds::qosParameterRow(id).words());
-}
-int qosInteger(const YamlNode& value, dds::QosParameter id) {
-  const dds::QosParameterRow& row = dds::qosParameterRow(id);
-  return integerIn(value, static_cast<int>(row.minimum), static_cast<int>(row.maximum));
-}
-double qosNumber(const YamlNode& value, dds::QosParameter id) {
-  const dds::QosParameterRow& row = dds::qosParameterRow(id);
-  return numberIn(value, {row.minimum, row.minimum_excluded, row.maximum});
-}
-const char* qosKey(dds::QosParameter id) {
-  return dds::qosParameterRow(id).key;
-}
-
-using ApplyCondition = void (*)(const YamlNode& value, const Experiment& e,
-                                ExperimentConditions& c);
-
+// One condition key of `fixed` and `matrix`, declared as a row: what it accepts (words, or an
+// integer or number in a range) and the field of the conditions it sets. The QoS conditions take
+// their words and ranges from the command line's rows (dds::qosParameterRows), so a file and
+// `coop launch` accept the same values.
 struct ConditionKey {
-  const char* name;
-  ApplyCondition apply;  // validates the value and writes it into the conditions
+  enum class Kind { kWord, kInteger, kNumber, kVariant };
+  using Field = std::variant<std::string ExperimentConditions::*, int ExperimentConditions::*,
+                             double ExperimentConditions::*>;
+  std::string name;
+  Kind kind;
+  Field field;
+  const std::vector<std::string>* words = nullptr;  // kWord
+  double minimum = 0.0;                             // kInteger, kNumber
+  bool minimum_excluded = false;
+  double maximum = std::numeric_limits<double>::infinity();
+
+  // Validates the value and writes it into the conditions.
+  void apply(const YamlNode& v, const Experiment& e, ExperimentConditions& c) const {
+    switch (kind) {
+      case Kind::kWord:
+        c.*std::get<std::string ExperimentConditions::*>(field) = oneOf(v, *words);
+        return;
+      case Kind::kInteger:
+        c.*std::get<int ExperimentConditions::*>(field) =
+            integerIn(v, static_cast<int>(minimum), static_cast<int>(maximum));
+        return;
+      case Kind::kNumber:
+        c.*std::get<double ExperimentConditions::*>(field) =
+            numberIn(v, {minimum, minimum_excluded, maximum});
+        return;
+      case Kind::kVariant:
+        break;
+    }
+    const std::string name_given = scalarOf(v, "a variant name");
+    if (e.variants.count(name_given) == 0) {
+      reject(v, "is not defined under variants (" + definedVariants(e) + ")");
+    }
+    c.*std::get<std::string ExperimentConditions::*>(field) = name_given;
+  }
 };
+
+using Conditions = ExperimentConditions;
+
+ConditionKey qosCondition(dds::QosParameter id, ConditionKey::Field field) {
+  using Kind = ConditionKey::Kind;
+  const dds::QosParameterRow& row = dds::qosParameterRow(id);
+  const Kind kind = row.kind == dds::QosParameterRow::Kind::kWord      ? Kind::kWord
+                    : row.kind == dds::QosParameterRow::Kind::kInteger ? Kind::kInteger
+                                                                       : Kind::kNumber;
+  return {row.key,     kind,
+          field,       row.words != nullptr ? &row.words() : nullptr,
+          row.minimum, row.minimum_excluded,
+          row.maximum};
+}
 
 // The one table of condition keys: `fixed` and `matrix` both read through it.
-const ConditionKey kConditionKeys[] = {
-    {"mode", [](const YamlNode& v, const Experiment&,
-                ExperimentConditions& c) { c.mode = oneOf(v, modeNames()); }},
-    {qosKey(dds::QosParameter::kTransport),
-     [](const YamlNode& v, const Experiment&, ExperimentConditions& c) {
-       c.transport = qosWord(v, dds::QosParameter::kTransport);
-     }},
-    {qosKey(dds::QosParameter::kReliability),
-     [](const YamlNode& v, const Experiment&, ExperimentConditions& c) {
-       c.reliability = qosWord(v, dds::QosParameter::kReliability);
-     }},
-    {qosKey(dds::QosParameter::kHistoryDepth),
-     [](const YamlNode& v, const Experiment&, ExperimentConditions& c) {
-       c.history_depth = qosInteger(v, dds::QosParameter::kHistoryDepth);
-     }},
-    {qosKey(dds::QosParameter::kDeadline),
-     [](const YamlNode& v, const Experiment&, ExperimentConditions& c) {
-       c.deadline_ms = qosNumber(v, dds::QosParameter::kDeadline);
-     }},
-    {"sensor_rate_hz",
-     [](const YamlNode& v, const Experiment&, ExperimentConditions& c) {
-       c.sensor_rate_hz = numberIn(v, {0.0, true, 100000.0});
-     }},
-    {qosKey(dds::QosParameter::kDropPercent),
-     [](const YamlNode& v, const Experiment&, ExperimentConditions& c) {
-       c.loss_percent = qosInteger(v, dds::QosParameter::kDropPercent);
-     }},
-    {"delay_mean_s",
-     [](const YamlNode& v, const Experiment&, ExperimentConditions& c) {
-       c.delay_mean_s = numberIn(v, {0.0, false, 10.0});
-     }},
-    {"delay_amplitude_s",
-     [](const YamlNode& v, const Experiment&, ExperimentConditions& c) {
-       c.delay_amplitude_s = numberIn(v, {0.0, false});
-     }},
-    {"cpu_load_workers", [](const YamlNode& v, const Experiment&,
-                            ExperimentConditions& c) { c.cpu_load_workers = integerIn(v, 0, 64); }},
-    {"variant",
-     [](const YamlNode& v, const Experiment& e, ExperimentConditions& c) {
-       const std::string name = scalarOf(v, "a variant name");
-       if (e.variants.count(name) == 0) {
-         reject(v, "is not defined under variants (" + definedVariants(e) + ")");
-       }
-       c.variant = name;
-     }},
-};
+const std::vector<ConditionKey>& conditionKeys() {
+  using Kind = ConditionKey::Kind;
+  using dds::QosParameter;
+  static const std::vector<ConditionKey> keys = {
+      {"mode", Kind::kWord, &Conditions::mode, &modeNames()},
+      qosCondition(QosParameter::kTransport, &Conditions::transport),
+      qosCondition(QosParameter::kReliability, &Conditions::reliability),
+      qosCondition(QosParameter::kHistoryDepth, &Conditions::history_depth),
+      qosCondition(QosParameter::kDeadline, &Conditions::deadline_ms),
+      {"sensor_rate_hz", Kind::kNumber, &Conditions::sensor_rate_hz, nullptr, 0.0, true, 100000.0},
+      qosCondition(QosParameter::kDropPercent, &Conditions::loss_percent),
+      {"delay_mean_s", Kind::kNumber, &Conditions::delay_mean_s, nullptr, 0.0, false, 10.0},
+      {"delay_amplitude_s", Kind::kNumber, &Conditions::delay_amplitude_s, nullptr, 0.0, false},
+      {"cpu_load_workers", Kind::kInteger, &Conditions::cpu_load_workers, nullptr, 0, false, 64},
+      {"variant", Kind::kVariant, &Conditions::variant},
+  };
+  return keys;
+}
 
 const ConditionKey* findConditionKey(const std::string& name) {
-  for (const ConditionKey& key : kConditionKeys) {
+  for (const ConditionKey& key : conditionKeys()) {
     if (name == key.name) {
       return &key;
     }
@@ -317,11 +322,7 @@ const ConditionKey* findConditionKey(const std::string& name) {
 }
 
 std::string knownConditionKeys() {
-  std::vector<std::string> names;
-  for (const ConditionKey& key : kConditionKeys) {
-    names.push_back(key.name);
-  }
-  return joined(names);
+  return joined(experimentConditionKeys());
 }
 
 // One key of `fixed` (one value) or `matrix` (its list of values), each value validated.
@@ -540,6 +541,14 @@ void readProfilesFile(const YamlNode& root, const std::filesystem::path& dir, Ex
 }
 
 }  // namespace
+
+std::vector<std::string> experimentConditionKeys() {
+  std::vector<std::string> names;
+  for (const ConditionKey& key : conditionKeys()) {
+    names.push_back(key.name);
+  }
+  return names;
+}
 
 Experiment loadExperiment(const std::string& path) {
   const YamlNode root = YamlNode::loadFile(path);

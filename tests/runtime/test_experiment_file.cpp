@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -321,6 +322,34 @@ TEST(ExperimentFileErrors, EveryQosConditionIsCheckedByItsRow) {
     expectError(required() + "profiles: [udp_loopback]\nfixed:\n  " + key + ": " + value + "\n",
                 "fixed." + key, problem, value);
   }
+}
+
+// docs/experiments.md's table of conditions names every key the files accept, and no other.
+TEST(ExperimentFile, TheDocumentedConditionsAreTheAcceptedOnes) {
+  std::ifstream in(std::string(COOP_SOURCE_DIR) + "/docs/experiments.md");
+  std::string line;
+  std::vector<std::string> documented;
+  bool in_table = false;
+  while (std::getline(in, line)) {
+    if (line.rfind("| key | values |", 0) == 0) {
+      in_table = true;
+      continue;
+    }
+    if (in_table && line.rfind("|", 0) != 0) {
+      break;
+    }
+    // "| `delay_mean_s`, `delay_amplitude_s` | ...": every `name` of the first column.
+    const std::string first = line.substr(0, line.find('|', 1));
+    for (std::size_t at = first.find('`'); in_table && at != std::string::npos;
+         at = first.find('`', first.find('`', at + 1) + 1)) {
+      const std::size_t end = first.find('`', at + 1);
+      documented.push_back(first.substr(at + 1, end - at - 1));
+    }
+  }
+  std::vector<std::string> accepted = experimentConditionKeys();
+  std::sort(accepted.begin(), accepted.end());
+  std::sort(documented.begin(), documented.end());
+  EXPECT_EQ(documented, accepted);
 }
 
 TEST(ExperimentFileErrors, RepeatedMatrixValue) {

@@ -55,4 +55,7 @@ struct Experiment {
 /// "<file>: <key.path>: <problem> (got <value>)".
 Experiment loadExperiment(const std::string& path);
 
+/// The condition keys `fixed` and `matrix` accept, in their table's order.
+std::vector<std::string> experimentConditionKeys();
+
 }  // namespace coop::runtime
