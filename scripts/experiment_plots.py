@@ -2,7 +2,6 @@
 rate, per group of cells.
 """
 import os
-import sys
 from collections import defaultdict
 
 try:
@@ -15,13 +14,9 @@ except ImportError as exc:  # experiment_report.py reports it after argparse, so
 else:
     IMPORT_ERROR = None
 
-# The modules beside this file, however it is started or loaded; scripts/ holds programs, so no
-# __pycache__ is left beside them.
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-sys.dont_write_bytecode = True
-
-from experiment_groups import condition_varies, groups_of  # noqa: E402
-from experiment_results import (CARRY_LIMITS, DEFAULT_CONTROL_HZ, MAIN_KINDS,  # noqa: E402
+# Beside this file: experiment_report.py put scripts/ on the path.
+from experiment_groups import condition_varies, groups_of
+from experiment_results import (CARRY_LIMITS, DEFAULT_CONTROL_HZ, MAIN_KINDS,
                                 merge_histograms)
 
 PAPER_DELAY_S = 0.1       # the delay the paper's experiments tolerate

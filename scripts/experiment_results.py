@@ -5,7 +5,6 @@ lockstep baselines, each repeat's run folder and each cell's medians over its re
 import json
 import math
 import os
-import sys
 from collections import defaultdict, namedtuple
 
 try:
@@ -15,11 +14,7 @@ except ImportError as exc:  # experiment_report.py reports it after argparse, so
 else:
     IMPORT_ERROR = None
 
-# The modules beside this file, however it is started or loaded; scripts/ holds programs, so no
-# __pycache__ is left beside them.
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-sys.dont_write_bytecode = True
-import run_folder  # noqa: E402
+import run_folder  # beside this file: experiment_report.py put scripts/ on the path
 
 # "Carries the object well": every one of these medians at or below its limit.
 CARRY_LIMITS = {"object_max_mm": 10.0, "oscillation_growth": 2.0, "saturation_percent": 1.0}
