@@ -4,6 +4,12 @@ add_library(coop_math INTERFACE)
 target_include_directories(coop_math INTERFACE ${PROJECT_SOURCE_DIR}/include)
 target_link_libraries(coop_math INTERFACE Eigen3::Eigen)
 
+# What a user-given value must be, and how a rejected one is told: shared by every room that reads
+# a file or a command line, so it links nothing.
+add_library(coop_parameter STATIC parameter/rule.cpp)
+target_include_directories(coop_parameter PUBLIC ${PROJECT_SOURCE_DIR}/include)
+target_link_libraries(coop_parameter PRIVATE coop_warnings)
+
 add_library(coop_model STATIC model/phantom_omni.cpp model/grasp.cpp)
 target_link_libraries(coop_model PUBLIC coop_math PRIVATE coop_warnings)
 
@@ -18,7 +24,8 @@ target_link_libraries(coop_sim PUBLIC coop_model PRIVATE coop_warnings)
 add_library(coop_scenario STATIC scenario/yaml_reader.cpp scenario/arm_file.cpp
                                  scenario/scenario.cpp scenario/schema.cpp
                                  scenario/faults.cpp)
-target_link_libraries(coop_scenario PUBLIC coop_control coop_sim yaml-cpp PRIVATE coop_warnings)
+target_link_libraries(coop_scenario PUBLIC coop_parameter coop_control coop_sim yaml-cpp
+                                     PRIVATE coop_warnings)
 
 # The run folder's format is declared once, in scripts/run_folder.json, which the Python tools
 # read as it is; the C++ side gets it compiled in.

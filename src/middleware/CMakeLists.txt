@@ -2,5 +2,5 @@
 add_library(coop_middleware STATIC profiles.cpp participant.cpp transports.cpp timing.cpp threads.cpp
                                     shared_memory.cpp security.cpp)
 target_include_directories(coop_middleware PUBLIC ${PROJECT_SOURCE_DIR}/include)
-target_link_libraries(coop_middleware PUBLIC coop_idl ${COOP_FASTDDS} fastcdr
+target_link_libraries(coop_middleware PUBLIC coop_idl coop_parameter ${COOP_FASTDDS} fastcdr
                                              nlohmann_json::nlohmann_json PRIVATE coop_warnings)

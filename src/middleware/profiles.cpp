@@ -253,44 +253,24 @@ const std::vector<std::string>& reliabilityNames() {
   return names;
 }
 
-namespace {
-
-bool isOneOf(const std::string& word, const std::vector<std::string>& words) {
-  return std::find(words.begin(), words.end(), word) != words.end();
-}
-
-std::string numberText(double value) {
-  char text[32];
-  std::snprintf(text, sizeof(text), "%g", value);
-  return text;
-}
-
-std::string listed(const std::vector<std::string>& words) {
-  std::string list;
-  for (std::size_t i = 0; i < words.size(); ++i) {
-    list += (i == 0 ? "" : i + 1 == words.size() ? " or " : ", ") + words[i];
-  }
-  return list;
-}
-
-}  // namespace
-
 const std::vector<QosParameterRow>& qosParameterRows() {
-  using Kind = QosParameterRow::Kind;
+  using parameter::Kind;
+  using parameter::Rule;
   static const std::vector<QosParameterRow> rows = {
-      {QosParameter::kTransport, "transport", "--transport", Kind::kWord, "", 0, false, 0,
-       transportNames,
+      {QosParameter::kTransport, "transport", "--transport",
+       Rule{Kind::kWord, "", {}, transportNames()},
        "Replace the set's transport: intraprocess, shared_memory, data_sharing (the two with "
        "shared memory for discovery) or udp_loopback"},
-      {QosParameter::kReliability, "reliability", "--reliability", Kind::kWord, "", 0, false, 0,
-       reliabilityNames, "best_effort or reliable"},
-      {QosParameter::kHistoryDepth, "history_depth", "--history-depth", Kind::kInteger, "", 1,
-       false, kMaxHistoryDepth, nullptr, "KEEP_LAST depth"},
-      {QosParameter::kDeadline, "deadline_ms", "--deadline-ms", Kind::kNumber, "ms", 0, true,
-       1e3 * kMaxDeadlineS, nullptr, "Deadline period of the topics whose profile declares one"},
+      {QosParameter::kReliability, "reliability", "--reliability",
+       Rule{Kind::kWord, "", {}, reliabilityNames()}, "best_effort or reliable"},
+      {QosParameter::kHistoryDepth, "history_depth", "--history-depth",
+       Rule{Kind::kInteger, "", parameter::closed(1, kMaxHistoryDepth), {}}, "KEEP_LAST depth"},
+      {QosParameter::kDeadline, "deadline_ms", "--deadline-ms",
+       Rule{Kind::kNumber, "ms", parameter::positiveUpTo(1e3 * kMaxDeadlineS, "an hour"), {}},
+       "Deadline period of the topics whose profile declares one"},
       // Experiment files call it a loss, which is what it makes of the link.
-      {QosParameter::kDropPercent, "loss_percent", "--drop-percent", Kind::kInteger, "%", 0, false,
-       100, nullptr,
+      {QosParameter::kDropPercent, "loss_percent", "--drop-percent",
+       Rule{Kind::kInteger, "%", parameter::closed(0, 100), {}},
        "Share of data messages dropped by Fast DDS's test UDPv4 transport (needs --transport "
        "udp_loopback)"},
   };
@@ -306,35 +286,45 @@ const QosParameterRow& qosParameterRow(QosParameter id) {
   throw std::logic_error("a QoS parameter without a row");
 }
 
+namespace {
+
+// "QoS override deadline_ms=7e6: must be in (0, 3.6e+06] ms, found '7e+06'": the row's check, for
+// overrides set in code rather than read from a file or a command line.
+void checkByRow(QosParameter id, const std::string& written) {
+  const QosParameterRow& row = qosParameterRow(id);
+  const parameter::Checked c = parameter::check(row.rule, written);
+  if (!c.accepted()) {
+    throw ProfileError(std::string("QoS override ") + row.key + ": " + c.problem);
+  }
+}
+
+}  // namespace
+
 void checkQosOverride(const QosOverride& o) {
   auto fail = [](const std::string& field, const std::string& value, const std::string& why) {
     throw ProfileError("QoS override " + field + "=" + value + ": " + why);
   };
+  // Unset fields (empty, 0, -1) keep the profile's value and are not checked.
   const std::string& t = o.transport;
-  if (!t.empty() && !isOneOf(t, transportNames())) {
-    fail("transport", t, "expected " + listed(transportNames()));
+  if (!t.empty()) {
+    checkByRow(QosParameter::kTransport, t);
   }
-  if (!o.reliability.empty() && !isOneOf(o.reliability, reliabilityNames())) {
-    fail("reliability", o.reliability, "expected " + listed(reliabilityNames()));
+  if (!o.reliability.empty()) {
+    checkByRow(QosParameter::kReliability, o.reliability);
   }
-  const QosParameterRow& depth = qosParameterRow(QosParameter::kHistoryDepth);
-  if (o.history_depth < 0 || o.history_depth > depth.maximum) {
-    fail("history_depth", std::to_string(o.history_depth),
-         "expected " + numberText(depth.minimum) + " .. " + numberText(depth.maximum));
+  if (o.history_depth != 0) {
+    checkByRow(QosParameter::kHistoryDepth, std::to_string(o.history_depth));
   }
-  const double deadline_max_s = 1e-3 * qosParameterRow(QosParameter::kDeadline).maximum;
-  if (!(o.deadline_s >= 0.0) || o.deadline_s > deadline_max_s) {
-    fail("deadline_s", std::to_string(o.deadline_s),
-         "expected a period in (0, " + numberText(deadline_max_s) + "] s");
+  if (o.deadline_s != 0.0) {
+    checkByRow(QosParameter::kDeadline, parameter::shortestText(1e3 * o.deadline_s));
   }
-  const QosParameterRow& drop = qosParameterRow(QosParameter::kDropPercent);
-  if (o.drop_data_percent < -1 || o.drop_data_percent > drop.maximum) {
-    fail("drop_data_percent", std::to_string(o.drop_data_percent),
-         "expected " + numberText(drop.minimum) + " .. " + numberText(drop.maximum));
+  if (o.drop_data_percent != -1) {
+    checkByRow(QosParameter::kDropPercent, std::to_string(o.drop_data_percent));
   }
+  const std::string lease_bound = parameter::shortestText(kMaxLivelinessLeaseS);
   if (!(o.liveliness_lease_s >= 0.0) || o.liveliness_lease_s > kMaxLivelinessLeaseS) {
     fail("liveliness_lease_s", std::to_string(o.liveliness_lease_s),
-         "expected a lease in (0, " + numberText(kMaxLivelinessLeaseS) + "] s");
+         "expected a lease in (0, " + lease_bound + "] s");
   }
   if (o.liveliness_lease_s > 0.0 && !(o.liveliness_assert_period_s > 0.0 &&
                                       o.liveliness_assert_period_s < o.liveliness_lease_s)) {
@@ -343,7 +333,7 @@ void checkQosOverride(const QosOverride& o) {
              ") s");
   }
   if (o.drop_data_percent >= 0 && t != transportName(Transport::kUdpLoopback)) {
-    fail("drop_data_percent", std::to_string(o.drop_data_percent),
+    fail("loss_percent", std::to_string(o.drop_data_percent),
          "the test transport that drops is UDP: it needs transport=udp_loopback");
   }
 }

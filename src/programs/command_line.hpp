@@ -1,7 +1,8 @@
 #pragma once
 // The command-line conventions every program shares: a parse error exits 2 with
 // "<program>: error: ..." and a pointer to --help, as every other error does; --version; the
-// defaults shown in --help; numbers checked with bounds a person can read.
+// defaults shown in --help; values checked by their rules (parameter/rule.hpp), in the words the
+// files use.
 
 #include <CLI/CLI.hpp>
 #include <cmath>
@@ -11,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "coop/core/parameter/rule.hpp"
 #include "coop/middleware/fastdds_compat.hpp"
 
 namespace coop::programs {
@@ -69,31 +71,14 @@ inline std::optional<int> parse(CLI::App& app, int argc, char** argv, const char
   }
 }
 
-/// A check that the value is a number above `minimum` (> when `exclusive`, else >=) and at
-/// most `maximum`, with a message naming both bounds as written.
-inline CLI::Validator numberIn(double minimum, double maximum, bool exclusive = false) {
-  auto text = [](double v) {
-    char buffer[32];
-    std::snprintf(buffer, sizeof(buffer), "%g", v);
-    return std::string(buffer);
-  };
-  const std::string bounds = (exclusive ? "(" : "[") + text(minimum) + ", " + text(maximum) + "]";
+/// "--step-timeout: must be in (0, 3600] s, found '-1'": an option's value refused by its rule,
+/// in the words a scenario or an experiment file would use for it.
+inline CLI::Validator checkedBy(const parameter::Rule& rule) {
   return CLI::Validator(
-      [=](std::string& input) -> std::string {
-        double v = 0.0;
-        std::size_t used = 0;
-        try {
-          v = std::stod(input, &used);
-        } catch (const std::exception&) {
-          return "'" + input + "' is not a number";
-        }
-        const bool above = exclusive ? v > minimum : v >= minimum;
-        if (used != input.size() || !std::isfinite(v) || !above || v > maximum) {
-          return "'" + input + "' is not in " + bounds;
-        }
-        return "";
-      },
-      "NUMBER in " + bounds);
+      [rule](std::string& input) { return parameter::check(rule, input).problem; },
+      // After the option's type in --help: "FLOAT:(0, 3600] s", "INT:[0, 232]", "TEXT:{a, b}".
+      rule.kind == parameter::Kind::kWord ? "{" + rule.allowed() + "}"
+                                          : rule.range.text(rule.unit));
 }
 
 }  // namespace coop::programs

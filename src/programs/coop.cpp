@@ -202,7 +202,7 @@ CLI::App* addExperimentCommand(CLI::App& app, ExperimentArgs& a) {
   cmd->add_option("--domain", a.options.domain,
                   "DDS domain id of every launch (another one keeps a concurrent experiment or "
                   "test apart)")
-      ->check(CLI::Range(0, 232));
+      ->check(coop::programs::checkedBy(coop::runtime::nodeOptionRow("--domain").rule));
   cmd->add_flag("--fresh", a.options.fresh,
                 "Delete the folder's earlier runs, baselines and report first, and run everything");
   cmd->add_flag("--dry-run", a.options.dry_run,

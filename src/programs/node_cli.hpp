@@ -9,6 +9,7 @@
 #include <set>
 #include <string>
 #include <utility>
+#include <variant>
 #include <vector>
 
 #include "command_line.hpp"
@@ -41,16 +42,31 @@ inline void checkSecurityDir(const dds::ProfileSelection& p, bool option_given) 
   }
 }
 
+struct NodeCli;
+
+/// One option of a node's command line that is not a QoS override, declared once: its flag, the
+/// member it sets, its rule (parameter/rule.hpp) and its help. The options, their checks and
+/// NodeCli::arguments are all made from these rows.
+struct NodeOptionRow {
+  const char* flag;
+  std::variant<int NodeCli::*, double NodeCli::*, std::string NodeCli::*> value;
+  parameter::Rule rule;
+  const char* help;
+};
+const std::vector<NodeOptionRow>& nodeOptionRows();
+
 struct NodeCli {
   std::string scenario;
   std::vector<std::string> overrides;
   std::string profiles_file;
   std::string profile;  // empty: the mode's default
-  int domain = 0;
-  std::string topic_prefix = "coop";
-  std::string mode = "lockstep";
-  double discovery_timeout_s = 20.0;
-  double step_timeout_s = 5.0;
+  // The defaults are the runtime's own (Options), so a node started by hand and one started by
+  // the launcher agree.
+  int domain = Options{}.domain;
+  std::string topic_prefix = Options{}.topic_prefix;
+  std::string mode = modeName(Options{}.mode);
+  double discovery_timeout_s = Options{}.discovery_timeout_s;
+  double step_timeout_s = Options{}.step_timeout_s;
   std::string stats_out;
   dds::QosOverride qos;      // experiments: one QoS choice changed on the whole profile set
   std::string security_dir;  // the secure sets' files (scripts/make_security.sh)
@@ -70,16 +86,9 @@ struct NodeCli {
     app.add_option("--profile", profile,
                    "Profile set in that file (default: shm_best_effort in real time; in lockstep, "
                    "reliable between processes and lockstep_best_effort within one)");
-    app.add_option("--domain", domain, "DDS domain id")->check(CLI::Range(0, 232));
-    app.add_option("--topic-prefix", topic_prefix, "Prefix of every topic name (keeps runs apart)");
-    app.add_option("--mode", mode, "lockstep (deterministic, as fast as possible) or realtime")
-        ->check(CLI::IsMember(runtime::modeNames()));
-    app.add_option("--discovery-timeout", discovery_timeout_s, "Seconds to wait for the peers")
-        ->check(programs::numberIn(0.0, 3600.0, true));
-    app.add_option("--step-timeout", step_timeout_s,
-                   "Seconds of silence before giving up: in lockstep on one step's inputs, in "
-                   "real time on the simulator or the recorder (counted lost)")
-        ->check(programs::numberIn(0.0, 3600.0, true));
+    for (const NodeOptionRow& row : nodeOptionRows()) {
+      std::visit([&](auto member) { addRowOption(app, row, this->*member); }, row.value);
+    }
     if (node_program) {
       app.add_option("--stats-out", stats_out, "Write this node's timing statistics (JSON) here");
     }
@@ -90,26 +99,24 @@ struct NodeCli {
     addQosOverrides(app);
   }
 
-  // Every QoS override from its row (dds::qosParameterRows): flag, help, unit and check.
+  template <class T>
+  static CLI::Option* addRowOption(CLI::App& app, const NodeOptionRow& row, T& value) {
+    CLI::Option* option = app.add_option(row.flag, value, row.help);
+    if (row.rule.kind != parameter::Kind::kText) {
+      option->check(programs::checkedBy(row.rule));
+    }
+    return option;
+  }
+
+  // Every QoS override from its row (dds::qosParameterRows): flag, help and check (whose text in
+  // --help gives the range and unit).
   void addQosOverrides(CLI::App& app) {
     const char* group = "QoS overrides (every topic of the profile set)";
     for (const dds::QosParameterRow& row : dds::qosParameterRows()) {
-      const std::string help = row.unit[0] == '\0' ? std::string(row.help)
-                                                   : std::string(row.help) + " [" + row.unit + "]";
-      CLI::Option* option = addQosOption(app, row.id, row.flag, help);
-      option->group(group);
-      switch (row.kind) {
-        case dds::QosParameterRow::Kind::kWord:
-          option->check(CLI::IsMember(row.words()));
-          break;
-        case dds::QosParameterRow::Kind::kInteger:
-          option->check(CLI::Range(static_cast<int>(row.minimum), static_cast<int>(row.maximum)));
-          option->default_str("");  // unset: the profile's own value
-          break;
-        case dds::QosParameterRow::Kind::kNumber:
-          option->check(programs::numberIn(row.minimum, row.maximum, row.minimum_excluded));
-          option->default_str("");  // unset: the profile's own value
-          break;
+      CLI::Option* option = addQosOption(app, row.id, row.flag, row.help);
+      option->group(group)->check(programs::checkedBy(row.rule));
+      if (row.rule.kind != parameter::Kind::kWord) {
+        option->default_str("");  // unset: the profile's own value
       }
     }
     app.add_flag("--type-information", qos.type_information,
@@ -136,6 +143,10 @@ struct NodeCli {
     return app.add_option(flag, qos.drop_data_percent, help);
   }
 
+  static std::string textOf(int v) { return std::to_string(v); }
+  static std::string textOf(double v) { return parameter::shortestText(v); }
+  static std::string textOf(const std::string& v) { return v; }
+
   /// A QoS override's value as its flag takes it; "" when it is not given.
   std::string qosText(dds::QosParameter id) const {
     switch (id) {
@@ -146,7 +157,7 @@ struct NodeCli {
       case dds::QosParameter::kHistoryDepth:
         return qos.history_depth > 0 ? std::to_string(qos.history_depth) : "";
       case dds::QosParameter::kDeadline:
-        return deadline_ms > 0.0 ? std::to_string(deadline_ms) : "";
+        return deadline_ms > 0.0 ? parameter::shortestText(deadline_ms) : "";
       case dds::QosParameter::kDropPercent:
         break;
     }
@@ -168,9 +179,10 @@ struct NodeCli {
     if (!security_dir.empty()) {
       a.insert(a.end(), {"--security-dir", dds::resolveSecurityDir(security_dir)});
     }
-    a.insert(a.end(), {"--domain", std::to_string(domain), "--topic-prefix", topic_prefix, "--mode",
-                       mode, "--discovery-timeout", std::to_string(discovery_timeout_s),
-                       "--step-timeout", std::to_string(step_timeout_s)});
+    for (const NodeOptionRow& row : nodeOptionRows()) {
+      a.insert(a.end(), {row.flag, std::visit([&](auto member) { return textOf(this->*member); },
+                                              row.value)});
+    }
     for (const dds::QosParameterRow& row : dds::qosParameterRows()) {
       const std::string value = qosText(row.id);
       if (!value.empty()) {
@@ -213,6 +225,37 @@ struct NodeCli {
     return o;
   }
 };
+
+inline const std::vector<NodeOptionRow>& nodeOptionRows() {
+  using parameter::Kind;
+  using parameter::Rule;
+  const parameter::Range timeout = parameter::positiveUpTo(3600.0, "an hour");
+  static const std::vector<NodeOptionRow> rows = {
+      {"--domain", &NodeCli::domain,
+       Rule{Kind::kInteger, "", parameter::closed(0, 232, "the RTPS port formula's domains"), {}},
+       "DDS domain id"},
+      {"--topic-prefix", &NodeCli::topic_prefix, Rule{Kind::kText, "", {}, {}},
+       "Prefix of every topic name (keeps runs apart)"},
+      {"--mode", &NodeCli::mode, Rule{Kind::kWord, "", {}, modeNames()},
+       "lockstep (deterministic, as fast as possible) or realtime"},
+      {"--discovery-timeout", &NodeCli::discovery_timeout_s, Rule{Kind::kNumber, "s", timeout, {}},
+       "Time to wait for the peers"},
+      {"--step-timeout", &NodeCli::step_timeout_s, Rule{Kind::kNumber, "s", timeout, {}},
+       "Silence before giving up: in lockstep on one step's inputs, in real time on the "
+       "simulator or the recorder (counted lost)"},
+  };
+  return rows;
+}
+
+/// The row of `flag`, for a program that takes the same option (coop experiment --domain).
+inline const NodeOptionRow& nodeOptionRow(const std::string& flag) {
+  for (const NodeOptionRow& row : nodeOptionRows()) {
+    if (flag == row.flag) {
+      return row;
+    }
+  }
+  throw std::logic_error("no node option " + flag);
+}
 
 /// The stop flag a SIGINT or SIGTERM sets, so a node ends its loop and leaves DDS cleanly.
 inline std::atomic<bool>& stopFlag() {

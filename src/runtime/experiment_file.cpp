@@ -12,6 +12,7 @@
 #include <variant>
 #include <vector>
 
+#include "coop/core/parameter/rule.hpp"
 #include "coop/core/scenario/yaml_reader.hpp"
 #include "coop/middleware/profiles.hpp"
 #include "coop/middleware/transports.hpp"
@@ -22,24 +23,42 @@ namespace {
 
 const std::vector<std::string> kDefaultProfiles = {"shm_best_effort"};
 
-// How a value looks in a message: scalars as written, lists and mappings in flow style, so the
-// reader can find it in the file.
+// How a value looks in a message: scalars quoted as written, lists and mappings in flow style, so
+// the reader can find it in the file.
 std::string shown(const YAML::Node& value) {
   if (!value.IsDefined() || value.IsNull()) {
     return "nothing";
   }
   if (value.IsScalar()) {
-    return value.Scalar().empty() ? "\"\"" : value.Scalar();
+    return parameter::quoted(value.Scalar());
   }
   YAML::Emitter out;
   out << YAML::Flow << value;
   return out.c_str();
 }
 
-// Fails at the value's own key path, naming the value as written.
+// Fails at the value's own key path, naming the value as written, in the one format of every
+// rejected value (parameter/rule.hpp): "<problem>, found <value>".
 [[noreturn]] void reject(const YamlNode& value, const std::string& problem) {
-  value.fail("", problem + " (got " + shown(value.raw()) + ")");
+  value.fail("", problem + ", found " + shown(value.raw()));
 }
+
+// A scalar of the file read by its rule; a list, or a value the rule refuses, fails at its key.
+parameter::Checked checkedBy(const YamlNode& value, const parameter::Rule& rule) {
+  if (!value.raw().IsScalar()) {
+    value.fail("", parameter::mustBeMessage(rule, shown(value.raw())));
+  }
+  parameter::Checked c = parameter::check(rule, value.raw().Scalar());
+  if (!c.accepted()) {
+    value.fail("", c.problem);
+  }
+  return c;
+}
+
+// The top-level numbers of a file.
+const parameter::Rule kDurationRule{
+    parameter::Kind::kNumber, "s", parameter::Range{0.0, parameter::kInfinity, true}, {}};
+const parameter::Rule kRepeatsRule{parameter::Kind::kInteger, "", parameter::closed(1, 100), {}};
 
 // The k-th element of a list, its key path in the dotted form overrides use ("scenarios.1").
 YamlNode itemOf(const YamlNode& list, std::size_t k) {
@@ -61,62 +80,12 @@ std::string scalarOf(const YamlNode& value, const std::string& what) {
   return value.raw().Scalar();
 }
 
-struct Bounds {
-  double low;
-  bool low_open;                                          // true: > low, false: >= low
-  double high = std::numeric_limits<double>::infinity();  // always inclusive
-};
-
-std::string describe(const Bounds& b) {
-  std::ostringstream m;
-  m << "must be a number ";
-  if (std::isinf(b.high)) {
-    m << (b.low_open ? "> " : ">= ") << b.low;
-  } else if (b.low_open) {
-    m << "> " << b.low << " and <= " << b.high;
-  } else {
-    m << "in " << b.low << " .. " << b.high;
-  }
-  return m.str();
-}
-
-double numberIn(const YamlNode& value, const Bounds& b) {
-  double v = 0.0;
-  const bool decoded =
-      value.raw().IsScalar() && YAML::convert<double>::decode(value.raw(), v) && std::isfinite(v);
-  const bool above = b.low_open ? v > b.low : v >= b.low;
-  if (!decoded || !above || v > b.high) {
-    reject(value, describe(b));
-  }
-  return v;
-}
-
-int integerIn(const YamlNode& value, int low, int high) {
-  double v = 0.0;
-  const bool decoded =
-      value.raw().IsScalar() && YAML::convert<double>::decode(value.raw(), v) && std::isfinite(v);
-  if (!decoded || std::floor(v) != v || v < low || v > high) {
-    reject(value, "must be an integer in " + std::to_string(low) + " .. " + std::to_string(high));
-  }
-  return static_cast<int>(v);
-}
-
 std::string joined(const std::vector<std::string>& items) {
   std::string list;
   for (const std::string& item : items) {
     list += list.empty() ? item : ", " + item;
   }
   return list;
-}
-
-std::string oneOf(const YamlNode& value, const std::vector<std::string>& choices) {
-  const std::string text = scalarOf(value, "one of: " + joined(choices));
-  for (const std::string& choice : choices) {
-    if (text == choice) {
-      return text;
-    }
-  }
-  reject(value, "must be one of: " + joined(choices));
 }
 
 bool isLowerNameChar(char ch) {
@@ -209,7 +178,7 @@ void readVariants(const YamlNode& root, Experiment& e) {
     const std::string name = entry.first.Scalar();
     const YamlNode list(entry.second, e.file, variants.path() + "." + name);
     if (!isNameOf(name, isLowerNameChar)) {
-      list.fail("", "a variant name must match [a-z0-9_-]+ (got " + name + ")");
+      list.fail("", "a variant name must match [a-z0-9_-]+, found " + parameter::quoted(name));
     }
     // An empty list is a named baseline: the scenario as it is.
     if (!list.raw().IsSequence()) {
@@ -237,77 +206,64 @@ std::string definedVariants(const Experiment& e) {
   return names.empty() ? "none are defined" : "defined: " + joined(names);
 }
 
-// One condition key of `fixed` and `matrix`, declared as a row: what it accepts (words, or an
-// integer or number in a range) and the field of the conditions it sets. The QoS conditions take
-// their words and ranges from the command line's rows (dds::qosParameterRows), so a file and
-// `coop launch` accept the same values.
+// One condition key of `fixed` and `matrix`, declared as a row: its rule (words, or a number in
+// a range, with its unit), its help and the field of the conditions it sets. The QoS conditions
+// are made from the command line's rows (dds::qosParameterRows), so a file and `coop launch`
+// accept the same values and refuse them with the same words.
 struct ConditionKey {
-  enum class Kind { kWord, kInteger, kNumber, kVariant };
   using Field = std::variant<std::string ExperimentConditions::*, int ExperimentConditions::*,
                              double ExperimentConditions::*>;
   std::string name;
-  Kind kind;
+  parameter::Rule rule;
   Field field;
-  const std::vector<std::string>* words = nullptr;  // kWord
-  double minimum = 0.0;                             // kInteger, kNumber
-  bool minimum_excluded = false;
-  double maximum = std::numeric_limits<double>::infinity();
+  std::string help;
+  bool names_a_variant = false;  // the value is a key of the file's `variants`
 
   // Validates the value and writes it into the conditions.
   void apply(const YamlNode& v, const Experiment& e, ExperimentConditions& c) const {
-    switch (kind) {
-      case Kind::kWord:
-        c.*std::get<std::string ExperimentConditions::*>(field) = oneOf(v, *words);
-        return;
-      case Kind::kInteger:
-        c.*std::get<int ExperimentConditions::*>(field) =
-            integerIn(v, static_cast<int>(minimum), static_cast<int>(maximum));
-        return;
-      case Kind::kNumber:
-        c.*std::get<double ExperimentConditions::*>(field) =
-            numberIn(v, {minimum, minimum_excluded, maximum});
-        return;
-      case Kind::kVariant:
-        break;
-    }
-    const std::string name_given = scalarOf(v, "a variant name");
-    if (e.variants.count(name_given) == 0) {
+    const parameter::Checked checked = checkedBy(v, rule);
+    if (names_a_variant && e.variants.count(checked.word) == 0) {
       reject(v, "is not defined under variants (" + definedVariants(e) + ")");
     }
-    c.*std::get<std::string ExperimentConditions::*>(field) = name_given;
+    std::visit([&](auto member) { assign(c.*member, checked); }, field);
   }
+  static void assign(std::string& to, const parameter::Checked& c) { to = c.word; }
+  static void assign(int& to, const parameter::Checked& c) { to = static_cast<int>(c.number); }
+  static void assign(double& to, const parameter::Checked& c) { to = c.number; }
 };
 
 using Conditions = ExperimentConditions;
 
 ConditionKey qosCondition(dds::QosParameter id, ConditionKey::Field field) {
-  using Kind = ConditionKey::Kind;
   const dds::QosParameterRow& row = dds::qosParameterRow(id);
-  const Kind kind = row.kind == dds::QosParameterRow::Kind::kWord      ? Kind::kWord
-                    : row.kind == dds::QosParameterRow::Kind::kInteger ? Kind::kInteger
-                                                                       : Kind::kNumber;
-  return {row.key,     kind,
-          field,       row.words != nullptr ? &row.words() : nullptr,
-          row.minimum, row.minimum_excluded,
-          row.maximum};
+  return {row.key, row.rule, field, std::string(row.help) + " (" + row.flag + ")"};
 }
 
 // The one table of condition keys: `fixed` and `matrix` both read through it.
 const std::vector<ConditionKey>& conditionKeys() {
-  using Kind = ConditionKey::Kind;
   using dds::QosParameter;
+  using parameter::Kind;
+  using parameter::Rule;
   static const std::vector<ConditionKey> keys = {
-      {"mode", Kind::kWord, &Conditions::mode, &modeNames()},
+      {"mode", Rule{Kind::kWord, "", {}, modeNames()}, &Conditions::mode,
+       "how the nodes step (coop launch --mode)"},
       qosCondition(QosParameter::kTransport, &Conditions::transport),
       qosCondition(QosParameter::kReliability, &Conditions::reliability),
       qosCondition(QosParameter::kHistoryDepth, &Conditions::history_depth),
       qosCondition(QosParameter::kDeadline, &Conditions::deadline_ms),
-      {"sensor_rate_hz", Kind::kNumber, &Conditions::sensor_rate_hz, nullptr, 0.0, true, 100000.0},
+      {"sensor_rate_hz",
+       Rule{Kind::kNumber, "Hz", parameter::positiveUpTo(100000.0, "the control rate's bound"), {}},
+       &Conditions::sensor_rate_hz, "the rate of the simulator's state (realtime.sensor_rate_hz)"},
       qosCondition(QosParameter::kDropPercent, &Conditions::loss_percent),
-      {"delay_mean_s", Kind::kNumber, &Conditions::delay_mean_s, nullptr, 0.0, false, 10.0},
-      {"delay_amplitude_s", Kind::kNumber, &Conditions::delay_amplitude_s, nullptr, 0.0, false},
-      {"cpu_load_workers", Kind::kInteger, &Conditions::cpu_load_workers, nullptr, 0, false, 64},
-      {"variant", Kind::kVariant, &Conditions::variant},
+      {"delay_mean_s", Rule{Kind::kNumber, "s", parameter::closed(0.0, 10.0), {}},
+       &Conditions::delay_mean_s, "the mean extra delay of the agents' channels (wall time)"},
+      {"delay_amplitude_s",
+       Rule{Kind::kNumber, "s", parameter::Range{0.0, parameter::kInfinity}, {}},
+       &Conditions::delay_amplitude_s, "the delay's amplitude, at most its mean"},
+      {"cpu_load_workers", Rule{Kind::kInteger, "", parameter::closed(0, 64), {}},
+       &Conditions::cpu_load_workers, "stress-ng --cpu workers beside the run"},
+      {"variant", Rule{Kind::kText, "", {}, {}}, &Conditions::variant,
+       "a key of variants: its scenario overrides", true},
   };
   return keys;
 }
@@ -455,7 +411,7 @@ void checkCell(const CellDraft& d) {
   if (c.delay_amplitude_s > c.delay_mean_s) {
     const auto mean = d.source.find("delay_mean_s");
     const std::string mean_text =
-        mean == d.source.end() ? "0, the default" : shown(mean->second.raw());
+        mean == d.source.end() ? "0, the default" : mean->second.raw().Scalar();
     reject(d.source.at("delay_amplitude_s"),
            "must not exceed delay_mean_s (" + mean_text + ")" + in_cell);
   }
@@ -550,6 +506,15 @@ std::vector<std::string> experimentConditionKeys() {
   return names;
 }
 
+std::vector<ExperimentConditionRow> experimentConditionRows() {
+  std::vector<ExperimentConditionRow> rows;
+  for (const ConditionKey& key : conditionKeys()) {
+    rows.push_back(
+        {key.name, key.names_a_variant ? "a key of variants" : key.rule.allowed(), key.help});
+  }
+  return rows;
+}
+
 Experiment loadExperiment(const std::string& path) {
   const YamlNode root = YamlNode::loadFile(path);
   root.allowOnly({"name", "description", "duration_s", "repeats", "scenarios", "profiles",
@@ -561,9 +526,9 @@ Experiment loadExperiment(const std::string& path) {
   if (root.has("description")) {
     e.description = scalarOf(root.child("description"), "text");
   }
-  e.duration_s = numberIn(root.child("duration_s"), {0.0, true});
+  e.duration_s = checkedBy(root.child("duration_s"), kDurationRule).number;
   if (root.has("repeats")) {
-    e.repeats = integerIn(root.child("repeats"), 1, 100);
+    e.repeats = static_cast<int>(checkedBy(root.child("repeats"), kRepeatsRule).number);
   }
   readScenarios(root, dir, e);
   readProfiles(root, e);

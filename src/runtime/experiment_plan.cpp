@@ -22,6 +22,7 @@
 #include <thread>
 #include <vector>
 
+#include "coop/core/parameter/rule.hpp"
 #include "coop/core/scenario/scenario.hpp"
 #include "coop/core/scenario/yaml_reader.hpp"
 #include "coop/middleware/profiles.hpp"
@@ -49,23 +50,7 @@ const char* const kReportFiles[] = {"report.md",          "report.json",
 // The shortest text that reads back as the same double, so a command says "0.1" where the file
 // did, not "0.10000000000000001".
 std::string shortestNumber(double value) {
-  char text[32] = "";
-  int precision = 1;
-  for (; precision <= 17; ++precision) {
-    std::snprintf(text, sizeof(text), "%.*g", precision, value);
-    if (std::strtod(text, nullptr) == value) {
-      break;
-    }
-  }
-  // At fewer digits than a number's integer part %g switches to "5e+02": keep those digits.
-  const double magnitude = std::abs(value);
-  if (magnitude >= 1.0 && magnitude < 1e17) {
-    const int integer_digits = static_cast<int>(std::floor(std::log10(magnitude))) + 1;
-    if (integer_digits > precision) {
-      std::snprintf(text, sizeof(text), "%.*g", integer_digits, value);
-    }
-  }
-  return text;
+  return parameter::shortestText(value);
 }
 
 std::string shellQuoted(const std::string& arg) {
@@ -131,20 +116,24 @@ void appendQosArguments(const ExperimentConditions& c, bool lossy_experiment,
   if (q.transport == dds::transportName(dds::Transport::kIntraprocess)) {
     a.push_back("--in-process");
   }
+  // The flags are the rows' (dds::qosParameterRows), as `coop launch` declares them.
+  auto add = [&a](dds::QosParameter id, const std::string& value) {
+    a.insert(a.end(), {dds::qosParameterRow(id).flag, value});
+  };
   if (!q.transport.empty()) {
-    a.insert(a.end(), {"--transport", q.transport});
+    add(dds::QosParameter::kTransport, q.transport);
   }
   if (!q.reliability.empty()) {
-    a.insert(a.end(), {"--reliability", q.reliability});
+    add(dds::QosParameter::kReliability, q.reliability);
   }
   if (q.history_depth > 0) {
-    a.insert(a.end(), {"--history-depth", std::to_string(q.history_depth)});
+    add(dds::QosParameter::kHistoryDepth, std::to_string(q.history_depth));
   }
   if (c.deadline_ms > 0.0) {
-    a.insert(a.end(), {"--deadline-ms", shortestNumber(c.deadline_ms)});
+    add(dds::QosParameter::kDeadline, shortestNumber(c.deadline_ms));
   }
   if (q.drop_data_percent >= 0) {
-    a.insert(a.end(), {"--drop-percent", std::to_string(q.drop_data_percent)});
+    add(dds::QosParameter::kDropPercent, std::to_string(q.drop_data_percent));
   }
 }
 

@@ -95,7 +95,7 @@ TEST(Scenario, RefusesMissingKeysAndWrongTypes) {
   expectError("typo.yaml", "  duration_s: 35.0", "  duraton_s: 35.0",
               "timing.duraton_s: unknown key");
   expectError("controller.yaml", "controller: admittance_ntsm", "controller: pid",
-              "controller: 'pid' is not one of: admittance_ntsm, impedance");
+              "controller: must be one of: admittance_ntsm, impedance, found 'pid'");
 }
 
 TEST(Scenario, RefusesNonPositiveGains) {
@@ -148,7 +148,7 @@ TEST(Scenario, RefusesRealTimeTimingThatCannotWork) {
               "realtime.recorder_priority: must be below the control path's priorities "
               "(simulator 80, agents 70), found 75");
   expectError("threads.yaml", "  participant_threads: inherit", "  participant_threads: later",
-              "realtime.participant_threads: 'later' is not one of: inherit, set_after");
+              "realtime.participant_threads: must be one of: inherit, set_after, found 'later'");
   expectError("cpus.yaml", "  agent_cpus: []", "  agent_cpus: [0, 1.5]",
               "realtime.agent_cpus[1]: expected a whole number in [0, 1023], found '1.5'");
 }

@@ -4,7 +4,7 @@
 # replay driver instead (fuzz_<target>_replay), and ctest replays the target's seeds, its
 # committed corpus and its regressions (inputs that once failed) on it.
 # A target compiles the source files it fuzzes (codec.cpp; profiles.cpp with transports.cpp,
-# which names the transports) rather than linking its room's library, so the instrumented fuzz
+# which names the transports, and parameter/rule.cpp, which checks the overrides) rather than linking its room's library, so the instrumented fuzz
 # build compiles only what the targets need.
 
 if(COOP_FUZZ AND NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
@@ -38,6 +38,7 @@ coop_fuzz_target(scenario LIBRARIES coop_scenario SEEDS ${scenario_seeds})
 coop_fuzz_target(arm_file LIBRARIES coop_scenario SEEDS ${arm_file_seeds})
 coop_fuzz_target(profiles SOURCES ${PROJECT_SOURCE_DIR}/src/middleware/profiles.cpp
                  ${PROJECT_SOURCE_DIR}/src/middleware/transports.cpp
+                 ${PROJECT_SOURCE_DIR}/src/core/parameter/rule.cpp
                  LIBRARIES ${COOP_FASTDDS} fastcdr SEEDS ${profiles_seeds})
 coop_fuzz_target(wire SOURCES ${PROJECT_SOURCE_DIR}/src/runtime/codec.cpp
                  LIBRARIES coop_idl coop_sim)

@@ -82,15 +82,24 @@ std::string overrideError(const QosOverride& o) {
 TEST(QosOverride, AnOverrideThatCannotApplyIsRefusedNamingItsFieldAndValue) {
   QosOverride o;
   o.transport = "tcp";
-  EXPECT_NE(overrideError(o).find("transport=tcp"), std::string::npos) << overrideError(o);
+  EXPECT_NE(overrideError(o).find("transport: must be one of: intraprocess,"), std::string::npos)
+      << overrideError(o);
+  EXPECT_NE(overrideError(o).find("found 'tcp'"), std::string::npos) << overrideError(o);
   o = {};
   o.drop_data_percent = 10;
   o.transport = "shared_memory";
-  EXPECT_NE(overrideError(o).find("drop_data_percent=10"), std::string::npos);
+  EXPECT_NE(overrideError(o).find("loss_percent=10"), std::string::npos);
   EXPECT_NE(overrideError(o).find("udp_loopback"), std::string::npos);
   o = {};
   o.reliability = "sometimes";
-  EXPECT_NE(overrideError(o).find("reliability=sometimes"), std::string::npos);
+  EXPECT_NE(overrideError(o).find("reliability: must be one of: best_effort, reliable, found "
+                                  "'sometimes'"),
+            std::string::npos);
+  o = {};
+  o.deadline_s = 7200.0;
+  EXPECT_NE(overrideError(o).find("deadline_ms: must be in (0, 3.6e+06] ms, found '7200000'"),
+            std::string::npos)
+      << overrideError(o);
   o = {};
   o.transport = "udp_loopback";
   o.drop_data_percent = 10;

@@ -68,8 +68,27 @@ TEST(CommandLine, AnUnknownOptionIsNamedEvenWithoutTheScenario) {
 TEST(CommandLine, ABoundIsPrintedAsWrittenNotAsAThreeHundredDigitNumber) {
   const Outcome o = run("coop", {"launch", kScenario, "--step-timeout", "-1"});
   EXPECT_EQ(o.exit_code, 2) << o.output;
-  EXPECT_NE(o.output.find("'-1' is not in (0, 3600]"), std::string::npos) << o.output;
+  EXPECT_NE(o.output.find("--step-timeout: must be in (0, 3600] s, found '-1'"), std::string::npos)
+      << o.output;
   EXPECT_LT(o.output.size(), 400u) << o.output;
+}
+
+// One rule per value (parameter/rule.hpp): the command line refuses a QoS override in the words an
+// experiment file uses for the same key (ExperimentFileErrors.ValuesOutOfRangeOrNotInTheList).
+TEST(CommandLine, AValueIsRefusedInTheWordsOfTheFiles) {
+  const Outcome deadline = run("coop", {"launch", kScenario, "--deadline-ms", "3600001"});
+  EXPECT_EQ(deadline.exit_code, 2) << deadline.output;
+  EXPECT_NE(deadline.output.find("--deadline-ms: must be in (0, 3.6e+06] ms, found '3600001'"),
+            std::string::npos)
+      << deadline.output;
+  const Outcome depth = run("coop", {"launch", kScenario, "--history-depth", "2.5"});
+  EXPECT_NE(depth.output.find("--history-depth: expected a whole number, found '2.5'"),
+            std::string::npos)
+      << depth.output;
+  const Outcome mode = run("coop", {"launch", kScenario, "--mode", "paused"});
+  EXPECT_NE(mode.output.find("--mode: must be one of: lockstep, realtime, found 'paused'"),
+            std::string::npos)
+      << mode.output;
 }
 
 TEST(CommandLine, VersionAndHelpEndWell) {

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <string>
 #include <utility>
 #include <vector>
@@ -58,7 +59,7 @@ std::string errorOf(const std::string& path) {
 }
 
 // Loads `text` and expects "<file>: <key_path>: ..." containing `problem` and, unless empty,
-// "(got <value>)".
+// ", found <value>" (a scalar quoted, a list as written).
 void expectError(const std::string& text, const std::string& key_path, const std::string& problem,
                  const std::string& value) {
   const std::string path = writeExperiment(text);
@@ -69,7 +70,8 @@ void expectError(const std::string& text, const std::string& key_path, const std
   EXPECT_NE(error.find(problem), std::string::npos)
       << "expected: " << problem << "\n     got: " << error;
   if (!value.empty()) {
-    EXPECT_NE(error.find("(got " + value + ")"), std::string::npos)
+    const std::string found = value.front() == '[' ? value : "'" + value + "'";
+    EXPECT_NE(error.find(", found " + found), std::string::npos)
         << "the value " << value << " is not named: " << error;
   }
 }
@@ -223,13 +225,13 @@ TEST(ExperimentFileErrors, NameWithCharactersOutsideTheSet) {
 
 TEST(ExperimentFileErrors, DurationNotPositive) {
   expectError("name: t\nduration_s: 0\nscenarios: [\"" + kCentralized + "\"]\n", "duration_s",
-              "must be a number > 0", "0");
+              "must be above 0 s", "0");
   expectError("name: t\nduration_s: -2.5\nscenarios: [\"" + kCentralized + "\"]\n", "duration_s",
-              "must be a number > 0", "-2.5");
+              "must be above 0 s", "-2.5");
 }
 
 TEST(ExperimentFileErrors, RepeatsZero) {
-  expectError(required() + "repeats: 0\n", "repeats", "must be an integer in 1 .. 100", "0");
+  expectError(required() + "repeats: 0\n", "repeats", "must be in [1, 100]", "0");
 }
 
 TEST(ExperimentFileErrors, MissingScenarioFileNamesTheIndexAndTheResolvedPath) {
@@ -284,26 +286,26 @@ TEST(ExperimentFileErrors, FixedValueIsAList) {
 
 TEST(ExperimentFileErrors, LossOutOfRange) {
   expectError(required() + "profiles: [udp_loopback]\nmatrix:\n  loss_percent: [0, 5, 120]\n",
-              "matrix.loss_percent.2", "must be an integer in 0 .. 100", "120");
+              "matrix.loss_percent.2", "must be in [0, 100] %", "120");
 }
 
 TEST(ExperimentFileErrors, NonIntegerHistoryDepth) {
   expectError(required() + "fixed:\n  history_depth: 2.5\n", "fixed.history_depth",
-              "must be an integer in 1 .. 10000", "2.5");
+              "expected a whole number", "2.5");
 }
 
 TEST(ExperimentFileErrors, ValuesOutOfRangeOrNotInTheList) {
   expectError(required() + "fixed:\n  mode: paused\n", "fixed.mode",
               "must be one of: lockstep, realtime", "paused");
   expectError(required() + "matrix:\n  sensor_rate_hz: [100, 200000]\n", "matrix.sensor_rate_hz.1",
-              "must be a number > 0 and <= 100000", "200000");
+              "must be in (0, 100000] Hz", "200000");
   expectError(required() + "fixed:\n  delay_mean_s: 11\n", "fixed.delay_mean_s",
-              "must be a number in 0 .. 10", "11");
+              "must be in [0, 10] s", "11");
   expectError(required() + "fixed:\n  cpu_load_workers: 65\n", "fixed.cpu_load_workers",
-              "must be an integer in 0 .. 64", "65");
+              "must be in [0, 64]", "65");
   // The command line's and the middleware's bound: an hour.
   expectError(required() + "fixed:\n  deadline_ms: 3600001\n", "fixed.deadline_ms",
-              "must be a number > 0 and <= 3.6e+06", "3600001");
+              "must be in (0, 3.6e+06] ms", "3600001");
 }
 
 // Each QoS condition is checked by its row (dds::qosParameterRows), as the command line checks
@@ -311,24 +313,27 @@ TEST(ExperimentFileErrors, ValuesOutOfRangeOrNotInTheList) {
 TEST(ExperimentFileErrors, EveryQosConditionIsCheckedByItsRow) {
   for (const dds::QosParameterRow& row : dds::qosParameterRows()) {
     const std::string key = row.key;
-    const bool word = row.kind == dds::QosParameterRow::Kind::kWord;
+    const bool word = row.rule.kind == parameter::Kind::kWord;
     const std::string value =
-        word ? "nonsense" : std::to_string(static_cast<long long>(2 * row.maximum + 1));
-    const std::string problem = word ? "must be one of: " + row.words().front()
-                                : row.kind == dds::QosParameterRow::Kind::kInteger
-                                    ? "must be an integer in "
-                                    : "must be a number ";
+        word ? "nonsense" : std::to_string(static_cast<long long>(2 * row.rule.range.max + 1));
+    const std::string problem = "must be " + row.rule.mustBe();
     // loss_percent needs a UDP profile set to mean anything; the range is checked first.
     expectError(required() + "profiles: [udp_loopback]\nfixed:\n  " + key + ": " + value + "\n",
                 "fixed." + key, problem, value);
   }
 }
 
-// docs/experiments.md's table of conditions names every key the files accept, and no other.
+std::string withoutBackticks(std::string text) {
+  text.erase(std::remove(text.begin(), text.end(), '`'), text.end());
+  return text;
+}
+
+// docs/experiments.md's table of conditions names every key the files accept, and no other, and
+// each row's values begin with what its rule accepts ("(0, 3.6e+06] ms", "best_effort, reliable").
 TEST(ExperimentFile, TheDocumentedConditionsAreTheAcceptedOnes) {
   std::ifstream in(std::string(COOP_SOURCE_DIR) + "/docs/experiments.md");
   std::string line;
-  std::vector<std::string> documented;
+  std::map<std::string, std::string> documented;  // key -> its values column
   bool in_table = false;
   while (std::getline(in, line)) {
     if (line.rfind("| key | values |", 0) == 0) {
@@ -338,18 +343,28 @@ TEST(ExperimentFile, TheDocumentedConditionsAreTheAcceptedOnes) {
     if (in_table && line.rfind("|", 0) != 0) {
       break;
     }
-    // "| `delay_mean_s`, `delay_amplitude_s` | ...": every `name` of the first column.
-    const std::string first = line.substr(0, line.find('|', 1));
-    for (std::size_t at = first.find('`'); in_table && at != std::string::npos;
-         at = first.find('`', first.find('`', at + 1) + 1)) {
-      const std::size_t end = first.find('`', at + 1);
-      documented.push_back(first.substr(at + 1, end - at - 1));
+    // "| `history_depth` | whole numbers in [1, 10000] | ...": one key per row.
+    if (in_table && line.rfind("| `", 0) == 0) {
+      const std::size_t values_at = line.find(" | ") + 3;
+      const std::string key = withoutBackticks(line.substr(2, values_at - 5));
+      documented[key] =
+          withoutBackticks(line.substr(values_at, line.find(" | ", values_at) - values_at));
     }
   }
-  std::vector<std::string> accepted = experimentConditionKeys();
+  std::vector<std::string> accepted;
+  for (const ExperimentConditionRow& row : experimentConditionRows()) {
+    accepted.push_back(row.key);
+    const auto at = documented.find(row.key);
+    ASSERT_NE(at, documented.end()) << row.key << " is not in docs/experiments.md";
+    EXPECT_EQ(at->second.rfind(row.allowed, 0), 0u)
+        << row.key << ": the docs say \"" << at->second << "\", its rule accepts " << row.allowed;
+  }
+  std::vector<std::string> keys;
+  for (const auto& entry : documented) {
+    keys.push_back(entry.first);
+  }
   std::sort(accepted.begin(), accepted.end());
-  std::sort(documented.begin(), documented.end());
-  EXPECT_EQ(documented, accepted);
+  EXPECT_EQ(keys, accepted);
 }
 
 TEST(ExperimentFileErrors, RepeatedMatrixValue) {

@@ -8,6 +8,8 @@
 #include <utility>
 #include <vector>
 
+#include "coop/core/parameter/rule.hpp"
+
 namespace coop::dds {
 
 class ProfileError : public std::runtime_error {
@@ -28,16 +30,10 @@ enum class QosParameter { kTransport, kReliability, kHistoryDepth, kDeadline, kD
 /// One of them, declared once: the command line's option, the experiment files' key, their
 /// checks and their error messages are all made from its row.
 struct QosParameterRow {
-  enum class Kind { kWord, kInteger, kNumber };
   QosParameter id;
   const char* key;   // in experiment files and messages
   const char* flag;  // on the command line
-  Kind kind;
-  const char* unit;                            // "" for words and counts
-  double minimum;                              // integers and numbers
-  bool minimum_excluded;                       // true: the value must exceed `minimum`
-  double maximum;                              // inclusive
-  const std::vector<std::string>& (*words)();  // kWord: the accepted words
+  parameter::Rule rule;
   const char* help;
 };
 const std::vector<QosParameterRow>& qosParameterRows();

@@ -52,10 +52,19 @@ struct Experiment {
 };
 
 /// Loads and validates an experiment file. Throws ConfigError reading
-/// "<file>: <key.path>: <problem> (got <value>)".
+/// "<file>: <key.path>: <problem>, found <value>".
 Experiment loadExperiment(const std::string& path);
 
 /// The condition keys `fixed` and `matrix` accept, in their table's order.
 std::vector<std::string> experimentConditionKeys();
+
+/// Each condition key for a reader: its name, the values it takes ("(0, 3.6e+06] ms",
+/// "best_effort, reliable") and what it changes.
+struct ExperimentConditionRow {
+  std::string key;
+  std::string allowed;
+  std::string help;
+};
+std::vector<ExperimentConditionRow> experimentConditionRows();
 
 }  // namespace coop::runtime

@@ -1,53 +1,27 @@
 #include "coop/core/scenario/schema.hpp"
 
-#include <charconv>
-#include <cstdio>
+#include <cmath>
 
 namespace coop::schema {
 namespace {
 
-std::string readable(double v) {
-  char buffer[32];
-  std::snprintf(buffer, sizeof(buffer), "%g", v);
-  return buffer;
-}
-
 std::string valueText(const YAML::Node& raw) {
   if (raw.IsDefined() && raw.IsScalar()) {
-    return "'" + raw.Scalar() + "'";
+    return parameter::quoted(raw.Scalar());
   }
   return raw.IsDefined() && raw.IsSequence() ? "a list" : "(none)";
 }
 
 }  // namespace
 
-std::string Range::text(const char* unit) const {
-  std::string t;
-  if (min == -kInfinity && max == kInfinity) {
-    t = "any finite number";
-  } else if (max == kInfinity) {
-    t = (min_open ? "above " : "at least ") + readable(min);
-  } else if (min == -kInfinity) {
-    t = (max_open ? "below " : "at most ") + readable(max);
-  } else {
-    t = (min_open ? "(" : "[") + readable(min) + ", " + readable(max) + (max_open ? ")" : "]");
-  }
-  return unit != nullptr && *unit != '\0' ? t + " " + unit : t;
-}
-
-std::string shortestText(double value) {
-  char buffer[32];
-  const auto result = std::to_chars(buffer, buffer + sizeof(buffer), value);
-  return std::string(buffer, result.ptr);
-}
-
 namespace detail {
 
 void outOfRange(const YamlNode& node, const std::string& key, const YAML::Node& raw,
                 const Range& range, const char* unit) {
-  node.fail(key, "must be " +
-                     std::string(range.max == kInfinity || range.min == -kInfinity ? "" : "in ") +
-                     range.text(unit) + ", found " + valueText(raw));
+  parameter::Rule rule;
+  rule.unit = unit;
+  rule.range = range;
+  node.fail(key, parameter::mustBeMessage(rule, valueText(raw)));
 }
 
 std::vector<double> numbersIn(const YamlNode& node, const std::string& key, const Range& range,
@@ -91,14 +65,14 @@ std::vector<std::vector<double>> rowsIn(const YamlNode& node, const std::string&
 
 int wordIndex(const YamlNode& node, const std::string& key, Words words) {
   const std::string text = node.text(key);
-  std::string list;
+  parameter::Rule rule{parameter::Kind::kWord, "", {}, {}};
   for (int k = 0; words[k] != nullptr; ++k) {
     if (text == words[k]) {
       return k;
     }
-    list += (list.empty() ? "" : ", ") + std::string(words[k]);
+    rule.words.emplace_back(words[k]);
   }
-  node.fail(key, "'" + text + "' is not one of: " + list);
+  node.fail(key, parameter::mustBeMessage(rule, parameter::quoted(text)));
 }
 
 void emitNumbers(YAML::Emitter& out, const double* values, std::size_t count) {

@@ -11,45 +11,24 @@
 #include <yaml-cpp/yaml.h>
 
 #include <cstdint>
-#include <limits>
 #include <string>
 #include <variant>
 #include <vector>
 
 #include "coop/core/math/types.hpp"
+#include "coop/core/parameter/rule.hpp"
 #include "coop/core/scenario/yaml_reader.hpp"
 
 namespace coop::schema {
 
-constexpr double kInfinity = std::numeric_limits<double>::infinity();
-
-/// The values a number may take: [min, max], either end open.
-struct Range {
-  double min = -kInfinity;
-  double max = kInfinity;
-  bool min_open = false;  // (min, ...: min itself is refused
-  bool max_open = false;
-  const char* why = "";  // the reason for the bounds, for the reader of the table
-
-  bool contains(double v) const noexcept {
-    return (min_open ? v > min : v >= min) && (max_open ? v < max : v <= max);
-  }
-  /// "(0, 100] kg": readable bounds for messages.
-  std::string text(const char* unit) const;
-};
-
-/// [lo, hi].
-constexpr Range closed(double lo, double hi, const char* why) {
-  return {lo, hi, false, false, why};
-}
-/// (0, hi]: a positive quantity with a ceiling.
-constexpr Range positiveUpTo(double hi, const char* why) {
-  return {0.0, hi, true, false, why};
-}
-/// [-limit, limit].
-constexpr Range symmetric(double limit, const char* why) {
-  return {-limit, limit, false, false, why};
-}
+// The ranges and their words are the parameter room's, shared with the experiment files and the
+// command line.
+using parameter::closed;
+using parameter::kInfinity;
+using parameter::positiveUpTo;
+using parameter::Range;
+using parameter::shortestText;
+using parameter::symmetric;
 
 /// Two members read and written as one [min, max] list.
 struct Interval {
@@ -123,9 +102,6 @@ std::vector<std::string> keysOf(const Field<Owner> (&table)[N],
   keys.insert(keys.end(), sections.begin(), sections.end());
   return keys;
 }
-
-/// One number as the shortest text that reads back to the same double.
-std::string shortestText(double value);
 
 /// One row of a table for documentation: key, unit, range and reason.
 struct RowDescription {
