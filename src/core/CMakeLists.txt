@@ -15,7 +15,7 @@ target_link_libraries(coop_model PUBLIC coop_math PRIVATE coop_warnings)
 
 add_library(coop_control STATIC control/communication_graph.cpp control/admittance.cpp
                                 control/ntsm.cpp control/agent_controller.cpp
-                                control/load_distribution.cpp)
+                                control/load_distribution.cpp control/control_law.cpp)
 target_link_libraries(coop_control PUBLIC coop_model PRIVATE coop_warnings)
 
 add_library(coop_sim STATIC sim/trajectory.cpp sim/cooperative_plant.cpp sim/force_profile.cpp)

@@ -6,6 +6,8 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <utility>
+#include <vector>
 
 #include "coop/core/scenario/scenario.hpp"
 #include "coop/core/scenario/yaml_reader.hpp"
@@ -20,13 +22,16 @@ std::string scenarioPath(const std::string& name) {
 
 // Writes an edited copy of centralized.yaml beside the shipped files (so arm_file resolves) and
 // returns the error loading it gives.
-std::string errorOfEdit(const std::string& name, const std::string& from, const std::string& to) {
+std::string errorOfEdits(const std::string& name,
+                         const std::vector<std::pair<std::string, std::string>>& edits) {
   std::string text = test::readFile(scenarioPath("centralized.yaml"));
-  const auto at = text.find(from);
-  if (at == std::string::npos) {
-    return "(test bug: '" + from + "' not in centralized.yaml)";
+  for (const auto& [from, to] : edits) {
+    const auto at = text.find(from);
+    if (at == std::string::npos) {
+      return "(test bug: '" + from + "' not in centralized.yaml)";
+    }
+    text.replace(at, from.size(), to);
   }
-  text.replace(at, from.size(), to);
   const std::string path = std::string(COOP_TEST_TMP_DIR) + "/" + name;
   std::ofstream(path) << text;
   // The arm file is found relative to the scenario: point it at the shipped one.
@@ -36,6 +41,10 @@ std::string errorOfEdit(const std::string& name, const std::string& from, const 
     return e.what();
   }
   return "(loaded without error)";
+}
+
+std::string errorOfEdit(const std::string& name, const std::string& from, const std::string& to) {
+  return errorOfEdits(name, {{from, to}});
 }
 
 void expectError(const std::string& name, const std::string& from, const std::string& to,
@@ -96,6 +105,37 @@ TEST(Scenario, RefusesMissingKeysAndWrongTypes) {
               "timing.duraton_s: unknown key");
   expectError("controller.yaml", "controller: admittance_ntsm", "controller: pid",
               "controller: must be one of: admittance_ntsm, impedance, found 'pid'");
+}
+
+// The scenario's `controller` words are the control-law table's, each loading as its own law.
+TEST(Scenario, EveryControlLawOfTheTableIsAScenarioWord) {
+  for (const ControlLawRow& row : controlLawRows()) {
+    const std::string name = std::string("law_") + row.name + ".yaml";
+    EXPECT_EQ(
+        errorOfEdit(name, "controller: admittance_ntsm", std::string("controller: ") + row.name),
+        "(loaded without error)");
+    const Scenario s =
+        loadScenario(std::string(COOP_TEST_TMP_DIR) + "/" + name,
+                     {"arm_file=" + test::sourcePath("scenarios/arms/phantom_omni.yaml")});
+    EXPECT_EQ(s.law, row.id);
+    EXPECT_STREQ(s.controllerName(), row.name);
+  }
+}
+
+// The graph a law asks for is its row's (control_law.hpp): the impedance baseline tracks the
+// leader directly, so an agent that hears a neighbour cannot run it; the paper's law can.
+TEST(Scenario, RefusesAGraphTheControlLawCannotRunOn) {
+  const std::string chain_from = "    - [0, 0, 0]\n    - [0, 0, 0]\n";
+  const std::string chain_to = "    - [0, 0, 0]\n    - [1, 0, 0]\n";
+  EXPECT_EQ(errorOfEdits("ntsm_chain.yaml", {{chain_from, chain_to}}), "(loaded without error)");
+  const std::string error = errorOfEdits(
+      "impedance_chain.yaml",
+      {{chain_from, chain_to}, {"controller: admittance_ntsm", "controller: impedance"}});
+  EXPECT_NE(error.find("impedance_chain.yaml: graph: the impedance controller tracks the "
+                       "leader's trajectory directly, so it needs leader weight b_i > 0 and no "
+                       "neighbours (agent 1 has not)"),
+            std::string::npos)
+      << error;
 }
 
 TEST(Scenario, RefusesNonPositiveGains) {

@@ -13,8 +13,8 @@ AgentController<Dof>::AgentController(const Arm& nominal_arm, const Communicatio
       config_(std::move(config)),
       leader_weight_(0.0),
       admittance_(config_.admittance),
-      ntsm_(config_.ntsm),
-      impedance_(config_.admittance) {
+      shapes_reference_by_admittance_(controlLawRow(config_.law).shapes_reference_by_admittance),
+      law_step_(config_.law, {config_.admittance, config_.ntsm}) {
   const std::size_t n = graph.agentCount();
   const std::size_t i = config_.agent_index;
   if (i >= n) {
@@ -29,12 +29,10 @@ AgentController<Dof>::AgentController(const Arm& nominal_arm, const Communicatio
   }
   leader_weight_ = graph.leader(i);
   leader_link_ = nominalLink(leader_weight_);
-  if (config_.law == ControlLaw::kImpedance &&
-      (leader_weight_ <= 0.0 || !graph.neighbours(i).empty())) {
-    std::ostringstream m;
-    m << "agent " << i << ": the impedance baseline tracks the leader's trajectory directly, so "
-      << "it needs b_i > 0 and no neighbours";
-    throw std::invalid_argument(m.str());
+  const std::string law_problem =
+      controlLawGraphProblem(config_.law, leader_weight_, !graph.neighbours(i).empty());
+  if (!law_problem.empty()) {
+    throw std::invalid_argument("agent " + std::to_string(i) + ": " + law_problem);
   }
   slot_of_agent_.assign(n, -1);
   for (std::size_t j : graph.neighbours(i)) {
@@ -209,7 +207,7 @@ const AgentStepOutput<Dof>& AgentController<Dof>::step(const JointVector& q,
     desired_world_ = graspPointState(desired_object_, own_grasp);
   }
 
-  if (config_.law == ControlLaw::kAdmittanceNtsm) {
+  if (shapes_reference_by_admittance_) {
     std::size_t count = 0;
     for (std::size_t k = 0; k < neighbours_.size(); ++k) {
       const NeighbourSlot& s = neighbours_[k];
@@ -250,13 +248,8 @@ const AgentStepOutput<Dof>& AgentController<Dof>::step(const JointVector& q,
   feedforward_world.head<Dof>() = load_share_world_;
   const Vector feedforward = taskWrench<Dof>(frame.wrenchToFrame(feedforward_world));
 
-  if (config_.law == ControlLaw::kAdmittanceNtsm) {
-    output_.task_input = ntsm_.computeInput(dynamics_, actual, reference, feedforward);
-  } else {
-    const Vector external = taskWrench<Dof>(frame.wrenchToFrame(external_wrench_));
-    output_.task_input =
-        impedance_.computeInput(dynamics_, actual, reference, external, feedforward);
-  }
+  const Vector external = taskWrench<Dof>(frame.wrenchToFrame(external_wrench_));
+  output_.task_input = law_step_.computeInput(dynamics_, actual, reference, external, feedforward);
   output_.joint_torque = dynamics_.jacobian.transpose() * output_.task_input;
   output_.status = AgentStepStatus::kOk;
   return output_;

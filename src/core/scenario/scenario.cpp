@@ -32,7 +32,6 @@ constexpr const char* kWithinReach = "a desktop cell: bases and waypoints within
 constexpr const char* kAngle = "one turn either way";
 constexpr const char* kHold = "a hold within the longest run (3600 s)";
 constexpr const char* kWeight = "graph weights scale consensus errors; the paper's are 0 or 1";
-constexpr const char* kControllers[] = {"admittance_ntsm", "impedance", nullptr};
 constexpr const char* kSensing[] = {"grasp_share", nullptr};
 constexpr const char* kThreads[] = {"inherit", "set_after", nullptr};
 
@@ -41,7 +40,13 @@ constexpr const char* kThreads[] = {"inherit", "set_after", nullptr};
 const Field<Scenario> kRoot[] = {
     {"name", "", {}, AT(name)},
     {"description", "", {}, AT(description), nullptr, true},
-    {"controller", "", {}, COOP_SCHEMA_ENUM(Scenario, law), kControllers},
+    // The words and their order are the control-law table's (control_law.hpp).
+    {"controller",
+     "",
+     {},
+     schema::EnumRef<Scenario>{[](Scenario& s) { return controlLawIndex(s.law); },
+                               [](Scenario& s, int k) { s.law = controlLawAt(k); }},
+     controlLawNames()},
 };
 
 const Field<Scenario> kTiming[] = {
@@ -287,17 +292,12 @@ void checkGraph(const YamlNode& root, const Scenario& s) {
                              std::to_string(s.agents.size()) + " agents");
   }
   inSection(graph, "", [&] { CommunicationGraph check(s.adjacency, s.leader); });
-  if (s.law != ControlLaw::kImpedance) {
-    return;
-  }
   for (std::size_t i = 0; i < s.agents.size(); ++i) {
     const bool has_neighbour = std::any_of(s.adjacency[i].begin(), s.adjacency[i].end(),
                                            [](double a) { return a != 0.0; });
-    if (s.leader[i] <= 0.0 || has_neighbour) {
-      root.fail("graph",
-                "the impedance controller tracks the leader directly: every agent needs "
-                "leader weight > 0 and no neighbours (agent " +
-                    std::to_string(i) + " does not)");
+    const std::string problem = controlLawGraphProblem(s.law, s.leader[i], has_neighbour);
+    if (!problem.empty()) {
+      root.fail("graph", problem + " (agent " + std::to_string(i) + " has not)");
     }
   }
 }

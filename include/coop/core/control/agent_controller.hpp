@@ -1,8 +1,9 @@
 #pragma once
 // One agent's full control step (Fig. 1): admittance over the communication graph, load
-// distribution (centralized from the leader, or decentralized by II.H), then NTSM or the
-// impedance baseline in the arm's base frame, mapped to joint torques by tau = J^T u.
-// Inputs are latest values set before step(); step() allocates nothing and never throws.
+// distribution (centralized from the leader, or decentralized by II.H), then the scenario's
+// control law (control_law.hpp: NTSM or the impedance baseline) in the arm's base frame, mapped to
+// joint torques by tau = J^T u. Inputs are latest values set before step(); step() allocates
+// nothing and never throws.
 
 #include <cstddef>
 #include <vector>
@@ -10,18 +11,15 @@
 #include "coop/core/control/admittance.hpp"
 #include "coop/core/control/agent_loss.hpp"
 #include "coop/core/control/communication_graph.hpp"
+#include "coop/core/control/control_law.hpp"
 #include "coop/core/control/decentralized_estimates.hpp"
-#include "coop/core/control/impedance.hpp"
 #include "coop/core/control/load_distribution.hpp"
-#include "coop/core/control/ntsm.hpp"
 #include "coop/core/math/frames.hpp"
 #include "coop/core/model/grasp.hpp"
 #include "coop/core/model/object.hpp"
 #include "coop/core/model/task_space.hpp"
 
 namespace coop {
-
-enum class ControlLaw { kAdmittanceNtsm, kImpedance };
 
 struct AgentControllerConfig {
   std::size_t agent_index = 0;
@@ -96,7 +94,6 @@ class AgentController {
   /// x_di: the desired grasp-point state from the leader (world), valid when hearing the leader.
   const CartesianState& desiredWorld() const noexcept { return desired_world_; }
   const AdmittanceController& admittance() const noexcept { return admittance_; }
-  const NtsmController<Dof>& ntsm() const noexcept { return ntsm_; }
   const TaskSpaceDynamics<Dof>& dynamics() const noexcept { return dynamics_; }
   std::size_t agentIndex() const noexcept { return config_.agent_index; }
 
@@ -120,8 +117,8 @@ class AgentController {
   double leader_weight_;
   InputLink leader_link_;
   AdmittanceController admittance_;
-  NtsmController<Dof> ntsm_;
-  ImpedanceController<Dof> impedance_;
+  bool shapes_reference_by_admittance_;  // the law's row: the reference is the admittance's
+  ControlLawStep<Dof> law_step_;
   std::vector<NeighbourSlot> neighbours_;
   std::vector<InputLink> links_;  // parallel to neighbours_
   CarrierMask carrying_;          // agent index -> carries the object

@@ -109,9 +109,7 @@ struct Scenario {
 
   double controlPeriod() const noexcept { return 1.0 / control_rate_hz; }
   std::size_t agentCount() const noexcept { return agents.size(); }
-  const char* controllerName() const noexcept {
-    return law == ControlLaw::kImpedance ? "impedance" : "admittance_ntsm";
-  }
+  const char* controllerName() const { return controlLawRow(law).name; }
 };
 
 /// Loads and validates a scenario through the parameter tables (scenario.cpp, arm_file.cpp):
