@@ -111,7 +111,9 @@ fdds::DomainParticipant* participantFromProfile(int domain_id, const ProfileSele
 template <typename Qos>
 void applyOverride(const QosOverride& o, Qos& qos) {
   if (!o.reliability.empty()) {
-    qos.reliability().kind = o.reliability == "reliable" ? fdds::RELIABLE_RELIABILITY_QOS
+    Reliability r = Reliability::kBestEffort;
+    reliabilityFromName(o.reliability, r);  // checkQosOverride has refused any other word
+    qos.reliability().kind = r == Reliability::kReliable ? fdds::RELIABLE_RELIABILITY_QOS
                                                          : fdds::BEST_EFFORT_RELIABILITY_QOS;
   }
   if (o.history_depth > 0) {

@@ -241,15 +241,47 @@ ProfileSummary summarizeProfileSet(const ProfileSelection& s) {
     }
   }
   const QosOverride& o = s.overrides;
-  summary.reliable = o.reliability.empty() ? summary.reliable : o.reliability == "reliable";
+  summary.reliable = o.reliability.empty()
+                         ? summary.reliable
+                         : o.reliability == reliabilityName(Reliability::kReliable);
   summary.history_depth = o.history_depth > 0 ? o.history_depth : summary.history_depth;
   summary.deadline_s =
       o.deadline_s > 0.0 && summary.deadline_s > 0.0 ? o.deadline_s : summary.deadline_s;
   return summary;
 }
 
+namespace {
+constexpr Reliability kReliabilities[] = {Reliability::kBestEffort, Reliability::kReliable};
+}  // namespace
+
+const char* reliabilityName(Reliability r) noexcept {
+  switch (r) {
+    case Reliability::kReliable:
+      return "reliable";
+    case Reliability::kBestEffort:
+      break;
+  }
+  return "best_effort";
+}
+
+bool reliabilityFromName(const std::string& name, Reliability& r) noexcept {
+  for (Reliability candidate : kReliabilities) {
+    if (name == reliabilityName(candidate)) {
+      r = candidate;
+      return true;
+    }
+  }
+  return false;
+}
+
 const std::vector<std::string>& reliabilityNames() {
-  static const std::vector<std::string> names = {"best_effort", "reliable"};
+  static const std::vector<std::string> names = [] {
+    std::vector<std::string> all;
+    for (Reliability r : kReliabilities) {
+      all.emplace_back(reliabilityName(r));
+    }
+    return all;
+  }();
   return names;
 }
 

@@ -17,8 +17,14 @@ class ProfileError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-/// The reliability words of a QoS override, and the overrides' bounds, of which their rows
-/// (qosParameterRows, below) are made.
+/// The reliability an override sets on every topic, with its one word table.
+enum class Reliability { kBestEffort, kReliable };
+/// "best_effort" or "reliable": the command line's and the experiment files' word.
+const char* reliabilityName(Reliability r) noexcept;
+/// The reliability of a word reliabilityName gives; false for any other text.
+bool reliabilityFromName(const std::string& name, Reliability& r) noexcept;
+/// The words, in the enumeration's order, of which the override's row (qosParameterRows,
+/// below) is made; the overrides' bounds follow.
 const std::vector<std::string>& reliabilityNames();
 constexpr int kMaxHistoryDepth = 10000;
 constexpr double kMaxDeadlineS = 3600.0;
