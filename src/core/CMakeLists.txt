@@ -38,8 +38,11 @@ configure_file(run/run_folder_declaration.hpp.in
 
 # The in-process runner and its run folder.
 add_library(coop_run STATIC run/loop_sides.cpp run/closed_loop.cpp run/run_recorder.cpp
+                            run/timeseries_writer.cpp
                             run/run_folder.cpp run/run_scenario.cpp)
 target_include_directories(coop_run PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
+find_package(Threads REQUIRED)
 target_link_libraries(coop_run PUBLIC coop_scenario coop_control coop_sim nlohmann_json::nlohmann_json
+                               Threads::Threads
                                PRIVATE coop_warnings)
 target_compile_definitions(coop_run PRIVATE COOP_VERSION="${PROJECT_VERSION}")

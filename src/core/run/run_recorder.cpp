@@ -1,13 +1,13 @@
 #include "coop/core/run/run_recorder.hpp"
 
 #include <Eigen/LU>
-#include <charconv>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <stdexcept>
 
 #include "coop/core/run/run_folder.hpp"
+#include "coop/core/run/timeseries_writer.hpp"
 
 namespace coop {
 namespace {
@@ -37,13 +37,8 @@ RunRecorder::RunRecorder(const Scenario& scenario, const std::string& out_dir)
   std::filesystem::remove(out_dir_ + "/summary.json", ec);
   const Scenario& s = scenario_;
   writeText(out_dir_ + "/scenario.yaml", effectiveScenarioYaml(s));
-  const std::string csv_path = out_dir_ + "/timeseries.csv";
-  csv_ = std::fopen(csv_path.c_str(), "w");
-  if (csv_ == nullptr) {
-    throw std::runtime_error(csv_path + ": cannot be written");
-  }
+  csv_ = std::make_unique<TimeseriesWriter>(s, out_dir_ + "/timeseries.csv");
   agents_.resize(s.agentCount());
-  writeHeader();
 
   // The admittance's static prediction per pulse: at rest Eq. (5) gives, over the graph,
   // K ((L + B) delta) = B h_e,i, one linear system per axis.
@@ -85,69 +80,10 @@ RunRecorder::RunRecorder(const Scenario& scenario, const std::string& out_dir)
   }
 }
 
-RunRecorder::~RunRecorder() {
-  if (csv_ != nullptr) {
-    std::fclose(csv_);
-  }
-}
-
-void RunRecorder::writeHeader() {
-  // The columns scripts/run_folder.json declares; writeRow appends the values in that order.
-  // Three joints per arm: the records hold a torque as a Vec3.
-  std::string h;
-  for (const std::string& column : timeseriesColumns(scenario_.agentCount(), 3)) {
-    h += (h.empty() ? "" : ",") + column;
-  }
-  h += "\n";
-  std::fputs(h.c_str(), csv_);
-}
-
-void RunRecorder::append(double value) {
-  // Shortest representation that reads back to the same double: exact and compact.
-  char buffer[32];
-  const auto result = std::to_chars(buffer, buffer + sizeof(buffer), value);
-  line_.push_back(',');
-  line_.append(buffer, result.ptr);
-}
-
-void RunRecorder::writeRow(const StepRecord& step) {
-  line_.clear();
-  char buffer[32];
-  const auto result = std::to_chars(buffer, buffer + sizeof(buffer), step.time_s);
-  line_.append(buffer, result.ptr);
-  auto append3 = [this](const Vec3& v) {
-    for (int c = 0; c < 3; ++c) {
-      append(v(c));
-    }
-  };
-  append3(step.object_desired.position);
-  append3(step.object_actual.position);
-  append3(step.external_force);
-  for (std::size_t i = 0; i < step.agents.size(); ++i) {
-    const AgentRecord& r = step.agents[i];
-    const FrameTransform& base = scenario_.agents[i].base_frame;
-    const Vec3 world[3] = {r.desired.position, r.reference.position, r.actual};
-    for (const Vec3& p : world) {
-      append3(base.pointToFrame(p));
-    }
-    for (const Vec3& p : world) {
-      append3(p);
-    }
-    append3(r.torque_commanded);
-    append3(r.torque_applied);
-    append3(r.grasp_force);
-    append3(r.internal_force);
-    // 1 when the arm ran on a safe torque this step, the simulator's or the agent's own: a
-    // timing event, told apart from what the control law did.
-    const bool safe = r.simulator_safe_torque || r.status == AgentStepStatus::kStale;
-    line_.append(safe ? ",1" : ",0");
-  }
-  line_.push_back('\n');
-  std::fwrite(line_.data(), 1, line_.size(), csv_);
-}
+RunRecorder::~RunRecorder() = default;
 
 void RunRecorder::record(const StepRecord& step) {
-  writeRow(step);
+  csv_->push(step);
   ++steps_;
   last_time_s_ = step.time_s;
   const bool free = !step.force_active;
@@ -185,14 +121,7 @@ void RunRecorder::record(const StepRecord& step) {
 }
 
 nlohmann::json RunRecorder::finish(double wall_time_s, const nlohmann::json& extra) {
-  if (csv_ != nullptr) {
-    const bool ok = std::fflush(csv_) == 0;
-    std::fclose(csv_);
-    csv_ = nullptr;
-    if (!ok) {
-      throw std::runtime_error(out_dir_ + "/timeseries.csv: write failed (disk full?)");
-    }
-  }
+  csv_->finish();
   const Scenario& s = scenario_;
   const double duration = static_cast<double>(steps_) * s.controlPeriod();
   nlohmann::json j;

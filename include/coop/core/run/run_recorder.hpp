@@ -2,7 +2,7 @@
 // The run folder of one closed-loop run: timeseries.csv (every control step), scenario.yaml
 // (the effective configuration) and summary.json (the numbers a person checks).
 
-#include <cstdio>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -10,6 +10,8 @@
 #include "coop/core/run/closed_loop.hpp"
 
 namespace coop {
+
+class TimeseriesWriter;
 
 class RunRecorder {
  public:
@@ -52,16 +54,11 @@ class RunRecorder {
     std::vector<Vec3> predicted_reference_deflection;  // per agent, (L + B) delta = B h_e / K
   };
 
-  void writeHeader();
-  void writeRow(const StepRecord& step);
-  void append(double value);
-
   const Scenario& scenario_;
   std::size_t steps_ = 0;
   double last_time_s_ = 0.0;
   std::string out_dir_;
-  std::FILE* csv_ = nullptr;
-  std::string line_;
+  std::unique_ptr<TimeseriesWriter> csv_;
   std::vector<AgentStats> agents_;
   Accumulator internal_force_;
   Accumulator object_vs_desired_;
