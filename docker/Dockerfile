@@ -22,6 +22,8 @@ COPY CMakeLists.txt ./
 COPY idl idl
 COPY include include
 COPY src src
+# The run folder's format, which the build compiles in (src/core/CMakeLists.txt).
+COPY scripts/run_folder.json scripts/run_folder.json
 RUN cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DCOOP_BUILD_TESTS=OFF \
           -DCOOP_BUILD_BENCHMARKS=OFF >/dev/null \
  && cmake --build build -j"$(nproc)" --target coop coop_simulator coop_agent coop_recorder
