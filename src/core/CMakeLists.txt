@@ -18,7 +18,8 @@ add_library(coop_control STATIC control/communication_graph.cpp control/admittan
                                 control/load_distribution.cpp control/control_law.cpp)
 target_link_libraries(coop_control PUBLIC coop_model PRIVATE coop_warnings)
 
-add_library(coop_sim STATIC sim/trajectory.cpp sim/cooperative_plant.cpp sim/force_profile.cpp)
+add_library(coop_sim STATIC sim/trajectory.cpp sim/cooperative_plant.cpp sim/contact_mobility.cpp
+                            sim/force_profile.cpp)
 target_link_libraries(coop_sim PUBLIC coop_model PRIVATE coop_warnings)
 
 add_library(coop_scenario STATIC scenario/yaml_reader.cpp scenario/arm_file.cpp

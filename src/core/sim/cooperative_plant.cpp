@@ -25,7 +25,7 @@ Quat addRate(const Quat& xi, const Eigen::Vector4d& rate, double h) noexcept {
 }  // namespace
 
 CooperativePlant::CooperativePlant(const ArmModel<3, 3>& arm, CooperativePlantConfig config)
-    : arm_(arm), config_(std::move(config)) {
+    : arm_(arm), config_(std::move(config)), contacts_(config_.agents.size()) {
   const std::size_t n = config_.agents.size();
   if (n == 0) {
     throw std::invalid_argument("agents: the plant needs at least one arm");
@@ -41,8 +41,6 @@ CooperativePlant::CooperativePlant(const ArmModel<3, 3>& arm, CooperativePlantCo
   internal_force_.assign(n, Vec3::Zero());
   attached_.assign(n, 1);
   const auto rows = static_cast<Eigen::Index>(3 * n);
-  mobility_.setZero(rows, rows);
-  factorization_ = Eigen::LDLT<Eigen::MatrixXd>(rows);
   mobility_q_.assign(n, Vec3::Zero());
   rhs_.setZero(rows);
   multipliers_.setZero(rows);
@@ -89,9 +87,6 @@ int CooperativePlant::initialize(const CartesianState& object) {
 void CooperativePlant::buildMobility(const State& s) noexcept {
   const std::size_t n = agents_.size();
   const Mat3 rotation = s.object_orientation.toRotationMatrix();
-  const Mat3 inertia_world = rotation * config_.object.inertia_body_kg_m2 * rotation.transpose();
-  const Mat3 inverse_inertia_world = inertia_world.inverse();
-  const double inverse_mass = 1.0 / config_.object.mass_kg;
   for (std::size_t i = 0; i < n; ++i) {
     AgentWork& w = agents_[i];
     const Mat3& base = config_.agents[i].base_frame.rotation();
@@ -106,24 +101,12 @@ void CooperativePlant::buildMobility(const State& s) noexcept {
                  [](const ArmState& a, const Vec3& q) { return a.q == q; })) {
     return;  // the same configuration: the same W, bit for bit
   }
-  // W_ik = delta_ik Jw_i M_i^-1 Jw_i^T + B_i M_o^-1 B_k^T with B_i = [-I, S(d_i)].
+  // W_ik = delta_ik Jw_i M_i^-1 Jw_i^T + B_i M_o^-1 B_k^T with B_i = [I, S(d_i)].
+  const Mat3 inertia_world = rotation * config_.object.inertia_body_kg_m2 * rotation.transpose();
   for (std::size_t i = 0; i < n; ++i) {
-    const Mat3 si = skew(agents_[i].offset_world);
-    for (std::size_t k = 0; k < n; ++k) {
-      const Mat3 sk = skew(agents_[k].offset_world);
-      Mat3 block = inverse_mass * Mat3::Identity() + si * inverse_inertia_world * sk.transpose();
-      if (i == k) {
-        block += agents_[i].mobility;
-      }
-      if (attached_[i] == 0 || attached_[k] == 0) {
-        // A released arm's row is lambda_i = 0, decoupled from the others.
-        block = i == k ? Mat3(Mat3::Identity()) : Mat3(Mat3::Zero());
-      }
-      mobility_.block<3, 3>(static_cast<Eigen::Index>(3 * i), static_cast<Eigen::Index>(3 * k)) =
-          block;
-    }
+    contacts_.setArm(i, agents_[i].mobility, agents_[i].offset_world, attached_[i] != 0);
   }
-  factorization_.compute(mobility_);
+  contacts_.factor(config_.object.mass_kg, inertia_world);
   for (std::size_t i = 0; i < n; ++i) {
     mobility_q_[i] = s.arms[i].q;
   }
@@ -164,7 +147,7 @@ void CooperativePlant::evaluate(const State& s, const Wrench& external_wrench,
     rhs_.segment<3>(static_cast<Eigen::Index>(3 * i)) =
         attached_[i] != 0 ? Vec3(w.constraint_bias - free_phiddot) : Vec3::Zero();
   }
-  multipliers_ = factorization_.solve(rhs_);
+  contacts_.solve(rhs_, multipliers_);
 
   Vec3 force_on_object = Vec3::Zero();
   Vec3 torque_on_object = Vec3::Zero();
@@ -186,7 +169,7 @@ void CooperativePlant::evaluate(const State& s, const Wrench& external_wrench,
 void CooperativePlant::applyCorrection(State& s, bool positions) noexcept {
   // Delta nu = -M^-1 A^T y with W y = residual: the mass-weighted least change that cancels the
   // residual to first order.
-  multipliers_ = factorization_.solve(rhs_);
+  contacts_.solve(rhs_, multipliers_);
   const Mat3 rotation = s.object_orientation.toRotationMatrix();
   const Mat3 inertia_world = rotation * config_.object.inertia_body_kg_m2 * rotation.transpose();
   Vec3 object_linear = Vec3::Zero();

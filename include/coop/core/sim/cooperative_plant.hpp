@@ -4,9 +4,9 @@
 // the grasp points), so three constraint equations per arm,
 //   phi_i = p_tip,i(q_i) - (p_o + R_o r_i) = 0.
 // Joint accelerations, object acceleration and the grasp forces are solved together (Lagrange
-// multipliers, by the Schur complement of the KKT system), integrated by RK4 under a zero-order
-// hold of the torques, and projected back onto the constraint manifold after every substep so
-// that drift never accumulates.
+// multipliers, by the Schur complement of the KKT system, contact_mobility.hpp), integrated by RK4
+// under a zero-order hold of the torques, and projected back onto the constraint manifold after
+// every substep so that drift never accumulates.
 
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
@@ -19,6 +19,7 @@
 #include "coop/core/model/grasp.hpp"
 #include "coop/core/model/joint_effects.hpp"
 #include "coop/core/model/object.hpp"
+#include "coop/core/sim/contact_mobility.hpp"
 
 namespace coop {
 
@@ -140,9 +141,8 @@ class CooperativePlant {
   std::vector<std::uint8_t> attached_;  // arm i's tip is bound to the object
   State state_;
   CartesianState object_;
-  // Scratch, sized once: the 3N x 3N constraint-space mass matrix and its factorization.
-  Eigen::MatrixXd mobility_;
-  Eigen::LDLT<Eigen::MatrixXd> factorization_;
+  // The constraint-space mobility W and its factors, sized once.
+  ContactMobility contacts_;
   // W and its factorization depend on the joint angles, the object's orientation and the
   // grasps only: the configuration they were last built at, so that a state that moved only
   // its velocities (a projection's last correction, then the first RK4 stage) reuses them.
