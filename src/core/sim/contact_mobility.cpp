@@ -1,27 +1,15 @@
 #include "coop/core/sim/contact_mobility.hpp"
 
+#include <Eigen/LU>
+
 #include "coop/core/math/quaternion.hpp"
 
 namespace coop {
 namespace {
 
-// Below this (an estimate of 1 / cond(A_i)) the identity would lose more than about 1e-10 of
-// relative accuracy to the whole factor; away from its singularities the Omni stays far above.
+// Below this (about 1 / cond(A_i)) the identity would lose more than about 1e-10 of relative
+// accuracy to the whole factor; away from its singularities the Omni stays far above.
 constexpr double kMinArmConditionReciprocal = 1e-6;
-
-// (min L_ii / max L_ii)^2 of A = L L^T: a cheap stand-in for 1 / cond(A), which it bounds from
-// above; Eigen's rcond() estimate costs more than the factor and the solves together.
-double conditionReciprocal(const Eigen::LLT<Mat3>& factor) noexcept {
-  const Vec3 d = factor.matrixL().toDenseMatrix().diagonal();
-  const double ratio = d.minCoeff() / d.maxCoeff();
-  return ratio * ratio;
-}
-
-Eigen::Matrix<double, 3, 6> contactMap(const Vec3& offset) noexcept {
-  Eigen::Matrix<double, 3, 6> b;
-  b << Mat3::Identity(), skew(offset);
-  return b;
-}
 
 }  // namespace
 
@@ -50,14 +38,23 @@ void ContactMobility::factor(double mass_kg, const Mat3& inertia_world_kg_m2) no
       a.inverse_times_b.setZero();
       continue;
     }
-    const Eigen::LLT<Mat3> arm(a.mobility);
-    if (arm.info() != Eigen::Success || !(conditionReciprocal(arm) >= kMinArmConditionReciprocal)) {
+    // A_i is symmetric positive definite: det / (trace / 3)^3 is at most 1 and about
+    // 3.4 lambda_min / lambda_max when one eigenvalue is small, a cheap guard on its condition.
+    const double det = a.mobility.determinant();
+    const double mean = a.mobility.trace() / 3.0;
+    if (!(det > 0.0) || !(det >= kMinArmConditionReciprocal * mean * mean * mean)) {
       by_arms_ = false;
       break;
     }
-    a.inverse = arm.solve(Mat3::Identity());
-    a.inverse_times_b = a.inverse * contactMap(a.offset);
-    object += contactMap(a.offset).transpose() * a.inverse_times_b;
+    a.inverse = a.mobility.inverse();
+    // D_i^-1 B_i = [A_i^-1, A_i^-1 S_i] and B_i^T D_i^-1 B_i by blocks, from A_i^-1 S_i.
+    const Mat3 s_i = skew(a.offset);
+    const Mat3 inverse_skew = a.inverse * s_i;
+    a.inverse_times_b << a.inverse, inverse_skew;
+    object.topLeftCorner<3, 3>() += a.inverse;
+    object.topRightCorner<3, 3>() += inverse_skew;
+    object.bottomLeftCorner<3, 3>() += inverse_skew.transpose();
+    object.bottomRightCorner<3, 3>() += s_i.transpose() * inverse_skew;
   }
   if (by_arms_) {
     object_.compute(object);
