@@ -160,6 +160,12 @@
            recorderWindow): the histories hold that window on every recorded topic. -->
       <historyQos><kind>KEEP_LAST</kind><depth>128</depth></historyQos>
     </topic>
+    <!-- A sample lost on the way is sent again once the writer's heartbeat has made the reader
+         ask for it: 100 ms instead of Fast DDS's 3 s bounds the stall a loss costs the lockstep
+         (a lockstep run shorter than 3 s took 3 s with the default: docs/benchmarks.md). -->
+    <times>
+      <heartbeat_period><sec>0</sec><nanosec>100000000</nanosec></heartbeat_period>
+    </times>
     <qos>
       <!-- No deadline QoS: lockstep runs faster than real time, so a deadline in seconds means
            nothing there, and re-arming its timer on every sample costs about 47 us per hop on
@@ -376,6 +382,12 @@
     <topic>
       <historyQos><kind>KEEP_LAST</kind><depth>128</depth></historyQos>
     </topic>
+    <!-- A sample lost on the way is sent again once the writer's heartbeat has made the reader
+         ask for it: 100 ms instead of Fast DDS's 3 s bounds the stall a loss costs the lockstep
+         (a lockstep run shorter than 3 s took 3 s with the default: docs/benchmarks.md). -->
+    <times>
+      <heartbeat_period><sec>0</sec><nanosec>100000000</nanosec></heartbeat_period>
+    </times>
     <qos>
       <reliability><kind>RELIABLE</kind></reliability>
       <!-- Transient local: see reliable.writer in coop.xml. -->
@@ -426,6 +438,12 @@
     <topic>
       <historyQos><kind>KEEP_LAST</kind><depth>128</depth></historyQos>
     </topic>
+    <!-- A sample lost on the way is sent again once the writer's heartbeat has made the reader
+         ask for it: 100 ms instead of Fast DDS's 3 s bounds the stall a loss costs the lockstep
+         (a lockstep run shorter than 3 s took 3 s with the default: docs/benchmarks.md). -->
+    <times>
+      <heartbeat_period><sec>0</sec><nanosec>100000000</nanosec></heartbeat_period>
+    </times>
     <qos>
       <!-- Data sharing would hand samples over outside the security plugins: off. -->
       <reliability><kind>RELIABLE</kind></reliability>
@@ -488,6 +506,12 @@
     <topic>
       <historyQos><kind>KEEP_LAST</kind><depth>128</depth></historyQos>
     </topic>
+    <!-- A sample lost on the way is sent again once the writer's heartbeat has made the reader
+         ask for it: 100 ms instead of Fast DDS's 3 s bounds the stall a loss costs the lockstep
+         (a lockstep run shorter than 3 s took 3 s with the default: docs/benchmarks.md). -->
+    <times>
+      <heartbeat_period><sec>0</sec><nanosec>100000000</nanosec></heartbeat_period>
+    </times>
     <qos>
       <!-- Data sharing would hand samples over outside the security plugins: off. -->
       <reliability><kind>RELIABLE</kind></reliability>

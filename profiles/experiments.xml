@@ -39,6 +39,12 @@
            recorderWindow): the histories hold that window on every recorded topic. -->
       <historyQos><kind>KEEP_LAST</kind><depth>128</depth></historyQos>
     </topic>
+    <!-- A sample lost on the way is sent again once the writer's heartbeat has made the reader
+         ask for it: 100 ms instead of Fast DDS's 3 s bounds the stall a loss costs the lockstep
+         (a lockstep run shorter than 3 s took 3 s with the default: docs/benchmarks.md). -->
+    <times>
+      <heartbeat_period><sec>0</sec><nanosec>100000000</nanosec></heartbeat_period>
+    </times>
     <qos>
       <!-- reliable plus a 5 ms deadline, as the real-time sets have. -->
       <reliability><kind>RELIABLE</kind></reliability>
