@@ -97,11 +97,15 @@ void PlantSide::beginStep(std::size_t k) noexcept {
   record_.constraint_violation_m = plant_.constraintViolation();
   external_.setZero();
   external_.head<3>() = record_.external_force;
+  // Each agent senses its block of G^+ h_e (externalWrenchShare), all from one solve.
+  if (all_holding_) {
+    distributeWrenchToAll(record_.object_actual.orientation, grasps_, external_, wrench_shares_);
+  }
   for (std::size_t i = 0; i < wrench_shares_.size(); ++i) {
-    wrench_shares_[i] = all_holding_
-                            ? externalWrenchShare(record_.object_actual, grasps_, external_, i)
-                            : carrierShare(record_.object_actual.orientation, grasps_, holding_,
-                                           GraspContact::kRigid, external_, i);
+    if (!all_holding_) {
+      wrench_shares_[i] = carrierShare(record_.object_actual.orientation, grasps_, holding_,
+                                       GraspContact::kRigid, external_, i);
+    }
     AgentRecord& r = record_.agents[i];
     recordAgentPlant(record_.object_desired, grasps_[i], plant_.measurement(i).tip.position, r);
     r.grasp_force = plant_.graspForce(i);

@@ -42,13 +42,10 @@ Eigen::MatrixXd graspMatrix(const Quat& object_orientation,
 /// The 3 x 3N translational grasp matrix [I3 ... I3] of point contacts that pass force only.
 Eigen::MatrixXd translationalGraspMatrix(int agent_count);
 
-/// Agent i's block of G^+ h_o (Eq. 4), without forming G^+: G has full row rank, so
-/// G^+ = G^T (G G^T)^-1 and block i is G_i^T y with y = (G G^T)^-1 h_o, a 6 x 6 solve.
-/// The minimum-norm split: no internal (null-space) wrench.
-inline Wrench distributeWrench(const Quat& object_orientation,
-                               const std::vector<GraspGeometry>& grasps,
-                               const Wrench& object_wrench, std::size_t agent) noexcept {
-  const Mat3 rotation = object_orientation.toRotationMatrix();
+/// y = (G G^T)^-1 h_o of Eq. (4), of which agent i's block of G^+ h_o is G_i^T y (G has full
+/// row rank, so G^+ = G^T (G G^T)^-1): a 6 x 6 solve, without forming G^+.
+inline Vec6 graspSplitMultiplier(const Mat3& rotation, const std::vector<GraspGeometry>& grasps,
+                                 const Wrench& object_wrench) noexcept {
   Mat3 sum_skew = Mat3::Zero();
   Mat3 sum_skew_skew_t = Mat3::Zero();
   for (const GraspGeometry& g : grasps) {
@@ -59,11 +56,35 @@ inline Wrench distributeWrench(const Quat& object_orientation,
   const double n = static_cast<double>(grasps.size());
   Mat6 ggt;
   ggt << n * Mat3::Identity(), -sum_skew, sum_skew, sum_skew_skew_t + n * Mat3::Identity();
-  const Vec6 y = ggt.ldlt().solve(object_wrench);
-  const Vec3 offset = rotation * grasps[agent].offset_object_m;
+  return ggt.ldlt().solve(object_wrench);
+}
+
+/// G_i^T y: agent i's block of G^+ h_o.
+inline Wrench graspShare(const Mat3& rotation, const GraspGeometry& grasp, const Vec6& y) noexcept {
+  const Vec3 offset = rotation * grasp.offset_object_m;
   Wrench share;
   share << y.head<3>() - offset.cross(y.tail<3>()), y.tail<3>();
   return share;
+}
+
+/// Agent i's block of G^+ h_o (Eq. 4). The minimum-norm split: no internal (null-space) wrench.
+inline Wrench distributeWrench(const Quat& object_orientation,
+                               const std::vector<GraspGeometry>& grasps,
+                               const Wrench& object_wrench, std::size_t agent) noexcept {
+  const Mat3 rotation = object_orientation.toRotationMatrix();
+  return graspShare(rotation, grasps[agent], graspSplitMultiplier(rotation, grasps, object_wrench));
+}
+
+/// Every agent's block of G^+ h_o at once, one solve for all: `shares` has one entry per grasp.
+inline void distributeWrenchToAll(const Quat& object_orientation,
+                                  const std::vector<GraspGeometry>& grasps,
+                                  const Wrench& object_wrench,
+                                  std::vector<Wrench>& shares) noexcept {
+  const Mat3 rotation = object_orientation.toRotationMatrix();
+  const Vec6 y = graspSplitMultiplier(rotation, grasps, object_wrench);
+  for (std::size_t i = 0; i < grasps.size(); ++i) {
+    shares[i] = graspShare(rotation, grasps[i], y);
+  }
 }
 
 /// Agent i's block of the translational form's G^+ F_o = (1/N) F_o.
