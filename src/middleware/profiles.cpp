@@ -250,10 +250,6 @@ ProfileSummary summarizeProfileSet(const ProfileSelection& s) {
   return summary;
 }
 
-namespace {
-constexpr Reliability kReliabilities[] = {Reliability::kBestEffort, Reliability::kReliable};
-}  // namespace
-
 const char* reliabilityName(Reliability r) noexcept {
   switch (r) {
     case Reliability::kReliable:
@@ -264,24 +260,17 @@ const char* reliabilityName(Reliability r) noexcept {
   return "best_effort";
 }
 
+namespace {
+constexpr parameter::WordTable<Reliability, 2> kReliabilities{
+    {Reliability::kBestEffort, Reliability::kReliable}, reliabilityName};
+}  // namespace
+
 bool reliabilityFromName(const std::string& name, Reliability& r) noexcept {
-  for (Reliability candidate : kReliabilities) {
-    if (name == reliabilityName(candidate)) {
-      r = candidate;
-      return true;
-    }
-  }
-  return false;
+  return kReliabilities.fromWord(name, r);
 }
 
 const std::vector<std::string>& reliabilityNames() {
-  static const std::vector<std::string> names = [] {
-    std::vector<std::string> all;
-    for (Reliability r : kReliabilities) {
-      all.emplace_back(reliabilityName(r));
-    }
-    return all;
-  }();
+  static const std::vector<std::string> names = kReliabilities.words();
   return names;
 }
 

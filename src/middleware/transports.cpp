@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "coop/core/parameter/rule.hpp"
 #include "coop/middleware/fastdds_compat.hpp"
 
 namespace coop::dds {
@@ -30,29 +31,19 @@ const char* transportName(Transport t) noexcept {
 
 namespace {
 
-constexpr Transport kTransports[] = {Transport::kIntraprocess, Transport::kSharedMemory,
-                                     Transport::kDataSharing, Transport::kUdpLoopback};
+constexpr parameter::WordTable<Transport, 4> kTransports{
+    {Transport::kIntraprocess, Transport::kSharedMemory, Transport::kDataSharing,
+     Transport::kUdpLoopback},
+    transportName};
 
 }  // namespace
 
 bool transportFromName(const std::string& name, Transport& t) noexcept {
-  for (Transport candidate : kTransports) {
-    if (name == transportName(candidate)) {
-      t = candidate;
-      return true;
-    }
-  }
-  return false;
+  return kTransports.fromWord(name, t);
 }
 
 const std::vector<std::string>& transportNames() {
-  static const std::vector<std::string> names = [] {
-    std::vector<std::string> all;
-    for (Transport t : kTransports) {
-      all.emplace_back(transportName(t));
-    }
-    return all;
-  }();
+  static const std::vector<std::string> names = kTransports.words();
   return names;
 }
 

@@ -8,6 +8,7 @@
 #include <mutex>
 #include <thread>
 
+#include "coop/core/parameter/rule.hpp"
 #include "coop/middleware/fastdds_compat.hpp"
 #include "coop/middleware/security.hpp"
 #include "coop/middleware/transports.hpp"
@@ -23,19 +24,16 @@ const char* modeName(Mode mode) noexcept {
   return mode == Mode::kLockstep ? "lockstep" : "realtime";
 }
 
+namespace {
+constexpr parameter::WordTable<Mode, 2> kModes{{Mode::kLockstep, Mode::kRealTime}, modeName};
+}  // namespace
+
 bool modeFromName(const std::string& name, Mode& mode) noexcept {
-  for (Mode candidate : {Mode::kLockstep, Mode::kRealTime}) {
-    if (name == modeName(candidate)) {
-      mode = candidate;
-      return true;
-    }
-  }
-  return false;
+  return kModes.fromWord(name, mode);
 }
 
 const std::vector<std::string>& modeNames() {
-  static const std::vector<std::string> names = {modeName(Mode::kLockstep),
-                                                 modeName(Mode::kRealTime)};
+  static const std::vector<std::string> names = kModes.words();
   return names;
 }
 

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <string>
+#include <vector>
 
 #include "coop/core/parameter/rule.hpp"
 
@@ -49,6 +50,21 @@ TEST(ParameterRule, TellsWhatItAcceptsForTablesAndHelp) {
   EXPECT_EQ(kDepth.allowed(), "whole numbers in [1, 10000]");
   EXPECT_EQ(kMode.allowed(), "lockstep, realtime");
   EXPECT_EQ(Rule{}.allowed(), "any finite number");
+}
+
+enum class Colour { kRed, kBlue };
+const char* colourName(Colour c) noexcept {
+  return c == Colour::kRed ? "red" : "blue";
+}
+
+TEST(ParameterRule, AWordTableGivesTheWordsAndTheValueOfEach) {
+  constexpr WordTable<Colour, 2> colours{{Colour::kRed, Colour::kBlue}, colourName};
+  EXPECT_EQ(colours.words(), (std::vector<std::string>{"red", "blue"}));
+  Colour c = Colour::kRed;
+  EXPECT_TRUE(colours.fromWord("blue", c));
+  EXPECT_EQ(c, Colour::kBlue);
+  EXPECT_FALSE(colours.fromWord("green", c));
+  EXPECT_EQ(c, Colour::kBlue) << "a refused word leaves the value as it was";
 }
 
 TEST(ParameterRule, ShortestTextReadsBackToTheSameNumber) {

@@ -10,6 +10,7 @@
 // <where> is the file and key path, or the command line's flag. This room knows no file format,
 // no middleware and no control law, so every other room may use it.
 
+#include <cstddef>
 #include <limits>
 #include <string>
 #include <vector>
@@ -91,5 +92,31 @@ std::string mustBeMessage(const Rule& rule, const std::string& found);
 
 /// One number as the shortest text that reads back to the same double.
 std::string shortestText(double value);
+
+/// An enumeration's one word table: its values in order and the function naming each. The words
+/// a rule accepts, and the value of a word, both come from it.
+template <class Enum, std::size_t N>
+struct WordTable {
+  Enum values[N];
+  const char* (*name)(Enum) noexcept;
+
+  /// The value named `word`; false, `out` untouched, for any other text.
+  bool fromWord(const std::string& word, Enum& out) const noexcept {
+    for (Enum candidate : values) {
+      if (word == name(candidate)) {
+        out = candidate;
+        return true;
+      }
+    }
+    return false;
+  }
+  std::vector<std::string> words() const {
+    std::vector<std::string> all;
+    for (Enum v : values) {
+      all.emplace_back(name(v));
+    }
+    return all;
+  }
+};
 
 }  // namespace coop::parameter
