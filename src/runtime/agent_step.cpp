@@ -29,7 +29,8 @@ std::size_t checkedAgent(const Scenario& s, std::size_t i) {
 
 }  // namespace
 
-Vec3 RejoinRamp::blend(std::uint64_t k, const Vec3& gravity, const Vec3& torque) const noexcept {
+JointValues RejoinRamp::blend(std::uint64_t k, const JointValues& gravity,
+                              const JointValues& torque) const noexcept {
   const auto since = static_cast<std::int64_t>(k) - first_step;
   if (first_step < 0 || since >= steps) {
     return torque;
@@ -74,7 +75,7 @@ void AgentStep::connect() {
       me, o);
 }
 
-void AgentStep::publish(std::uint64_t k, const AgentMeasurement& m, const Vec3& torque,
+void AgentStep::publish(std::uint64_t k, const AgentMeasurement& m, const JointValues& torque,
                         AgentStepStatus status) noexcept {
   const double t = stepTime(s, static_cast<std::size_t>(k));
   const NeighbourSample& outgoing = side.outgoing(m);

@@ -12,7 +12,9 @@ static_assert(msg::MAX_AGENTS == kMaxAgents, "idl/bounds.idl MAX_AGENTS and coop
 
 namespace {
 
-constexpr std::uint32_t kJoints = 3;  // the Phantom Omni's
+// The joint count every sample of a run carries: its arm's. A sample with another is malformed.
+constexpr std::uint32_t kJoints = PhantomOmni::kDof;
+static_assert(msg::MAX_JOINTS == kMaxJoints, "idl/bounds.idl MAX_JOINTS and coop::kMaxJoints");
 
 Decoded worst(Decoded a, Decoded b) noexcept {
   return a == Decoded::kMalformed || b == Decoded::kMalformed   ? Decoded::kMalformed
@@ -156,9 +158,9 @@ Decoded checkOrigin(const msg::Header& h, std::size_t agent_id, std::uint64_t st
   return h.agent_id() == agent_id && h.sequence() < steps ? Decoded::kOk : Decoded::kOutOfRange;
 }
 
-void encodeState(const AgentMeasurement& m, const Vec3& applied_torque, const Wrench& tip_wrench,
-                 const CartesianState* desired_object, const TeamLoss& team,
-                 msg::AgentStateMsg& out) noexcept {
+void encodeState(const AgentMeasurement& m, const JointValues& applied_torque,
+                 const Wrench& tip_wrench, const CartesianState* desired_object,
+                 const TeamLoss& team, msg::AgentStateMsg& out) noexcept {
   encode(tip_wrench, out.tip_wrench());
   out.object_desired_given(desired_object != nullptr ? 1 : 0);
   encode(desired_object != nullptr ? *desired_object : CartesianState{}, out.object_desired());
@@ -167,12 +169,13 @@ void encodeState(const AgentMeasurement& m, const Vec3& applied_torque, const Wr
     out.agent_loss()[j] = j < team.count ? team.code[j] : 0;
   }
   encode(m.tip, out.tip());
-  out.joints().joint_count(kJoints);
-  for (std::size_t j = 0; j < kJoints; ++j) {
-    const int jj = static_cast<int>(j);
-    out.joints().position()[j] = m.q_rad(jj);
-    out.joints().velocity()[j] = m.qdot_rad_s(jj);
-    out.joints().effort()[j] = applied_torque(jj);
+  const Eigen::Index joints = m.q_rad.size();
+  out.joints().joint_count(static_cast<std::uint32_t>(joints));
+  for (Eigen::Index j = 0; j < joints; ++j) {
+    const auto jj = static_cast<std::size_t>(j);
+    out.joints().position()[jj] = m.q_rad(j);
+    out.joints().velocity()[jj] = m.qdot_rad_s(j);
+    out.joints().effort()[jj] = applied_torque(j);
   }
 }
 Decoded decodeState(const msg::AgentStateMsg& in, AgentInputs& in_values) noexcept {
@@ -199,6 +202,8 @@ Decoded decodeMeasurement(const msg::AgentStateMsg& in, AgentMeasurement& m) noe
       return Decoded::kMalformed;
     }
   }
+  m.q_rad.resize(kJoints);
+  m.qdot_rad_s.resize(kJoints);
   for (std::size_t j = 0; j < kJoints; ++j) {
     m.q_rad(static_cast<int>(j)) = in.joints().position()[j];
     m.qdot_rad_s(static_cast<int>(j)) = in.joints().velocity()[j];
@@ -248,9 +253,9 @@ Decoded decodeReference(const msg::ReferenceStateMsg& in, NeighbourSample& s) no
 
 void encodeCommand(const Command& c, std::size_t agent, msg::JointTorqueCommandMsg& out) noexcept {
   out.header().frame_agent_id(static_cast<uint32_t>(agent));
-  out.joint_count(kJoints);
-  for (std::size_t j = 0; j < kJoints; ++j) {
-    out.torque()[j] = c.torque(static_cast<int>(j));
+  out.joint_count(static_cast<std::uint32_t>(c.torque.size()));
+  for (Eigen::Index j = 0; j < c.torque.size(); ++j) {
+    out.torque()[static_cast<std::size_t>(j)] = c.torque(j);
   }
   out.for_sequence(c.for_step);
   out.status(static_cast<std::uint32_t>(toWire(c.status)));
@@ -260,6 +265,7 @@ Decoded decodeCommand(const msg::JointTorqueCommandMsg& in, Command& c) noexcept
   if (in.joint_count() != kJoints || in.status() > static_cast<std::uint32_t>(WireStatus::kStale)) {
     return Decoded::kMalformed;
   }
+  c.torque.resize(kJoints);
   for (std::size_t j = 0; j < kJoints; ++j) {
     c.torque(static_cast<int>(j)) = in.torque()[j];
   }
@@ -281,8 +287,9 @@ void encodePlantStatus(const PlantStatus& p, msg::PlantStatusMsg& out) noexcept 
   out.agent_count(static_cast<uint32_t>(r.agents.size()));
   for (std::size_t i = 0; i < r.agents.size(); ++i) {
     msg::AgentPlantStatus& a = out.agents()[i];
-    for (std::size_t j = 0; j < kJoints; ++j) {
-      a.applied_torque()[j] = r.agents[i].torque_applied(static_cast<int>(j));
+    const JointValues& applied = r.agents[i].torque_applied;
+    for (Eigen::Index j = 0; j < applied.size(); ++j) {
+      a.applied_torque()[static_cast<std::size_t>(j)] = applied(j);
     }
     a.saturated_joints(static_cast<uint32_t>(r.agents[i].saturated_joints));
     a.command_stale(stale[i]);
@@ -290,8 +297,9 @@ void encodePlantStatus(const PlantStatus& p, msg::PlantStatusMsg& out) noexcept 
     encode(r.agents[i].internal_force, a.internal_force());
     encode(r.agents[i].actual, a.tip_position());
     a.command_given(p.command_given[i]);
-    for (std::size_t j = 0; j < kJoints; ++j) {
-      a.commanded_torque()[j] = r.agents[i].torque_commanded(static_cast<int>(j));
+    const JointValues& commanded = r.agents[i].torque_commanded;
+    for (Eigen::Index j = 0; j < commanded.size(); ++j) {
+      a.commanded_torque()[static_cast<std::size_t>(j)] = commanded(j);
     }
     a.command_status(static_cast<std::uint32_t>(toWire(r.agents[i].status)));
     encode(r.agents[i].reference.position, a.reference_position());
@@ -315,6 +323,7 @@ Decoded decodePlantStatus(const msg::PlantStatusMsg& in, PlantStatus& status) no
   for (std::size_t i = 0; i < r.agents.size(); ++i) {
     const msg::AgentPlantStatus& p = in.agents()[i];
     AgentRecord& a = r.agents[i];
+    a.torque_applied.resize(kJoints);
     for (std::size_t j = 0; j < kJoints; ++j) {
       a.torque_applied(static_cast<int>(j)) = p.applied_torque()[j];
     }
@@ -324,6 +333,7 @@ Decoded decodePlantStatus(const msg::PlantStatusMsg& in, PlantStatus& status) no
     a.actual = decode(p.tip_position());
     stale[i] = p.command_stale() != 0 ? 1 : 0;
     status.command_given[i] = p.command_given() != 0 ? 1 : 0;
+    a.torque_commanded.resize(kJoints);
     for (std::size_t j = 0; j < kJoints; ++j) {
       a.torque_commanded(static_cast<int>(j)) = p.commanded_torque()[j];
     }

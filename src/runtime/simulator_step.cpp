@@ -32,9 +32,12 @@ SimulatorStep::SimulatorStep(const Scenario& s_in, const Options& o_in)
       ready(endpoints.reader<TopicKind::kReady>(Party::kTheNode)),
       plant(s_in),
       holds(n, CommandHold(static_cast<std::uint64_t>(s_in.realtime.stale_periods))),
-      torques(n, Vec3::Zero()),
+      torques(n, JointValues::Zero(s_in.jointCount())),
       plant_status(n),
       held_commands_(n) {
+  for (codec::Command& c : held_commands_) {
+    c.torque.setZero(s_in.jointCount());  // what the status reports before a first command
+  }
   for (std::size_t i = 0; i < n; ++i) {
     gives_desired_.push_back(topology.stateCarriesDesired(i) ? 1 : 0);
     state.push_back(endpoints.writer<TopicKind::kState>(i));

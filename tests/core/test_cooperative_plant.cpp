@@ -11,8 +11,8 @@
 namespace coop {
 namespace {
 
-CooperativePlantConfig paperPlantConfig(bool friction, int substeps) {
-  CooperativePlantConfig c;
+CooperativePlantConfig<3> paperPlantConfig(bool friction, int substeps) {
+  CooperativePlantConfig<3> c;
   for (std::size_t i = 0; i < 3; ++i) {
     const AgentControllerConfig agent = test::paperAgentConfig(i, ControlLaw::kAdmittanceNtsm);
     c.agents.push_back({agent.base_frame, agent.grasps[i]});
@@ -36,10 +36,10 @@ CartesianState objectAt(const Vec3& p, const Quat& xi = Quat::Identity()) {
 TEST(CooperativePlant, PassiveChainConservesEnergyAndKeepsItsGrasps) {
   // No torque, no friction, no damping: the chain moves under gravity alone.
   const PhantomOmni arm(test::shippedArm().parameters);
-  CooperativePlant plant(arm, paperPlantConfig(false, 4));
+  CooperativePlant<3> plant(arm, paperPlantConfig(false, 4));
   ASSERT_EQ(plant.initialize(objectAt(Vec3(0.0, 0.0, 0.06))), -1);
   const double e0 = plant.totalEnergy();
-  const std::vector<Vec3> zero(3, Vec3::Zero());
+  const std::vector<JointValues> zero(3, JointValues::Zero(3));
   double worst_constraint = plant.constraintViolation();
   double worst_drift = 0.0;
   double travelled = 0.0;
@@ -62,11 +62,11 @@ TEST(CooperativePlant, PureLoadDistributionOnTheNominalModelHoldsWithoutInternal
   // Each arm compensates its own gravity and carries its share m_o g / N of the object:
   // tau_i = J_i^T (Gbar_i + R_i F_o / N). The object hangs still and the grasps do not squeeze it.
   const PhantomOmni arm(test::shippedArm().parameters);
-  const CooperativePlantConfig config = paperPlantConfig(false, 2);
-  CooperativePlant plant(arm, config);
+  const CooperativePlantConfig<3> config = paperPlantConfig(false, 2);
+  CooperativePlant<3> plant(arm, config);
   ASSERT_EQ(plant.initialize(objectAt(Vec3(0.01, -0.005, 0.06))), -1);
   const Vec3 share_world = -config.object.mass_kg * config.object.gravity_m_s2 / 3.0;
-  std::vector<Vec3> torque(3);
+  std::vector<JointValues> torque(3);
   TaskSpaceDynamics<3> dyn;
   double worst_internal = 0.0;
   for (int k = 0; k < 1000; ++k) {
@@ -93,11 +93,11 @@ TEST(CooperativePlant, SqueezingTheObjectShowsAsInternalForce) {
   // The same hold plus opposing pushes along the grasp offsets: the object still does not move,
   // and exactly that squeeze appears as internal force.
   const PhantomOmni arm(test::shippedArm().parameters);
-  const CooperativePlantConfig config = paperPlantConfig(false, 2);
-  CooperativePlant plant(arm, config);
+  const CooperativePlantConfig<3> config = paperPlantConfig(false, 2);
+  CooperativePlant<3> plant(arm, config);
   ASSERT_EQ(plant.initialize(objectAt(Vec3(0.0, 0.0, 0.06))), -1);
   const Vec3 share_world = -config.object.mass_kg * config.object.gravity_m_s2 / 3.0;
-  std::vector<Vec3> torque(3);
+  std::vector<JointValues> torque(3);
   TaskSpaceDynamics<3> dyn;
   for (int k = 0; k < 200; ++k) {
     for (std::size_t i = 0; i < 3; ++i) {
@@ -119,18 +119,18 @@ TEST(CooperativePlant, SqueezingTheObjectShowsAsInternalForce) {
 
 TEST(CooperativePlant, ReportsAnUnreachableGrasp) {
   const PhantomOmni arm(test::shippedArm().parameters);
-  CooperativePlant plant(arm, paperPlantConfig(false, 1));
+  CooperativePlant<3> plant(arm, paperPlantConfig(false, 1));
   EXPECT_EQ(plant.initialize(objectAt(Vec3(0.0, 0.0, 0.6))), 0);  // 60 cm up: nobody reaches
 }
 
 TEST(CooperativePlant, SaturatesCommandedTorques) {
   const PhantomOmni arm(test::shippedArm().parameters);
-  CooperativePlantConfig config = paperPlantConfig(false, 1);
+  CooperativePlantConfig<3> config = paperPlantConfig(false, 1);
   config.torque_limits = test::shippedArm().torque_limits;
-  CooperativePlant plant(arm, config);
+  CooperativePlant<3> plant(arm, config);
   ASSERT_EQ(plant.initialize(objectAt(Vec3(0.0, 0.0, 0.06))), -1);
   plant.step({Vec3(1.0, -0.1, -5.0), Vec3::Zero(), Vec3::Zero()}, Wrench::Zero(), 1e-3);
-  EXPECT_EQ(plant.appliedTorque(0), Vec3(0.30, -0.1, -0.20));
+  EXPECT_EQ(Vec3(plant.appliedTorque(0)), Vec3(0.30, -0.1, -0.20));
   EXPECT_EQ(plant.saturatedJoints(0), 2);
   EXPECT_EQ(plant.saturatedJoints(1), 0);
 }

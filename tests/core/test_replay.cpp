@@ -146,6 +146,10 @@ TEST(Replay, TheRunFolderIsInItsDeclaredFormat) {
 TEST(Replay, TheCheckNamesTheFirstNonFiniteQuantityOfAStep) {
   StepRecord step;
   step.agents.resize(3);
+  for (AgentRecord& a : step.agents) {
+    a.torque_commanded.setZero(3);
+    a.torque_applied.setZero(3);
+  }
   EXPECT_FALSE(firstNonFinite(step));
   step.agents[1].torque_commanded(2) = std::numeric_limits<double>::quiet_NaN();
   const NonFinite torque = firstNonFinite(step);

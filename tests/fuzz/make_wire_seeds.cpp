@@ -57,6 +57,8 @@ int main(int argc, char** argv) {
   std::filesystem::create_directories(dir);
 
   coop::AgentMeasurement m;
+  m.q_rad = coop::Vec3(0.1, -0.7, 1.3);  // the run's arm: three joints
+  m.qdot_rad_s = coop::Vec3(0.01, 0.02, -0.03);
   m.tip = movingState();
   msg::AgentStateMsg state;
   const coop::CartesianState desired = movingState();

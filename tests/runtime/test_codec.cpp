@@ -33,6 +33,15 @@ void expectSame(const CartesianState& a, const CartesianState& b) {
   EXPECT_EQ(a.angular_acceleration, b.angular_acceleration);
 }
 
+// A three-joint arm at rest, as the run's arm is: every joint vector of a run has its length.
+AgentMeasurement atRest() {
+  AgentMeasurement m;
+  m.q_rad.setZero(3);
+  m.qdot_rad_s.setZero(3);
+  m.qddot_rad_s2.setZero(3);
+  return m;
+}
+
 TEST(Codec, AStateSurvivesTheWireBitForBit) {
   AgentMeasurement m;
   m.q_rad = Vec3(0.1, -0.7, 1.3);
@@ -64,7 +73,7 @@ TEST(Codec, AStateWithATeamPastTheBoundOrAnUnknownLossCodeIsMalformed) {
   TeamLoss team;
   team.count = 2;
   msg::AgentStateMsg wire;
-  encodeState(AgentMeasurement{}, Vec3::Zero(), Wrench::Zero(), nullptr, team, wire);
+  encodeState(atRest(), Vec3::Zero(), Wrench::Zero(), nullptr, team, wire);
   AgentMeasurement m;
   m.tip.orientation = Quat::Identity();
   wire.agent_loss()[1] = kLossCodes;
@@ -78,8 +87,7 @@ TEST(Codec, AStateForAnAgentOffTheLeaderCarriesNoDesiredObjectAndAnUnknownFlagIs
   TeamLoss team;
   team.count = 1;
   msg::AgentStateMsg wire;
-  AgentMeasurement m;
-  m.tip.orientation = Quat::Identity();
+  const AgentMeasurement m = atRest();
   encodeState(m, Vec3::Zero(), Wrench::Zero(), nullptr, team, wire);
   AgentInputs inputs;
   inputs.desired_object = someState(4.0);
@@ -120,7 +128,7 @@ TEST(Codec, ACommandKeepsItsStepAndItsStatusStaleIsItsOwn) {
 
 TEST(Codec, RefusesNonFiniteNumbers) {
   msg::AgentStateMsg state;
-  encodeState(AgentMeasurement{}, Vec3::Zero(), Wrench::Zero(), nullptr, TeamLoss{}, state);
+  encodeState(atRest(), Vec3::Zero(), Wrench::Zero(), nullptr, TeamLoss{}, state);
   state.tip().pose().orientation().w(1.0);
   state.joints().velocity()[1] = kNaN;
   AgentMeasurement m;
@@ -149,7 +157,7 @@ TEST(Codec, RefusesNonFiniteNumbers) {
 
 TEST(Codec, RefusesCountsAndKindsOutOfRange) {
   msg::AgentStateMsg state;
-  encodeState(AgentMeasurement{}, Vec3::Zero(), Wrench::Zero(), nullptr, TeamLoss{}, state);
+  encodeState(atRest(), Vec3::Zero(), Wrench::Zero(), nullptr, TeamLoss{}, state);
   state.tip().pose().orientation().w(1.0);
   state.joints().joint_count(7);  // the IDL allows 7; the Omni has 3
   AgentMeasurement m;

@@ -28,7 +28,8 @@ namespace coop::runtime {
 struct RejoinRamp {
   std::int64_t first_step = -1;  // the first step after rejoining; -1: never rejoined
   std::int64_t steps = 0;
-  Vec3 blend(std::uint64_t k, const Vec3& gravity, const Vec3& torque) const noexcept;
+  JointValues blend(std::uint64_t k, const JointValues& gravity,
+                    const JointValues& torque) const noexcept;
 };
 
 /// The agent's constant parts and its endpoints, with the step both drivers run. Members are
@@ -46,7 +47,7 @@ class AgentStep {
   void connect();
   /// Step k's outputs: the reference (with the measured state) for the neighbours, while one
   /// listens, and the joint torques, with the reference's position, for the simulator.
-  void publish(std::uint64_t k, const AgentMeasurement& m, const Vec3& torque,
+  void publish(std::uint64_t k, const AgentMeasurement& m, const JointValues& torque,
                AgentStepStatus status) noexcept;
   /// The controller's step k from `m` and the inputs held, then publish. A torque or a
   /// reference that is not finite is not sent: `fault` names the step and the run stops on it.

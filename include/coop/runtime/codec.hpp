@@ -94,9 +94,9 @@ struct AgentInputs {
 
 /// `desired_object`: the leader's desired object for an agent that hears the leader, nullptr
 /// for one that does not.
-void encodeState(const AgentMeasurement& m, const Vec3& applied_torque, const Wrench& tip_wrench,
-                 const CartesianState* desired_object, const TeamLoss& team,
-                 msg::AgentStateMsg& out) noexcept;
+void encodeState(const AgentMeasurement& m, const JointValues& applied_torque,
+                 const Wrench& tip_wrench, const CartesianState* desired_object,
+                 const TeamLoss& team, msg::AgentStateMsg& out) noexcept;
 /// The measurement, the tip's wrench and the desired object when given (kMalformed for a flag
 /// other than 0 or 1); the team's losses are checked (kMalformed past MAX_AGENTS or a code
 /// past 3) and read with decodeTeamLoss.
@@ -117,7 +117,7 @@ Decoded decodeReference(const msg::ReferenceStateMsg& in, NeighbourSample& s) no
 
 /// An agent's joint-torque command as the simulator and the recorder see it.
 struct Command {
-  Vec3 torque = Vec3::Zero();
+  JointValues torque;  // one per joint of the arm
   std::uint64_t for_step = 0;
   AgentStepStatus status = AgentStepStatus::kOk;
   Vec3 reference_position = Vec3::Zero();  // the step's admittance reference [m, world]

@@ -69,8 +69,8 @@ class SimulatorStep {
   dds::Reader<msg::RecorderProgressMsgPubSubType> ready;
 
   PlantSide plant;
-  std::vector<CommandHold> holds;  // per agent: the command it has in force
-  std::vector<Vec3> torques;       // this step's, chosen by the driver
+  std::vector<CommandHold> holds;    // per agent: the command it has in force
+  std::vector<JointValues> torques;  // this step's, chosen by the driver
   codec::PlantStatus plant_status;
   codec::TeamLoss team_loss;  // each agent's loss sign, as every state carries it
   msg::RecorderProgressMsg progress_msg;

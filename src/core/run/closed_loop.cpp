@@ -13,7 +13,7 @@ ClosedLoop::ClosedLoop(const Scenario& scenario, RunFaults faults)
   }
   holds_.assign(agents_.size(),
                 CommandHold(static_cast<std::uint64_t>(scenario.realtime.stale_periods)));
-  torques_.assign(agents_.size(), Vec3::Zero());
+  torques_.assign(agents_.size(), JointValues::Zero(scenario.jointCount()));
   outgoing_.resize(agents_.size());
   validateFaults(faults, scenario);
   rule_ = faults.rule;

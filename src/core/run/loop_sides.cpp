@@ -7,8 +7,8 @@
 namespace coop {
 namespace {
 
-CooperativePlantConfig plantConfig(const Scenario& s) {
-  CooperativePlantConfig c;
+CooperativePlantConfig<PhantomOmni::kDof> plantConfig(const Scenario& s) {
+  CooperativePlantConfig<PhantomOmni::kDof> c;
   for (const ScenarioAgent& a : s.agents) {
     c.agents.push_back({a.base_frame, a.grasp});
   }
@@ -37,14 +37,14 @@ void recordAgentPlant(const CartesianState& object_desired, const GraspGeometry&
   record.actual = tip_position;
 }
 
-void recordAgentCommand(const CartesianState& reference, const Vec3& torque, AgentStepStatus status,
-                        AgentRecord& record) noexcept {
+void recordAgentCommand(const CartesianState& reference, const JointValues& torque,
+                        AgentStepStatus status, AgentRecord& record) noexcept {
   record.reference = reference;
   record.torque_commanded = torque;
   record.status = status;
 }
 
-void CommandHold::accept(std::uint64_t for_step, const Vec3& torque) noexcept {
+void CommandHold::accept(std::uint64_t for_step, const JointValues& torque) noexcept {
   if (!has_command_ || for_step >= newest_step_) {
     has_command_ = true;
     newest_step_ = for_step;
@@ -52,8 +52,8 @@ void CommandHold::accept(std::uint64_t for_step, const Vec3& torque) noexcept {
   }
 }
 
-CommandHold::Source CommandHold::torqueFor(std::uint64_t k, const Vec3& safe,
-                                           Vec3& torque) const noexcept {
+CommandHold::Source CommandHold::torqueFor(std::uint64_t k, const JointValues& safe,
+                                           JointValues& torque) const noexcept {
   if (!has_command_ || newest_step_ + stale_periods_ < k) {
     torque = safe;
     return Source::kSafe;
@@ -84,6 +84,10 @@ PlantSide::PlantSide(const Scenario& scenario)
   wrench_shares_.assign(scenario.agentCount(), Wrench::Zero());
   holding_.assign(scenario.agentCount(), 1);
   record_.agents.resize(scenario.agentCount());
+  for (AgentRecord& r : record_.agents) {
+    r.torque_commanded.setZero(scenario.jointCount());
+    r.torque_applied.setZero(scenario.jointCount());
+  }
 }
 
 void PlantSide::beginStep(std::size_t k) noexcept {
@@ -113,7 +117,7 @@ void PlantSide::beginStep(std::size_t k) noexcept {
   }
 }
 
-void PlantSide::endStep(const std::vector<Vec3>& commanded_torque) noexcept {
+void PlantSide::endStep(const std::vector<JointValues>& commanded_torque) noexcept {
   plant_.step(commanded_torque, external_, scenario_.controlPeriod());
   for (std::size_t i = 0; i < record_.agents.size(); ++i) {
     record_.agents[i].torque_applied = plant_.appliedTorque(i);
@@ -127,7 +131,7 @@ void PlantSide::releaseGrasp(std::size_t i) noexcept {
   all_holding_ = false;
 }
 
-Vec3 PlantSide::safeTorque(std::size_t i) const noexcept {
+JointValues PlantSide::safeTorque(std::size_t i) const noexcept {
   return nominal_arm_.gravity(plant_.measurement(i).q_rad);
 }
 
@@ -170,10 +174,10 @@ bool AgentSide::receive(std::size_t from, double send_time_s,
   return false;
 }
 
-const AgentStepOutput<3>& AgentSide::step(double t, const AgentMeasurement& m,
-                                          const CartesianState& desired_object,
-                                          const Wrench& external_wrench,
-                                          AgentRecord& record) noexcept {
+const AgentStepOutput<PhantomOmni::kDof>& AgentSide::step(double t, const AgentMeasurement& m,
+                                                          const CartesianState& desired_object,
+                                                          const Wrench& external_wrench,
+                                                          AgentRecord& record) noexcept {
   for (std::size_t k = 0; k < neighbours_.size(); ++k) {
     if (const NeighbourSample* sample = lines_[k].receive(t)) {
       controller_.setNeighbourReference(neighbours_[k], sample->reference);
@@ -184,13 +188,13 @@ const AgentStepOutput<3>& AgentSide::step(double t, const AgentMeasurement& m,
     controller_.setDesiredObject(desired_object);
   }
   controller_.setExternalWrench(external_wrench);
-  const AgentStepOutput<3>& out = controller_.step(m.q_rad, m.qdot_rad_s, dt_);
+  const AgentStepOutput<PhantomOmni::kDof>& out = controller_.step(m.q_rad, m.qdot_rad_s, dt_);
   recordAgentCommand(controller_.referenceWorld(), out.joint_torque, out.status, record);
   return out;
 }
 
-Vec3 AgentSide::safeAction(const AgentMeasurement& m, AgentRecord& record) const noexcept {
-  const Vec3 torque = nominal_arm_.gravity(m.q_rad);
+JointValues AgentSide::safeAction(const AgentMeasurement& m, AgentRecord& record) const noexcept {
+  const JointValues torque = nominal_arm_.gravity(m.q_rad);
   recordAgentCommand(controller_.referenceWorld(), torque, AgentStepStatus::kStale, record);
   return torque;
 }

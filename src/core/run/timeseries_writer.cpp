@@ -20,9 +20,9 @@ TimeseriesWriter::TimeseriesWriter(const Scenario& scenario, const std::string& 
     throw std::runtime_error(path_ + ": cannot be written");
   }
   // The columns scripts/run_folder.json declares; writeRow appends the values in that order.
-  // Three joints per arm: the records hold a torque as a Vec3.
   std::string h;
-  for (const std::string& column : timeseriesColumns(scenario_.agentCount(), 3)) {
+  for (const std::string& column :
+       timeseriesColumns(scenario_.agentCount(), scenario_.jointCount())) {
     h += (h.empty() ? "" : ",") + column;
   }
   h += "\n";
@@ -140,8 +140,11 @@ void TimeseriesWriter::writeRow(const StepRecord& step) {
     for (const Vec3& p : world) {
       append3(p);
     }
-    append3(r.torque_commanded);
-    append3(r.torque_applied);
+    for (const JointValues* torque : {&r.torque_commanded, &r.torque_applied}) {
+      for (Eigen::Index joint = 0; joint < torque->size(); ++joint) {
+        append((*torque)(joint));
+      }
+    }
     append3(r.grasp_force);
     append3(r.internal_force);
     // 1 when the arm ran on a safe torque this step, the simulator's or the agent's own: a

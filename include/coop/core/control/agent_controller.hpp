@@ -2,8 +2,10 @@
 // One agent's full control step (Fig. 1): admittance over the communication graph, load
 // distribution (centralized from the leader, or decentralized by II.H), then the scenario's
 // control law (control_law.hpp: NTSM or the impedance baseline) in the arm's base frame, mapped to
-// joint torques by tau = J^T u. Inputs are latest values set before step(); step() allocates
-// nothing and never throws.
+// joint torques by tau = J^T u (plus the null-space damping of a redundant arm). Inputs are latest
+// values set before step(); step() allocates nothing and never throws. Written for any arm of Dof
+// joints and a task of TaskDim coordinates; the library instantiates the paper's 3-DOF arm, and
+// agent_controller.hxx instantiates another.
 
 #include <cstddef>
 #include <vector>
@@ -37,19 +39,21 @@ enum class AgentStepStatus {
   kStale,     // no fresh input within the stale limit: the safe action (gravity compensation)
 };
 
-template <int Dof>
+template <int Dof, int TaskDim = Dof>
 struct AgentStepOutput {
   Eigen::Matrix<double, Dof, 1> joint_torque = Eigen::Matrix<double, Dof, 1>::Zero();  // [N m]
-  TaskVector<Dof> task_input = TaskVector<Dof>::Zero();  // u_i, base frame
+  TaskVector<TaskDim> task_input = TaskVector<TaskDim>::Zero();  // u_i, base frame
   AgentStepStatus status = AgentStepStatus::kOk;
 };
 
-template <int Dof>
+template <int Dof, int TaskDim = Dof>
 class AgentController {
  public:
-  using Arm = ArmModel<Dof, Dof>;
+  using Arm = ArmModel<Dof, TaskDim>;
   using JointVector = typename Arm::JointVector;
-  using Vector = TaskVector<Dof>;
+  using Vector = TaskVector<TaskDim>;
+  using Output = AgentStepOutput<Dof, TaskDim>;
+  using Dynamics = TaskSpaceDynamics<TaskDim, Dof>;
 
   /// Throws std::invalid_argument when the configuration does not fit the graph (agent index,
   /// grasp count, impedance without the leader's trajectory) or a gain is invalid.
@@ -87,14 +91,13 @@ class AgentController {
   /// The load feed-forward h_ff of the last step (Eq. 8), world frame.
   const Vector& loadShareWorld() const noexcept { return load_share_world_; }
 
-  const AgentStepOutput<Dof>& step(const JointVector& q, const JointVector& qdot,
-                                   double dt_s) noexcept;
+  const Output& step(const JointVector& q, const JointVector& qdot, double dt_s) noexcept;
 
   const CartesianState& referenceWorld() const noexcept { return reference_world_; }
   /// x_di: the desired grasp-point state from the leader (world), valid when hearing the leader.
   const CartesianState& desiredWorld() const noexcept { return desired_world_; }
   const AdmittanceController& admittance() const noexcept { return admittance_; }
-  const TaskSpaceDynamics<Dof>& dynamics() const noexcept { return dynamics_; }
+  const Dynamics& dynamics() const noexcept { return dynamics_; }
   std::size_t agentIndex() const noexcept { return config_.agent_index; }
 
  private:
@@ -118,7 +121,7 @@ class AgentController {
   InputLink leader_link_;
   AdmittanceController admittance_;
   bool shapes_reference_by_admittance_;  // the law's row: the reference is the admittance's
-  ControlLawStep<Dof> law_step_;
+  ControlLawStep<TaskDim> law_step_;
   std::vector<NeighbourSlot> neighbours_;
   std::vector<InputLink> links_;  // parallel to neighbours_
   CarrierMask carrying_;          // agent index -> carries the object
@@ -134,9 +137,9 @@ class AgentController {
   CartesianState desired_world_;
   CartesianState reference_world_;
   Wrench external_wrench_ = Wrench::Zero();
-  TaskSpaceDynamics<Dof> dynamics_;
+  Dynamics dynamics_;
   Vector load_share_world_ = Vector::Zero();
-  AgentStepOutput<Dof> output_;
+  Output output_;
 };
 
 extern template class AgentController<3>;

@@ -54,28 +54,28 @@ struct ControlLawGains {
 /// One agent's task-space law: u_i from the dynamics, the tip's state, the reference, h_e and the
 /// load feed-forward, all in the arm's base frame. Holds the chosen law's controller by value (no
 /// heap); the step allocates nothing.
-template <int Dof>
+template <int TaskDim>
 class ControlLawStep {
  public:
-  using Vector = TaskVector<Dof>;
+  using Vector = TaskVector<TaskDim>;
 
   /// Throws std::invalid_argument for gains the law refuses.
   ControlLawStep(ControlLaw law, const ControlLawGains& gains) : law_(make(law, gains)) {}
 
-  Vector computeInput(const TaskSpaceDynamics<Dof>& dynamics, const CartesianState& actual,
+  Vector computeInput(const TaskSpaceTerms<TaskDim>& dynamics, const CartesianState& actual,
                       const CartesianState& reference, const Vector& external_wrench,
                       const Vector& feedforward) noexcept {
     struct Visit {
-      const TaskSpaceDynamics<Dof>& dynamics;
+      const TaskSpaceTerms<TaskDim>& dynamics;
       const CartesianState& actual;
       const CartesianState& reference;
       const Vector& external_wrench;
       const Vector& feedforward;
       // NTSM rejects h_e as a disturbance: the admittance has already shaped the reference by it.
-      Vector operator()(NtsmController<Dof>& c) const noexcept {
+      Vector operator()(NtsmController<TaskDim>& c) const noexcept {
         return c.computeInput(dynamics, actual, reference, feedforward);
       }
-      Vector operator()(ImpedanceController<Dof>& c) const noexcept {
+      Vector operator()(ImpedanceController<TaskDim>& c) const noexcept {
         return c.computeInput(dynamics, actual, reference, external_wrench, feedforward);
       }
     };
@@ -83,16 +83,16 @@ class ControlLawStep {
   }
 
  private:
-  using Alternatives = std::variant<NtsmController<Dof>, ImpedanceController<Dof>>;
+  using Alternatives = std::variant<NtsmController<TaskDim>, ImpedanceController<TaskDim>>;
 
   static Alternatives make(ControlLaw law, const ControlLawGains& gains) {
     switch (law) {
       case ControlLaw::kImpedance:
-        return ImpedanceController<Dof>(gains.admittance);
+        return ImpedanceController<TaskDim>(gains.admittance);
       case ControlLaw::kAdmittanceNtsm:
         break;
     }
-    return NtsmController<Dof>(gains.ntsm);
+    return NtsmController<TaskDim>(gains.ntsm);
   }
 
   Alternatives law_;

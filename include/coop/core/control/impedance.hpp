@@ -24,7 +24,7 @@ class ImpedanceController {
   }
 
   /// All arguments in the arm's base frame.
-  Vector computeInput(const TaskSpaceDynamics<TaskDim>& dynamics, const CartesianState& actual,
+  Vector computeInput(const TaskSpaceTerms<TaskDim>& dynamics, const CartesianState& actual,
                       const CartesianState& desired, const Vector& external_wrench,
                       const Vector& feedforward) const noexcept {
     const Vector e = taskPoseError<TaskDim>(actual, desired);
@@ -33,7 +33,7 @@ class ImpedanceController {
         taskAcceleration<TaskDim>(desired) -
         inverse_inertia_.cwiseProduct(damping_.cwiseProduct(edot) + stiffness_.cwiseProduct(e) -
                                       external_wrench);
-    return -external_wrench + dynamics.coriolis * dynamics.task_velocity + dynamics.gravity +
+    return -external_wrench + dynamics.coriolis_force + dynamics.gravity +
            dynamics.inertia * acceleration + feedforward;
   }
 

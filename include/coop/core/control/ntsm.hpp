@@ -42,7 +42,7 @@ class NtsmController {
 
   /// The task-space control input u_i (Eq. 8). All arguments in the arm's base frame; xdot is
   /// taken from the dynamics (J qdot), the pose from `actual`.
-  Vector computeInput(const TaskSpaceDynamics<TaskDim>& dynamics, const CartesianState& actual,
+  Vector computeInput(const TaskSpaceTerms<TaskDim>& dynamics, const CartesianState& actual,
                       const CartesianState& reference, const Vector& feedforward) noexcept {
     const Vector e = taskPoseError<TaskDim>(actual, reference);
     const Vector edot = dynamics.task_velocity - taskVelocity<TaskDim>(reference);
@@ -51,8 +51,8 @@ class NtsmController {
         (gains_.switching_sharpness * sliding_).array().tanh().matrix() * gains_.kappa;
     const Vector acceleration = -rate_term_scale_ * sigPower(edot, 2.0 - alpha_) +
                                 taskAcceleration<TaskDim>(reference) - switching;
-    return dynamics.coriolis * dynamics.task_velocity + dynamics.gravity +
-           dynamics.inertia * acceleration + feedforward;
+    return dynamics.coriolis_force + dynamics.gravity + dynamics.inertia * acceleration +
+           feedforward;
   }
 
   /// s_i at the last call.

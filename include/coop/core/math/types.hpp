@@ -13,6 +13,13 @@ using Mat3 = Eigen::Matrix3d;
 using Mat6 = Eigen::Matrix<double, 6, 6>;
 using Quat = Eigen::Quaterniond;  // Hamilton product; the paper's xi = [eta, eps] is (w, x, y, z)
 
+/// The most joints an arm may have (a 7-DOF arm); the wire's MAX_JOINTS is checked against it.
+constexpr int kMaxJoints = 7;
+/// Joint angles, rates or torques of any arm kind outside its own model and plant: the length is
+/// the arm's joint count, set at run time, and the storage is inline (no heap), so records,
+/// command holds and codecs serve every arm kind with one type.
+using JointValues = Eigen::Matrix<double, Eigen::Dynamic, 1, Eigen::ColMajor, kMaxJoints, 1>;
+
 /// The paper's full Cartesian state X = {x, xdot, xddot} of a tip, a reference or the object.
 /// Angular quantities are in the same frame as the linear ones (world-fixed axes).
 struct CartesianState {

@@ -1,8 +1,9 @@
 #pragma once
 // The arm-model interface the controllers and the plant see. An arm provides kinematics and
 // joint-space dynamics (Eq. 1) through fixed-size Eigen types; the task-space form (Eq. 2,
-// Property 1) is derived from it in task_space.hpp. A 6- or 7-DOF arm is a new subclass with
-// its own Dof and TaskDim: no controller changes.
+// Property 1) is derived from it in task_space.hpp. Another arm is a new subclass with its own
+// Dof (up to kMaxJoints) and TaskDim: a square one (Dof == TaskDim) or a redundant one
+// (Dof > TaskDim, whose self-motion the controller damps): no controller changes.
 
 #include <Eigen/Core>
 
@@ -61,8 +62,13 @@ class ArmModel {
   /// Joint angles that put the tip at position_m; false when it cannot be reached. q_rad is
   /// left untouched on failure.
   virtual bool inverseKinematics(const Vec3& position_m, JointVector& q_rad) const noexcept = 0;
-  /// |det J| below which the task-space dynamics are refused as singular.
+  /// The Jacobian measure below which the task-space dynamics are refused as singular: |det J|
+  /// for a square arm, sqrt(det(J J^T)) for a redundant one (task_space.hpp).
   virtual double minJacobianDeterminant() const noexcept = 0;
+  /// A redundant arm's joint damping in the null space of its task [N m s/rad]: the torque
+  /// -D qdot, projected so that it moves no task coordinate, keeps the self-motion the task does
+  /// not fix from drifting on model error. Unused by a square arm, which has no such motion.
+  virtual double nullSpaceDamping() const noexcept { return 0.0; }
 
  protected:
   ArmModel() = default;

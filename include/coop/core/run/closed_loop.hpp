@@ -34,7 +34,7 @@ class ClosedLoop {
   std::size_t agentCount() const noexcept { return agents_.size(); }
   const CartesianState& objectActual() const noexcept { return plant_.record().object_actual; }
   const Scenario& scenario() const noexcept { return scenario_; }
-  const CooperativePlant& plant() const noexcept { return plant_.plant(); }
+  const CooperativePlant<PhantomOmni::kDof>& plant() const noexcept { return plant_.plant(); }
   /// Samples that did not fit in a delay line (its capacity was too small); 0 in a sound run.
   std::size_t droppedSamples() const noexcept { return dropped_samples_; }
   const AgentSide& agentSide(std::size_t i) const noexcept { return agents_[i]; }
@@ -50,7 +50,7 @@ class ClosedLoop {
   PlantSide plant_;
   std::vector<AgentSide> agents_;
   std::vector<CommandHold> holds_;  // the distributed run's rule; here every command is fresh
-  std::vector<Vec3> torques_;
+  std::vector<JointValues> torques_;
   std::vector<NeighbourSample> outgoing_;
   std::size_t dropped_samples_ = 0;
 

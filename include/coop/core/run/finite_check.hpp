@@ -80,7 +80,7 @@ inline NonFinite firstNonFinite(const StepRecord& step) noexcept {
   return bad;
 }
 
-inline NonFinite nonFiniteTorque(const Vec3& torque_n_m, std::size_t agent) noexcept {
+inline NonFinite nonFiniteTorque(const JointValues& torque_n_m, std::size_t agent) noexcept {
   using namespace finite_detail;
   NonFinite bad;
   finite(torque_n_m, "commanded joint torque", static_cast<int>(agent), bad);

@@ -23,11 +23,11 @@ namespace coop {
 
 /// What one agent did in a control period (world frame unless named otherwise).
 struct AgentRecord {
-  CartesianState desired;                // x_di(t) from the leader's object trajectory (II.D)
-  CartesianState reference;              // X_ri(t)
-  Vec3 actual = Vec3::Zero();            // tip position at t
-  Vec3 torque_commanded = Vec3::Zero();  // tau_i = J^T u_i [N m]
-  Vec3 torque_applied = Vec3::Zero();    // after saturation
+  CartesianState desired;        // x_di(t) from the leader's object trajectory (II.D)
+  CartesianState reference;      // X_ri(t)
+  Vec3 actual = Vec3::Zero();    // tip position at t
+  JointValues torque_commanded;  // tau_i = J^T u_i [N m], one per joint of the arm
+  JointValues torque_applied;    // after saturation
   int saturated_joints = 0;
   AgentStepStatus status = AgentStepStatus::kOk;
   // The simulator held the arm on its safe torque: no command came within the stale limit.
@@ -62,8 +62,8 @@ std::vector<GraspGeometry> graspsOf(const Scenario& s);
 void recordAgentPlant(const CartesianState& object_desired, const GraspGeometry& grasp,
                       const Vec3& tip_position, AgentRecord& record) noexcept;
 /// The controller's part of an agent's record: what it commanded, and from which reference.
-void recordAgentCommand(const CartesianState& reference, const Vec3& torque, AgentStepStatus status,
-                        AgentRecord& record) noexcept;
+void recordAgentCommand(const CartesianState& reference, const JointValues& torque,
+                        AgentStepStatus status, AgentRecord& record) noexcept;
 
 /// The torque an arm gets over step k, the rule of every run: the newest command while it is at
 /// most `stale_periods` steps old, the safe torque after that. In process every command is the
@@ -77,9 +77,9 @@ class CommandHold {
   };
   explicit CommandHold(std::uint64_t stale_periods) noexcept : stale_periods_(stale_periods) {}
   /// A command computed for step `for_step`; an older one than held is ignored.
-  void accept(std::uint64_t for_step, const Vec3& torque) noexcept;
+  void accept(std::uint64_t for_step, const JointValues& torque) noexcept;
   /// The torque over step k, `safe` when the hold has nothing recent enough.
-  Source torqueFor(std::uint64_t k, const Vec3& safe, Vec3& torque) const noexcept;
+  Source torqueFor(std::uint64_t k, const JointValues& safe, JointValues& torque) const noexcept;
   bool hasCommand() const noexcept { return has_command_; }
   std::uint64_t newestStep() const noexcept { return newest_step_; }
 
@@ -87,7 +87,7 @@ class CommandHold {
   std::uint64_t stale_periods_;
   bool has_command_ = false;
   std::uint64_t newest_step_ = 0;
-  Vec3 torque_ = Vec3::Zero();
+  JointValues torque_;
 };
 
 /// Time of step k [s]: k dt, computed one way everywhere so all sides agree to the bit.
@@ -111,17 +111,17 @@ class PlantSide {
   const Wrench& externalWrench(std::size_t i) const noexcept { return wrench_shares_[i]; }
 
   /// Step k ends: integrate over one period with the agents' torques (saturated here).
-  void endStep(const std::vector<Vec3>& commanded_torque) noexcept;
+  void endStep(const std::vector<JointValues>& commanded_torque) noexcept;
 
   /// The plant's part of step k's record (the agents' desired, reference, commanded torque and
   /// status are the agents' to fill); complete after endStep.
   StepRecord& record() noexcept { return record_; }
   const StepRecord& record() const noexcept { return record_; }
-  const CooperativePlant& plant() const noexcept { return plant_; }
+  const CooperativePlant<PhantomOmni::kDof>& plant() const noexcept { return plant_; }
   /// The safe action when an agent's command is missing: gravity compensation of the nominal
   /// model at the present joint angles [N m].
-  Vec3 safeTorque(std::size_t i) const noexcept;
-  const Vec3& appliedTorque(std::size_t i) const noexcept { return plant_.appliedTorque(i); }
+  JointValues safeTorque(std::size_t i) const noexcept;
+  JointValues appliedTorque(std::size_t i) const noexcept { return plant_.appliedTorque(i); }
   /// Arm i lets go of the object (the release variant of an agent loss): the plant drops its
   /// constraint and the external wrench is split over the arms that still hold.
   void releaseGrasp(std::size_t i) noexcept;
@@ -132,7 +132,7 @@ class PlantSide {
   PhantomOmni nominal_arm_;
   WaypointTrajectory trajectory_;
   ForceProfile force_profile_;
-  CooperativePlant plant_;
+  CooperativePlant<PhantomOmni::kDof> plant_;
   std::vector<GraspGeometry> grasps_;
   std::vector<Wrench> wrench_shares_;
   CarrierMask holding_;  // arm i still holds the object
@@ -152,9 +152,10 @@ class AgentSide {
 
   /// Step at t: drains the delay lines, sets the inputs (desired object only when this agent
   /// hears the leader) and runs the controller. Fills the agent's part of `record`.
-  const AgentStepOutput<3>& step(double t_s, const AgentMeasurement& measurement,
-                                 const CartesianState& desired_object,
-                                 const Wrench& external_wrench, AgentRecord& record) noexcept;
+  const AgentStepOutput<PhantomOmni::kDof>& step(double t_s, const AgentMeasurement& measurement,
+                                                 const CartesianState& desired_object,
+                                                 const Wrench& external_wrench,
+                                                 AgentRecord& record) noexcept;
 
   /// What this agent sends its neighbours after a step.
   NeighbourSample outgoing(const AgentMeasurement& measurement) const noexcept {
@@ -162,7 +163,7 @@ class AgentSide {
   }
   /// The safe action when the agent has no fresh state: gravity compensation of its nominal
   /// arm at the last measured joint angles [N m]. Fills the record's controller part.
-  Vec3 safeAction(const AgentMeasurement& measurement, AgentRecord& record) const noexcept;
+  JointValues safeAction(const AgentMeasurement& measurement, AgentRecord& record) const noexcept;
   /// Agent j is lost: the controller follows the agent-loss rule (docs/faults_model.md).
   void agentLost(std::size_t j, const AgentLossRule& rule) noexcept {
     controller_.markAgentLost(j, rule);
@@ -175,7 +176,7 @@ class AgentSide {
   void agentBack(std::size_t j, const AgentLossRule& rule, double ramp_s) noexcept {
     controller_.markAgentBack(j, rule, ramp_s);
   }
-  const AgentController<3>& controller() const noexcept { return controller_; }
+  const AgentController<PhantomOmni::kDof>& controller() const noexcept { return controller_; }
   /// b_i > 0 in the graph: the agent subscribes to the leader's desired object.
   bool hearsLeader() const noexcept { return hears_leader_; }
   const std::vector<std::size_t>& neighbours() const noexcept { return neighbours_; }
@@ -187,7 +188,7 @@ class AgentSide {
   bool hears_leader_;
   std::vector<std::size_t> neighbours_;
   GraspGeometry grasp_;
-  AgentController<3> controller_;
+  AgentController<PhantomOmni::kDof> controller_;
   std::vector<DelayLine<NeighbourSample>> lines_;  // one per neighbour, in neighbours_ order
 };
 

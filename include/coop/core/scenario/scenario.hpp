@@ -108,6 +108,8 @@ struct Scenario {
   RunFaults faults;
 
   double controlPeriod() const noexcept { return 1.0 / control_rate_hz; }
+  /// Joints per arm: the length of every joint vector of the run (records, commands, samples).
+  int jointCount() const noexcept { return PhantomOmni::kDof; }
   std::size_t agentCount() const noexcept { return agents.size(); }
   const char* controllerName() const { return controlLawRow(law).name; }
 };

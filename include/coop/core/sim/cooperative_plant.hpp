@@ -6,7 +6,9 @@
 // Joint accelerations, object acceleration and the grasp forces are solved together (Lagrange
 // multipliers, by the Schur complement of the KKT system, contact_mobility.hpp), integrated by RK4
 // under a zero-order hold of the torques, and projected back onto the constraint manifold after
-// every substep so that drift never accumulates.
+// every substep so that drift never accumulates. Written for arms of any joint count whose tip is
+// the contact point (ArmModel<Dof, 3>); the library instantiates the paper's 3-DOF arm, and
+// cooperative_plant.hxx instantiates another.
 
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
@@ -28,20 +30,21 @@ struct PlantAgent {
   GraspGeometry grasp;        // r_i, delta_xi_i
 };
 
+template <int Dof>
 struct CooperativePlantConfig {
   std::vector<PlantAgent> agents;
   ObjectParameters object;
   bool friction_enabled = true;
-  JointFriction<3> friction;      // section IV.A, with the scenario's Coulomb smoothing
-  TorqueLimits<3> torque_limits;  // applied to the commanded torques
-  int substeps = 1;               // physics steps per control period
+  JointFriction<Dof> friction;      // section IV.A, with the scenario's Coulomb smoothing
+  TorqueLimits<Dof> torque_limits;  // applied to the commanded torques
+  int substeps = 1;                 // physics steps per control period
 };
 
 /// What agent i's sensors report, world frame (the tip is the grasp point).
 struct AgentMeasurement {
-  Vec3 q_rad = Vec3::Zero();
-  Vec3 qdot_rad_s = Vec3::Zero();
-  Vec3 qddot_rad_s2 = Vec3::Zero();
+  JointValues q_rad;  // as many as the arm has joints
+  JointValues qdot_rad_s;
+  JointValues qddot_rad_s2;
   CartesianState tip;  // position, velocity, acceleration; orientation = grasp frame xi_o * delta_i
 };
 
@@ -53,10 +56,16 @@ inline Wrench externalWrenchShare(const CartesianState& object,
   return distributeWrench(object.orientation, grasps, external_wrench, agent);
 }
 
+template <int Dof>
 class CooperativePlant {
  public:
+  using Arm = ArmModel<Dof, 3>;
+  using JointVector = typename Arm::JointVector;
+  using JointMatrix = typename Arm::JointMatrix;
+  using Config = CooperativePlantConfig<Dof>;
+
   /// `arm` is the plant's own (model-error-scaled) arm model; it must outlive the plant.
-  CooperativePlant(const ArmModel<3, 3>& arm, CooperativePlantConfig config);
+  CooperativePlant(const Arm& arm, Config config);
 
   /// Places the object at `object` (at rest) and every arm at the joint angles that put its tip
   /// on its grasp point. Returns the index of an agent that cannot reach its grasp, or -1.
@@ -64,14 +73,14 @@ class CooperativePlant {
 
   /// Advances one control period dt with the commanded torques held (saturated to the limits)
   /// and the external wrench on the object's centre of mass (world frame).
-  void step(const std::vector<Vec3>& commanded_torque_n_m, const Wrench& external_wrench,
+  void step(const std::vector<JointValues>& commanded_torque_n_m, const Wrench& external_wrench,
             double dt_s) noexcept;
 
   std::size_t agentCount() const noexcept { return agents_.size(); }
   const AgentMeasurement& measurement(std::size_t i) const noexcept { return sensed_[i]; }
   const CartesianState& object() const noexcept { return object_; }
   /// Torque after saturation in the last step, and how many joints were at their limit.
-  const Vec3& appliedTorque(std::size_t i) const noexcept { return agents_[i].applied_torque; }
+  JointValues appliedTorque(std::size_t i) const noexcept { return agents_[i].applied_torque; }
   int saturatedJoints(std::size_t i) const noexcept { return agents_[i].saturated_joints; }
   /// The force arm i's tip applies to the object [N], world frame (zero once released).
   Vec3 graspForce(std::size_t i) const noexcept { return -agents_[i].lambda; }
@@ -91,12 +100,12 @@ class CooperativePlant {
   /// False once arm i has released its grasp.
   bool holdsGrasp(std::size_t i) const noexcept { return attached_[i] != 0; }
 
-  const CooperativePlantConfig& config() const noexcept { return config_; }
+  const Config& config() const noexcept { return config_; }
 
  private:
   struct ArmState {
-    Vec3 q = Vec3::Zero();
-    Vec3 qdot = Vec3::Zero();
+    JointVector q = JointVector::Zero();
+    JointVector qdot = JointVector::Zero();
   };
   struct State {
     std::vector<ArmState> arms;
@@ -113,15 +122,15 @@ class CooperativePlant {
     Vec3 object_angular_acceleration = Vec3::Zero();
   };
   struct AgentWork {
-    ArmModel<3, 3>::Dynamics arm;  // J, Jdot, M, C, G at the state being evaluated
-    Mat3 world_jacobian;           // R_base^T J(q)
-    Mat3 inverse_inertia;          // M(q)^-1
-    Mat3 mobility;                 // Jw M^-1 Jw^T
-    Vec3 free_acceleration;        // M^-1 (tau + tau_f - C qdot - G)
-    Vec3 offset_world;             // R_o r_i
-    Vec3 constraint_bias;          // gamma_i
-    Vec3 lambda = Vec3::Zero();    // constraint force on the tip [N], world
-    Vec3 applied_torque = Vec3::Zero();
+    typename Arm::Dynamics arm;                 // J, Jdot, M, C, G at the state evaluated
+    typename Arm::TaskJacobian world_jacobian;  // R_base^T J(q)
+    JointMatrix inverse_inertia;                // M(q)^-1
+    Mat3 mobility;                              // Jw M^-1 Jw^T
+    JointVector free_acceleration;              // M^-1 (tau + tau_f - C qdot - G)
+    Vec3 offset_world;                          // R_o r_i
+    Vec3 constraint_bias;                       // gamma_i
+    Vec3 lambda = Vec3::Zero();                 // constraint force on the tip [N], world
+    JointVector applied_torque = JointVector::Zero();
     int saturated_joints = 0;
   };
 
@@ -133,8 +142,8 @@ class CooperativePlant {
   void combine(const State& base, const Derivative& d, double h, State& out) const noexcept;
   void sense(const Wrench& external_wrench) noexcept;
 
-  const ArmModel<3, 3>& arm_;
-  CooperativePlantConfig config_;
+  const Arm& arm_;
+  Config config_;
   std::vector<AgentWork> agents_;
   std::vector<AgentMeasurement> sensed_;
   std::vector<Vec3> internal_force_;
@@ -146,7 +155,7 @@ class CooperativePlant {
   // W and its factorization depend on the joint angles, the object's orientation and the
   // grasps only: the configuration they were last built at, so that a state that moved only
   // its velocities (a projection's last correction, then the first RK4 stage) reuses them.
-  std::vector<Vec3> mobility_q_;
+  std::vector<JointVector> mobility_q_;
   Quat mobility_orientation_ = Quat::Identity();
   bool mobility_current_ = false;
   Eigen::VectorXd rhs_;
@@ -154,5 +163,7 @@ class CooperativePlant {
   State stage_;
   Derivative k1_, k2_, k3_, k4_;
 };
+
+extern template class CooperativePlant<3>;
 
 }  // namespace coop
