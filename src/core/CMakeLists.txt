@@ -22,7 +22,7 @@ add_library(coop_sim STATIC sim/trajectory.cpp sim/cooperative_plant.cpp sim/con
                             sim/force_profile.cpp)
 target_link_libraries(coop_sim PUBLIC coop_model PRIVATE coop_warnings)
 
-add_library(coop_scenario STATIC scenario/yaml_reader.cpp scenario/arm_file.cpp
+add_library(coop_scenario STATIC scenario/yaml_reader.cpp scenario/arm_file.cpp scenario/arm_kind.cpp
                                  scenario/scenario.cpp scenario/schema.cpp
                                  scenario/faults.cpp)
 target_link_libraries(coop_scenario PUBLIC coop_parameter coop_control coop_sim yaml-cpp

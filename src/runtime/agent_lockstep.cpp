@@ -3,7 +3,9 @@
 namespace coop::runtime {
 
 AgentLockstep::AgentLockstep(AgentStep& step)
-    : a_(step), state_inbox_(step.state, codec::decodeState, step.me + ": state") {
+    : a_(step),
+      state_inbox_(step.state, codec::decodeState, step.me + ": state",
+                   codec::inputsFor(step.s.jointCount())) {
   for (std::size_t c = 0; c < a_.neighbours.size(); ++c) {  // the readers are complete
     neighbour_inbox_.emplace_back(
         a_.neighbours[c], codec::decodeReference,

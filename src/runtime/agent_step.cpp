@@ -48,8 +48,7 @@ AgentStep::AgentStep(const Scenario& s_in, const Options& o_in, std::size_t agen
       total(totalSteps(s_in)),
       topology(s_in, o_in.mode, o_in.topic_prefix),
       graph(s_in.adjacency, s_in.leader),
-      nominal(s_in.arm.parameters),
-      side(s_in, nominal, graph, agent),
+      side(s_in, graph, agent),
       scheduling(s_in, o_in, NodeRole::kAgent, "coop_agent " + std::to_string(agent + 1)),
       participant(o_in.domain, participantOf(s_in, o_in, agent)),
       endpoints(participant, topology, {Role::kAgent, agent}),
@@ -91,14 +90,15 @@ void AgentStep::publish(std::uint64_t k, const AgentMeasurement& m, const JointV
 
 void AgentStep::stepAndPublish(std::uint64_t k, const AgentMeasurement& m) noexcept {
   const double t = stepTime(s, static_cast<std::size_t>(k));
-  const AgentStepOutput<3>& out = side.step(t, m, desired_object, wrench, record);
+  const ArmCommand& out = side.step(t, m, desired_object, wrench, record);
   NonFinite bad = nonFiniteTorque(out.joint_torque, i);
   bad = bad ? bad : nonFiniteReference(side.outgoing(m).reference, i);
   if (bad) {
     fault = me + ": the run stopped at " + describeNonFinite(bad, k, t) + ", not sent";
     return;
   }
-  publish(k, m, rejoin.blend(k, nominal.gravity(m.q_rad), out.joint_torque), out.status);
+  publish(k, m, rejoin.blend(k, side.controller().nominalGravity(m.q_rad), out.joint_torque),
+          out.status);
 }
 
 // A participant that leaves while another still takes its samples can crash the other inside

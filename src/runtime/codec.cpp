@@ -12,8 +12,6 @@ static_assert(msg::MAX_AGENTS == kMaxAgents, "idl/bounds.idl MAX_AGENTS and coop
 
 namespace {
 
-// The joint count every sample of a run carries: its arm's. A sample with another is malformed.
-constexpr std::uint32_t kJoints = PhantomOmni::kDof;
 static_assert(msg::MAX_JOINTS == kMaxJoints, "idl/bounds.idl MAX_JOINTS and coop::kMaxJoints");
 
 Decoded worst(Decoded a, Decoded b) noexcept {
@@ -154,6 +152,14 @@ double ageUs(const msg::Header& h) noexcept {
                         static_cast<double>(h.wall_stamp().nanosec())));
 }
 
+// The joint count a destination takes: its own length once its owner has sized it to the run's
+// arm, so a sample of another arm is malformed; an unsized one takes the sample's, within the
+// wire's bound.
+bool jointCountFits(std::uint32_t wire, Eigen::Index destination) noexcept {
+  return destination > 0 ? wire == static_cast<std::uint32_t>(destination)
+                         : wire >= 1 && wire <= msg::MAX_JOINTS;
+}
+
 Decoded checkOrigin(const msg::Header& h, std::size_t agent_id, std::uint64_t steps) noexcept {
   return h.agent_id() == agent_id && h.sequence() < steps ? Decoded::kOk : Decoded::kOutOfRange;
 }
@@ -194,7 +200,8 @@ Decoded decodeState(const msg::AgentStateMsg& in, AgentInputs& in_values) noexce
 }
 
 Decoded decodeMeasurement(const msg::AgentStateMsg& in, AgentMeasurement& m) noexcept {
-  if (in.joints().joint_count() != kJoints || in.agent_count() > msg::MAX_AGENTS) {
+  const std::uint32_t joints = in.joints().joint_count();
+  if (!jointCountFits(joints, m.q_rad.size()) || in.agent_count() > msg::MAX_AGENTS) {
     return Decoded::kMalformed;
   }
   for (std::size_t j = 0; j < in.agent_count(); ++j) {
@@ -202,9 +209,9 @@ Decoded decodeMeasurement(const msg::AgentStateMsg& in, AgentMeasurement& m) noe
       return Decoded::kMalformed;
     }
   }
-  m.q_rad.resize(kJoints);
-  m.qdot_rad_s.resize(kJoints);
-  for (std::size_t j = 0; j < kJoints; ++j) {
+  m.q_rad.resize(joints);
+  m.qdot_rad_s.resize(joints);
+  for (std::size_t j = 0; j < joints; ++j) {
     m.q_rad(static_cast<int>(j)) = in.joints().position()[j];
     m.qdot_rad_s(static_cast<int>(j)) = in.joints().velocity()[j];
   }
@@ -262,11 +269,13 @@ void encodeCommand(const Command& c, std::size_t agent, msg::JointTorqueCommandM
   encode(c.reference_position, out.reference_position());
 }
 Decoded decodeCommand(const msg::JointTorqueCommandMsg& in, Command& c) noexcept {
-  if (in.joint_count() != kJoints || in.status() > static_cast<std::uint32_t>(WireStatus::kStale)) {
+  const std::uint32_t joints = in.joint_count();
+  if (!jointCountFits(joints, c.torque.size()) ||
+      in.status() > static_cast<std::uint32_t>(WireStatus::kStale)) {
     return Decoded::kMalformed;
   }
-  c.torque.resize(kJoints);
-  for (std::size_t j = 0; j < kJoints; ++j) {
+  c.torque.resize(joints);
+  for (std::size_t j = 0; j < joints; ++j) {
     c.torque(static_cast<int>(j)) = in.torque()[j];
   }
   c.for_step = in.for_sequence();
@@ -274,6 +283,20 @@ Decoded decodeCommand(const msg::JointTorqueCommandMsg& in, Command& c) noexcept
   c.reference_position = decode(in.reference_position());
   return worst(checkHeader(in.header()),
                finite(c.torque.allFinite() && c.reference_position.allFinite()));
+}
+
+AgentInputs inputsFor(int joints) {
+  AgentInputs in;
+  in.measurement.q_rad.setZero(joints);
+  in.measurement.qdot_rad_s.setZero(joints);
+  in.measurement.qddot_rad_s2.setZero(joints);
+  return in;
+}
+
+Command commandFor(int joints) {
+  Command c;
+  c.torque.setZero(joints);
+  return c;
 }
 
 void encodePlantStatus(const PlantStatus& p, msg::PlantStatusMsg& out) noexcept {
@@ -323,8 +346,9 @@ Decoded decodePlantStatus(const msg::PlantStatusMsg& in, PlantStatus& status) no
   for (std::size_t i = 0; i < r.agents.size(); ++i) {
     const msg::AgentPlantStatus& p = in.agents()[i];
     AgentRecord& a = r.agents[i];
-    a.torque_applied.resize(kJoints);
-    for (std::size_t j = 0; j < kJoints; ++j) {
+    // The status carries no joint count: the record's, which its owner sized (PlantStatus).
+    const auto joints = static_cast<std::size_t>(a.torque_applied.size());
+    for (std::size_t j = 0; j < joints; ++j) {
       a.torque_applied(static_cast<int>(j)) = p.applied_torque()[j];
     }
     a.saturated_joints = static_cast<int>(p.saturated_joints());
@@ -333,15 +357,15 @@ Decoded decodePlantStatus(const msg::PlantStatusMsg& in, PlantStatus& status) no
     a.actual = decode(p.tip_position());
     stale[i] = p.command_stale() != 0 ? 1 : 0;
     status.command_given[i] = p.command_given() != 0 ? 1 : 0;
-    a.torque_commanded.resize(kJoints);
-    for (std::size_t j = 0; j < kJoints; ++j) {
+    a.torque_commanded.resize(static_cast<Eigen::Index>(joints));
+    for (std::size_t j = 0; j < joints; ++j) {
       a.torque_commanded(static_cast<int>(j)) = p.commanded_torque()[j];
     }
     a.status = fromWire(static_cast<WireStatus>(
         std::min(p.command_status(), static_cast<std::uint32_t>(WireStatus::kStale))));
     a.reference.position = decode(p.reference_position());
     ok = ok && a.torque_applied.allFinite() && a.grasp_force.allFinite() &&
-         a.internal_force.allFinite() && a.actual.allFinite() && p.saturated_joints() <= kJoints &&
+         a.internal_force.allFinite() && a.actual.allFinite() && p.saturated_joints() <= joints &&
          a.torque_commanded.allFinite() && a.reference.position.allFinite();
     kinds_ok = kinds_ok && p.command_given() <= 1 &&
                p.command_status() <= static_cast<std::uint32_t>(WireStatus::kStale);

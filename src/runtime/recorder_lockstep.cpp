@@ -9,7 +9,7 @@ RecorderLockstep::RecorderLockstep(RecorderStep& step)
     : p_(step),
       inbox_(step.status, codec::decodePlantStatus,
              "recorder: " + step.topology.topicText(TopicKind::kPlantStatus),
-             codec::PlantStatus(step.n)) {}
+             codec::PlantStatus(step.n, step.s.jointCount())) {}
 
 Advance RecorderLockstep::advance() noexcept {
   const std::size_t k = next_;

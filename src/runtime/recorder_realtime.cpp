@@ -11,7 +11,8 @@ using Clock = std::chrono::steady_clock;
 
 }  // namespace
 
-RecorderRealTime::RecorderRealTime(RecorderStep& step) : p_(step), plant_status_(step.n) {}
+RecorderRealTime::RecorderRealTime(RecorderStep& step)
+    : p_(step), plant_status_(step.n, step.s.jointCount()) {}
 
 // Before every agent's first command is in there is nothing to record.
 bool RecorderRealTime::everyCommandGiven() const noexcept {

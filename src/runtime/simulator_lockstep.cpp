@@ -9,7 +9,8 @@ namespace coop::runtime {
 SimulatorLockstep::SimulatorLockstep(SimulatorStep& step) : p_(step) {
   for (std::size_t i = 0; i < p_.n; ++i) {  // the readers are complete: inboxes point into them
     inbox_.emplace_back(p_.command[i], codec::decodeCommand,
-                        "simulator: " + p_.topology.topicText(TopicKind::kCommand, i));
+                        "simulator: " + p_.topology.topicText(TopicKind::kCommand, i),
+                        codec::commandFor(p_.s.jointCount()));
   }
 }
 

@@ -32,7 +32,7 @@ SimulatorRealTime::SimulatorRealTime(SimulatorStep& step)
 // already published (step k or before); otherwise it is counted (refused, or ahead) and the
 // last good one held.
 void SimulatorRealTime::takeCommands(std::size_t i, std::uint64_t k, double published_s) noexcept {
-  codec::Command c;
+  codec::Command c = codec::commandFor(p_.s.jointCount());
   SimulatorStep::CommandReader& reader = p_.command[i];
   while (reader.take(command_msg_) == dds::TakeStatus::kTaken) {
     if (codec::decodeCommand(command_msg_, c) != codec::Decoded::kOk ||

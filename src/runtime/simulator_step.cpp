@@ -33,7 +33,7 @@ SimulatorStep::SimulatorStep(const Scenario& s_in, const Options& o_in)
       plant(s_in),
       holds(n, CommandHold(static_cast<std::uint64_t>(s_in.realtime.stale_periods))),
       torques(n, JointValues::Zero(s_in.jointCount())),
-      plant_status(n),
+      plant_status(n, s_in.jointCount()),
       held_commands_(n) {
   for (codec::Command& c : held_commands_) {
     c.torque.setZero(s_in.jointCount());  // what the status reports before a first command

@@ -4,12 +4,16 @@
 
 #include <gtest/gtest.h>
 
+#include <fstream>
+#include <string>
 #include <vector>
 
 #include "agent_fixture.hpp"
 #include "coop/core/control/agent_controller.hxx"
+#include "coop/core/run/run_scenario.hpp"
 #include "coop/core/sim/cooperative_plant.hxx"
 #include "redundant_arm.hpp"
+#include "redundant_arm_kind.hpp"
 
 namespace coop {
 
@@ -169,6 +173,38 @@ TEST(RedundantArm, ThreeOfThemCarryTheObjectAlongItsTrajectory) {
   EXPECT_LT(plant.constraintViolation(), 1e-9);
   EXPECT_LT(worst_joint_rate, 0.3) << "the self-motion stays held and damped";
   RecordProperty("worst_object_error_after_1s_m", std::to_string(worst_late_error_m));
+}
+
+Scenario redundantScenario(const std::string& kind = "redundant_test") {
+  return test::centralizedOnArmKind(kind, std::string(COOP_TEST_TMP_DIR), {"timing.duration_s=3"});
+}
+
+TEST(RedundantArm, AScenarioThatNamesTheKindRunsItsArmsThroughTheWholeRun) {
+  test::registerRedundantArmKind();
+  const Scenario s = redundantScenario();
+  EXPECT_EQ(s.jointCount(), 4);
+  const std::string folder = std::string(COOP_TEST_TMP_DIR) + "/redundant_run";
+  const nlohmann::json summary = runScenario(s, folder);
+  // The shipped Omni case gives 3.3 mm over 35 s with its force pulses; these 3 s have none.
+  EXPECT_LT(summary["object"]["object_rms_vs_desired_m"].get<double>(), 1e-3);
+  std::ifstream csv(folder + "/timeseries.csv");
+  std::string header;
+  std::getline(csv, header);
+  EXPECT_NE(header.find("a1_tau_cmd_4"), std::string::npos) << "one column per joint: " << header;
+  EXPECT_EQ(header.find("a1_tau_cmd_5"), std::string::npos);
+}
+
+TEST(RedundantArm, AScenarioRefusesAnUnknownKindInTheWordsOfEveryValue) {
+  test::registerRedundantArmKind();
+  try {
+    redundantScenario("scara");
+    FAIL() << "an unknown arm kind was taken";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find(
+                  "arm_kind: must be one of: phantom_omni, redundant_test, found 'scara'"),
+              std::string::npos)
+        << e.what();
+  }
 }
 
 }  // namespace

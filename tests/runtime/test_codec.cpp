@@ -159,9 +159,20 @@ TEST(Codec, RefusesCountsAndKindsOutOfRange) {
   msg::AgentStateMsg state;
   encodeState(atRest(), Vec3::Zero(), Wrench::Zero(), nullptr, TeamLoss{}, state);
   state.tip().pose().orientation().w(1.0);
-  state.joints().joint_count(7);  // the IDL allows 7; the Omni has 3
-  AgentMeasurement m;
+  state.joints().joint_count(7);  // the IDL allows 7; the run's arm has 3
+  AgentMeasurement m = atRest();
   EXPECT_EQ(decodeMeasurement(state, m), Decoded::kMalformed);
+  state.joints().joint_count(msg::MAX_JOINTS + 1);
+  AgentMeasurement unsized;
+  EXPECT_EQ(decodeMeasurement(state, unsized), Decoded::kMalformed) << "past the wire's bound";
+  state.joints().joint_count(4);
+  ASSERT_EQ(decodeMeasurement(state, unsized), Decoded::kOk) << "an unsized one takes the sample's";
+  EXPECT_EQ(unsized.q_rad.size(), 4);
+
+  msg::JointTorqueCommandMsg four_joints;
+  encodeCommand({Eigen::Vector4d(0.1, 0.2, 0.3, 0.4), 0, AgentStepStatus::kOk}, 0, four_joints);
+  Command three = commandFor(3);
+  EXPECT_EQ(decodeCommand(four_joints, three), Decoded::kMalformed) << "another arm kind's";
 
   msg::JointTorqueCommandMsg command;
   encodeCommand({Vec3::Zero(), 0, AgentStepStatus::kOk}, 0, command);
@@ -180,7 +191,7 @@ TEST(Codec, RefusesCountsAndKindsOutOfRange) {
 }
 
 TEST(Codec, APlantStatusCarriesThePlantsPartOfTheRecord) {
-  PlantStatus sent(3);
+  PlantStatus sent(3, 3);
   sent.record.object_desired = someState(1.0);
   sent.record.object_actual = someState(1.5);
   sent.record.external_force = Vec3(0.0, 1.0, 0.0);
@@ -192,7 +203,7 @@ TEST(Codec, APlantStatusCarriesThePlantsPartOfTheRecord) {
   sent.stale = {0, 1, 0};
   msg::PlantStatusMsg wire;
   encodePlantStatus(sent, wire);
-  PlantStatus back(3);
+  PlantStatus back(3, 3);
   ASSERT_EQ(decodePlantStatus(wire, back), Decoded::kOk);
   expectSame(back.record.object_actual, sent.record.object_actual);
   EXPECT_TRUE(back.record.force_active);
@@ -200,7 +211,7 @@ TEST(Codec, APlantStatusCarriesThePlantsPartOfTheRecord) {
   EXPECT_EQ(back.record.agents[2].saturated_joints, 1);
   EXPECT_EQ(back.record.agents[1].internal_force, sent.record.agents[1].internal_force);
   EXPECT_EQ(back.stale, sent.stale);
-  PlantStatus four(4);
+  PlantStatus four(4, 3);
   EXPECT_EQ(decodePlantStatus(wire, four), Decoded::kMalformed) << "another run's agent count";
 }
 

@@ -4,7 +4,9 @@
 #include <gtest/gtest.h>
 
 #include <cstdlib>
+#include <filesystem>
 
+#include "../core/redundant_arm_kind.hpp"
 #include "../core/test_support.hpp"
 #include "../middleware/loopback_support.hpp"
 #include "coop/core/run/finite_check.hpp"
@@ -50,6 +52,19 @@ void expectIdentical(const std::string& name, const std::vector<std::string>& ov
 
 TEST(LockstepRuntime, CentralizedRunIsBitIdenticalToTheInProcessRun) {
   expectIdentical("centralized", {});
+}
+
+// Arms of four joints (a test-only kind): every node, the codec and the recorder carry four
+// joints per arm, and the run is still the in-process run to the bit.
+TEST(LockstepRuntime, ARunOnAnotherArmKindIsBitIdenticalToTheInProcessRun) {
+  const std::string base = std::string(COOP_TEST_TMP_DIR) + "/" + dds::test::testTopic();
+  std::filesystem::create_directories(base);
+  const Scenario s = test::centralizedOnArmKind("redundant_test", base, {"timing.duration_s=2"});
+  const std::string expected = runInProcess(s, base);
+  runtime::runInOneProcess(s, lockstepOptions(base + "/dds", "reliable"));
+  const std::string actual = readFile(base + "/dds/timeseries.csv");
+  EXPECT_NE(expected.find("a3_tau_applied_4_n_m"), std::string::npos);
+  EXPECT_TRUE(actual == expected) << "the DDS run's time series differs from the in-process run";
 }
 
 // Within every range, but unstable at 1 kHz (see test_replay.cpp): over DDS the run stops at

@@ -63,7 +63,6 @@ class AgentStep {
   const std::size_t total;  // the run's steps
   Topology topology;
   CommunicationGraph graph;
-  PhantomOmni nominal;
   AgentSide side;
   NodeScheduling scheduling;
   dds::Participant participant;

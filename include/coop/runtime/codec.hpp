@@ -97,6 +97,10 @@ struct AgentInputs {
 void encodeState(const AgentMeasurement& m, const JointValues& applied_torque,
                  const Wrench& tip_wrench, const CartesianState* desired_object,
                  const TeamLoss& team, msg::AgentStateMsg& out) noexcept;
+/// Joint vectors on the wire: a sample carries joint_count entries. A destination that its owner
+/// has sized to the run's arm (inputsFor, commandFor, PlantStatus) takes that count only, so a
+/// sample of another arm kind is kMalformed; an unsized one takes the sample's, up to MAX_JOINTS.
+///
 /// The measurement, the tip's wrench and the desired object when given (kMalformed for a flag
 /// other than 0 or 1); the team's losses are checked (kMalformed past MAX_AGENTS or a code
 /// past 3) and read with decodeTeamLoss.
@@ -125,12 +129,22 @@ struct Command {
 void encodeCommand(const Command& c, std::size_t agent, msg::JointTorqueCommandMsg& out) noexcept;
 Decoded decodeCommand(const msg::JointTorqueCommandMsg& in, Command& c) noexcept;
 
+/// Destinations for a run whose arms have `joints` joints.
+AgentInputs inputsFor(int joints);
+Command commandFor(int joints);
+
 /// Step k's record as the simulator knows it: the plant's part, and each agent's command it
 /// held (torque, status and reference position in the agent records); which agents' commands
 /// were stale (1) that step, and which agents it has taken a command of (1) by then.
 struct PlantStatus {
-  explicit PlantStatus(std::size_t agents = 0) : stale(agents, 0), command_given(agents, 0) {
+  /// For `agents` arms of `joints` joints each: the joint count the decoder takes.
+  explicit PlantStatus(std::size_t agents = 0, int joints = 0)
+      : stale(agents, 0), command_given(agents, 0) {
     record.agents.resize(agents);
+    for (AgentRecord& a : record.agents) {
+      a.torque_applied.setZero(joints);
+      a.torque_commanded.setZero(joints);
+    }
   }
   StepRecord record;
   std::vector<std::uint8_t> stale;

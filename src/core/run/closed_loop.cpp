@@ -5,11 +5,10 @@ namespace coop {
 ClosedLoop::ClosedLoop(const Scenario& scenario, RunFaults faults)
     : scenario_(scenario),
       total_steps_(coop::totalSteps(scenario)),
-      nominal_arm_(scenario.arm.parameters),
       graph_(scenario.adjacency, scenario.leader),
       plant_(scenario) {
   for (std::size_t i = 0; i < scenario.agentCount(); ++i) {
-    agents_.emplace_back(scenario, nominal_arm_, graph_, i);
+    agents_.emplace_back(scenario, graph_, i);
   }
   holds_.assign(agents_.size(),
                 CommandHold(static_cast<std::uint64_t>(scenario.realtime.stale_periods)));

@@ -5,23 +5,6 @@
 #include "coop/core/scenario/yaml_reader.hpp"
 
 namespace coop {
-namespace {
-
-CooperativePlantConfig<PhantomOmni::kDof> plantConfig(const Scenario& s) {
-  CooperativePlantConfig<PhantomOmni::kDof> c;
-  for (const ScenarioAgent& a : s.agents) {
-    c.agents.push_back({a.base_frame, a.grasp});
-  }
-  c.object = s.object;
-  c.friction_enabled = s.plant_friction;
-  c.friction = s.arm.friction;
-  c.friction.coulomb_smoothing_rad_s = s.coulomb_smoothing_rad_s;
-  c.torque_limits = s.arm.torque_limits;
-  c.substeps = s.physics_substeps;
-  return c;
-}
-
-}  // namespace
 
 std::vector<GraspGeometry> graspsOf(const Scenario& s) {
   std::vector<GraspGeometry> g;
@@ -68,14 +51,11 @@ std::size_t totalSteps(const Scenario& s) noexcept {
 
 PlantSide::PlantSide(const Scenario& scenario)
     : scenario_(scenario),
-      plant_arm_(scenario.arm.parameters,
-                 scenario.plant_model_error ? scenario.arm.plant_model_error_scale : 1.0),
-      nominal_arm_(scenario.arm.parameters),
       trajectory_(scenario.trajectory),
       force_profile_(scenario.pulses),
-      plant_(plant_arm_, plantConfig(scenario)),
+      plant_(scenario.armKind().make_plant(scenario)),
       grasps_(graspsOf(scenario)) {
-  const int unreachable = plant_.initialize(trajectory_.sample(0.0));
+  const int unreachable = plant_->initialize(trajectory_.sample(0.0));
   if (unreachable >= 0) {
     throw ConfigError(scenario.path + ": trajectory.waypoints_m[0]: agent " +
                       std::to_string(unreachable) +
@@ -95,10 +75,10 @@ void PlantSide::beginStep(std::size_t k) noexcept {
   record_.step = k;
   record_.time_s = t;
   record_.object_desired = trajectory_.sample(t);
-  record_.object_actual = plant_.object();
+  record_.object_actual = plant_->object();
   record_.external_force = force_profile_.force(t);
   record_.force_active = force_profile_.active(t);
-  record_.constraint_violation_m = plant_.constraintViolation();
+  record_.constraint_violation_m = plant_->constraintViolation();
   external_.setZero();
   external_.head<3>() = record_.external_force;
   // Each agent senses its block of G^+ h_e (externalWrenchShare), all from one solve.
@@ -111,40 +91,38 @@ void PlantSide::beginStep(std::size_t k) noexcept {
                                        GraspContact::kRigid, external_, i);
     }
     AgentRecord& r = record_.agents[i];
-    recordAgentPlant(record_.object_desired, grasps_[i], plant_.measurement(i).tip.position, r);
-    r.grasp_force = plant_.graspForce(i);
-    r.internal_force = plant_.internalForce(i);
+    recordAgentPlant(record_.object_desired, grasps_[i], plant_->measurement(i).tip.position, r);
+    r.grasp_force = plant_->graspForce(i);
+    r.internal_force = plant_->internalForce(i);
   }
 }
 
 void PlantSide::endStep(const std::vector<JointValues>& commanded_torque) noexcept {
-  plant_.step(commanded_torque, external_, scenario_.controlPeriod());
+  plant_->step(commanded_torque, external_, scenario_.controlPeriod());
   for (std::size_t i = 0; i < record_.agents.size(); ++i) {
-    record_.agents[i].torque_applied = plant_.appliedTorque(i);
-    record_.agents[i].saturated_joints = plant_.saturatedJoints(i);
+    record_.agents[i].torque_applied = plant_->appliedTorque(i);
+    record_.agents[i].saturated_joints = plant_->saturatedJoints(i);
   }
 }
 
 void PlantSide::releaseGrasp(std::size_t i) noexcept {
-  plant_.releaseGrasp(i);
+  plant_->releaseGrasp(i);
   holding_[i] = 0;
   all_holding_ = false;
 }
 
 JointValues PlantSide::safeTorque(std::size_t i) const noexcept {
-  return nominal_arm_.gravity(plant_.measurement(i).q_rad);
+  return plant_->nominalGravity(plant_->measurement(i).q_rad);
 }
 
-AgentSide::AgentSide(const Scenario& scenario, const PhantomOmni& nominal_arm,
-                     const CommunicationGraph& graph, std::size_t agent)
+AgentSide::AgentSide(const Scenario& scenario, const CommunicationGraph& graph, std::size_t agent)
     : agent_(agent),
       dt_(scenario.controlPeriod()),
-      nominal_arm_(nominal_arm),
       hears_leader_(graph.leader(agent) > 0.0),
       neighbours_(graph.neighbours(agent)),
       grasp_(scenario.agents[agent].grasp),
-      controller_(nominal_arm, graph, agentControllerConfig(scenario, agent)) {
-  controller_.reset(graspPointState(WaypointTrajectory(scenario.trajectory).sample(0.0), grasp_));
+      controller_(scenario.armKind().make_controller(scenario, graph, agent)) {
+  controller_->reset(graspPointState(WaypointTrajectory(scenario.trajectory).sample(0.0), grasp_));
   DelaySpec delay = scenario.delay;
   if (!scenario.delay_enabled) {
     delay.mean_s = 0.0;
@@ -174,28 +152,27 @@ bool AgentSide::receive(std::size_t from, double send_time_s,
   return false;
 }
 
-const AgentStepOutput<PhantomOmni::kDof>& AgentSide::step(double t, const AgentMeasurement& m,
-                                                          const CartesianState& desired_object,
-                                                          const Wrench& external_wrench,
-                                                          AgentRecord& record) noexcept {
+const ArmCommand& AgentSide::step(double t, const AgentMeasurement& m,
+                                  const CartesianState& desired_object,
+                                  const Wrench& external_wrench, AgentRecord& record) noexcept {
   for (std::size_t k = 0; k < neighbours_.size(); ++k) {
     if (const NeighbourSample* sample = lines_[k].receive(t)) {
-      controller_.setNeighbourReference(neighbours_[k], sample->reference);
-      controller_.setNeighbourMeasured(neighbours_[k], sample->measured);
+      controller_->setNeighbourReference(neighbours_[k], sample->reference);
+      controller_->setNeighbourMeasured(neighbours_[k], sample->measured);
     }
   }
-  if (controller_.listensToLeader()) {
-    controller_.setDesiredObject(desired_object);
+  if (controller_->listensToLeader()) {
+    controller_->setDesiredObject(desired_object);
   }
-  controller_.setExternalWrench(external_wrench);
-  const AgentStepOutput<PhantomOmni::kDof>& out = controller_.step(m.q_rad, m.qdot_rad_s, dt_);
-  recordAgentCommand(controller_.referenceWorld(), out.joint_torque, out.status, record);
+  controller_->setExternalWrench(external_wrench);
+  const ArmCommand& out = controller_->step(m, dt_);
+  recordAgentCommand(controller_->referenceWorld(), out.joint_torque, out.status, record);
   return out;
 }
 
 JointValues AgentSide::safeAction(const AgentMeasurement& m, AgentRecord& record) const noexcept {
-  const JointValues torque = nominal_arm_.gravity(m.q_rad);
-  recordAgentCommand(controller_.referenceWorld(), torque, AgentStepStatus::kStale, record);
+  const JointValues torque = controller_->nominalGravity(m.q_rad);
+  recordAgentCommand(controller_->referenceWorld(), torque, AgentStepStatus::kStale, record);
   return torque;
 }
 

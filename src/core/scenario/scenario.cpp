@@ -47,6 +47,8 @@ const Field<Scenario> kRoot[] = {
      schema::EnumRef<Scenario>{[](Scenario& s) { return controlLawIndex(s.law); },
                                [](Scenario& s, int k) { s.law = controlLawAt(k); }},
      controlLawNames()},
+    // The words are the arm-kind table's (arm_kind.hpp), a kind a test adds among them.
+    {"arm_kind", "", {}, AT(arm_kind), armKindNames(), true},
 };
 
 const Field<Scenario> kTiming[] = {
@@ -342,37 +344,23 @@ DelaySpec loadDelaySpec(const YamlNode& d, const Scenario& s,
   return spec;
 }
 
-void checkWaypoint(const YamlNode& root, const Scenario& s, const PhantomOmni& arm, std::size_t k,
-                   std::size_t i) {
+void checkWaypoint(const YamlNode& root, const Scenario& s, std::size_t k, std::size_t i) {
   const Vec3 grasp_world =
       s.trajectory.waypoints_m[k] + s.trajectory.orientation * s.agents[i].grasp_offset_m;
   const Vec3 local = s.agents[i].base_frame.pointToFrame(grasp_world);
-  Vec3 q = Vec3::Zero();
-  const std::string where = "[" + std::to_string(k) + "]";
-  std::ostringstream problem;
-  problem << "outside the workspace: agent " << i << " would hold its grasp at (" << local.x()
-          << ", " << local.y() << ", " << local.z() << ") m in its frame, ";
-  const YamlNode points = root.child("trajectory").child("waypoints_m");
-  if (!arm.inverseKinematics(local, q)) {
-    problem << "out of reach";
-    points.fail(where, problem.str());
-  }
-  const double elbow = q(2) - q(1);
-  if (elbow < s.arm.elbow_relative_min_rad || elbow > s.arm.elbow_relative_max_rad) {
-    problem << "needing an elbow angle q3 - q2 = " << elbow << " rad beyond the stops";
-    points.fail(where, problem.str());
-  }
-  if (!(std::abs(arm.jacobian(q).determinant()) >= 100 * arm.minJacobianDeterminant())) {
-    problem << "too close to a singular pose";
-    points.fail(where, problem.str());
+  const std::string problem = s.armKind().workspace_problem(s, i, local);
+  if (!problem.empty()) {
+    std::ostringstream m;
+    m << "outside the workspace: agent " << i << " would hold its grasp at (" << local.x() << ", "
+      << local.y() << ", " << local.z() << ") m in its frame, " << problem;
+    root.child("trajectory").child("waypoints_m").fail("[" + std::to_string(k) + "]", m.str());
   }
 }
 
 void checkWorkspace(const YamlNode& root, const Scenario& s) {
-  const PhantomOmni arm(s.arm.parameters);
   for (std::size_t k = 0; k < s.trajectory.waypoints_m.size(); ++k) {
     for (std::size_t i = 0; i < s.agents.size(); ++i) {
-      checkWaypoint(root, s, arm, k, i);
+      checkWaypoint(root, s, k, i);
     }
   }
 }
@@ -584,6 +572,15 @@ Scenario loadScenario(const std::string& path, const std::vector<std::string>& o
   checkWorkspace(root, s);
   loadFaults(root, s);
   return s;
+}
+
+const ArmKind& Scenario::armKind() const {
+  const ArmKind* kind = findArmKind(arm_kind);
+  if (kind == nullptr) {
+    // The loader refuses an unknown word; only a scenario edited in code gets here.
+    throw std::logic_error(path + ": arm_kind: no arm kind '" + arm_kind + "' is declared");
+  }
+  return *kind;
 }
 
 AgentControllerConfig agentControllerConfig(const Scenario& s, std::size_t agent) {

@@ -34,7 +34,7 @@ class ClosedLoop {
   std::size_t agentCount() const noexcept { return agents_.size(); }
   const CartesianState& objectActual() const noexcept { return plant_.record().object_actual; }
   const Scenario& scenario() const noexcept { return scenario_; }
-  const CooperativePlant<PhantomOmni::kDof>& plant() const noexcept { return plant_.plant(); }
+  const ArmPlant& plant() const noexcept { return plant_.plant(); }
   /// Samples that did not fit in a delay line (its capacity was too small); 0 in a sound run.
   std::size_t droppedSamples() const noexcept { return dropped_samples_; }
   const AgentSide& agentSide(std::size_t i) const noexcept { return agents_[i]; }
@@ -45,7 +45,6 @@ class ClosedLoop {
   const Scenario& scenario_;
   std::size_t total_steps_;
   std::size_t steps_ = 0;
-  PhantomOmni nominal_arm_;
   CommunicationGraph graph_;
   PlantSide plant_;
   std::vector<AgentSide> agents_;

@@ -12,9 +12,8 @@
 
 #include "coop/core/control/agent_controller.hpp"
 #include "coop/core/control/communication_graph.hpp"
-#include "coop/core/model/phantom_omni.hpp"
+#include "coop/core/scenario/arm_kind.hpp"
 #include "coop/core/scenario/scenario.hpp"
-#include "coop/core/sim/cooperative_plant.hpp"
 #include "coop/core/sim/delay_line.hpp"
 #include "coop/core/sim/force_profile.hpp"
 #include "coop/core/sim/trajectory.hpp"
@@ -105,7 +104,7 @@ class PlantSide {
   void beginStep(std::size_t k) noexcept;
   const CartesianState& desiredObject() const noexcept { return record_.object_desired; }
   const AgentMeasurement& measurement(std::size_t i) const noexcept {
-    return plant_.measurement(i);
+    return plant_->measurement(i);
   }
   /// h_ei at t_k (world frame).
   const Wrench& externalWrench(std::size_t i) const noexcept { return wrench_shares_[i]; }
@@ -117,22 +116,21 @@ class PlantSide {
   /// status are the agents' to fill); complete after endStep.
   StepRecord& record() noexcept { return record_; }
   const StepRecord& record() const noexcept { return record_; }
-  const CooperativePlant<PhantomOmni::kDof>& plant() const noexcept { return plant_; }
+  /// The arm kind's plant of the team and the object.
+  const ArmPlant& plant() const noexcept { return *plant_; }
   /// The safe action when an agent's command is missing: gravity compensation of the nominal
   /// model at the present joint angles [N m].
   JointValues safeTorque(std::size_t i) const noexcept;
-  JointValues appliedTorque(std::size_t i) const noexcept { return plant_.appliedTorque(i); }
+  JointValues appliedTorque(std::size_t i) const noexcept { return plant_->appliedTorque(i); }
   /// Arm i lets go of the object (the release variant of an agent loss): the plant drops its
   /// constraint and the external wrench is split over the arms that still hold.
   void releaseGrasp(std::size_t i) noexcept;
 
  private:
   const Scenario& scenario_;
-  PhantomOmni plant_arm_;
-  PhantomOmni nominal_arm_;
   WaypointTrajectory trajectory_;
   ForceProfile force_profile_;
-  CooperativePlant<PhantomOmni::kDof> plant_;
+  std::unique_ptr<ArmPlant> plant_;
   std::vector<GraspGeometry> grasps_;
   std::vector<Wrench> wrench_shares_;
   CarrierMask holding_;  // arm i still holds the object
@@ -143,8 +141,9 @@ class PlantSide {
 
 class AgentSide {
  public:
-  AgentSide(const Scenario& scenario, const PhantomOmni& nominal_arm,
-            const CommunicationGraph& graph, std::size_t agent);
+  /// Agent `agent`'s controller over the scenario's arm kind. Throws std::invalid_argument when
+  /// the gains or the graph do not fit the control law.
+  AgentSide(const Scenario& scenario, const CommunicationGraph& graph, std::size_t agent);
 
   /// A sample agent `from` sent at its step time `send_time_s`; it is delivered through the
   /// channel's delay line. Returns false when it is not a neighbour or the line is full.
@@ -152,31 +151,30 @@ class AgentSide {
 
   /// Step at t: drains the delay lines, sets the inputs (desired object only when this agent
   /// hears the leader) and runs the controller. Fills the agent's part of `record`.
-  const AgentStepOutput<PhantomOmni::kDof>& step(double t_s, const AgentMeasurement& measurement,
-                                                 const CartesianState& desired_object,
-                                                 const Wrench& external_wrench,
-                                                 AgentRecord& record) noexcept;
+  const ArmCommand& step(double t_s, const AgentMeasurement& measurement,
+                         const CartesianState& desired_object, const Wrench& external_wrench,
+                         AgentRecord& record) noexcept;
 
   /// What this agent sends its neighbours after a step.
   NeighbourSample outgoing(const AgentMeasurement& measurement) const noexcept {
-    return {controller_.referenceWorld(), measurement.tip};
+    return {controller_->referenceWorld(), measurement.tip};
   }
   /// The safe action when the agent has no fresh state: gravity compensation of its nominal
   /// arm at the last measured joint angles [N m]. Fills the record's controller part.
   JointValues safeAction(const AgentMeasurement& measurement, AgentRecord& record) const noexcept;
   /// Agent j is lost: the controller follows the agent-loss rule (docs/faults_model.md).
   void agentLost(std::size_t j, const AgentLossRule& rule) noexcept {
-    controller_.markAgentLost(j, rule);
+    controller_->markAgentLost(j, rule);
   }
   /// Restarts the controller's reference at `reference_world` (an agent rejoining a carry).
   void resetReference(const CartesianState& reference_world) noexcept {
-    controller_.reset(reference_world);
+    controller_->reset(reference_world);
   }
   /// Agent j, lost, is heard again: it carries its share again, taken back over `ramp_s`.
   void agentBack(std::size_t j, const AgentLossRule& rule, double ramp_s) noexcept {
-    controller_.markAgentBack(j, rule, ramp_s);
+    controller_->markAgentBack(j, rule, ramp_s);
   }
-  const AgentController<PhantomOmni::kDof>& controller() const noexcept { return controller_; }
+  const ArmController& controller() const noexcept { return *controller_; }
   /// b_i > 0 in the graph: the agent subscribes to the leader's desired object.
   bool hearsLeader() const noexcept { return hears_leader_; }
   const std::vector<std::size_t>& neighbours() const noexcept { return neighbours_; }
@@ -184,11 +182,10 @@ class AgentSide {
  private:
   std::size_t agent_;
   double dt_;
-  const PhantomOmni& nominal_arm_;
   bool hears_leader_;
   std::vector<std::size_t> neighbours_;
   GraspGeometry grasp_;
-  AgentController<PhantomOmni::kDof> controller_;
+  std::unique_ptr<ArmController> controller_;
   std::vector<DelayLine<NeighbourSample>> lines_;  // one per neighbour, in neighbours_ order
 };
 

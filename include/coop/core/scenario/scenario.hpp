@@ -14,6 +14,7 @@
 #include "coop/core/model/grasp.hpp"
 #include "coop/core/model/object.hpp"
 #include "coop/core/scenario/arm_file.hpp"
+#include "coop/core/scenario/arm_kind.hpp"
 #include "coop/core/scenario/faults.hpp"
 #include "coop/core/sim/delay_line.hpp"
 #include "coop/core/sim/force_profile.hpp"
@@ -41,6 +42,9 @@ struct Scenario {
   /// its arm inline (`arm:`, as the run folder's scenario.yaml does).
   std::string arm_file_path;
   PhantomOmniArmFile arm;
+  /// The arm kind's word (arm_kind.hpp): its model, plant and controller. The Phantom Omni's
+  /// constants are `arm` above.
+  std::string arm_kind = "phantom_omni";
 
   double control_rate_hz = 0.0;
   int physics_substeps = 0;
@@ -108,8 +112,10 @@ struct Scenario {
   RunFaults faults;
 
   double controlPeriod() const noexcept { return 1.0 / control_rate_hz; }
+  /// The arm kind's row; the loader has checked the word.
+  const ArmKind& armKind() const;
   /// Joints per arm: the length of every joint vector of the run (records, commands, samples).
-  int jointCount() const noexcept { return PhantomOmni::kDof; }
+  int jointCount() const { return armKind().joint_count; }
   std::size_t agentCount() const noexcept { return agents.size(); }
   const char* controllerName() const { return controlLawRow(law).name; }
 };
