@@ -53,7 +53,8 @@ void decodeOne(const std::uint8_t* bytes, std::size_t size, Check&& check) {
 
 void decodeState(const std::uint8_t* bytes, std::size_t size) {
   decodeOne<msg::AgentStateMsgPubSubType>(bytes, size, [](const msg::AgentStateMsg& s) {
-    codec::AgentInputs in;
+    // Sized as a node sizes them, for the shipped arm's three joints.
+    codec::AgentInputs in = codec::inputsFor(3);
     if (codec::decodeState(s, in) == codec::Decoded::kOk) {
       const coop::AgentMeasurement& m = in.measurement;
       requireValid(codec::isFinite(m.tip) && m.q_rad.allFinite() && m.qdot_rad_s.allFinite() &&
@@ -94,7 +95,7 @@ void decodeReference(const std::uint8_t* bytes, std::size_t size) {
 void decodeCommand(const std::uint8_t* bytes, std::size_t size) {
   decodeOne<msg::JointTorqueCommandMsgPubSubType>(
       bytes, size, [](const msg::JointTorqueCommandMsg& s) {
-        codec::Command c;
+        codec::Command c = codec::commandFor(3);
         if (codec::decodeCommand(s, c) == codec::Decoded::kOk) {
           requireValid(c.torque.allFinite(), "JointTorqueCommandMsg");
         }
@@ -103,7 +104,7 @@ void decodeCommand(const std::uint8_t* bytes, std::size_t size) {
 
 void decodePlant(const std::uint8_t* bytes, std::size_t size, std::size_t agents) {
   decodeOne<msg::PlantStatusMsgPubSubType>(bytes, size, [agents](const msg::PlantStatusMsg& s) {
-    codec::PlantStatus p(agents);
+    codec::PlantStatus p(agents, 3);
     if (codec::decodePlantStatus(s, p) != codec::Decoded::kOk) {
       return;
     }

@@ -16,6 +16,7 @@
 #include <set>
 #include <thread>
 
+#include "../core/redundant_arm_kind.hpp"
 #include "../middleware/loopback_support.hpp"
 #include "coop/middleware/profiles.hpp"
 #include "coop/middleware/threads.hpp"
@@ -115,6 +116,29 @@ TEST(RealTimeRuntime, AShortRunReportsItsTimingStatistics) {
   }
   // The loop really closed: the object followed the desired trajectory within millimetres.
   EXPECT_LT(summary["object"]["object_rms_vs_desired_m"].get<double>(), 0.01);
+}
+
+// Arms of four joints (a test-only kind) in real time: the real-time drivers size what they
+// decode for the run's arm, so the loop closes as with the Omni.
+TEST(RealTimeRuntime, ARunOnAnotherArmKindClosesTheLoop) {
+  runtime::Options o;
+  o.profiles = {std::string(COOP_SOURCE_DIR) + "/profiles/coop.xml", "shm_best_effort"};
+  dds::loadProfileSet(o.profiles);
+  o.mode = runtime::Mode::kRealTime;
+  o.domain = dds::test::testDomain();
+  o.topic_prefix = dds::test::testTopic();
+  o.out_dir = std::string(COOP_TEST_TMP_DIR) + "/" + o.topic_prefix;
+  std::filesystem::create_directories(o.out_dir);
+  const Scenario s =
+      test::centralizedOnArmKind("redundant_test", o.out_dir, {"timing.duration_s=1.5"});
+  const nlohmann::json summary = runtime::runInOneProcess(s, o);
+  EXPECT_EQ(summary["mode"], "realtime_dds");
+  // Refused samples would leave the arms on their safe torque and the object unheld.
+  EXPECT_LT(summary["object"]["object_rms_vs_desired_m"].get<double>(), 0.01);
+  std::ifstream csv(o.out_dir + "/timeseries.csv");
+  std::string header;
+  std::getline(csv, header);
+  EXPECT_NE(header.find("a3_tau_applied_4_n_m"), std::string::npos);
 }
 
 // True when this process may use SCHED_FIFO (root or CAP_SYS_NICE): the only case in which a
