@@ -187,6 +187,8 @@ TEST(RedundantArm, AScenarioThatNamesTheKindRunsItsArmsThroughTheWholeRun) {
   const nlohmann::json summary = runScenario(s, folder);
   // The shipped Omni case gives 3.3 mm over 35 s with its force pulses; these 3 s have none.
   EXPECT_LT(summary["object"]["object_rms_vs_desired_m"].get<double>(), 1e-3);
+  EXPECT_EQ(summary["arm_kind"], "redundant_test");
+  EXPECT_EQ(summary["joint_count"], 4);
   std::ifstream csv(folder + "/timeseries.csv");
   std::string header;
   std::getline(csv, header);

@@ -131,6 +131,8 @@ nlohmann::json RunRecorder::finish(double wall_time_s, const nlohmann::json& ext
   j["scenario_file"] = s.path;
   j["scenario_digest"] = digestText(scenarioDigest(s));
   j["controller"] = s.controllerName();
+  j["arm_kind"] = s.arm_kind;  // the kind's joints are the tau columns' (one per joint)
+  j["joint_count"] = s.jointCount();
   j["duration_s"] = duration;
   j["steps"] = steps_;
   j["wall_time_s"] = wall_time_s;
