@@ -21,7 +21,7 @@ coop_core_test(test_admittance SOURCES test_admittance.cpp LIBRARIES coop_contro
 coop_core_test(test_ntsm_impedance SOURCES test_ntsm_impedance.cpp LIBRARIES coop_control coop_sim coop_scenario)
 coop_core_test(test_trajectory SOURCES test_trajectory.cpp LIBRARIES coop_sim)
 coop_core_test(test_arm_file SOURCES test_arm_file.cpp LIBRARIES coop_scenario)
-coop_core_test(test_agent_allocations SOURCES test_agent_allocations.cpp LIBRARIES coop_control coop_scenario)
+coop_core_test(test_agent_allocations SOURCES test_agent_allocations.cpp LIBRARIES coop_run)
 coop_core_test(test_contact_mobility SOURCES test_contact_mobility.cpp LIBRARIES coop_sim)
 coop_core_test(test_cooperative_plant SOURCES test_cooperative_plant.cpp LIBRARIES coop_control coop_sim coop_scenario)
 coop_core_test(test_redundant_arm SOURCES test_redundant_arm.cpp LIBRARIES coop_run)

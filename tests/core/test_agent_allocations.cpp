@@ -8,10 +8,18 @@
 #include <new>
 
 #include "agent_fixture.hpp"
+#include "coop/core/run/closed_loop.hpp"
+#include "redundant_arm_kind.hpp"
 
 namespace {
 std::atomic<long> g_allocations{0};
 }  // namespace
+
+// The replaced operators below pair malloc with free; inlined into a standard container, GCC
+// sees the free without the malloc behind `new` and warns of a mismatch that is not there.
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
+#endif
 
 void* operator new(std::size_t size) {
   g_allocations.fetch_add(1, std::memory_order_relaxed);
@@ -77,10 +85,11 @@ long allocationsDuringSteps(const CommunicationGraph& graph, std::size_t agent, 
 
 TEST(AgentStep, AllocatesNothing) {
   // The counter itself must see allocations, or a zero below would prove nothing.
+  // A call of operator new itself, which, unlike a new-expression, the compiler may not elide.
   const long probe = g_allocations.load();
-  auto* boxed = new std::vector<int>(100);
-  delete boxed;
-  ASSERT_GE(g_allocations.load() - probe, 2);
+  void* volatile raw = ::operator new(64);
+  ::operator delete(raw);
+  ASSERT_EQ(g_allocations.load() - probe, 1);
 
   EXPECT_EQ(allocationsDuringSteps(test::centralizedGraph(), 1, ControlLaw::kAdmittanceNtsm), 0);
   EXPECT_EQ(allocationsDuringSteps(test::centralizedGraph(), 2, ControlLaw::kImpedance), 0);
@@ -88,6 +97,30 @@ TEST(AgentStep, AllocatesNothing) {
   EXPECT_EQ(allocationsDuringSteps(test::centralizedGraph(), 0, ControlLaw::kAdmittanceNtsm, true),
             0);
   EXPECT_EQ(allocationsDuringSteps(test::chainGraph(), 2, ControlLaw::kAdmittanceNtsm, true), 0);
+}
+
+// A period of the whole loop, the plant side and every agent side through the arm kind's
+// ArmPlant and ArmController, allocates nothing either: for the Omni and for a four-joint kind.
+long allocationsDuringLoopSteps(const Scenario& s) {
+  ClosedLoop loop(s);
+  loop.step();  // the first step may size what it keeps
+  const long before = g_allocations.load();
+  for (int k = 0; k < 2000 && !loop.done(); ++k) {
+    loop.step();
+  }
+  return g_allocations.load() - before;
+}
+
+TEST(LoopStep, AllocatesNothingForAnyArmKind) {
+  EXPECT_EQ(
+      allocationsDuringLoopSteps(loadScenario(test::sourcePath("scenarios/centralized.yaml"), {})),
+      0);
+  EXPECT_EQ(allocationsDuringLoopSteps(
+                loadScenario(test::sourcePath("scenarios/decentralized.yaml"), {})),
+            0);
+  EXPECT_EQ(allocationsDuringLoopSteps(
+                test::centralizedOnArmKind("redundant_test", COOP_TEST_TMP_DIR, {})),
+            0);
 }
 
 }  // namespace
