@@ -19,7 +19,8 @@ AgentRealTime::AgentRealTime(AgentStep& step)
       // One per sample a neighbour sends, for each neighbour; nothing without an injected delay.
       injected_hold_ms_(step.s.realtime.injected_delay.mean_s > 0.0 ? step.total * step.n : 0) {
   const Scenario& s = a_.s;
-  measurement_ = codec::inputsFor(s.jointCount()).measurement;  // at rest until a state comes
+  state_in_ = codec::inputsFor(s.jointCount());
+  measurement_ = state_in_.measurement;  // at rest until a state comes
   const DelaySpec& extra = s.realtime.injected_delay;
   if (extra.mean_s > 0.0) {
     // Room for every sample in flight at the longest delay, and a margin for bursts.
@@ -147,7 +148,7 @@ nlohmann::json AgentRealTime::agentLossReport() const {
 // Takes states until one of step k or later is in, blocking until `until_s` at most; true
 // when the newest state taken is new.
 bool AgentRealTime::awaitState(std::uint64_t k, double until_s) noexcept {
-  codec::AgentInputs in = codec::inputsFor(a_.s.jointCount());
+  codec::AgentInputs& in = state_in_;
   for (;;) {
     while (a_.state.take(state_msg_) == dds::TakeStatus::kTaken) {
       const double now = dds::monotonicSeconds();

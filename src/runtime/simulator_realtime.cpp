@@ -9,6 +9,7 @@ namespace coop::runtime {
 
 SimulatorRealTime::SimulatorRealTime(SimulatorStep& step)
     : p_(step),
+      command_(codec::commandFor(step.s.jointCount())),
       jitter_(step.total),
       compute_(step.total),
       safe_steps_(step.n, 0),
@@ -32,7 +33,7 @@ SimulatorRealTime::SimulatorRealTime(SimulatorStep& step)
 // already published (step k or before); otherwise it is counted (refused, or ahead) and the
 // last good one held.
 void SimulatorRealTime::takeCommands(std::size_t i, std::uint64_t k, double published_s) noexcept {
-  codec::Command c = codec::commandFor(p_.s.jointCount());
+  codec::Command& c = command_;
   SimulatorStep::CommandReader& reader = p_.command[i];
   while (reader.take(command_msg_) == dds::TakeStatus::kTaken) {
     if (codec::decodeCommand(command_msg_, c) != codec::Decoded::kOk ||

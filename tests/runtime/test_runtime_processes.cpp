@@ -88,7 +88,8 @@ Outcome launch(const std::vector<std::string>& args,
   return outcome;
 }
 
-TEST(RealTimeRuntime, AShortRunReportsItsTimingStatistics) {
+// A real-time run over shared memory on this test's own domain, topics and folder.
+runtime::Options realTimeOptions() {
   runtime::Options o;
   o.profiles = {std::string(COOP_SOURCE_DIR) + "/profiles/coop.xml", "shm_best_effort"};
   dds::loadProfileSet(o.profiles);
@@ -96,6 +97,11 @@ TEST(RealTimeRuntime, AShortRunReportsItsTimingStatistics) {
   o.domain = dds::test::testDomain();
   o.topic_prefix = dds::test::testTopic();
   o.out_dir = std::string(COOP_TEST_TMP_DIR) + "/" + o.topic_prefix;
+  return o;
+}
+
+TEST(RealTimeRuntime, AShortRunReportsItsTimingStatistics) {
+  const runtime::Options o = realTimeOptions();
   const Scenario s = loadScenario(kScenario, {"timing.duration_s=1.5"});
   const nlohmann::json summary = runtime::runInOneProcess(s, o);
   EXPECT_EQ(summary["mode"], "realtime_dds");
@@ -121,13 +127,7 @@ TEST(RealTimeRuntime, AShortRunReportsItsTimingStatistics) {
 // Arms of four joints (a test-only kind) in real time: the real-time drivers size what they
 // decode for the run's arm, so the loop closes as with the Omni.
 TEST(RealTimeRuntime, ARunOnAnotherArmKindClosesTheLoop) {
-  runtime::Options o;
-  o.profiles = {std::string(COOP_SOURCE_DIR) + "/profiles/coop.xml", "shm_best_effort"};
-  dds::loadProfileSet(o.profiles);
-  o.mode = runtime::Mode::kRealTime;
-  o.domain = dds::test::testDomain();
-  o.topic_prefix = dds::test::testTopic();
-  o.out_dir = std::string(COOP_TEST_TMP_DIR) + "/" + o.topic_prefix;
+  const runtime::Options o = realTimeOptions();
   std::filesystem::create_directories(o.out_dir);
   const Scenario s =
       test::centralizedOnArmKind("redundant_test", o.out_dir, {"timing.duration_s=1.5"});

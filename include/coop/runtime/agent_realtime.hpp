@@ -48,6 +48,7 @@ class AgentRealTime {
   msg::AgentStateMsg state_msg_;
   msg::ReferenceStateMsg neighbour_msg_;
   AgentMeasurement measurement_;
+  codec::AgentInputs state_in_;      // sized once for the run's arm: what a state decodes into
   std::uint64_t rejected_ = 0;       // samples the codec refused
   std::int64_t newest_state_ = -1;   // the newest state's step taken
   double newest_published_s_ = 0.0;  // its wall stamp [s, CLOCK_REALTIME]

@@ -33,6 +33,7 @@ class SimulatorRealTime {
 
   SimulatorStep& p_;
   msg::JointTorqueCommandMsg command_msg_;
+  codec::Command command_;  // sized once for the run's arm: what a command decodes into
   dds::SampleStats jitter_;
   dds::SampleStats compute_;
   std::vector<std::uint64_t> safe_steps_;
