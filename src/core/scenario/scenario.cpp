@@ -8,7 +8,6 @@
 
 #include "coop/core/control/communication_graph.hpp"
 #include "coop/core/math/quaternion.hpp"
-#include "coop/core/model/phantom_omni.hpp"
 #include "coop/core/scenario/schema.hpp"
 #include "coop/core/scenario/yaml_reader.hpp"
 

@@ -37,7 +37,6 @@ class ArmPlant {
   virtual Vec3 graspForce(std::size_t i) const noexcept = 0;
   virtual Vec3 internalForce(std::size_t i) const noexcept = 0;
   virtual double constraintViolation() const noexcept = 0;
-  virtual double totalEnergy() const noexcept = 0;
   virtual void releaseGrasp(std::size_t i) noexcept = 0;
   virtual bool holdsGrasp(std::size_t i) const noexcept = 0;
   /// Gravity compensation of the nominal model at q [N m]: the safe torque.

@@ -57,7 +57,6 @@ class ArmPlantOf final : public ArmPlant {
   Vec3 graspForce(std::size_t i) const noexcept override { return plant_.graspForce(i); }
   Vec3 internalForce(std::size_t i) const noexcept override { return plant_.internalForce(i); }
   double constraintViolation() const noexcept override { return plant_.constraintViolation(); }
-  double totalEnergy() const noexcept override { return plant_.totalEnergy(); }
   void releaseGrasp(std::size_t i) noexcept override { plant_.releaseGrasp(i); }
   bool holdsGrasp(std::size_t i) const noexcept override { return plant_.holdsGrasp(i); }
   JointValues nominalGravity(const JointValues& q) const noexcept override {
