@@ -18,9 +18,10 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 sys.dont_write_bytecode = True
 from experiment_groups import condition_varies, delay_margins  # noqa: E402
 from experiment_plots import IMPORT_ERROR, draw_plots  # noqa: E402
+from experiment_realtime import targets_of, verdict_counts  # noqa: E402
 from experiment_results import (CARRY_LIMITS, MAIN_KINDS, Baseline, ReportError,  # noqa: E402
                                 baseline_name_of, evaluate_cell, growth_metric,
-                                load_experiment, number, scaled)
+                                dig, load_experiment, number, scaled)
 # What the tests reach through this module (tests/scripts/test_experiment_report.py).
 from experiment_groups import condition_legend, describe_margin  # noqa: E402,F401
 from experiment_plots import wants_log_axis  # noqa: E402,F401
@@ -165,6 +166,71 @@ def md_topics(cells, show_range):
             + md_table(keys + ["topic"] + [t for _, t in TOPIC_STATS], rows))
 
 
+# (title, metric, digits, the metric it is shown with as "value (xratio)" or None)
+REALTIME_COLUMNS = (
+    ("safe torque % (worst agent)", "safe_torque_percent", 2, None),
+    ("cmds in period % (worst agent)", "commands_in_period_percent", 2, None),
+    ("overruns %", "overruns_percent", 2, None),
+    ("sim jitter p99 µs (x cyclictest)", "sim_jitter_p99_us", 0, "sim_jitter_x_cyclictest"),
+    ("worst agent jitter p99 µs (x bound)", "agent_jitter_p99_us", 0, "agent_jitter_vs_bound"),
+    ("cyclictest p99 µs", "cyclictest_p99_us", 0, None),
+    ("object rms ratio (rt/lockstep)", "object_rms_ratio", 3, None),
+    ("vs lockstep rms mm", "object_vs_lockstep_rms_mm", 3, None),
+)
+# Per node: simulator / the highest agent / recorder.
+USAGE_COLUMNS = (("CPU µs/period sim / agent / recorder", "cpu_us_per_period", 0),
+                 ("wake-ups/period sim / agent / recorder", "wakeups_per_period", 1))
+
+
+def fixed(value, digits):
+    return "-" if value is None else f"{value:.{digits}f}"
+
+
+def realtime_cell(cell, metric, digits, ratio):
+    text = fixed(cell.median(metric), digits)
+    if metric == "cyclictest_p99_us" and cell.median("cyclictest_p99_lower_bound"):
+        text = "≥" + text  # past the histogram: a lower bound
+    if ratio is not None and cell.median(ratio) is not None:
+        text += f" (x{cell.median(ratio):.2f})"
+    return text
+
+
+def md_realtime(cells):
+    """The timing and cost of the real-time cells, beside the floor measured with them."""
+    timed = [c for c in cells if c.median("sim_jitter_p99_us") is not None]
+    if not timed:
+        return []
+    keys, labels = cell_columns(timed)
+    header = keys + [t for t, _, _, _ in REALTIME_COLUMNS] + [t for t, _, _ in USAGE_COLUMNS]
+    rows = [label + [realtime_cell(c, m, d, r) for _, m, d, r in REALTIME_COLUMNS]
+            + [" / ".join(fixed(c.median(f"{node}_{key}"), d)
+                          for node in ("sim", "agent", "recorder")) for _, key, d in USAGE_COLUMNS]
+            for c, label in zip(timed, labels)]
+    return ["## Real time", "",
+            "Medians over the repeats. The jitter ratios divide by cyclictest's p99, measured "
+            "during the run at the simulator's priority and period under the same load; an "
+            "agent's bound is that p99 plus the simulator's step p99. \"≥\" marks a p99 past "
+            "cyclictest's histogram, which gives no ratio.", ""] + md_table(header, rows)
+
+
+def md_targets(cells, targets):
+    if not targets:
+        return []
+    lines = ["## Targets", ""]
+    for load in dict.fromkeys(t["load"] for t in targets):
+        limits = ", ".join(f"{t['metric']} {t['op']} {t['limit']:g}"
+                           for t in targets if t["load"] == load)
+        lines.append(f"- {load}: {limits}")
+    lines.append("")
+    keys, labels = cell_columns(cells)
+    for cell, label in zip(cells, labels):
+        judged = "; ".join(f"{v['metric']} {fmt(v['value'])} {v['verdict']}"
+                           for v in cell.verdicts) or "no target for its load"
+        lines.append(f"- {', '.join(label)} ({cell.load}): {judged}")
+    counts = verdict_counts(cells)
+    return lines + ["", f"{counts['PASS']} PASS, {counts['MISS']} MISS, {counts['n/a']} n/a.", ""]
+
+
 def md_plots(plots):
     lines = ["## Plots", ""]
     if not plots:
@@ -217,15 +283,21 @@ def md_header(experiment, counts):
               f"- Cells: {counts['cells']} — {counts['cells_done']} done, "
               f"{counts['cells_partial']} with failed repeats, {counts['cells_failed']} failed, "
               f"{counts['cells_not_run']} not run",
-              f"- Repeats: {counts['repeats_ok']} ok, {counts['repeats_failed']} failed", ""]
-    return lines
+              f"- Repeats: {counts['repeats_ok']} ok, {counts['repeats_failed']} failed"]
+    builds = experiment.get("builds")
+    if isinstance(builds, list) and len(builds) > 1:
+        lines.append("- Builds: " + ", ".join(f"{dig(b, 'name')} = `{dig(b, 'coop')}`"
+                                              for b in builds))
+    if experiment.get("overrides"):
+        lines.append("- Overrides: " + " ".join(f"`--set {o}`" for o in experiment["overrides"]))
+    return lines + [""]
 
 
 def render_markdown(report):
     show_range = report["experiment"]["repeats"] > 1
     cells = report["_cells"]
     lines = (md_header(report["experiment"], report["counts"]) + md_headline(cells, show_range)
-             + md_nodes(cells) + md_topics(cells, show_range) + md_plots(report["plots"])
+             + md_realtime(cells) + md_targets(cells, report["targets"]) + md_nodes(cells) + md_topics(cells, show_range) + md_plots(report["plots"])
              + md_delay_margin(report["delay_margin"]) + md_baselines(report["_baselines"])
              + md_failures(cells))
     return "\n".join(lines)
@@ -250,12 +322,15 @@ def build_report(results_dir):
         name = baseline_name_of(cell)
         if name not in baselines:
             baselines[name] = Baseline(results_dir, name)
-    cells = [evaluate_cell(results_dir, cell, repeats, baselines[baseline_name_of(cell)])
+    targets = targets_of(experiment)
+    cells = [evaluate_cell(results_dir, cell, repeats, baselines[baseline_name_of(cell)], targets)
              for cell in experiment["cells"]]
-    header = {key: experiment.get(key) for key in ("name", "description", "file", "duration_s")}
+    header = {key: experiment.get(key)
+              for key in ("name", "description", "file", "duration_s", "builds", "overrides")}
     header.update(repeats=repeats, results_dir=os.path.abspath(results_dir))
     return {"experiment": header, "counts": count_cells(cells),
-            "carry_limits": CARRY_LIMITS,
+            "carry_limits": CARRY_LIMITS, "targets": targets,
+            "verdicts": verdict_counts(cells),
             "baselines": {name: b.to_json() for name, b in baselines.items()},
             "cells": [c.to_json() for c in cells],
             "delay_margin": delay_margins(cells) if condition_varies(cells, "delay_mean_s")

@@ -15,6 +15,7 @@ else:
     IMPORT_ERROR = None
 
 import run_folder  # beside this file: experiment_report.py put scripts/ on the path
+from experiment_realtime import dig, number, realtime_metrics, verdicts  # noqa: E402
 
 # "Carries the object well": every one of these medians at or below its limit.
 CARRY_LIMITS = {"object_max_mm": 10.0, "oscillation_growth": 2.0, "saturation_percent": 1.0}
@@ -38,22 +39,6 @@ class ReportError(Exception):
 
 
 # ----------------------------------------------------------------------------- small helpers
-
-def number(value):
-    """A finite float, or None for anything else (absent keys, strings, NaN, booleans)."""
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
-        return None
-    return float(value) if math.isfinite(value) else None
-
-
-def dig(tree, *keys):
-    """tree[k1][k2]... or None when any level is missing or not a dict."""
-    for key in keys:
-        if not isinstance(tree, dict):
-            return None
-        tree = tree.get(key)
-    return tree
-
 
 def as_list(value):
     return value if isinstance(value, list) else []
@@ -263,6 +248,10 @@ class Baseline:
         except run_folder.RunFolderError as exc:
             self.problems.append(str(exc))
 
+    @property
+    def object_rms_mm(self):
+        return scaled(dig(self.summary, "object", "object_rms_vs_desired_m"), 1e3)
+
     def to_json(self):
         obj = dig(self.summary, "object")
         return {"folder": self.folder, "control_rate_hz": self.control_rate_hz,
@@ -398,6 +387,7 @@ def evaluate_repeat(folder, repeat, baseline):
         return result
     result.ok = True
     result.metrics = summary_metrics(summary)
+    result.metrics.update(realtime_metrics(summary, folder, baseline.object_rms_mm))
     result.metrics.update(track_metrics(result, baseline))
     result.metrics.update(middleware_metrics(summary.get("middleware")))
     result.histograms = latency_histograms(summary.get("middleware"))
@@ -463,7 +453,7 @@ def merge_histograms(histograms):
 class CellResult:
     """One cell: its conditions, its repeats and their metrics aggregated over the good ones."""
 
-    def __init__(self, cell, repeats, baseline):
+    def __init__(self, cell, repeats, baseline, targets=()):
         self.id = cell["id"]
         self.scenario_name = scenario_name_of(cell)
         self.profile = str(cell.get("profile", ""))
@@ -473,6 +463,9 @@ class CellResult:
         self.repeats = repeats
         self.metrics = aggregate(repeats)
         self.carries_well = carries_well(self.metrics)
+        self.load = str(self.conditions.get("load") or "idle")
+        self.verdicts = verdicts(self.load, {k: v["median"] for k, v in self.metrics.items()},
+                                 targets)
 
     @property
     def repeats_ok(self):
@@ -506,6 +499,7 @@ class CellResult:
                 "repeats_failed": len(self.repeats) - self.repeats_ok,
                 "carries_well": self.carries_well,
                 "carries_well_growth_metric": growth_metric(self.metrics), "metrics": self.metrics,
+                "targets": self.verdicts,
                 "repeats": [r.to_json() for r in self.repeats]}
 
 
@@ -529,12 +523,12 @@ def carries_well(metrics):
     return all(medians[key] <= limit for key, limit in CARRY_LIMITS.items())
 
 
-def evaluate_cell(results_dir, cell, repeat_count, baseline):
+def evaluate_cell(results_dir, cell, repeat_count, baseline, targets=()):
     folder = os.path.join(results_dir, "cells", cell["id"])
     # A cell folder that does not exist yet is "not run" (an experiment still under way),
     # while a missing repeat inside an existing cell folder counts as a failed repeat.
     if not os.path.isdir(folder):
-        return CellResult(cell, [], baseline)
+        return CellResult(cell, [], baseline, targets)
     repeats = [evaluate_repeat(os.path.join(folder, f"rep{r}"), r, baseline)
                for r in range(1, repeat_count + 1)]
-    return CellResult(cell, repeats, baseline)
+    return CellResult(cell, repeats, baseline, targets)

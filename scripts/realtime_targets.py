@@ -10,9 +10,10 @@ run` of the same scenario (the lockstep result, which a real-time run would give
 loss); SCHED_FOLDER, when given, one file per container as the host's /proc shows it: the
 service's name, then a line "<rt_priority> <policy>" per thread (policy 1 is SCHED_FIFO).
 
-Targets: the worst agent's commands in their period >= 99 %, its steps on the safe torque
-<= 0.1 %, the object's RMS error against its desired trajectory within 1.05 of the reference's,
-no node counting another lost (the simulator's peers_lost, each agent's agents_lost: a slow
+Targets: the idle targets of experiments/realtime.yaml, where the real-time experiment keeps
+them (the worst agent's commands in their period, at least 99 % there; its steps on the safe
+torque, at most 0.1 %; the object's RMS error against its desired trajectory over the
+reference's, at most 1.05), no node counting another lost (the simulator's peers_lost, each agent's agents_lost: a slow
 link, or a discovery server gone, must not reach the run), and every node with a SCHED_FIFO
 thread at the priority it asked for. With --timing-reported the first three (the timing
 targets) are printed and not judged: a run too short for them to mean much still shows that
@@ -24,9 +25,23 @@ import json
 import os
 import sys
 
-MIN_IN_PERIOD_PCT = 99.0
-MAX_SAFE_TORQUE_PCT = 0.1
-MAX_RMS_RATIO = 1.05
+import yaml
+
+TARGETS_FILE = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))),
+                            "experiments", "realtime.yaml")
+
+
+def idle_targets(path=TARGETS_FILE):
+    """(commands in period min %, safe torque max %, object RMS ratio max) of the file's idle
+    load; exits 2 naming the file and the key when one is missing."""
+    try:
+        with open(path) as f:
+            idle = yaml.safe_load(f)["targets"]["idle"]
+        return (float(idle["commands_in_period_percent_min"]),
+                float(idle["safe_torque_percent_max"]), float(idle["object_rms_ratio_max"]))
+    except (OSError, yaml.YAMLError, KeyError, TypeError, ValueError) as e:
+        print("realtime_targets: %s: targets.idle: %s" % (path, e), file=sys.stderr)
+        sys.exit(2)
 
 
 def load(path):
@@ -103,13 +118,14 @@ def main(argv):
     rms = summary["object"]["object_rms_vs_desired_m"]
     rms_lockstep = lockstep["object"]["object_rms_vs_desired_m"]
     ratio = rms / rms_lockstep
+    min_in_period, max_safe, max_ratio = idle_targets()
     missed = []
-    if timing_judged and in_period < MIN_IN_PERIOD_PCT:
-        missed.append("commands in period %.3f %% < %.0f %%" % (in_period, MIN_IN_PERIOD_PCT))
-    if timing_judged and safe > MAX_SAFE_TORQUE_PCT:
-        missed.append("safe torque %.3f %% > %.1f %%" % (safe, MAX_SAFE_TORQUE_PCT))
-    if timing_judged and ratio > MAX_RMS_RATIO:
-        missed.append("object RMS %.3f of the reference's > %.2f" % (ratio, MAX_RMS_RATIO))
+    if timing_judged and in_period < min_in_period:
+        missed.append("commands in period %.3f %% < %g %%" % (in_period, min_in_period))
+    if timing_judged and safe > max_safe:
+        missed.append("safe torque %.3f %% > %g %%" % (safe, max_safe))
+    if timing_judged and ratio > max_ratio:
+        missed.append("object RMS %.3f of the reference's > %g" % (ratio, max_ratio))
     lost = losses(run, simulator)
     if lost:
         missed.append("nodes lost: " + ", ".join(lost))

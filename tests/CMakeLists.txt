@@ -18,11 +18,12 @@ add_test(NAME plot_run_script
          COMMAND /usr/bin/python3 -m unittest discover -s ${PROJECT_SOURCE_DIR}/tests/scripts -t
                  ${PROJECT_SOURCE_DIR}/tests/scripts -p test_plot_run.py)
 set_tests_properties(plot_run_script PROPERTIES LABELS scripts)
-# The real-time bench's plan and medians (scripts/bench_realtime.py), without running it.
-add_test(NAME bench_realtime_script
+# The real-time figures of an experiment: cyclictest's floor, the ratios and the targets'
+# verdicts (scripts/experiment_realtime.py), on inputs with known answers.
+add_test(NAME experiment_realtime_script
          COMMAND /usr/bin/python3 -m unittest discover -s ${PROJECT_SOURCE_DIR}/tests/scripts -t
-                 ${PROJECT_SOURCE_DIR}/tests/scripts -p test_bench_realtime.py)
-set_tests_properties(bench_realtime_script PROPERTIES LABELS scripts)
+                 ${PROJECT_SOURCE_DIR}/tests/scripts -p test_experiment_realtime.py)
+set_tests_properties(experiment_realtime_script PROPERTIES LABELS scripts)
 # The real-time targets of a run of separate nodes (scripts/realtime_targets.py), which
 # scripts/test_containers.sh checks each real-time container run against.
 add_test(NAME realtime_targets_script

@@ -181,6 +181,7 @@ struct LaunchArgs {
 
 struct ExperimentArgs {
   std::string file;
+  std::vector<std::string> overrides;
   coop::runtime::ExperimentRunOptions options;
 };
 
@@ -196,6 +197,14 @@ CLI::App* addExperimentCommand(CLI::App& app, ExperimentArgs& a) {
       "report (scripts/experiment_report.py: report.md, report.json, plots). Runs already done "
       "are skipped, so rerunning the same command after Ctrl-C or a failure resumes it.");
   cmd->add_option("file", a.file, "Experiment YAML file")->required()->check(CLI::ExistingFile);
+  cmd->add_option("--set", a.overrides,
+                  "Override a value of the file, e.g. --set duration_s=10 --set "
+                  "'matrix.load=[idle]' (dotted key path, the key must be in the file; "
+                  "repeatable)");
+  cmd->add_option("--baseline", a.options.baseline_binary,
+                  "A second build's coop program (for instance the previous main built in a "
+                  "worktree): every cell runs on both builds back to back, and the report gives "
+                  "each build's figures beside the other's");
   cmd->add_option("--out", a.options.out_dir,
                   "Results folder (default results/experiments/<name>): experiment.json, "
                   "baselines/<scenario>/, cells/<cell id>/rep<r>/, report.md");
@@ -216,7 +225,7 @@ CLI::App* addExperimentCommand(CLI::App& app, ExperimentArgs& a) {
 }
 
 int runExperimentFile(ExperimentArgs& a) {
-  const coop::runtime::Experiment experiment = coop::runtime::loadExperiment(a.file);
+  const coop::runtime::Experiment experiment = coop::runtime::loadExperiment(a.file, a.overrides);
   a.options.report_script = reportScript();
   a.options.default_profiles_file = coop::runtime::defaultProfilesFile();
   a.options.stop = &coop::runtime::stopFlag();

@@ -42,6 +42,11 @@ const char* const kPython = "/usr/bin/python3";  // Debian's, which has numpy an
 constexpr double kLaunchOverheadS = 3.0;
 // `coop launch` gives its nodes 5 s to stop before it kills them; this leaves it room for that.
 constexpr double kLaunchStopGraceS = 15.0;
+// cyclictest measures a little longer than the run; once the launch has ended it gets this
+// long to finish by itself before a SIGINT makes it print its histogram and stop.
+constexpr double kCyclictestEndS = 10.0;
+// The programs `coop launch` starts from its own folder.
+const char* const kSiblings[] = {"coop_simulator", "coop_agent", "coop_recorder"};
 
 double secondsSince(Clock::time_point start) {
   return std::chrono::duration<double>(Clock::now() - start).count();
@@ -104,9 +109,11 @@ void printDryRun(const Experiment& e, const Plan& plan, bool fresh) {
   for (const std::vector<RunPlan>* runs : {&plan.baselines, &plan.runs}) {
     for (const RunPlan& run : *runs) {
       std::vector<std::string> notes;
-      if (run.cpu_load_workers > 0) {
-        notes.push_back("beside: " +
-                        commandLine(cpuLoadCommand(run.cpu_load_workers, e.duration_s)));
+      const std::vector<std::string> load = loadCommand(run.load, e.duration_s, "<results>");
+      for (const std::vector<std::string>* beside : {&load, &run.cyclictest}) {
+        if (!beside->empty()) {
+          notes.push_back("beside: " + commandLine(*beside));
+        }
       }
       if (!fresh && doneWallSeconds(run).has_value()) {
         notes.push_back("done already, would be skipped");
@@ -132,7 +139,9 @@ class ExperimentRunner {
   std::vector<bool> findDone(const std::vector<RunPlan>& runs, bool cell_runs);
   bool runAll(const std::vector<RunPlan>& runs, const std::vector<bool>& done, bool cell_runs);
   RunEnd execute(const RunPlan& run) const;
-  std::unique_ptr<ChildProcess> startCpuLoad(const RunPlan& run) const;
+  std::unique_ptr<ChildProcess> startLoad(const RunPlan& run) const;
+  std::unique_ptr<ChildProcess> startCyclictest(const RunPlan& run) const;
+  void endCyclictest(std::unique_ptr<ChildProcess> cyclictest) const;
   void writeRunJson(const RunPlan& run, const RunEnd& end) const;
   void noteEnd(const RunPlan& run, const RunEnd& end, bool cell_run);
   double secondsLeft(std::size_t runs_left) const;
@@ -178,17 +187,43 @@ double ExperimentRunner::secondsLeft(std::size_t runs_left) const {
   return static_cast<double>(runs_left) * per_run_s;
 }
 
-std::unique_ptr<ChildProcess> ExperimentRunner::startCpuLoad(const RunPlan& run) const {
-  if (run.cpu_load_workers <= 0) {
+std::unique_ptr<ChildProcess> ExperimentRunner::startLoad(const RunPlan& run) const {
+  const std::vector<std::string> command = loadCommand(run.load, e_.duration_s, o_.out_dir);
+  if (command.empty()) {
     return nullptr;
   }
   try {
-    return std::make_unique<ChildProcess>(cpuLoadCommand(run.cpu_load_workers, e_.duration_s),
-                                          ChildOptions{"/dev/null", true});
+    return std::make_unique<ChildProcess>(command, ChildOptions{run.folder + "/load.log", true});
   } catch (const SpawnError& error) {
-    throw std::runtime_error("cell " + run.cell_id + " runs beside stress-ng (cpu_load_workers: " +
-                             std::to_string(run.cpu_load_workers) + "), but " + error.what() +
-                             "; install it: apt-get install stress-ng");
+    throw std::runtime_error("cell " + run.cell_id + " runs beside stress-ng (load: " + run.load +
+                             "), but " + error.what() + "; install it: apt-get install stress-ng");
+  }
+}
+
+std::unique_ptr<ChildProcess> ExperimentRunner::startCyclictest(const RunPlan& run) const {
+  if (run.cyclictest.empty()) {
+    return nullptr;
+  }
+  try {
+    return std::make_unique<ChildProcess>(run.cyclictest,
+                                          ChildOptions{run.folder + "/cyclictest.txt", true});
+  } catch (const SpawnError& error) {
+    throw std::runtime_error(e_.file + " asks for cyclictest beside every real-time run, but " +
+                             error.what() + "; install it: apt-get install rt-tests");
+  }
+}
+
+// After the launch: cyclictest ends by itself moments later; if not, SIGINT makes it print its
+// histogram of what it measured and stop.
+void ExperimentRunner::endCyclictest(std::unique_ptr<ChildProcess> cyclictest) const {
+  if (cyclictest == nullptr) {
+    return;
+  }
+  if (!cyclictest->waitFor(stopRequested() ? 0.0 : kCyclictestEndS)) {
+    cyclictest->signal(SIGINT);
+    if (!cyclictest->waitFor(kCyclictestEndS)) {
+      cyclictest->signal(SIGKILL);
+    }
   }
 }
 
@@ -204,10 +239,12 @@ RunEnd ExperimentRunner::execute(const RunPlan& run) const {
   fs::remove_all(run.folder);
   fs::create_directories(run.folder);
   const Clock::time_point start = Clock::now();
-  std::unique_ptr<ChildProcess> cpu_load = startCpuLoad(run);
+  std::unique_ptr<ChildProcess> load = startLoad(run);
   ChildProcess child(run.command, ChildOptions{run.log_file, true});
+  std::unique_ptr<ChildProcess> cyclictest = startCyclictest(run);
   const ChildEnd child_end = awaitChild(child, o_.stop);
-  cpu_load.reset();  // the load is part of this run only
+  endCyclictest(std::move(cyclictest));
+  load.reset();  // the load is part of this run only
   RunEnd end{RunOutcome::kFailed, child_end.exit_code, secondsSince(start)};
   if (child_end.interrupted) {
     end.outcome = RunOutcome::kInterrupted;
@@ -311,6 +348,21 @@ int ExperimentRunner::run() {
   return finish();
 }
 
+// A coop program another build made, with the programs its launches start beside it.
+void checkBuild(const std::string& coop, const std::string& option) {
+  if (access(coop.c_str(), X_OK) != 0) {
+    throw ConfigError(option + ": no coop program at " + coop +
+                      " (build it: scripts/build.sh in that checkout)");
+  }
+  const fs::path dir = fs::path(coop).parent_path();
+  for (const char* sibling : kSiblings) {
+    if (access((dir / sibling).c_str(), X_OK) != 0) {
+      throw ConfigError(option + ": " + (dir / sibling).string() +
+                        " is missing; coop launch starts it from beside " + coop);
+    }
+  }
+}
+
 }  // namespace
 
 int runExperiment(const Experiment& experiment, const ExperimentRunOptions& given) {
@@ -321,6 +373,10 @@ int runExperiment(const Experiment& experiment, const ExperimentRunOptions& give
   options.out_dir = absolutePath(options.out_dir);
   if (options.coop_binary.empty()) {
     options.coop_binary = fs::read_symlink("/proc/self/exe").string();
+  }
+  if (!options.baseline_binary.empty()) {
+    options.baseline_binary = absolutePath(options.baseline_binary);
+    checkBuild(options.baseline_binary, "--baseline");
   }
   const Plan plan = makePlan(experiment, options);
   if (options.dry_run) {

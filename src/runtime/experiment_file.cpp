@@ -2,12 +2,14 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <iomanip>
 #include <limits>
 #include <map>
 #include <sstream>
+#include <stdexcept>
 #include <string>
 #include <variant>
 #include <vector>
@@ -234,6 +236,23 @@ struct ConditionKey {
 
 using Conditions = ExperimentConditions;
 
+std::vector<std::string> loadNames() {
+  std::vector<std::string> names;
+  for (const ExperimentLoad& load : experimentLoads()) {
+    names.emplace_back(load.name);
+  }
+  return names;
+}
+
+// "idle (nothing), cpu (stress-ng --cpu 0: ...)": the table's words with their meaning.
+std::string loadHelp() {
+  std::string help;
+  for (const ExperimentLoad& load : experimentLoads()) {
+    help += (help.empty() ? "" : "; ") + std::string(load.name) + ", " + load.help;
+  }
+  return help;
+}
+
 ConditionKey qosCondition(dds::QosParameter id, ConditionKey::Field field) {
   const dds::QosParameterRow& row = dds::qosParameterRow(id);
   return {row.key, row.rule, field, std::string(row.help) + " (" + row.flag + ")"};
@@ -260,8 +279,12 @@ const std::vector<ConditionKey>& conditionKeys() {
       {"delay_amplitude_s",
        Rule{Kind::kNumber, "s", parameter::Range{0.0, parameter::kInfinity}, {}},
        &Conditions::delay_amplitude_s, "the delay's amplitude, at most its mean"},
-      {"cpu_load_workers", Rule{Kind::kInteger, "", parameter::closed(0, 64), {}},
-       &Conditions::cpu_load_workers, "stress-ng --cpu workers beside the run"},
+      {"control_rate_hz",
+       Rule{Kind::kNumber, "Hz", parameter::positiveUpTo(1e5, "the scenario's bound"), {}},
+       &Conditions::control_rate_hz,
+       "the control rate of the run and of its lockstep reference (timing.control_rate_hz)"},
+      {"load", Rule{Kind::kWord, "", {}, loadNames()}, &Conditions::load,
+       "what runs beside the cell: " + loadHelp()},
       {"variant", Rule{Kind::kText, "", {}, {}}, &Conditions::variant,
        "a key of variants: its scenario overrides", true},
   };
@@ -496,7 +519,130 @@ void readProfilesFile(const YamlNode& root, const std::filesystem::path& dir, Ex
   e.profiles_file = existingFile(file, dir);
 }
 
+// The top-level switches.
+const parameter::Rule kSwitchRule{parameter::Kind::kWord, "", {}, {"true", "false"}};
+// A target's limit: any finite number (a ratio, a share or a count).
+const parameter::Rule kLimitRule{parameter::Kind::kNumber, "", {}, {}};
+
+std::string targetMetricNames() {
+  std::vector<std::string> names;
+  for (const TargetMetricRow& row : targetMetricRows()) {
+    names.emplace_back(row.name);
+  }
+  return joined(names);
+}
+
+// "safe_torque_percent_max" -> the metric and its direction; the key's node fails otherwise.
+Target targetOf(const std::string& load, const std::string& key, const YamlNode& value) {
+  Target t;
+  t.load = load;
+  for (const char* suffix : {"_max", "_min"}) {
+    const std::string end(suffix);
+    if (key.size() > end.size() && key.compare(key.size() - end.size(), end.size(), end) == 0) {
+      t.metric = key.substr(0, key.size() - end.size());
+      t.is_max = end == "_max";
+    }
+  }
+  bool known = false;
+  for (const TargetMetricRow& row : targetMetricRows()) {
+    known = known || t.metric == row.name;
+  }
+  if (!known) {
+    value.fail("", "a target is a metric with _max or _min (metrics: " + targetMetricNames() +
+                       "), found " + parameter::quoted(key));
+  }
+  t.limit = checkedBy(value, kLimitRule).number;
+  return t;
+}
+
+// targets: {<load>: {<metric>_max: limit, <metric>_min: limit, ...}, ...}
+void readTargets(const YamlNode& root, Experiment& e) {
+  if (!root.has("targets")) {
+    return;
+  }
+  const YamlNode targets = root.child("targets");
+  if (!targets.raw().IsMap()) {
+    reject(targets, "must be a mapping of load -> its limits");
+  }
+  const std::vector<std::string> loads = loadNames();
+  for (const auto& entry : targets.raw()) {
+    const std::string load = entry.first.Scalar();
+    const YamlNode limits(entry.second, e.file, targets.path() + "." + load);
+    if (std::find(loads.begin(), loads.end(), load) == loads.end()) {
+      limits.fail("", "targets are given per load (" + joined(loads) + "), found " +
+                          parameter::quoted(load));
+    }
+    if (!limits.raw().IsMap()) {
+      reject(limits, "must be a mapping of <metric>_max or <metric>_min -> limit");
+    }
+    for (const auto& limit : limits.raw()) {
+      const std::string key = limit.first.Scalar();
+      e.targets.push_back(
+          targetOf(load, key, YamlNode(limit.second, e.file, limits.path() + "." + key)));
+    }
+  }
+}
+
+// The command line's edits of the file, as a scenario takes them ("repeats=1").
+void applyOverrides(YamlNode& root, const std::vector<std::string>& overrides) {
+  for (const std::string& o : overrides) {
+    const std::size_t equals = o.find('=');
+    if (equals == std::string::npos || equals == 0) {
+      throw ConfigError(root.file() + ": override '" + o + "': expected key.path=value");
+    }
+    root.override(o.substr(0, equals), o.substr(equals + 1));
+  }
+}
+
 }  // namespace
+
+const std::vector<ExperimentLoad>& experimentLoads() {
+  static const std::vector<ExperimentLoad> loads = {
+      {"idle", {}, "nothing is started beside the run"},
+      // --cpu 0 is one worker per online CPU: every core busy at normal priority, so SCHED_FIFO
+      // is what keeps the pace.
+      {"cpu", {"--cpu", "0"}, "stress-ng --cpu 0, a busy worker on every CPU"},
+      // The disk worker writes and reads in the results folder, on the recorder's file system.
+      {"disk",
+       {"--cpu", "0", "--hdd", "1"},
+       "as cpu, and a stress-ng --hdd worker writing and reading files in the results folder"},
+  };
+  return loads;
+}
+
+const ExperimentLoad& experimentLoad(const std::string& name) {
+  for (const ExperimentLoad& load : experimentLoads()) {
+    if (name == load.name) {
+      return load;
+    }
+  }
+  throw std::invalid_argument("no load named " + name);
+}
+
+const std::vector<TargetMetricRow>& targetMetricRows() {
+  static const std::vector<TargetMetricRow> rows = {
+      {"safe_torque_percent", "%",
+       "the worst agent's share of the steps on the simulator's safe torque"},
+      {"commands_in_period_percent", "%",
+       "the worst agent's share of the steps whose command arrived within its period"},
+      {"object_rms_ratio", "",
+       "the object's RMS error against its desired path over the lockstep reference's"},
+      {"object_vs_lockstep_rms_mm", "mm", "the RMS distance of the object from the lockstep run"},
+      {"rows_recorded_percent", "%", "the share of the steps the recorder wrote"},
+      {"overruns_percent", "%", "the share of the simulator's steps that overran their period"},
+      {"deadline_missed", "", "the DDS deadlines missed on every control topic"},
+      {"sim_jitter_x_cyclictest", "",
+       "the simulator's wake-up jitter p99 over cyclictest's p99 in the same run"},
+      {"agent_jitter_vs_bound", "",
+       "the worst agent's wake-up jitter p99 over cyclictest's p99 plus the simulator's step p99 "
+       "(an agent below the simulator on shared cores may wait out one step of it)"},
+      {"sim_cpu_us_per_period", "us", "the simulator's CPU time per control period"},
+      {"agent_cpu_us_per_period", "us", "the busiest agent's CPU time per control period"},
+      {"sim_wakeups_per_period", "", "the simulator's wake-ups per control period"},
+      {"agent_wakeups_per_period", "", "the most-woken agent's wake-ups per control period"},
+  };
+  return rows;
+}
 
 std::vector<std::string> experimentConditionKeys() {
   std::vector<std::string> names;
@@ -515,12 +661,14 @@ std::vector<ExperimentConditionRow> experimentConditionRows() {
   return rows;
 }
 
-Experiment loadExperiment(const std::string& path) {
-  const YamlNode root = YamlNode::loadFile(path);
+Experiment loadExperiment(const std::string& path, const std::vector<std::string>& overrides) {
+  YamlNode root = YamlNode::loadFile(path);
+  applyOverrides(root, overrides);
   root.allowOnly({"name", "description", "duration_s", "repeats", "scenarios", "profiles",
-                  "profiles_file", "variants", "fixed", "matrix"});
+                  "profiles_file", "variants", "fixed", "matrix", "cyclictest", "targets"});
   Experiment e;
   e.file = path;
+  e.overrides = overrides;
   const std::filesystem::path dir = std::filesystem::path(path).parent_path();
   e.name = nameOf(root.child("name"), isLowerNameChar, "[a-z0-9_-]+");
   if (root.has("description")) {
@@ -534,6 +682,10 @@ Experiment loadExperiment(const std::string& path) {
   readProfiles(root, e);
   readProfilesFile(root, dir, e);
   readVariants(root, e);
+  if (root.has("cyclictest")) {
+    e.cyclictest = checkedBy(root.child("cyclictest"), kSwitchRule).word == "true";
+  }
+  readTargets(root, e);
   const std::vector<Setting> fixed = readSettings(root, "fixed", false, e);
   const std::vector<Setting> matrix = readSettings(root, "matrix", true, e);
   rejectOverlap(fixed, matrix);

@@ -39,7 +39,14 @@ const char* const kTopicPrefix = "coop_exp";
 // What any child gets between SIGTERM and SIGKILL when this program stops it for good.
 // stress-ng ends by itself this long after the run should have: a bound on its life should
 // this program be killed too hard to stop it (it also gets SIGTERM when this program dies).
-constexpr double kCpuLoadTimeoutMarginS = 60.0;
+constexpr double kLoadTimeoutMarginS = 60.0;
+// cyclictest measures for the run's length and this much more: the launch's discovery comes
+// first, so the floor covers the whole run. The runner stops it when the launch ends.
+constexpr double kCyclictestMarginS = 5.0;
+// cyclictest's histogram in 1 us buckets: 5 ms is ten control periods at 2 kHz; a wake-up later
+// than that is counted as an overflow and its quantile reported as a lower bound.
+const char* const kCyclictestBuckets = "5000";
+const char* const kBaselineBuild = "baseline";
 // The files scripts/experiment_report.py writes, removed by --fresh with the runs.
 const char* const kReportFiles[] = {"report.md",          "report.json",
                                     "latency_cdf.png",    "error_vs_loss.png",
@@ -65,11 +72,22 @@ std::string shellQuoted(const std::string& arg) {
   return quoted + "'";
 }
 
-// The scenario edits of a cell, in the order they apply: the run length, the variant's own
-// edits, then the conditions that are scenario values.
-std::vector<std::string> scenarioOverrides(const Experiment& e, const ExperimentCell& cell) {
+// The scenario edits that make a cell's system, which its lockstep reference shares: the run
+// length, the variant's own edits and the control rate.
+std::vector<std::string> systemOverrides(const Experiment& e, const ExperimentCell& cell) {
   std::vector<std::string> overrides{"timing.duration_s=" + shortestNumber(e.duration_s)};
   overrides.insert(overrides.end(), cell.overrides.begin(), cell.overrides.end());
+  if (cell.conditions.control_rate_hz > 0.0) {
+    overrides.push_back("timing.control_rate_hz=" +
+                        shortestNumber(cell.conditions.control_rate_hz));
+  }
+  return overrides;
+}
+
+// The scenario edits of a cell, in the order they apply: the system's, then the conditions that
+// are real-time scenario values.
+std::vector<std::string> scenarioOverrides(const Experiment& e, const ExperimentCell& cell) {
+  std::vector<std::string> overrides = systemOverrides(e, cell);
   const ExperimentConditions& c = cell.conditions;
   if (c.sensor_rate_hz > 0.0) {
     overrides.push_back("realtime.sensor_rate_hz=" + shortestNumber(c.sensor_rate_hz));
@@ -139,8 +157,8 @@ void appendQosArguments(const ExperimentConditions& c, bool lossy_experiment,
 
 // The `coop launch` of a cell, without the run folder (--out) that each repeat adds.
 std::vector<std::string> launchCommand(const Experiment& e, const ExperimentCell& cell,
-                                       const ExperimentRunOptions& o) {
-  std::vector<std::string> a{o.coop_binary, "launch", absolutePath(cell.scenario_file), "--mode",
+                                       const ExperimentRunOptions& o, const Build& build) {
+  std::vector<std::string> a{build.coop, "launch", absolutePath(cell.scenario_file), "--mode",
                              cell.conditions.mode};
   for (const std::string& edit : scenarioOverrides(e, cell)) {
     a.insert(a.end(), {"--set", edit});
@@ -182,17 +200,43 @@ std::vector<std::string> runIdentity(std::vector<std::string> command) {
   return command;
 }
 
+// What the plan takes from a cell's scenario once its edits apply.
+struct CellScenario {
+  std::string name;
+  int simulator_priority = 0;
+  double control_rate_hz = 0.0;
+};
+
+// A program the cells need beside their runs, looked for before the first run.
+void requireTool(const std::string& program, const std::string& why, const std::string& package) {
+  if (!onPath(program)) {
+    throw std::runtime_error(why + " needs " + program +
+                             ", which is not installed: apt-get install " + package);
+  }
+}
+
+void requireCellTools(const Experiment& e, const ExperimentCell& cell) {
+  if (!experimentLoad(cell.conditions.load).stress_ng.empty()) {
+    requireTool("stress-ng",
+                "cell " + cell.id + " of " + e.file + " (load: " + cell.conditions.load + ")",
+                "stress-ng");
+  }
+  if (e.cyclictest && cell.conditions.mode == modeName(Mode::kRealTime)) {
+    requireTool("cyclictest", e.file + " (cyclictest: true)", "rt-tests");
+  }
+}
+
 // Loads every cell's scenario with the cell's edits and its profile set with the cell's QoS
-// changes, so that a bad cell fails the experiment before its first run. Returns each cell's
-// scenario name.
-std::vector<std::string> checkCells(const Experiment& e, const ExperimentRunOptions& o) {
-  std::vector<std::string> names;
+// changes, so that a bad cell fails the experiment before its first run.
+std::vector<CellScenario> checkCells(const Experiment& e, const ExperimentRunOptions& o) {
+  std::vector<CellScenario> scenarios;
   const std::string profiles_file =
       dds::resolveProfileFile(e.profiles_file, o.default_profiles_file);
   for (const ExperimentCell& cell : e.cells) {
     const std::string in_cell = " (cell " + cell.id + " of " + e.file + ")";
     try {
-      names.push_back(loadScenario(cell.scenario_file, scenarioOverrides(e, cell)).name);
+      const Scenario s = loadScenario(cell.scenario_file, scenarioOverrides(e, cell));
+      scenarios.push_back({s.name, s.realtime.simulator_priority, s.control_rate_hz});
     } catch (const ConfigError& error) {
       throw ConfigError(error.what() + in_cell);
     }
@@ -212,14 +256,9 @@ std::vector<std::string> checkCells(const Experiment& e, const ExperimentRunOpti
     } catch (const RuntimeError& error) {
       throw dds::ProfileError(error.what() + in_cell);
     }
-    if (cell.conditions.cpu_load_workers > 0 && !onPath("stress-ng")) {
-      throw std::runtime_error("cell " + cell.id + " of " + e.file +
-                               " needs stress-ng (cpu_load_workers: " +
-                               std::to_string(cell.conditions.cpu_load_workers) +
-                               "), which is not installed: apt-get install stress-ng");
-    }
+    requireCellTools(e, cell);
   }
-  return names;
+  return scenarios;
 }
 
 // Baselines are kept per scenario name: two files that share one would share a folder.
@@ -236,11 +275,22 @@ void checkBaselineNames(const std::vector<CellPlan>& cells) {
   }
 }
 
-// A cell's lockstep reference: its scenario with its variant's overrides (a variant changes
-// the graph or the gains, so the base scenario would not be the same system).
+// A cell's lockstep reference: its scenario with its variant's overrides and its control rate
+// (either changes the system, so the base scenario would not be the same one), on the cell's
+// build.
 std::string baselineName(const CellPlan& c) {
-  const std::string& variant = c.cell->conditions.variant;
-  return variant.empty() ? c.scenario_name : c.scenario_name + "-" + variant;
+  std::string name = c.scenario_name;
+  const ExperimentConditions& conditions = c.cell->conditions;
+  if (!conditions.variant.empty()) {
+    name += "-" + conditions.variant;
+  }
+  if (conditions.control_rate_hz > 0.0) {
+    name += "-" + shortestNumber(conditions.control_rate_hz) + "hz";
+  }
+  if (c.build.name == kBaselineBuild) {
+    name += "-build=" + c.build.name;
+  }
+  return name;
 }
 
 std::vector<RunPlan> planBaselines(const Experiment& e, const std::vector<CellPlan>& cells,
@@ -257,10 +307,9 @@ std::vector<RunPlan> planBaselines(const Experiment& e, const std::vector<CellPl
     b.folder = o.out_dir + "/baselines/" + name;
     b.log_file = b.folder + "/run.log";
     // In one process a lockstep run is bit-identical to lockstep over DDS, and much faster.
-    b.command = {o.coop_binary, "run", absolutePath(c.cell->scenario_file), "--set",
-                 "timing.duration_s=" + shortestNumber(e.duration_s)};
-    for (const std::string& override_text : c.cell->overrides) {
-      b.command.insert(b.command.end(), {"--set", override_text});
+    b.command = {c.build.coop, "run", absolutePath(c.cell->scenario_file)};
+    for (const std::string& edit : systemOverrides(e, *c.cell)) {
+      b.command.insert(b.command.end(), {"--set", edit});
     }
     b.command.insert(b.command.end(), {"--out", b.folder, "--quiet"});
     baselines.push_back(std::move(b));
@@ -268,29 +317,65 @@ std::vector<RunPlan> planBaselines(const Experiment& e, const std::vector<CellPl
   return baselines;
 }
 
+// cyclictest at the simulator's priority and the control period, for the run's length: the
+// floor of this machine under the cell's load, measured while the run goes on.
+std::vector<std::string> cyclictestCommand(const Experiment& e, const CellPlan& c) {
+  if (!e.cyclictest || c.cell->conditions.mode != modeName(Mode::kRealTime)) {
+    return {};
+  }
+  const long interval_us = std::lround(1e6 / c.control_rate_hz);
+  const double seconds = std::ceil(e.duration_s + kCyclictestMarginS);
+  return {"cyclictest", "-m",
+          "-q",         "--policy=fifo",
+          "-p",         std::to_string(c.simulator_priority),
+          "-i",         std::to_string(interval_us),
+          "-D",         shortestNumber(seconds) + "s",
+          "-h",         kCyclictestBuckets};
+}
+
+// Repeat after repeat, each over every cell; the builds of a cell are neighbours in `cells`.
 std::vector<RunPlan> planRuns(const Experiment& e, const std::vector<CellPlan>& cells,
                               const ExperimentRunOptions& o) {
   std::vector<RunPlan> runs;
   const std::size_t total = cells.size() * static_cast<std::size_t>(e.repeats);
-  for (const CellPlan& c : cells) {
-    for (int r = 1; r <= e.repeats; ++r) {
+  for (int r = 1; r <= e.repeats; ++r) {
+    for (const CellPlan& c : cells) {
       RunPlan run;
       run.label = "run " + std::to_string(runs.size() + 1) + " of " + std::to_string(total) + " (" +
-                  c.cell->id + ", repeat " + std::to_string(r) + " of " +
-                  std::to_string(e.repeats) + ")";
-      run.cell_id = c.cell->id;
-      run.folder = o.out_dir + "/cells/" + c.cell->id + "/rep" + std::to_string(r);
+                  c.id + ", repeat " + std::to_string(r) + " of " + std::to_string(e.repeats) + ")";
+      run.cell_id = c.id;
+      run.folder = o.out_dir + "/cells/" + c.id + "/rep" + std::to_string(r);
       run.log_file = run.folder + "/launch.log";
       run.command = c.command;
       run.command.insert(run.command.end(), {"--out", run.folder});
-      run.cpu_load_workers = c.cell->conditions.cpu_load_workers;
+      run.load = c.cell->conditions.load;
+      run.cyclictest = cyclictestCommand(e, c);
       runs.push_back(std::move(run));
     }
   }
   return runs;
 }
 
+std::vector<Build> buildsOf(const ExperimentRunOptions& o) {
+  std::vector<Build> builds{{"new", o.coop_binary}};
+  if (!o.baseline_binary.empty()) {
+    builds.push_back({kBaselineBuild, o.baseline_binary});
+  }
+  return builds;
+}
+
 // ---- experiment.json ----------------------------------------------------------------------
+
+nlohmann::json targetsJson(const Experiment& e) {
+  nlohmann::json targets = nlohmann::json::array();
+  for (const Target& t : e.targets) {
+    targets.push_back({{"load", t.load},
+                       {"metric", t.metric},
+                       {"op", t.is_max ? "<=" : ">="},
+                       {"limit", t.limit}});
+  }
+  return targets;
+}
 
 nlohmann::json conditionsJson(const ExperimentConditions& c) {
   return {{"mode", c.mode},
@@ -302,7 +387,8 @@ nlohmann::json conditionsJson(const ExperimentConditions& c) {
           {"loss_percent", c.loss_percent},
           {"delay_mean_s", c.delay_mean_s},
           {"delay_amplitude_s", c.delay_amplitude_s},
-          {"cpu_load_workers", c.cpu_load_workers},
+          {"control_rate_hz", c.control_rate_hz},
+          {"load", c.load},
           {"variant", c.variant}};
 }
 
@@ -310,10 +396,12 @@ nlohmann::json experimentJson(const Experiment& e, const Plan& plan) {
   nlohmann::json cells = nlohmann::json::array();
   for (const CellPlan& c : plan.cells) {
     nlohmann::json varied = nlohmann::json::array();
-    for (const auto& [key, value] : c.cell->varied) {
+    for (const auto& [key, value] : c.varied) {
       varied.push_back({key, value});
     }
-    cells.push_back({{"id", c.cell->id},
+    cells.push_back({{"id", c.id},
+                     {"build", c.build.name},
+                     {"control_rate_hz", c.control_rate_hz},
                      {"scenario_file", absolutePath(c.cell->scenario_file)},
                      {"scenario_name", c.scenario_name},
                      {"baseline", baselineName(c)},
@@ -323,11 +411,19 @@ nlohmann::json experimentJson(const Experiment& e, const Plan& plan) {
                      {"varied", varied},
                      {"command", c.command}});
   }
+  nlohmann::json builds = nlohmann::json::array();
+  for (const Build& b : plan.builds) {
+    builds.push_back({{"name", b.name}, {"coop", b.coop}});
+  }
   return {{"name", e.name},
           {"description", e.description},
           {"file", absolutePath(e.file)},
+          {"overrides", e.overrides},
           {"duration_s", e.duration_s},
           {"repeats", e.repeats},
+          {"cyclictest", e.cyclictest},
+          {"targets", targetsJson(e)},
+          {"builds", builds},
           {"cells", cells}};
 }
 
@@ -348,14 +444,18 @@ std::string absolutePath(const std::string& path) {
   return fs::absolute(path).lexically_normal().string();
 }
 
-std::vector<std::string> cpuLoadCommand(int workers, double duration_s) {
-  const double timeout_s = duration_s + kCpuLoadTimeoutMarginS;
-  return {"stress-ng",
-          "--cpu",
-          std::to_string(workers),
-          "--timeout",
-          shortestNumber(std::ceil(timeout_s)) + "s",
-          "--quiet"};
+std::vector<std::string> loadCommand(const std::string& load, double duration_s,
+                                     const std::string& temp_dir) {
+  const std::vector<std::string>& workers = experimentLoad(load).stress_ng;
+  if (workers.empty()) {
+    return {};
+  }
+  std::vector<std::string> command{"stress-ng"};
+  command.insert(command.end(), workers.begin(), workers.end());
+  const double timeout_s = duration_s + kLoadTimeoutMarginS;
+  command.insert(command.end(), {"--temp-path", temp_dir, "--timeout",
+                                 shortestNumber(std::ceil(timeout_s)) + "s", "--quiet"});
+  return command;
 }
 
 // Written beside and renamed into place: an interrupted write never leaves half a file that a
@@ -410,10 +510,25 @@ std::optional<double> doneWallSeconds(const RunPlan& run) {
 }
 
 Plan makePlan(const Experiment& e, const ExperimentRunOptions& o) {
-  const std::vector<std::string> names = checkCells(e, o);
+  const std::vector<CellScenario> scenarios = checkCells(e, o);
   Plan plan;
+  plan.builds = buildsOf(o);
   for (std::size_t k = 0; k < e.cells.size(); ++k) {
-    plan.cells.push_back({&e.cells[k], names[k], launchCommand(e, e.cells[k], o)});
+    for (const Build& build : plan.builds) {
+      CellPlan c{&e.cells[k],
+                 build,
+                 e.cells[k].id,
+                 e.cells[k].varied,
+                 scenarios[k].name,
+                 scenarios[k].simulator_priority,
+                 scenarios[k].control_rate_hz,
+                 launchCommand(e, e.cells[k], o, build)};
+      if (plan.builds.size() > 1) {
+        c.varied.insert(c.varied.begin(), {"build", build.name});
+        c.id += build.name == kBaselineBuild ? "-build=" + build.name : "";
+      }
+      plan.cells.push_back(std::move(c));
+    }
   }
   checkBaselineNames(plan.cells);
   plan.baselines = planBaselines(e, plan.cells, o);

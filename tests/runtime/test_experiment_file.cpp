@@ -91,7 +91,7 @@ TEST(ExperimentFile, MatrixExpandsWithTheFirstKeySlowest) {
       "variants:\n"
       "  damping_x2: [\"admittance.damping=[31, 31, 31, 31, 31, 31]\", \"ntsm.beta=2\"]\n"
       "fixed:\n"
-      "  cpu_load_workers: 2\n"
+      "  load: cpu\n"
       "  variant: damping_x2\n"
       "matrix:\n"
       "  loss_percent: [0, 5, 10]\n"
@@ -123,7 +123,7 @@ TEST(ExperimentFile, MatrixExpandsWithTheFirstKeySlowest) {
     EXPECT_EQ(c.profile, "udp_loopback");
     EXPECT_EQ(c.conditions.loss_percent, loss[k]) << c.id;
     EXPECT_EQ(c.conditions.delay_mean_s, delay[k]) << c.id;
-    EXPECT_EQ(c.conditions.cpu_load_workers, 2) << c.id;
+    EXPECT_EQ(c.conditions.load, "cpu") << c.id;
     EXPECT_EQ(c.conditions.variant, "damping_x2") << c.id;
     EXPECT_EQ(c.conditions.mode, "realtime") << c.id;
     EXPECT_EQ(c.conditions.transport, "") << c.id;
@@ -204,10 +204,10 @@ TEST(ExperimentFile, PathsResolveFromTheFilesFolder) {
 }
 
 TEST(ExperimentFile, LossOnAProfileSetNamedUdpAndLockstepLossAreFine) {
-  const Experiment e = loadExperiment(
-      writeExperiment(required() + "profiles: [udp_reliable]\n"
-                                   "fixed:\n  mode: lockstep\n  cpu_load_workers: 4\n"
-                                   "matrix:\n  loss_percent: [0, 20]\n"));
+  const Experiment e =
+      loadExperiment(writeExperiment(required() + "profiles: [udp_reliable]\n"
+                                                  "fixed:\n  mode: lockstep\n  load: disk\n"
+                                                  "matrix:\n  loss_percent: [0, 20]\n"));
   ASSERT_EQ(e.cells.size(), 2u);
   EXPECT_EQ(e.cells[1].conditions.loss_percent, 20);
   EXPECT_EQ(e.cells[1].conditions.mode, "lockstep");
@@ -301,8 +301,10 @@ TEST(ExperimentFileErrors, ValuesOutOfRangeOrNotInTheList) {
               "must be in (0, 100000] Hz", "200000");
   expectError(required() + "fixed:\n  delay_mean_s: 11\n", "fixed.delay_mean_s",
               "must be in [0, 10] s", "11");
-  expectError(required() + "fixed:\n  cpu_load_workers: 65\n", "fixed.cpu_load_workers",
-              "must be in [0, 64]", "65");
+  expectError(required() + "fixed:\n  load: busy\n", "fixed.load",
+              "must be one of: idle, cpu, disk", "busy");
+  expectError(required() + "matrix:\n  control_rate_hz: [1000, 0]\n", "matrix.control_rate_hz.1",
+              "must be in (0, 100000] Hz", "0");
   // The command line's and the middleware's bound: an hour.
   expectError(required() + "fixed:\n  deadline_ms: 3600001\n", "fixed.deadline_ms",
               "must be in (0, 3.6e+06] ms", "3600001");
@@ -365,6 +367,79 @@ TEST(ExperimentFile, TheDocumentedConditionsAreTheAcceptedOnes) {
   }
   std::sort(accepted.begin(), accepted.end());
   EXPECT_EQ(keys, accepted);
+}
+
+TEST(ExperimentFile, TargetsAreLimitsPerLoadOnTheReportsMetrics) {
+  const Experiment e = loadExperiment(
+      writeExperiment(required() +
+                      "cyclictest: true\n"
+                      "targets:\n"
+                      "  idle: {safe_torque_percent_max: 0.1, commands_in_period_percent_min: 99}\n"
+                      "  cpu: &loaded {object_rms_ratio_max: 1.1}\n"
+                      "  disk: *loaded\n"));
+  EXPECT_TRUE(e.cyclictest);
+  ASSERT_EQ(e.targets.size(), 4u);
+  EXPECT_EQ(e.targets[0].load, "idle");
+  EXPECT_EQ(e.targets[0].metric, "safe_torque_percent");
+  EXPECT_TRUE(e.targets[0].is_max);
+  EXPECT_EQ(e.targets[0].limit, 0.1);
+  EXPECT_EQ(e.targets[1].metric, "commands_in_period_percent");
+  EXPECT_FALSE(e.targets[1].is_max);
+  EXPECT_EQ(e.targets[1].limit, 99.0);
+  EXPECT_EQ(e.targets[3].load, "disk");
+  EXPECT_EQ(e.targets[3].metric, "object_rms_ratio");
+  EXPECT_EQ(e.targets[3].limit, 1.1);
+}
+
+TEST(ExperimentFileErrors, TargetsNameALoadAMetricAndADirection) {
+  expectError(required() + "targets:\n  busy: {safe_torque_percent_max: 1}\n", "targets.busy",
+              "targets are given per load (idle, cpu, disk)", "busy");
+  expectError(required() + "targets:\n  idle: {safe_torque_percent: 1}\n",
+              "targets.idle.safe_torque_percent", "a target is a metric with _max or _min",
+              "safe_torque_percent");
+  expectError(required() + "targets:\n  idle: {torque_max: 1}\n", "targets.idle.torque_max",
+              "(metrics: safe_torque_percent, commands_in_period_percent", "torque_max");
+  expectError(required() + "targets:\n  idle: {safe_torque_percent_max: [1]}\n",
+              "targets.idle.safe_torque_percent_max", "must be", "[1]");
+  expectError(required() + "cyclictest: yes\n", "cyclictest", "must be one of: true, false", "yes");
+}
+
+TEST(ExperimentFile, OverridesEditTheFileBeforeItIsRead) {
+  const Experiment e = loadExperiment(
+      writeExperiment(required() + "repeats: 3\nmatrix:\n  load: [idle, cpu, disk]\n"),
+      {"repeats=1", "matrix.load=[disk]"});
+  EXPECT_EQ(e.repeats, 1);
+  ASSERT_EQ(e.cells.size(), 1u);
+  EXPECT_EQ(e.cells[0].conditions.load, "disk");
+  EXPECT_EQ(e.overrides, (std::vector<std::string>{"repeats=1", "matrix.load=[disk]"}));
+  try {
+    loadExperiment(writeExperiment(required()), {"repeat=1"});
+    ADD_FAILURE() << "a key the file lacks was accepted";
+  } catch (const ConfigError& error) {
+    EXPECT_NE(std::string(error.what()).find("repeat=1"), std::string::npos) << error.what();
+  }
+}
+
+// docs/experiments.md's table of target metrics is the loader's table (targetMetricRows), in its
+// order; tests/scripts/test_experiment_realtime.py checks that the report computes each one.
+TEST(ExperimentFile, TheDocumentedTargetMetricsAreTheAcceptedOnes) {
+  std::ifstream in(std::string(COOP_SOURCE_DIR) + "/docs/experiments.md");
+  std::vector<std::string> documented;
+  bool in_table = false;
+  for (std::string line; std::getline(in, line);) {
+    if (line.rfind("| target metric |", 0) == 0) {
+      in_table = true;
+    } else if (in_table && line.rfind("| `", 0) == 0) {
+      documented.push_back(withoutBackticks(line.substr(2, line.find(" | ", 2) - 2)));
+    } else if (in_table && line.rfind("|", 0) != 0) {
+      break;
+    }
+  }
+  std::vector<std::string> accepted;
+  for (const TargetMetricRow& row : targetMetricRows()) {
+    accepted.emplace_back(row.name);
+  }
+  EXPECT_EQ(documented, accepted);
 }
 
 TEST(ExperimentFileErrors, RepeatedMatrixValue) {

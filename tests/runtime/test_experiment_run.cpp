@@ -6,6 +6,7 @@
 #include <signal.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -340,6 +341,82 @@ TEST(Experiment, ADryRunPrintsOneCommandPerRunAndRunsNothing) {
   EXPECT_FALSE(fs::exists(out));
 }
 
+// The positions of `what` in `text`, in order.
+std::vector<std::size_t> positionsOf(const std::string& text,
+                                     const std::vector<std::string>& what) {
+  std::vector<std::size_t> at;
+  for (const std::string& w : what) {
+    at.push_back(text.find(w));
+    EXPECT_NE(at.back(), std::string::npos) << w << " is not in:\n" << text;
+  }
+  return at;
+}
+
+// Another build, as a user points at one: its own folder with coop and the programs beside it.
+std::string linkedBuild(const std::string& dir) {
+  const fs::path build = fs::path(dir) / "other_build";
+  fs::create_directories(build);
+  const fs::path programs = fs::path(COOP_BINARY).parent_path();
+  for (const char* program : {"coop", "coop_simulator", "coop_agent", "coop_recorder"}) {
+    fs::create_symlink(programs / program, build / program);
+  }
+  return (build / "coop").string();
+}
+
+TEST(Experiment, WithABaselineEachCellRunsOnBothBuildsBackToBackRepeatAfterRepeat) {
+  const std::string dir = testDir();
+  const std::string file = writeExperiment(dir,
+                                           "name: builds\n"
+                                           "duration_s: 0.5\n"
+                                           "repeats: 3\n"
+                                           "cyclictest: true\n"
+                                           "scenarios: [\"" +
+                                               kScenario +
+                                               "\"]\n"
+                                               "matrix:\n"
+                                               "  control_rate_hz: [2000]\n"
+                                               "  load: [idle, cpu]\n");
+  const std::string baseline = linkedBuild(dir);
+  const std::string out = dir + "/results";
+  const Outcome o =
+      experiment(file, {"--out", out, "--dry-run", "--baseline", baseline, "--set", "repeats=2"});
+  ASSERT_EQ(o.exit_code, 0) << o.output;
+  EXPECT_EQ(countOf(o.output, COOP_BINARY + std::string(" launch ")), 4u) << o.output;
+  EXPECT_EQ(countOf(o.output, baseline + " launch "), 4u) << o.output;
+  const std::string cells = "--out " + out + "/cells/";
+  const std::string idle = "c001-control_rate_hz=2000-load=idle";
+  const std::string cpu = "c002-control_rate_hz=2000-load=cpu";
+  const std::vector<std::size_t> at =
+      positionsOf(o.output, {baseline + " run " + kScenario, cells + idle + "/rep1",
+                             cells + idle + "-build=baseline/rep1", cells + cpu + "/rep1",
+                             cells + cpu + "-build=baseline/rep1", cells + idle + "/rep2",
+                             cells + cpu + "-build=baseline/rep2"});
+  EXPECT_TRUE(std::is_sorted(at.begin(), at.end())) << o.output;
+  // Each build's lockstep reference at the cell's rate; the floor at the simulator's priority
+  // and the cell's period; the load beside its cells only.
+  EXPECT_NE(o.output.find("--set timing.control_rate_hz=2000 --out " + out +
+                          "/baselines/centralized-2000hz-build=baseline --quiet"),
+            std::string::npos)
+      << o.output;
+  EXPECT_EQ(countOf(o.output, "beside: cyclictest -m -q --policy=fifo -p 80 -i 500 "), 8u)
+      << o.output;
+  EXPECT_EQ(countOf(o.output, "beside: stress-ng --cpu 0 "), 4u) << o.output;
+  EXPECT_FALSE(fs::exists(out));
+}
+
+TEST(Experiment, ABaselineWithoutItsNodeProgramsIsRefusedByName) {
+  const std::string dir = testDir();
+  const std::string file = writeExperiment(dir, withScenario(kTwoTransports));
+  const std::string lone = dir + "/lone/coop";
+  fs::create_directories(dir + "/lone");
+  fs::create_symlink(COOP_BINARY, lone);
+  const Outcome o = experiment(file, {"--dry-run", "--baseline", lone});
+  EXPECT_EQ(o.exit_code, 2) << o.output;
+  EXPECT_NE(o.output.find("--baseline: " + dir + "/lone/coop_simulator is missing"),
+            std::string::npos)
+      << o.output;
+}
+
 TEST(Experiment, CtrlCStopsTheRunAndItsLoadAndMarksNothingDone) {
   const std::string dir = testDir();
   const std::string file = writeExperiment(dir,
@@ -349,7 +426,7 @@ TEST(Experiment, CtrlCStopsTheRunAndItsLoadAndMarksNothingDone) {
                                                kScenario +
                                                "\"]\n"
                                                "fixed:\n"
-                                               "  cpu_load_workers: 1\n");
+                                               "  load: cpu\n");
   const std::string out = dir + "/results";
   const std::string log = dir + "/coop.log";
   const Clock::time_point start = Clock::now();

@@ -6,8 +6,12 @@
 //   <out>/experiment.yaml, experiment.json       the file as given, and its expanded cells
 //   <out>/baselines/<scenario name>/             `coop run` (lockstep) of each scenario
 //   <out>/cells/<cell id>/rep<r>/                one `coop launch` each: its run folder plus
-//                                                launch.log and run.json (exit code, wall time,
-//                                                command)
+//                                                launch.log, run.json (exit code, wall time,
+//                                                command) and, with `cyclictest: true`, the
+//                                                timer floor measured beside it (cyclictest.txt)
+//
+// Runs go repeat after repeat over every cell, and with a baseline build each cell runs on both
+// builds back to back: a slow minute of the machine falls on every cell and on both builds.
 //
 // A run whose run.json says exit code 0 for the same command, and that has its summary.json,
 // is done: running the experiment again resumes where it stopped.
@@ -20,9 +24,10 @@
 namespace coop::runtime {
 
 struct ExperimentRunOptions {
-  std::string out_dir;        // "": results/experiments/<name>
-  std::string coop_binary;    // "": this program (/proc/self/exe)
-  std::string report_script;  // scripts/experiment_report.py; "" only with no_report or dry_run
+  std::string out_dir;          // "": results/experiments/<name>
+  std::string coop_binary;      // "": this program (/proc/self/exe)
+  std::string baseline_binary;  // "": none; else a second build's coop, each cell run on both
+  std::string report_script;    // scripts/experiment_report.py; "" only with no_report or dry_run
   std::string default_profiles_file;  // what `coop launch` reads without --profiles
   int domain = 0;                     // DDS domain of every launch
   bool fresh = false;                 // delete earlier results of the folder first

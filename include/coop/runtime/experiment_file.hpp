@@ -1,8 +1,8 @@
 #pragma once
 // An experiment file (experiments/*.yaml): base scenarios, profile sets, a matrix of conditions,
-// repeats and a run length. Loading validates every key and expands the matrix into cells, so a
-// bad file fails before the first run. The runner (experiment.hpp) turns each cell into a
-// `coop launch`.
+// repeats, a run length, and the targets the report judges each cell by. Loading validates every
+// key and expands the matrix into cells, so a bad file fails before the first run. The runner
+// (experiment.hpp) turns each cell into a `coop launch`.
 
 #include <map>
 #include <string>
@@ -23,8 +23,36 @@ struct ExperimentConditions {
   int loss_percent = 0;           // 0 .. 100, data messages the test UDP transport drops
   double delay_mean_s = 0.0;      // >= 0, extra delay on the inter-agent channels (wall time)
   double delay_amplitude_s = 0.0;  // 0 .. delay_mean_s
-  int cpu_load_workers = 0;        // 0 .. 64, stress-ng --cpu workers beside the run
+  double control_rate_hz = 0.0;    // 0: the scenario's; else timing.control_rate_hz
+  std::string load = "idle";       // a row of experimentLoads(): what runs beside the cell
   std::string variant;             // "" or a key of Experiment::variants
+};
+
+/// What a cell's `load` starts beside its run: a machine load as a user meets one.
+struct ExperimentLoad {
+  const char* name;                    // "idle", "cpu", "disk"
+  std::vector<std::string> stress_ng;  // stress-ng's workers; empty: nothing is started
+  const char* help;
+};
+/// The one table of loads, in the order --help and the docs give them.
+const std::vector<ExperimentLoad>& experimentLoads();
+const ExperimentLoad& experimentLoad(const std::string& name);  // a name of the table
+
+/// A figure the report can judge a cell by. A target names it with a _max or _min suffix.
+struct TargetMetricRow {
+  const char* name;  // as the report computes it: "safe_torque_percent"
+  const char* unit;
+  const char* help;
+};
+const std::vector<TargetMetricRow>& targetMetricRows();
+
+/// One limit of `targets`: the cells of `load` pass when the median of `metric` is at most
+/// (`is_max`) or at least the limit.
+struct Target {
+  std::string load;
+  std::string metric;
+  bool is_max = true;
+  double limit = 0.0;
 };
 
 struct ExperimentCell {
@@ -48,12 +76,16 @@ struct Experiment {
   std::vector<std::string> profiles;   // profile set names, at least one
   std::string profiles_file;           // resolved path, or "" for the default file
   std::map<std::string, std::vector<std::string>> variants;  // name -> scenario overrides
-  std::vector<ExperimentCell> cells;  // scenarios x profiles x matrix, in that nesting order
+  bool cyclictest = false;      // measure the machine's timer floor beside every real-time run
+  std::vector<Target> targets;  // by load, in the file's order
+  std::vector<std::string> overrides;  // command-line edits applied to the file
+  std::vector<ExperimentCell> cells;   // scenarios x profiles x matrix, in that nesting order
 };
 
-/// Loads and validates an experiment file. Throws ConfigError reading
+/// Loads and validates an experiment file, after the "dotted.key=value" `overrides` (the same
+/// edits a scenario takes: the key must exist in the file). Throws ConfigError reading
 /// "<file>: <key.path>: <problem>, found <value>".
-Experiment loadExperiment(const std::string& path);
+Experiment loadExperiment(const std::string& path, const std::vector<std::string>& overrides = {});
 
 /// The condition keys `fixed` and `matrix` accept, in their table's order.
 std::vector<std::string> experimentConditionKeys();

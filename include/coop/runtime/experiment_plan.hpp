@@ -20,16 +20,30 @@ struct RunPlan {
   std::string folder;
   std::string log_file;
   std::vector<std::string> command;
-  int cpu_load_workers = 0;
+  std::string load = "idle";            // a row of experimentLoads(), started beside the run
+  std::vector<std::string> cyclictest;  // the timer floor's command beside the run, or empty
 };
 
+/// A build the cells run on: "new" (this program, or --coop) and, with --baseline, "baseline".
+struct Build {
+  std::string name;
+  std::string coop;  // its coop program; coop_simulator, coop_agent, coop_recorder beside it
+};
+
+/// One cell on one build.
 struct CellPlan {
   const ExperimentCell* cell;
+  Build build;
+  std::string id;  // the cell's, with "-build=baseline" on the baseline build
+  std::vector<std::pair<std::string, std::string>> varied;  // the cell's, "build" first if two
   std::string scenario_name;
+  int simulator_priority = 0;        // SCHED_FIFO, the scenario's: cyclictest runs at it
+  double control_rate_hz = 0.0;      // the run's, after the cell's conditions
   std::vector<std::string> command;  // without --out
 };
 
 struct Plan {
+  std::vector<Build> builds;
   std::vector<CellPlan> cells;
   std::vector<RunPlan> baselines;
   std::vector<RunPlan> runs;  // cells x repeats
@@ -40,7 +54,10 @@ std::string commandLine(const std::vector<std::string>& argv);
 /// Commands name files by absolute path: a run.json's command reproduces its run from anywhere.
 std::string absolutePath(const std::string& path);
 
-std::vector<std::string> cpuLoadCommand(int workers, double duration_s);
+/// The load's stress-ng command for a run of duration_s, its disk workers in temp_dir; empty
+/// for a load that starts nothing.
+std::vector<std::string> loadCommand(const std::string& load, double duration_s,
+                                     const std::string& temp_dir);
 
 /// Written beside and renamed into place: an interrupted write never leaves half a file that a
 /// resume would read.
