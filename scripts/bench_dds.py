@@ -10,11 +10,16 @@ Run after scripts/build.sh, as root (cyclictest and SCHED_FIFO need it)."""
 import argparse
 import json
 import os
-import re
 import statistics
 import subprocess
 import sys
 import time
+
+# scripts/experiment_realtime.py, beside this file, reads cyclictest's histogram; scripts/ holds
+# programs, so no __pycache__ beside them.
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+sys.dont_write_bytecode = True
+import experiment_realtime  # noqa: E402
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 BIN = os.path.join(ROOT, "build", "src", "programs")
@@ -63,24 +68,10 @@ def cyclictest(seconds):
     loops = int(seconds * 1000)
     text = run(["cyclictest", "-m", "-p", "80", "-i", "1000", "-l", str(loops), "-h", "5000",
                 "-q"])
-    counts = {}
-    for line in text.splitlines():
-        m = re.match(r"^(\d+)\s+(\d+)", line)
-        if m:
-            counts[int(m.group(1))] = int(m.group(2))
-    maximum = re.search(r"# Max Latencies:\s+(\d+)", text)
-    total = sum(counts.values())
-
-    def quantile(q):
-        seen = 0
-        for us in sorted(counts):
-            seen += counts[us]
-            if seen >= q * total:
-                return float(us)
-        return float("nan")
-
-    return {"p50": quantile(0.5), "p99": quantile(0.99),
-            "max": float(maximum.group(1)) if maximum else float("nan"), "count": total}
+    floor = experiment_realtime.parse_cyclictest(text)
+    if floor is None:
+        sys.exit("bench_dds: cyclictest gave no histogram:\n" + text[-2000:])
+    return {key: floor[key] for key in ("p50", "p99", "max", "count")}
 
 
 def pooled(summaries, key):

@@ -101,7 +101,7 @@ struct RunEnd {
   double wall_s = 0.0;
 };
 
-void printDryRun(const Experiment& e, const Plan& plan, bool fresh) {
+void printDryRun(const Experiment& e, const Plan& plan, const ExperimentRunOptions& o) {
   std::printf(
       "# coop experiment %s: %zu lockstep baseline(s), then %zu cell(s) x %d repeat(s) = "
       "%zu run(s); dry run, nothing is run\n",
@@ -109,13 +109,13 @@ void printDryRun(const Experiment& e, const Plan& plan, bool fresh) {
   for (const std::vector<RunPlan>* runs : {&plan.baselines, &plan.runs}) {
     for (const RunPlan& run : *runs) {
       std::vector<std::string> notes;
-      const std::vector<std::string> load = loadCommand(run.load, e.duration_s, "<results>");
+      const std::vector<std::string> load = loadCommand(run.load, e.duration_s, o.out_dir);
       for (const std::vector<std::string>* beside : {&load, &run.cyclictest}) {
         if (!beside->empty()) {
           notes.push_back("beside: " + commandLine(*beside));
         }
       }
-      if (!fresh && doneWallSeconds(run).has_value()) {
+      if (!o.fresh && doneWallSeconds(run).has_value()) {
         notes.push_back("done already, would be skipped");
       }
       std::string line = commandLine(run.command);
@@ -380,7 +380,7 @@ int runExperiment(const Experiment& experiment, const ExperimentRunOptions& give
   }
   const Plan plan = makePlan(experiment, options);
   if (options.dry_run) {
-    printDryRun(experiment, plan, options.fresh);
+    printDryRun(experiment, plan, options);
     return 0;
   }
   if (options.fresh) {

@@ -18,44 +18,18 @@
 #include "coop/core/scenario/yaml_reader.hpp"
 #include "coop/middleware/profiles.hpp"
 #include "coop/middleware/transports.hpp"
+#include "coop/runtime/experiment_values.hpp"
 #include "coop/runtime/options.hpp"
 
 namespace coop::runtime {
 namespace {
 
+using experiment_values::checkedBy;
+using experiment_values::joined;
+using experiment_values::reject;
+using experiment_values::shown;
+
 const std::vector<std::string> kDefaultProfiles = {"shm_best_effort"};
-
-// How a value looks in a message: scalars quoted as written, lists and mappings in flow style, so
-// the reader can find it in the file.
-std::string shown(const YAML::Node& value) {
-  if (!value.IsDefined() || value.IsNull()) {
-    return "nothing";
-  }
-  if (value.IsScalar()) {
-    return parameter::quoted(value.Scalar());
-  }
-  YAML::Emitter out;
-  out << YAML::Flow << value;
-  return out.c_str();
-}
-
-// Fails at the value's own key path, naming the value as written, in the one format of every
-// rejected value (parameter/rule.hpp): "<problem>, found <value>".
-[[noreturn]] void reject(const YamlNode& value, const std::string& problem) {
-  value.fail("", problem + ", found " + shown(value.raw()));
-}
-
-// A scalar of the file read by its rule; a list, or a value the rule refuses, fails at its key.
-parameter::Checked checkedBy(const YamlNode& value, const parameter::Rule& rule) {
-  if (!value.raw().IsScalar()) {
-    value.fail("", parameter::mustBeMessage(rule, shown(value.raw())));
-  }
-  parameter::Checked c = parameter::check(rule, value.raw().Scalar());
-  if (!c.accepted()) {
-    value.fail("", c.problem);
-  }
-  return c;
-}
 
 // The top-level numbers of a file.
 const parameter::Rule kDurationRule{
@@ -80,14 +54,6 @@ std::string scalarOf(const YamlNode& value, const std::string& what) {
     reject(value, "must be " + what);
   }
   return value.raw().Scalar();
-}
-
-std::string joined(const std::vector<std::string>& items) {
-  std::string list;
-  for (const std::string& item : items) {
-    list += list.empty() ? item : ", " + item;
-  }
-  return list;
 }
 
 bool isLowerNameChar(char ch) {
@@ -236,23 +202,6 @@ struct ConditionKey {
 
 using Conditions = ExperimentConditions;
 
-std::vector<std::string> loadNames() {
-  std::vector<std::string> names;
-  for (const ExperimentLoad& load : experimentLoads()) {
-    names.emplace_back(load.name);
-  }
-  return names;
-}
-
-// "idle (nothing), cpu (stress-ng --cpu 0: ...)": the table's words with their meaning.
-std::string loadHelp() {
-  std::string help;
-  for (const ExperimentLoad& load : experimentLoads()) {
-    help += (help.empty() ? "" : "; ") + std::string(load.name) + ", " + load.help;
-  }
-  return help;
-}
-
 ConditionKey qosCondition(dds::QosParameter id, ConditionKey::Field field) {
   const dds::QosParameterRow& row = dds::qosParameterRow(id);
   return {row.key, row.rule, field, std::string(row.help) + " (" + row.flag + ")"};
@@ -283,8 +232,8 @@ const std::vector<ConditionKey>& conditionKeys() {
        Rule{Kind::kNumber, "Hz", parameter::positiveUpTo(1e5, "the scenario's bound"), {}},
        &Conditions::control_rate_hz,
        "the control rate of the run and of its lockstep reference (timing.control_rate_hz)"},
-      {"load", Rule{Kind::kWord, "", {}, loadNames()}, &Conditions::load,
-       "what runs beside the cell: " + loadHelp()},
+      {"load", Rule{Kind::kWord, "", {}, experimentLoadNames()}, &Conditions::load,
+       "what runs beside the cell: " + experimentLoadHelp()},
       {"variant", Rule{Kind::kText, "", {}, {}}, &Conditions::variant,
        "a key of variants: its scenario overrides", true},
   };
@@ -521,68 +470,6 @@ void readProfilesFile(const YamlNode& root, const std::filesystem::path& dir, Ex
 
 // The top-level switches.
 const parameter::Rule kSwitchRule{parameter::Kind::kWord, "", {}, {"true", "false"}};
-// A target's limit: any finite number (a ratio, a share or a count).
-const parameter::Rule kLimitRule{parameter::Kind::kNumber, "", {}, {}};
-
-std::string targetMetricNames() {
-  std::vector<std::string> names;
-  for (const TargetMetricRow& row : targetMetricRows()) {
-    names.emplace_back(row.name);
-  }
-  return joined(names);
-}
-
-// "safe_torque_percent_max" -> the metric and its direction; the key's node fails otherwise.
-Target targetOf(const std::string& load, const std::string& key, const YamlNode& value) {
-  Target t;
-  t.load = load;
-  for (const char* suffix : {"_max", "_min"}) {
-    const std::string end(suffix);
-    if (key.size() > end.size() && key.compare(key.size() - end.size(), end.size(), end) == 0) {
-      t.metric = key.substr(0, key.size() - end.size());
-      t.is_max = end == "_max";
-    }
-  }
-  bool known = false;
-  for (const TargetMetricRow& row : targetMetricRows()) {
-    known = known || t.metric == row.name;
-  }
-  if (!known) {
-    value.fail("", "a target is a metric with _max or _min (metrics: " + targetMetricNames() +
-                       "), found " + parameter::quoted(key));
-  }
-  t.limit = checkedBy(value, kLimitRule).number;
-  return t;
-}
-
-// targets: {<load>: {<metric>_max: limit, <metric>_min: limit, ...}, ...}
-void readTargets(const YamlNode& root, Experiment& e) {
-  if (!root.has("targets")) {
-    return;
-  }
-  const YamlNode targets = root.child("targets");
-  if (!targets.raw().IsMap()) {
-    reject(targets, "must be a mapping of load -> its limits");
-  }
-  const std::vector<std::string> loads = loadNames();
-  for (const auto& entry : targets.raw()) {
-    const std::string load = entry.first.Scalar();
-    const YamlNode limits(entry.second, e.file, targets.path() + "." + load);
-    if (std::find(loads.begin(), loads.end(), load) == loads.end()) {
-      limits.fail("", "targets are given per load (" + joined(loads) + "), found " +
-                          parameter::quoted(load));
-    }
-    if (!limits.raw().IsMap()) {
-      reject(limits, "must be a mapping of <metric>_max or <metric>_min -> limit");
-    }
-    for (const auto& limit : limits.raw()) {
-      const std::string key = limit.first.Scalar();
-      e.targets.push_back(
-          targetOf(load, key, YamlNode(limit.second, e.file, limits.path() + "." + key)));
-    }
-  }
-}
-
 // The command line's edits of the file, as a scenario takes them ("repeats=1").
 void applyOverrides(YamlNode& root, const std::vector<std::string>& overrides) {
   for (const std::string& o : overrides) {
@@ -595,54 +482,6 @@ void applyOverrides(YamlNode& root, const std::vector<std::string>& overrides) {
 }
 
 }  // namespace
-
-const std::vector<ExperimentLoad>& experimentLoads() {
-  static const std::vector<ExperimentLoad> loads = {
-      {"idle", {}, "nothing is started beside the run"},
-      // --cpu 0 is one worker per online CPU: every core busy at normal priority, so SCHED_FIFO
-      // is what keeps the pace.
-      {"cpu", {"--cpu", "0"}, "stress-ng --cpu 0, a busy worker on every CPU"},
-      // The disk worker writes and reads in the results folder, on the recorder's file system.
-      {"disk",
-       {"--cpu", "0", "--hdd", "1"},
-       "as cpu, and a stress-ng --hdd worker writing and reading files in the results folder"},
-  };
-  return loads;
-}
-
-const ExperimentLoad& experimentLoad(const std::string& name) {
-  for (const ExperimentLoad& load : experimentLoads()) {
-    if (name == load.name) {
-      return load;
-    }
-  }
-  throw std::invalid_argument("no load named " + name);
-}
-
-const std::vector<TargetMetricRow>& targetMetricRows() {
-  static const std::vector<TargetMetricRow> rows = {
-      {"safe_torque_percent", "%",
-       "the worst agent's share of the steps on the simulator's safe torque"},
-      {"commands_in_period_percent", "%",
-       "the worst agent's share of the steps whose command arrived within its period"},
-      {"object_rms_ratio", "",
-       "the object's RMS error against its desired path over the lockstep reference's"},
-      {"object_vs_lockstep_rms_mm", "mm", "the RMS distance of the object from the lockstep run"},
-      {"rows_recorded_percent", "%", "the share of the steps the recorder wrote"},
-      {"overruns_percent", "%", "the share of the simulator's steps that overran their period"},
-      {"deadline_missed", "", "the DDS deadlines missed on every control topic"},
-      {"sim_jitter_x_cyclictest", "",
-       "the simulator's wake-up jitter p99 over cyclictest's p99 in the same run"},
-      {"agent_jitter_vs_bound", "",
-       "the worst agent's wake-up jitter p99 over cyclictest's p99 plus the simulator's step p99 "
-       "(an agent below the simulator on shared cores may wait out one step of it)"},
-      {"sim_cpu_us_per_period", "us", "the simulator's CPU time per control period"},
-      {"agent_cpu_us_per_period", "us", "the busiest agent's CPU time per control period"},
-      {"sim_wakeups_per_period", "", "the simulator's wake-ups per control period"},
-      {"agent_wakeups_per_period", "", "the most-woken agent's wake-ups per control period"},
-  };
-  return rows;
-}
 
 std::vector<std::string> experimentConditionKeys() {
   std::vector<std::string> names;
@@ -685,7 +524,7 @@ Experiment loadExperiment(const std::string& path, const std::vector<std::string
   if (root.has("cyclictest")) {
     e.cyclictest = checkedBy(root.child("cyclictest"), kSwitchRule).word == "true";
   }
-  readTargets(root, e);
+  readExperimentTargets(root, e);
   const std::vector<Setting> fixed = readSettings(root, "fixed", false, e);
   const std::vector<Setting> matrix = readSettings(root, "matrix", true, e);
   rejectOverlap(fixed, matrix);

@@ -1,6 +1,7 @@
 // The plan of an experiment (experiment.cpp runs it): the lockstep baselines and the cell
-// runs, each with its command line and folder; whether a run is done already; and the
-// experiment's own files in its results folder. Internal to the runtime.
+// runs, each with its command line and folder (experiment_plan.cpp); whether a run is done
+// already, and the experiment's own files in its results folder (experiment_folder.cpp).
+// Internal to the runtime.
 
 #pragma once
 
@@ -37,6 +38,7 @@ struct CellPlan {
   std::string id;  // the cell's, with "-build=baseline" on the baseline build
   std::vector<std::pair<std::string, std::string>> varied;  // the cell's, "build" first if two
   std::string scenario_name;
+  std::string baseline;              // the folder under baselines/ of its lockstep reference
   int simulator_priority = 0;        // SCHED_FIFO, the scenario's: cyclictest runs at it
   double control_rate_hz = 0.0;      // the run's, after the cell's conditions
   std::vector<std::string> command;  // without --out
