@@ -3,7 +3,7 @@
 # timer floor (cyclictest at the simulator's priority and period, measured during the run under
 # the same load) and beside the lockstep run of the same scenario, which is what real time would
 # give with no timing loss at all. The report judges every cell by the targets below.
-#   coop experiment experiments/realtime.yaml              (about 12 minutes; 25 with --baseline)
+#   coop experiment experiments/realtime.yaml              (about 10 minutes; 20 with --baseline)
 #   coop experiment experiments/realtime.yaml --baseline ../previous/build/src/programs/coop
 #   coop experiment experiments/realtime.yaml --set 'matrix.control_rate_hz=[2000]'
 #   coop experiment experiments/realtime.yaml --set 'scenarios=[../scenarios/ring_8.yaml]'

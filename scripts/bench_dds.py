@@ -71,7 +71,9 @@ def cyclictest(seconds):
     floor = experiment_realtime.parse_cyclictest(text)
     if floor is None:
         sys.exit("bench_dds: cyclictest gave no histogram:\n" + text[-2000:])
-    return {key: floor[key] for key in ("p50", "p99", "max", "count")}
+    # A quantile past the histogram is known only as a lower bound: no figure to compare with.
+    return {key: float("nan") if floor.get(f"{key}_lower_bound") else floor[key]
+            for key in ("p50", "p99", "max", "count")}
 
 
 def pooled(summaries, key):

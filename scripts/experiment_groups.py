@@ -21,7 +21,7 @@ CONDITION_LEGENDS = {
     "loss_percent": lambda v: f"{v} % loss",
     "delay_mean_s": lambda v: f"delay {1e3 * v:g} ms",
     "delay_amplitude_s": lambda v: f"delay +/- {1e3 * v:g} ms",
-    "cpu_load_workers": lambda v: f"{v} CPU load workers",
+    "control_rate_hz": lambda v: f"{v:g} Hz control",
 }
 
 

@@ -132,11 +132,26 @@ def realtime_metrics(summary, folder, baseline_object_rms_mm):
     for key, name in (("cpu_us_per_period", "cpu_us_per_period"),
                       ("wakeups_per_period", "wakeups_per_period")):
         m[f"sim_{name}"], m[f"agent_{name}"], m[f"recorder_{name}"] = _node_usage(summary, key)
+    # With no row recorded the summary's RMS is over nothing: no figure, not a perfect one.
     object_rms_mm = number(dig(summary, "object", "object_rms_vs_desired_m"))
+    if not number(summary.get("steps_recorded")):
+        object_rms_mm = None
     m["object_rms_ratio"] = _ratio(None if object_rms_mm is None else 1e3 * object_rms_mm,
                                    baseline_object_rms_mm)
     m.update(floor_metrics(read_cyclictest(folder), m))
     return {k: v for k, v in m.items() if v is not None}
+
+
+def realtime_notes(summary, folder):
+    """What makes a real-time run's figures weaker than they look, in words."""
+    notes = []
+    for node, block in [("the simulator", dig(summary, "runtime", "simulator"))] + [
+            (f"agent {k + 1}", a) for k, a in enumerate(dig(summary, "runtime", "agents") or [])]:
+        if isinstance(block, dict) and block.get("sched_fifo") is False:
+            notes.append(f"{node} ran without SCHED_FIFO")
+    if os.path.exists(os.path.join(folder, CYCLICTEST_FILE)) and read_cyclictest(folder) is None:
+        notes.append(f"{CYCLICTEST_FILE} holds no histogram (cyclictest needs root): no floor")
+    return notes
 
 
 def floor_metrics(floor, m):

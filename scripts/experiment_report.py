@@ -188,7 +188,7 @@ def fixed(value, digits):
 
 def realtime_cell(cell, metric, digits, ratio):
     text = fixed(cell.median(metric), digits)
-    if metric == "cyclictest_p99_us" and cell.median("cyclictest_p99_lower_bound"):
+    if metric == "cyclictest_p99_us" and dig(cell.metrics, "cyclictest_p99_lower_bound", "max"):
         text = "≥" + text  # past the histogram: a lower bound
     if ratio is not None and cell.median(ratio) is not None:
         text += f" (x{cell.median(ratio):.2f})"
@@ -210,7 +210,7 @@ def md_realtime(cells):
             "Medians over the repeats. The jitter ratios divide by cyclictest's p99, measured "
             "during the run at the simulator's priority and period under the same load; an "
             "agent's bound is that p99 plus the simulator's step p99. \"≥\" marks a p99 past "
-            "cyclictest's histogram, which gives no ratio.", ""] + md_table(header, rows)
+            "cyclictest's histogram in some repeat, which gives that repeat no ratio.", ""] + md_table(header, rows)
 
 
 def md_targets(cells, targets):
@@ -266,10 +266,14 @@ def md_baselines(baselines):
 
 def md_failures(cells):
     failed = [(c, r) for c in cells for r in c.repeats if not r.ok]
-    if not failed:
-        return []
-    return ["## Failed repeats", ""] + [f"- {c.id} rep{r.repeat}: {r.reason}"
-                                         for c, r in failed] + [""]
+    noted = [(c, r, n) for c in cells for r in c.repeats if r.ok for n in r.notes]
+    lines = []
+    if failed:
+        lines += ["## Failed repeats", ""] + [f"- {c.id} rep{r.repeat}: {r.reason}"
+                                               for c, r in failed] + [""]
+    if noted:
+        lines += ["## Notes", ""] + [f"- {c.id} rep{r.repeat}: {n}" for c, r, n in noted] + [""]
+    return lines
 
 
 def md_header(experiment, counts):

@@ -15,7 +15,8 @@ else:
     IMPORT_ERROR = None
 
 import run_folder  # beside this file: experiment_report.py put scripts/ on the path
-from experiment_realtime import dig, number, realtime_metrics, verdicts  # noqa: E402
+from experiment_realtime import (dig, number, realtime_metrics, realtime_notes,  # noqa: E402
+                                 verdicts)
 
 # "Carries the object well": every one of these medians at or below its limit.
 CARRY_LIMITS = {"object_max_mm": 10.0, "oscillation_growth": 2.0, "saturation_percent": 1.0}
@@ -388,6 +389,7 @@ def evaluate_repeat(folder, repeat, baseline):
     result.ok = True
     result.metrics = summary_metrics(summary)
     result.metrics.update(realtime_metrics(summary, folder, baseline.object_rms_mm))
+    result.notes += realtime_notes(summary, folder)
     result.metrics.update(track_metrics(result, baseline))
     result.metrics.update(middleware_metrics(summary.get("middleware")))
     result.histograms = latency_histograms(summary.get("middleware"))

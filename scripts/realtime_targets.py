@@ -11,9 +11,8 @@ loss); SCHED_FOLDER, when given, one file per container as the host's /proc show
 service's name, then a line "<rt_priority> <policy>" per thread (policy 1 is SCHED_FIFO).
 
 Targets: the idle targets of experiments/realtime.yaml, where the real-time experiment keeps
-them (the worst agent's commands in their period, at least 99 % there; its steps on the safe
-torque, at most 0.1 %; the object's RMS error against its desired trajectory over the
-reference's, at most 1.05), no node counting another lost (the simulator's peers_lost, each agent's agents_lost: a slow
+them (the worst agent's commands in their period, its steps on the safe torque, the object's
+RMS error against its desired trajectory over the reference's), no node counting another lost (the simulator's peers_lost, each agent's agents_lost: a slow
 link, or a discovery server gone, must not reach the run), and every node with a SCHED_FIFO
 thread at the priority it asked for. With --timing-reported the first three (the timing
 targets) are printed and not judged: a run too short for them to mean much still shows that

@@ -5,9 +5,9 @@
 #
 #   scripts/soak_timing_tests.sh [--load idle|stress|disk] [--runs N] [--build DIR]
 #
-# Loads (as the loads of `coop experiment`, experiments/realtime.yaml): idle (nothing added),
-# stress (stress-ng --cpu 2: both cores busy at normal priority) and disk (stress-ng --cpu 2
-# --hdd 1: the same and a neighbour writing and reading files, in a temporary folder). Default: --load stress --runs 20
+# Loads: idle (nothing added), stress (stress-ng --cpu 2: both cores busy at normal priority)
+# and disk (stress-ng --cpu 2 --hdd 1: the same and a neighbour writing and reading files, in a
+# temporary folder), on this 2-core machine the loads idle, cpu and disk of `coop experiment`. Default: --load stress --runs 20
 # --build build. Run as root after scripts/build.sh (SCHED_FIFO needs it).
 set -euo pipefail
 cd "$(dirname "$0")/.."

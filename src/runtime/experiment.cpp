@@ -42,9 +42,10 @@ const char* const kPython = "/usr/bin/python3";  // Debian's, which has numpy an
 constexpr double kLaunchOverheadS = 3.0;
 // `coop launch` gives its nodes 5 s to stop before it kills them; this leaves it room for that.
 constexpr double kLaunchStopGraceS = 15.0;
-// cyclictest measures a little longer than the run; once the launch has ended it gets this
-// long to finish by itself before a SIGINT makes it print its histogram and stop.
+// cyclictest prints its histogram and stops within moments of a SIGINT; past this it is killed.
 constexpr double kCyclictestEndS = 10.0;
+// stress-ng's workers start before the run does, so the load covers the launch's discovery.
+constexpr double kLoadWarmUpS = 1.0;
 // The programs `coop launch` starts from its own folder.
 const char* const kSiblings[] = {"coop_simulator", "coop_agent", "coop_recorder"};
 
@@ -57,19 +58,31 @@ double secondsSince(Clock::time_point start) {
 struct ChildEnd {
   int exit_code = -1;
   bool interrupted = false;  // a stop request ended it
+  bool timed_out = false;    // it outlived its bound and was stopped
 };
 
-// Waits for a run's child. A stop request is passed on as SIGINT, the child's own Ctrl-C, so a
-// launch stops its nodes cleanly; one that has not ended kLaunchStopGraceS later is killed.
-ChildEnd awaitChild(ChildProcess& child, const std::atomic<bool>* stop) {
+Clock::time_point after(double seconds) {
+  return Clock::now() +
+         std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(seconds));
+}
+
+// Waits for a run's child. A stop request, or the child outliving timeout_s, is passed on as
+// SIGINT, the child's own Ctrl-C, so a launch stops its nodes cleanly; one that has not ended
+// kLaunchStopGraceS later is killed.
+ChildEnd awaitChild(ChildProcess& child, const std::atomic<bool>* stop, double timeout_s) {
   ChildEnd end;
+  const Clock::time_point deadline = after(timeout_s);
   Clock::time_point kill_at = Clock::time_point::max();
   while (!child.waitFor(0.05)) {
-    if (!end.interrupted && stop != nullptr && stop->load()) {
+    const bool stopping = end.interrupted || end.timed_out;
+    if (!stopping && stop != nullptr && stop->load()) {
       end.interrupted = true;
+    } else if (!stopping && Clock::now() > deadline) {
+      end.timed_out = true;
+    }
+    if (!stopping && (end.interrupted || end.timed_out)) {
       child.signal(SIGINT);
-      kill_at = Clock::now() + std::chrono::duration_cast<Clock::duration>(
-                                   std::chrono::duration<double>(kLaunchStopGraceS));
+      kill_at = after(kLaunchStopGraceS);
     }
     if (Clock::now() > kill_at) {
       child.signal(SIGKILL);
@@ -97,7 +110,9 @@ enum class RunOutcome { kOk, kFailed, kInterrupted };
 
 struct RunEnd {
   RunOutcome outcome = RunOutcome::kFailed;
+  std::string error;  // why a run failed before or beside its child's exit code
   int exit_code = -1;
+  int cyclictest_exit_code = -1;
   double wall_s = 0.0;
 };
 
@@ -141,7 +156,8 @@ class ExperimentRunner {
   RunEnd execute(const RunPlan& run) const;
   std::unique_ptr<ChildProcess> startLoad(const RunPlan& run) const;
   std::unique_ptr<ChildProcess> startCyclictest(const RunPlan& run) const;
-  void endCyclictest(std::unique_ptr<ChildProcess> cyclictest) const;
+  int endCyclictest(std::unique_ptr<ChildProcess> cyclictest) const;
+  RunEnd runChild(const RunPlan& run, ChildProcess* load) const;
   void writeRunJson(const RunPlan& run, const RunEnd& end) const;
   void noteEnd(const RunPlan& run, const RunEnd& end, bool cell_run);
   double secondsLeft(std::size_t runs_left) const;
@@ -213,24 +229,57 @@ std::unique_ptr<ChildProcess> ExperimentRunner::startCyclictest(const RunPlan& r
   }
 }
 
-// After the launch: cyclictest ends by itself moments later; if not, SIGINT makes it print its
-// histogram of what it measured and stop.
-void ExperimentRunner::endCyclictest(std::unique_ptr<ChildProcess> cyclictest) const {
+// After the launch: SIGINT makes cyclictest print its histogram of what it measured and stop.
+// Returns its exit code, -1 when there was none.
+int ExperimentRunner::endCyclictest(std::unique_ptr<ChildProcess> cyclictest) const {
   if (cyclictest == nullptr) {
-    return;
+    return -1;
   }
-  if (!cyclictest->waitFor(stopRequested() ? 0.0 : kCyclictestEndS)) {
-    cyclictest->signal(SIGINT);
-    if (!cyclictest->waitFor(kCyclictestEndS)) {
-      cyclictest->signal(SIGKILL);
-    }
+  cyclictest->signal(SIGINT);
+  if (!cyclictest->waitFor(kCyclictestEndS)) {
+    cyclictest->signal(SIGKILL);
+    cyclictest->wait();
   }
+  return cyclictest->exitCode();
 }
 
 void ExperimentRunner::writeRunJson(const RunPlan& run, const RunEnd& end) const {
-  const nlohmann::json info = {
+  nlohmann::json info = {
       {"exit_code", end.exit_code}, {"wall_s", end.wall_s}, {"command", run.command}};
+  if (!end.error.empty()) {
+    info["error"] = end.error;
+  }
+  if (!run.cyclictest.empty()) {
+    info["cyclictest_exit_code"] = end.cyclictest_exit_code;
+  }
   writeFileAtomically(run.folder + "/run.json", info.dump(2) + "\n");
+}
+
+// The run's child with cyclictest beside it, once its load (if any) has spun up.
+RunEnd ExperimentRunner::runChild(const RunPlan& run, ChildProcess* load) const {
+  const Clock::time_point start = Clock::now();
+  RunEnd end;
+  // The workers spin up before the launch's discovery starts; one that exits at once (a bad
+  // argument, no room for its files) would leave the cell idle under a load's name.
+  if (load != nullptr && load->waitFor(kLoadWarmUpS)) {
+    end.error =
+        "stress-ng exited at once (" + load->describeEnd() + ", see " + run.folder + "/load.log)";
+    return end;
+  }
+  ChildProcess child(run.command, ChildOptions{run.log_file, true});
+  std::unique_ptr<ChildProcess> cyclictest = startCyclictest(run);
+  const ChildEnd child_end = awaitChild(child, o_.stop, run.timeout_s);
+  end.cyclictest_exit_code = endCyclictest(std::move(cyclictest));
+  end.exit_code = child_end.exit_code;
+  end.wall_s = secondsSince(start);
+  if (child_end.interrupted) {
+    end.outcome = RunOutcome::kInterrupted;
+  } else if (child_end.timed_out) {
+    end.error = "timed out after " + durationText(run.timeout_s) + " and was stopped";
+  } else if (load != nullptr && load->ended()) {
+    end.error = "stress-ng ended before the run did (" + load->describeEnd() + ")";
+  }
+  return end;
 }
 
 // One run from an empty folder. An interrupted run writes no run.json: it is not done, and a
@@ -238,20 +287,14 @@ void ExperimentRunner::writeRunJson(const RunPlan& run, const RunEnd& end) const
 RunEnd ExperimentRunner::execute(const RunPlan& run) const {
   fs::remove_all(run.folder);
   fs::create_directories(run.folder);
-  const Clock::time_point start = Clock::now();
   std::unique_ptr<ChildProcess> load = startLoad(run);
-  ChildProcess child(run.command, ChildOptions{run.log_file, true});
-  std::unique_ptr<ChildProcess> cyclictest = startCyclictest(run);
-  const ChildEnd child_end = awaitChild(child, o_.stop);
-  endCyclictest(std::move(cyclictest));
+  RunEnd end = runChild(run, load.get());
   load.reset();  // the load is part of this run only
-  RunEnd end{RunOutcome::kFailed, child_end.exit_code, secondsSince(start)};
-  if (child_end.interrupted) {
-    end.outcome = RunOutcome::kInterrupted;
+  if (end.outcome == RunOutcome::kInterrupted) {
     return end;
   }
   writeRunJson(run, end);
-  if (end.exit_code == 0 && fs::exists(run.folder + "/summary.json")) {
+  if (end.error.empty() && end.exit_code == 0 && fs::exists(run.folder + "/summary.json")) {
     end.outcome = RunOutcome::kOk;
   }
   return end;
@@ -269,8 +312,9 @@ void ExperimentRunner::noteEnd(const RunPlan& run, const RunEnd& end, bool cell_
     progress(text);
     return;
   }
-  const std::string why =
-      end.exit_code == 0 ? "exit 0 but no summary.json" : "exit " + std::to_string(end.exit_code);
+  const std::string why = !end.error.empty()   ? end.error
+                          : end.exit_code == 0 ? "exit 0 but no summary.json"
+                                               : "exit " + std::to_string(end.exit_code);
   const std::string failure = "FAILED (" + why + ", see " + run.log_file + ")";
   failures_.push_back(run.label + " " + failure);
   if (o_.quiet) {

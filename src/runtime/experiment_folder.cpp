@@ -147,6 +147,10 @@ std::optional<double> doneWallSeconds(const RunPlan& run) {
   if (runIdentity(recorded) != runIdentity(run.command)) {
     return std::nullopt;
   }
+  // A baseline build named by another path is another comparison, not a moved results folder.
+  if (run.program_is_identity && (recorded.empty() || recorded.front() != run.command.front())) {
+    return std::nullopt;
+  }
   const auto wall = info.find("wall_s");
   return wall != info.end() && wall->is_number() ? wall->get<double>() : 0.0;
 }

@@ -47,6 +47,12 @@ constexpr double kCyclictestMarginS = 5.0;
 // than that is counted as an overflow and its quantile reported as a lower bound.
 const char* const kCyclictestBuckets = "5000";
 const char* const kBaselineBuild = "baseline";
+// A launch may take this long beyond its run: discovery (20 s at most, the launcher's default),
+// start-up and writing the run folder. Past it the run is taken for hung.
+constexpr double kLaunchSlackS = 60.0;
+// Lockstep runs on simulated time, as fast as the machine allows: many times real time in one
+// process, a few times over DDS, below it only for many arms on few cores. This bounds that.
+constexpr double kLockstepSlowdown = 10.0;
 // ---- numbers and command lines ------------------------------------------------------------
 
 // The shortest text that reads back as the same double, so a command says "0.1" where the file
@@ -293,6 +299,8 @@ std::vector<RunPlan> planBaselines(const Experiment& e, const std::vector<CellPl
       b.command.insert(b.command.end(), {"--set", edit});
     }
     b.command.insert(b.command.end(), {"--out", b.folder, "--quiet"});
+    b.timeout_s = kLockstepSlowdown * e.duration_s + kLaunchSlackS;
+    b.program_is_identity = c.build.name == kBaselineBuild;
     baselines.push_back(std::move(b));
   }
   return baselines;
@@ -331,6 +339,9 @@ std::vector<RunPlan> planRuns(const Experiment& e, const std::vector<CellPlan>& 
       run.command.insert(run.command.end(), {"--out", run.folder});
       run.load = c.cell->conditions.load;
       run.cyclictest = cyclictestCommand(e, c);
+      const bool realtime = c.cell->conditions.mode == modeName(Mode::kRealTime);
+      run.timeout_s = (realtime ? 1.0 : kLockstepSlowdown) * e.duration_s + kLaunchSlackS;
+      run.program_is_identity = c.build.name == kBaselineBuild;
       runs.push_back(std::move(run));
     }
   }

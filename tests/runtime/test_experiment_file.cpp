@@ -442,6 +442,29 @@ TEST(ExperimentFile, TheDocumentedTargetMetricsAreTheAcceptedOnes) {
   EXPECT_EQ(documented, accepted);
 }
 
+// Every file of experiments/ loads, and the real-time bench judges every load it runs.
+TEST(ExperimentFile, TheShippedExperimentsLoadAndTheBenchJudgesEachOfItsLoads) {
+  std::size_t files = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(std::string(COOP_SOURCE_DIR) +
+                                                                "/experiments")) {
+    if (entry.path().extension() == ".yaml") {
+      ++files;
+      EXPECT_NO_THROW(loadExperiment(entry.path().string())) << entry.path();
+    }
+  }
+  EXPECT_GE(files, 5u);
+  const Experiment bench =
+      loadExperiment(std::string(COOP_SOURCE_DIR) + "/experiments/realtime.yaml");
+  EXPECT_TRUE(bench.cyclictest);
+  for (const ExperimentCell& cell : bench.cells) {
+    bool judged = false;
+    for (const Target& t : bench.targets) {
+      judged = judged || t.load == cell.conditions.load;
+    }
+    EXPECT_TRUE(judged) << cell.id << ": no target for load " << cell.conditions.load;
+  }
+}
+
 TEST(ExperimentFileErrors, RepeatedMatrixValue) {
   expectError(required() + "matrix:\n  history_depth: [1, 4, 1]\n", "matrix.history_depth.2",
               "repeats matrix.history_depth.0", "1");

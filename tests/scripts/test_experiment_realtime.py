@@ -28,12 +28,14 @@ def histogram(counts, overflows=0, max_us=None):
     return "\n".join(lines) + "\n"
 
 
-def summary(agent_jitter=(40.0, 90.0), safe=(0, 3), in_period=(998, 990)):
+def summary(agent_jitter=(40.0, 90.0), safe=(0, 3), in_period=(998, 990), rows=1000,
+            sched_fifo=True):
     return {
+        "steps_recorded": rows, "steps_expected": 1000,
         "object": {"object_rms_vs_desired_m": 0.0011},
         "runtime": {"simulator": {"steps": 1000, "safe_torque_steps": list(safe),
                                   "commands_in_period": list(in_period), "overruns": 2,
-                                  "wake_up_jitter_us": {"p99": 60.0},
+                                  "wake_up_jitter_us": {"p99": 60.0}, "sched_fifo": sched_fifo,
                                   "compute_us": {"p99": 150.0}},
                     "agents": [{"wake_up_jitter_us": {"p99": j}} for j in agent_jitter]},
         "middleware": {"nodes": {
@@ -101,6 +103,19 @@ class RunFigures(unittest.TestCase):
 
     def test_without_a_baseline_there_is_no_rms_ratio(self):
         self.assertNotIn("object_rms_ratio", self.metrics(baseline_rms_mm=None))
+
+    def test_with_no_row_recorded_there_is_no_rms_ratio_to_pass_a_target(self):
+        self.assertNotIn("object_rms_ratio", self.metrics(rows=0))
+
+    def test_notes_name_a_node_without_sched_fifo_and_a_floor_that_failed(self):
+        with tempfile.TemporaryDirectory() as folder:
+            self.assertEqual(rt.realtime_notes(summary(), folder), [])
+            with open(os.path.join(folder, rt.CYCLICTEST_FILE), "w") as f:
+                f.write("Unable to change scheduling policy!\n")
+            notes = rt.realtime_notes(summary(sched_fifo=False), folder)
+        self.assertEqual(len(notes), 2)
+        self.assertIn("the simulator ran without SCHED_FIFO", notes)
+        self.assertIn("holds no histogram", notes[1])
 
 
 class Verdicts(unittest.TestCase):

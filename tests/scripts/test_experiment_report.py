@@ -117,7 +117,7 @@ def summary(object_rms_m, object_max_m, mw=None):
 def cell_entry(cell_id, delay_s):
     conditions = {"mode": "realtime", "transport": "", "reliability": "", "history_depth": 0,
                   "deadline_ms": 0, "sensor_rate_hz": 0, "loss_percent": 0,
-                  "delay_mean_s": delay_s, "delay_amplitude_s": 0, "cpu_load_workers": 0,
+                  "delay_mean_s": delay_s, "delay_amplitude_s": 0, "load": "idle", "control_rate_hz": 0,
                   "variant": ""}
     return {"id": cell_id, "scenario_file": "scenarios/centralized.yaml",
             "scenario_name": "centralized", "profile": "udp_loopback", "conditions": conditions,
