@@ -20,6 +20,7 @@ import time
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 sys.dont_write_bytecode = True
 import experiment_realtime  # noqa: E402
+import run_folder  # noqa: E402
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 BIN = os.path.join(ROOT, "build", "src", "programs")
@@ -59,8 +60,10 @@ def launch(out, domain, duration, mode="lockstep", in_process=False, profile=Non
     if in_process:
         cmd.append("--in-process")
     run(cmd)
-    with open(os.path.join(out, "summary.json")) as f:
-        return json.load(f)
+    try:
+        return run_folder.read_summary(out)
+    except run_folder.RunFolderError as e:
+        sys.exit(f"bench_dds: {e}")
 
 
 def cyclictest(seconds):

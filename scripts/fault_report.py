@@ -166,8 +166,9 @@ def measure(baseline_rows, folder):
     last = rows[-1]
     survivors = [i for i in range(1, n + 1) if i != lost]
     holding = survivors if variant == "release" else list(range(1, n + 1))
-    summary_path = os.path.join(folder, "summary.json")
-    summary = json.load(open(summary_path)) if os.path.exists(summary_path) else {}
+    # An in-process run may leave no summary.json; a malformed one is the reader's error.
+    summary = (run_folder.read_summary(folder)
+               if os.path.exists(os.path.join(folder, run_folder.SUMMARY)) else {})
     return {
         "run": folder,
         "scenario": scenario.get("name"),

@@ -26,6 +26,12 @@ import sys
 
 import yaml
 
+# scripts/run_folder.py, beside this file, reads summary.json; scripts/ holds programs, so no
+# __pycache__ beside them.
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+sys.dont_write_bytecode = True
+import run_folder  # noqa: E402
+
 TARGETS_FILE = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))),
                             "experiments", "realtime.yaml")
 
@@ -49,6 +55,15 @@ def load(path):
             return json.load(f)
     except (OSError, ValueError) as e:
         print("realtime_targets: %s: %s" % (path, e), file=sys.stderr)
+        sys.exit(2)
+
+
+def read_summary(folder):
+    """A run folder's summary.json through the run folder's reader; exits 2 when unusable."""
+    try:
+        return run_folder.read_summary(folder)
+    except run_folder.RunFolderError as e:
+        print("realtime_targets: %s" % e, file=sys.stderr)
         sys.exit(2)
 
 
@@ -108,8 +123,7 @@ def main(argv):
         print(__doc__, file=sys.stderr)
         return 2
     run, reference = argv[1], argv[2]
-    summary = load(os.path.join(run, "summary.json"))
-    lockstep = load(os.path.join(reference, "summary.json"))
+    summary, lockstep = read_summary(run), read_summary(reference)
     simulator = load(os.path.join(run, "stats_simulator.json"))
     steps = simulator["steps"]
     in_period = 100.0 * min(simulator["commands_in_period"]) / steps
