@@ -226,7 +226,8 @@ def md_targets(cells, targets):
     for cell, label in zip(cells, labels):
         judged = "; ".join(f"{v['metric']} {fmt(v['value'])} {v['verdict']}"
                            for v in cell.verdicts) or "no target for its load"
-        lines.append(f"- {', '.join(label)} ({cell.load}): {judged}")
+        load = "" if "load" in keys else f" ({cell.load})"  # a column already names it
+        lines.append(f"- {', '.join(label)}{load}: {judged}")
     counts = verdict_counts(cells)
     return lines + ["", f"{counts['PASS']} PASS, {counts['MISS']} MISS, {counts['n/a']} n/a.", ""]
 
