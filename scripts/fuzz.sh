@@ -5,7 +5,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-all_targets="scenario arm_file profiles wire"
+all_targets="scenario arm_file profiles experiment wire"
 
 usage() {
   cat <<USAGE
@@ -91,7 +91,7 @@ for t in $targets; do
      -timeout=10 -rss_limit_mb=2048 -artifact_prefix=artifacts/ ${FUZZ_ARGS:-}) >"$log" 2>&1
   rc=$?
   set -e
-  line=$(printf '%-9s executions %-9s exec/s %-6s cov %-5s ft %-6s corpus %s' "$t" \
+  line=$(printf '%-10s executions %-9s exec/s %-6s cov %-5s ft %-6s corpus %s' "$t" \
     "$(stat number_of_executed_units "$log")" "$(stat average_exec_per_sec "$log")" \
     "$(status_field cov "$log")" "$(status_field ft "$log")" "$(status_field corp "$log")")
   summary+="$line"$'\n'

@@ -5,7 +5,7 @@ add_library(coop_runtime STATIC codec.cpp event_pump.cpp handshake.cpp schedulin
                                 agent_lockstep.cpp agent_realtime.cpp simulator_step.cpp
                                 simulator_lockstep.cpp simulator_realtime.cpp recorder_step.cpp
                                 recorder_lockstep.cpp recorder_realtime.cpp recorder_node.cpp runtime.cpp
-                                launcher.cpp middleware_report.cpp topology.cpp child_process.cpp
+                                launcher.cpp middleware_report.cpp topology.cpp child_process.cpp mode.cpp
                                 experiment_file.cpp experiment_values.cpp experiment_targets.cpp
                                 experiment_plan.cpp experiment_folder.cpp experiment.cpp)
 target_include_directories(coop_runtime PUBLIC ${PROJECT_SOURCE_DIR}/include)

@@ -8,7 +8,6 @@
 #include <mutex>
 #include <thread>
 
-#include "coop/core/parameter/rule.hpp"
 #include "coop/middleware/fastdds_compat.hpp"
 #include "coop/middleware/security.hpp"
 #include "coop/middleware/transports.hpp"
@@ -19,23 +18,6 @@
 #include "coop/runtime/simulator_node.hpp"
 
 namespace coop::runtime {
-
-const char* modeName(Mode mode) noexcept {
-  return mode == Mode::kLockstep ? "lockstep" : "realtime";
-}
-
-namespace {
-constexpr parameter::WordTable<Mode, 2> kModes{{Mode::kLockstep, Mode::kRealTime}, modeName};
-}  // namespace
-
-bool modeFromName(const std::string& name, Mode& mode) noexcept {
-  return kModes.fromWord(name, mode);
-}
-
-const std::vector<std::string>& modeNames() {
-  static const std::vector<std::string> names = kModes.words();
-  return names;
-}
 
 namespace {
 

@@ -1,4 +1,4 @@
-# Fuzz targets (docs/fuzzing.md): the scenario, arm-file and profile loaders, and each IDL type a
+# Fuzz targets (docs/fuzzing.md): the scenario, arm-file, profile and experiment loaders, and each IDL type a
 # node takes as it comes off the wire. With COOP_FUZZ (a clang build, scripts/fuzz.sh) each is a
 # libFuzzer binary fuzz_<target>. In the normal build each target's entry point is linked with a
 # replay driver instead (fuzz_<target>_replay), and ctest replays the target's seeds, its
@@ -33,6 +33,7 @@ endfunction()
 file(GLOB scenario_seeds ${PROJECT_SOURCE_DIR}/scenarios/*.yaml)
 file(GLOB arm_file_seeds ${PROJECT_SOURCE_DIR}/scenarios/arms/*.yaml)
 file(GLOB profiles_seeds ${PROJECT_SOURCE_DIR}/profiles/*.xml)
+file(GLOB experiment_seeds ${PROJECT_SOURCE_DIR}/experiments/*.yaml)
 
 coop_fuzz_target(scenario LIBRARIES coop_scenario SEEDS ${scenario_seeds})
 coop_fuzz_target(arm_file LIBRARIES coop_scenario SEEDS ${arm_file_seeds})
@@ -40,6 +41,15 @@ coop_fuzz_target(profiles SOURCES ${PROJECT_SOURCE_DIR}/src/middleware/profiles.
                  ${PROJECT_SOURCE_DIR}/src/middleware/transports.cpp
                  ${PROJECT_SOURCE_DIR}/src/core/parameter/rule.cpp
                  LIBRARIES ${COOP_FASTDDS} fastcdr SEEDS ${profiles_seeds})
+# The experiment file's reader and the tables it reads by (conditions, loads, targets; the QoS
+# rows of profiles.cpp; the modes' words), without the runner or the nodes.
+coop_fuzz_target(experiment SOURCES ${PROJECT_SOURCE_DIR}/src/runtime/experiment_file.cpp
+                 ${PROJECT_SOURCE_DIR}/src/runtime/experiment_values.cpp
+                 ${PROJECT_SOURCE_DIR}/src/runtime/experiment_targets.cpp
+                 ${PROJECT_SOURCE_DIR}/src/runtime/mode.cpp
+                 ${PROJECT_SOURCE_DIR}/src/middleware/profiles.cpp
+                 ${PROJECT_SOURCE_DIR}/src/middleware/transports.cpp
+                 LIBRARIES coop_scenario ${COOP_FASTDDS} fastcdr SEEDS ${experiment_seeds})
 coop_fuzz_target(wire SOURCES ${PROJECT_SOURCE_DIR}/src/runtime/codec.cpp
                  LIBRARIES coop_idl coop_sim)
 
