@@ -72,7 +72,7 @@ install(PROGRAMS scripts/plot_run.py scripts/experiment_report.py
 # parts.
 install(FILES scripts/run_folder.py scripts/run_folder.json scripts/experiment_results.py
               scripts/experiment_groups.py scripts/experiment_plots.py
-              scripts/experiment_realtime.py
+              scripts/experiment_realtime.py scripts/experiment_tracks.py
         DESTINATION ${COOP_INSTALL_DATADIR}/scripts)
 
 add_subdirectory(idl)
