@@ -47,6 +47,13 @@ def read_rows(folder):
         sys.exit(f"fault_report: {e}")
 
 
+def read_summary(folder):
+    try:
+        return run_folder.read_summary(folder)
+    except run_folder.RunFolderError as e:
+        sys.exit(f"fault_report: {e}")
+
+
 def read_scenario(folder):
     path = os.path.join(folder, "scenario.yaml")
     try:
@@ -167,8 +174,8 @@ def measure(baseline_rows, folder):
     survivors = [i for i in range(1, n + 1) if i != lost]
     holding = survivors if variant == "release" else list(range(1, n + 1))
     # An in-process run may leave no summary.json; a malformed one is the reader's error.
-    summary = (run_folder.read_summary(folder)
-               if os.path.exists(os.path.join(folder, run_folder.SUMMARY)) else {})
+    has_summary = os.path.exists(os.path.join(folder, run_folder.SUMMARY))
+    summary = read_summary(folder) if has_summary else {}
     return {
         "run": folder,
         "scenario": scenario.get("name"),

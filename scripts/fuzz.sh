@@ -52,6 +52,7 @@ seeds_of() {
     scenario) ls scenarios/*.yaml ;;
     arm_file) ls scenarios/arms/*.yaml ;;
     profiles) ls profiles/*.xml ;;
+    experiment) ls experiments/*.yaml ;;
     wire) ;;
   esac
 }

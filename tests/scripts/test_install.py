@@ -27,7 +27,8 @@ class InstalledCoop(unittest.TestCase):
                      "scripts/plot_run.py", "scripts/experiment_report.py",
                      "scripts/run_folder.py", "scripts/run_folder.json",
                      "scripts/experiment_results.py", "scripts/experiment_groups.py",
-                     "scripts/experiment_plots.py"):
+                     "scripts/experiment_plots.py", "scripts/experiment_realtime.py",
+                     "scripts/experiment_tracks.py", "experiments/realtime.yaml"):
             self.assertTrue(os.path.isfile(os.path.join(self.data, path)), path)
 
     def test_an_installed_launch_reads_the_installed_files(self):
