@@ -445,8 +445,8 @@ TEST(ExperimentFile, TheDocumentedTargetMetricsAreTheAcceptedOnes) {
 // Every file of experiments/ loads, and the real-time bench judges every load it runs.
 TEST(ExperimentFile, TheShippedExperimentsLoadAndTheBenchJudgesEachOfItsLoads) {
   std::size_t files = 0;
-  for (const auto& entry : std::filesystem::directory_iterator(std::string(COOP_SOURCE_DIR) +
-                                                                "/experiments")) {
+  for (const auto& entry :
+       std::filesystem::directory_iterator(std::string(COOP_SOURCE_DIR) + "/experiments")) {
     if (entry.path().extension() == ".yaml") {
       ++files;
       EXPECT_NO_THROW(loadExperiment(entry.path().string())) << entry.path();

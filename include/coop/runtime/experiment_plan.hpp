@@ -23,7 +23,7 @@ struct RunPlan {
   std::vector<std::string> command;
   std::string load = "idle";            // a row of experimentLoads(), started beside the run
   std::vector<std::string> cyclictest;  // the timer floor's command beside the run, or empty
-  double timeout_s = 0.0;  // a run still going after this is stopped and counted failed
+  double timeout_s = 0.0;            // a run still going after this is stopped and counted failed
   bool program_is_identity = false;  // a baseline build's run: done only by that same program
 };
 
