@@ -192,10 +192,12 @@ std::string reportScript() {
 CLI::App* addExperimentCommand(CLI::App& app, ExperimentArgs& a) {
   CLI::App* cmd = app.add_subcommand(
       "experiment",
-      "Run an experiment file (see experiments/): a lockstep baseline per scenario, then every "
-      "cell of its matrix `repeats` times as a `coop launch`, one run folder each, then the "
-      "report (scripts/experiment_report.py: report.md, report.json, plots). Runs already done "
-      "are skipped, so rerunning the same command after Ctrl-C or a failure resumes it.");
+      "Run an experiment file (see experiments/): a lockstep reference per scenario, rate and "
+      "build, then every cell of its matrix as a `coop launch`, repeat after repeat, each beside "
+      "its load (and cyclictest, with `cyclictest: true`), one run folder each; then the report "
+      "(scripts/experiment_report.py: report.md with the targets' verdicts, report.json, plots). "
+      "Runs already done are skipped, so rerunning the same command after Ctrl-C or a failure "
+      "resumes it.");
   cmd->add_option("file", a.file, "Experiment YAML file")->required()->check(CLI::ExistingFile);
   cmd->add_option("--set", a.overrides,
                   "Override a value of the file, e.g. --set duration_s=10 --set "
