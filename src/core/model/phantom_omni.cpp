@@ -36,10 +36,13 @@ PhantomOmni::PhantomOmni(const PhantomOmniParameters& p, double dynamics_scale) 
 }
 
 Vec3 PhantomOmni::tipPosition(const JointVector& q) const noexcept {
+  return tipAt(trig(q));
+}
+
+Vec3 PhantomOmni::tipAt(const Trig& t) const noexcept {
   const double l1 = parameters_.l1_m, l2 = parameters_.l2_m;
-  const double reach = l1 * std::cos(q(1)) + l2 * std::sin(q(2));
-  return {-std::sin(q(0)) * reach, std::cos(q(0)) * reach - l1,
-          l2 - l2 * std::cos(q(2)) + l1 * std::sin(q(1))};
+  const double reach = l1 * t.c2 + l2 * t.s3;
+  return {-t.s1 * reach, t.c1 * reach - l1, l2 - l2 * t.c3 + l1 * t.s2};
 }
 
 PhantomOmni::Trig PhantomOmni::trig(const JointVector& q) noexcept {
@@ -111,6 +114,7 @@ PhantomOmni::JointVector PhantomOmni::gravityAt(const Trig& t) const noexcept {
 void PhantomOmni::dynamics(const JointVector& q, const JointVector& qd,
                            Dynamics& out) const noexcept {
   const Trig t = trig(q);
+  out.tip_position_m = tipAt(t);
   out.jacobian = jacobianAt(t);
   out.jacobian_dot = jacobianDotAt(t, qd);
   out.inertia = inertiaAt(t);

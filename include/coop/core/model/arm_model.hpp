@@ -20,8 +20,10 @@ class ArmModel {
   using JointMatrix = Eigen::Matrix<double, Dof, Dof>;
   using TaskJacobian = Eigen::Matrix<double, TaskDim, Dof>;
 
-  /// Everything the dynamics need at one state: J, Jdot, M, C and G.
+  /// Everything the dynamics need at one state: J, Jdot, M, C and G, and the tip position the
+  /// constraint needs at the same joint angles.
   struct Dynamics {
+    Vec3 tip_position_m;
     TaskJacobian jacobian;
     TaskJacobian jacobian_dot;
     JointMatrix inertia;
@@ -35,6 +37,7 @@ class ArmModel {
   /// Omni evaluates each sine and cosine once). Equal to the separate calls below.
   virtual void dynamics(const JointVector& q_rad, const JointVector& qdot_rad_s,
                         Dynamics& out) const noexcept {
+    out.tip_position_m = tipPosition(q_rad);
     out.jacobian = jacobian(q_rad);
     out.jacobian_dot = jacobianDot(q_rad, qdot_rad_s);
     out.inertia = inertia(q_rad);

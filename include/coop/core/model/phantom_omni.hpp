@@ -64,6 +64,7 @@ class PhantomOmni final : public ArmModel<3, 3> {
     double sin_q2_q3, cos_q2_q3;                // of q2 - q3, by identity
   };
   static Trig trig(const JointVector& q_rad) noexcept;
+  Vec3 tipAt(const Trig& t) const noexcept;
   TaskJacobian jacobianAt(const Trig& t) const noexcept;
   TaskJacobian jacobianDotAt(const Trig& t, const JointVector& qdot_rad_s) const noexcept;
   JointMatrix inertiaAt(const Trig& t) const noexcept;

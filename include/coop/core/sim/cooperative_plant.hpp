@@ -122,7 +122,10 @@ class CooperativePlant {
     Vec3 object_angular_acceleration = Vec3::Zero();
   };
   struct AgentWork {
-    typename Arm::Dynamics arm;                 // J, Jdot, M, C, G at the state evaluated
+    typename Arm::Dynamics arm;                        // J, Jdot, M, C, G at the state evaluated
+    JointVector evaluated_q = JointVector::Zero();     // the state `arm` was evaluated at
+    JointVector evaluated_qdot = JointVector::Zero();  // (and the q-only terms below at q)
+    bool evaluated = false;
     typename Arm::TaskJacobian world_jacobian;  // R_base^T J(q)
     JointMatrix inverse_inertia;                // M(q)^-1
     Mat3 mobility;                              // Jw M^-1 Jw^T

@@ -97,11 +97,22 @@ void CooperativePlant<Dof>::buildMobility(const State& s) noexcept {
   const Mat3 rotation = s.object_orientation.toRotationMatrix();
   for (std::size_t i = 0; i < n; ++i) {
     AgentWork& w = agents_[i];
-    const Mat3& base = config_.agents[i].base_frame.rotation();
-    arm_.dynamics(s.arms[i].q, s.arms[i].qdot, w.arm);
-    w.world_jacobian = base.transpose() * w.arm.jacobian;
-    w.inverse_inertia = w.arm.inertia.inverse();
-    w.mobility = w.world_jacobian * w.inverse_inertia * w.world_jacobian.transpose();
+    const ArmState& a = s.arms[i];
+    // A step starts where the last one sensed, and a projection's velocity correction keeps the
+    // joint angles: the terms already evaluated there are the same, bit for bit.
+    const bool same_angles = w.evaluated && a.q == w.evaluated_q;
+    if (!same_angles || a.qdot != w.evaluated_qdot) {
+      arm_.dynamics(a.q, a.qdot, w.arm);
+      w.evaluated_qdot = a.qdot;
+    }
+    if (!same_angles) {
+      const Mat3& base = config_.agents[i].base_frame.rotation();
+      w.world_jacobian = base.transpose() * w.arm.jacobian;
+      w.inverse_inertia = w.arm.inertia.inverse();
+      w.mobility = w.world_jacobian * w.inverse_inertia * w.world_jacobian.transpose();
+      w.evaluated_q = a.q;
+      w.evaluated = true;
+    }
     w.offset_world = rotation * config_.agents[i].grasp.offset_object_m;
   }
   if (mobility_current_ && s.object_orientation.coeffs() == mobility_orientation_.coeffs() &&
@@ -215,7 +226,8 @@ void CooperativePlant<Dof>::project(State& s) noexcept {
     buildMobility(s);
     double worst = 0.0;
     for (std::size_t i = 0; i < n; ++i) {
-      const Vec3 tip = config_.agents[i].base_frame.pointToWorld(arm_.tipPosition(s.arms[i].q));
+      // buildMobility evaluated the arm at these joint angles: its tip is the one to correct.
+      const Vec3 tip = config_.agents[i].base_frame.pointToWorld(agents_[i].arm.tip_position_m);
       const Vec3 phi = attached_[i] != 0 ? Vec3(tip - s.object_position - agents_[i].offset_world)
                                          : Vec3::Zero();
       rhs_.segment<3>(static_cast<Eigen::Index>(3 * i)) = phi;
@@ -323,10 +335,11 @@ void CooperativePlant<Dof>::sense(const Wrench& external_wrench) noexcept {
     m.q_rad = a.q;
     m.qdot_rad_s = a.qdot;
     m.qddot_rad_s2 = k1_.arms[i].qdot;
-    m.tip.position = config_.agents[i].base_frame.pointToWorld(arm_.tipPosition(a.q));
+    // evaluate() above left the arm's terms at this state in w.arm.
+    m.tip.position = config_.agents[i].base_frame.pointToWorld(w.arm.tip_position_m);
     m.tip.linear_velocity = w.world_jacobian * a.qdot;
-    m.tip.linear_acceleration = w.world_jacobian * k1_.arms[i].qdot +
-                                base.transpose() * (arm_.jacobianDot(a.q, a.qdot) * a.qdot);
+    m.tip.linear_acceleration =
+        w.world_jacobian * k1_.arms[i].qdot + base.transpose() * (w.arm.jacobian_dot * a.qdot);
     // The tip turns freely about the grasp point, so its frame is the grasp frame.
     m.tip.orientation = state_.object_orientation * config_.agents[i].grasp.relative_orientation;
     m.tip.angular_velocity = object_.angular_velocity;
