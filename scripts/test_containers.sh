@@ -565,8 +565,10 @@ short_runs() {
   run_case four_arms_short coop-four 1 scenarios/four_arms.yaml "${short[@]}"
   secure_run secure_short
   # 5 s, not 2: the first half second's late commands (the nodes' start, about 20 of them)
-  # alone took a 2 s run below the 99 % target in one run of four.
-  realtime_run udp_realtime_short udp scenarios/centralized.yaml 5
+  # alone took a 2 s run below the 99 % target in one run of four. Its timing is printed, not
+  # judged: 0.1 % of 5 s is 5 steps, which one stall of the VM spends (the namespace test's
+  # short run does the same); the 35 s cases of --realtime-only judge every target.
+  realtime_run udp_realtime_short udp scenarios/centralized.yaml 5 --timing-reported
 }
 
 # Lockstep over UDP with DDS Security (docker-compose.secure.yml): a security folder of this
@@ -582,8 +584,8 @@ secure_run() {
   unset COOP_SECURITY_DIR
 }
 
-# realtime_run NAME udp|shm|ds SCENARIO SECONDS: a real-time run with docker-compose.realtime.yml,
-# the nodes as root, over UDP between containers (container_udp_best_effort), over shared
+# realtime_run NAME udp|shm|ds SCENARIO SECONDS [--timing-reported]: a real-time run with
+# docker-compose.realtime.yml, the nodes as root, over UDP between containers (container_udp_best_effort), over shared
 # memory with host IPC (shm_best_effort), or over UDP with discovery through the two servers of
 # docker-compose.discovery-server.yml (container_ds_best_effort), the first killed halfway
 # through the run: no node may count another lost. Every node writes its statistics; the host reads each
@@ -591,7 +593,8 @@ secure_run() {
 # with `coop run` of the same scenario in the image as the reference (lockstep's byte identity
 # does not apply in real time).
 realtime_run() {
-  local name=$1 transport=$2 scenario=$3 seconds=$4 saved_uid=$uid saved_gid=$gid project
+  local name=$1 transport=$2 scenario=$3 seconds=$4 judging=${5:-} saved_uid=$uid
+  local saved_gid=$gid project
   local rt_overlay=${realtime_overlay:-docker/docker-compose.realtime.yml}
   if [ "$transport" = shm ]; then
     compose_files=("${shm[@]}" -f "$rt_overlay")
@@ -629,16 +632,17 @@ realtime_run() {
   uid=$saved_uid gid=$saved_gid
   unset COOP_MODE COOP_PROFILE stats_run kill_service kill_after_s
   local failures_before=${#failures[@]}
-  realtime_checks "$name" "$scenario" "$seconds"
+  realtime_checks "$name" "$scenario" "$seconds" "$judging"
   # run_case counted the run before these checks.
   if [ "$last_run_passed" = 1 ] && [ ${#failures[@]} -gt "$failures_before" ]; then
     runs_passed=$((runs_passed - 1))
   fi
 }
 
-# realtime_checks NAME SCENARIO SECONDS: a real-time run's checks beyond run_case's.
+# realtime_checks NAME SCENARIO SECONDS [--timing-reported]: a real-time run's checks beyond
+# run_case's; with --timing-reported, lost nodes and priorities are judged, timing printed.
 realtime_checks() {
-  local name=$1 scenario=$2 seconds=$3
+  local name=$1 scenario=$2 seconds=$3 judging=${4:-}
   if grep -q "SCHED_FIFO .* refused\|mlockall failed" "$work/$name.log"; then
     fail "$name: a node was refused SCHED_FIFO or mlockall: $(grep -m1 "refused\|mlockall" "$work/$name.log")"
   fi
@@ -647,7 +651,7 @@ realtime_checks() {
     coop run "$scenario" --set "timing.duration_s=$seconds" --out "/results/$results_rel/$name.reference" \
     --quiet >/dev/null || { fail "$name: coop run in the image failed"; return 0; }
   local report
-  if report=$(/usr/bin/python3 scripts/realtime_targets.py "$results/$name" \
+  if report=$(/usr/bin/python3 scripts/realtime_targets.py $judging "$results/$name" \
       "$results/$name.reference" "$work/$name.snmp.sched" 2>&1); then
     log "$name: $report"
   else
