@@ -7,7 +7,5 @@ duration_s: 20
 repeats: 2
 scenarios: [../scenarios/centralized.yaml]
 profiles: [shm_best_effort]
-fixed:
-  deadline_ms: 25       # the set's 5 ms deadline would count every 10 ms state at 100 Hz as missed
 matrix:
   sensor_rate_hz: [1000, 500, 250, 100]

@@ -6,7 +6,7 @@ description: Every transport and reliability on the centralized case, 1 kHz real
 duration_s: 15          # the first leg, the hold and the x force pulse at 8 s
 repeats: 3
 scenarios: [../scenarios/centralized.yaml]
-profiles: [shm_best_effort]   # its QoS (keep last 1, budgets on state and command, a deadline on command)
+profiles: [shm_best_effort]   # its QoS (keep last 1, budgets on state and command, no deadline)
 matrix:
   # intraprocess: every node a thread of one process; shared_memory: the SHM transport with data
   # sharing off; data_sharing: the writer's history mapped by the reader; udp_loopback: UDPv4

@@ -23,8 +23,9 @@
   Sets:
     container_udp              lockstep (the compose default): reliable, no deadline, as
                                'reliable' in coop.xml.
-    container_udp_best_effort  real time: best effort, newest sample only, 5 ms deadline, as
-                               'shm_best_effort' in coop.xml.
+    container_udp_best_effort  real time: best effort, newest sample only, as 'udp_loopback'
+                               in coop.xml but with a 5 ms deadline on commands, which the
+                               containers' real-time budgets were measured and sized with.
     container_ds               container_udp discovering through two discovery servers (no
                                peer list): docker/docker-compose.discovery-server.yml.
     container_ds_best_effort   real time through the same servers: container_ds's participant,

@@ -6,15 +6,15 @@
   FASTRTPS_DEFAULT_PROFILES_FILE variable).
 
   Sets:
-    shm_best_effort  shared memory only, best effort, newest sample only: lowest latency. The
-                     default for real-time runs.
+    shm_best_effort  shared memory only, best effort, newest sample only, no deadline: lowest
+                     latency and fewest wake-ups. The default for real-time runs.
     reliable         shared memory only, reliable, a short history, no deadline: nothing is lost.
                      The default for lockstep runs, which must see every sample; there the step
                      timeout, not a deadline, notices a silent publisher.
     lockstep_best_effort  reliable without acknowledgements: the fastest lockstep; a lost sample
                      stops the run with an error instead of being resent.
     strict_deadline  shm_best_effort with a deadline of 1.5 control periods, so one late sample
-                     counts as a missed deadline.
+                     counts as a missed deadline: the deadline QoS's set.
     udp_loopback     UDPv4 only, bound to 127.0.0.1 with unicast discovery (no multicast), best
                      effort: shm_best_effort for participants that share no memory on this
                      machine (network namespaces use docker/ profiles with their own addresses).
@@ -92,12 +92,12 @@
     </qos>
   </data_reader>
   <!-- The two links of the loop, state and command, have a latency budget of half a period.
-       Only the command link carries a deadline, 5 control periods (an agent that stalled; the
-       simulator counts its misses per agent). Every sample re-arms its deadline timer on both
-       ends, a wake-up of each participant's event thread: on this 2-core VM a deadline on every
-       topic made 2-8 % of the commands late, and one on the state link as well cost the
-       simulator 3 wake-ups and 50 us a period (docs/benchmarks.md, Real time under load). An
-       agent finds a silent simulator by its own step timeout. -->
+       No link carries a deadline: every sample re-arms its deadline timer on both ends, a
+       wake-up of each participant's event thread that the loop does not wait on. The command
+       link's deadline cost the simulator 3 wake-ups and 50-90 us a period, and each agent one
+       and 20-30 us (docs/benchmarks.md, Cost of a period); the simulator counts each agent's
+       late commands itself, and an agent finds a silent simulator by its own step timeout.
+       strict_deadline is the set with deadlines. -->
   <data_writer profile_name="shm_best_effort.state.writer">
     <topic>
       <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
@@ -128,7 +128,6 @@
       <reliability><kind>BEST_EFFORT</kind></reliability>
       <durability><kind>VOLATILE</kind></durability>
       <latencyBudget><duration><sec>0</sec><nanosec>500000</nanosec></duration></latencyBudget>
-      <deadline><period><sec>0</sec><nanosec>5000000</nanosec></period></deadline>
       <data_sharing><kind>AUTOMATIC</kind></data_sharing>
     </qos>
   </data_writer>
@@ -140,7 +139,6 @@
       <reliability><kind>BEST_EFFORT</kind></reliability>
       <durability><kind>VOLATILE</kind></durability>
       <latencyBudget><duration><sec>0</sec><nanosec>500000</nanosec></duration></latencyBudget>
-      <deadline><period><sec>0</sec><nanosec>5000000</nanosec></period></deadline>
       <data_sharing><kind>AUTOMATIC</kind></data_sharing>
     </qos>
   </data_reader>
@@ -306,8 +304,8 @@
       <data_sharing><kind>OFF</kind></data_sharing>
     </qos>
   </data_reader>
-  <!-- As in shm_best_effort, the state and command links carry a latency budget, and the command
-       link a deadline. Best effort: the real-time loop holds, then replaces, a lost sample
+  <!-- As in shm_best_effort, the state and command links carry a latency budget and no link a
+       deadline. Best effort: the real-time loop holds, then replaces, a lost sample
        anyway, and reliable delivery costs the simulator and the recorder more CPU a period;
        udp_reliable holds the loop too (docs/benchmarks.md, Cost of a period). -->
   <data_writer profile_name="udp_loopback.state.writer">
@@ -340,7 +338,6 @@
       <reliability><kind>BEST_EFFORT</kind></reliability>
       <durability><kind>VOLATILE</kind></durability>
       <latencyBudget><duration><sec>0</sec><nanosec>500000</nanosec></duration></latencyBudget>
-      <deadline><period><sec>0</sec><nanosec>5000000</nanosec></period></deadline>
       <data_sharing><kind>OFF</kind></data_sharing>
     </qos>
   </data_writer>
@@ -352,7 +349,6 @@
       <reliability><kind>BEST_EFFORT</kind></reliability>
       <durability><kind>VOLATILE</kind></durability>
       <latencyBudget><duration><sec>0</sec><nanosec>500000</nanosec></duration></latencyBudget>
-      <deadline><period><sec>0</sec><nanosec>5000000</nanosec></period></deadline>
       <data_sharing><kind>OFF</kind></data_sharing>
     </qos>
   </data_reader>

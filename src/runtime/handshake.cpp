@@ -135,6 +135,14 @@ void checkMode(const Options& o, bool announce) {
   if (o.mode == Mode::kLockstep) {
     recorderWindow(o);
   }
+  // A deadline override changes the deadlines a set declares; on a set with none it would
+  // change nothing, silently.
+  if (o.profiles.overrides.deadline_s > 0.0 &&
+      dds::summarizeProfileSet(o.profiles).deadline_s == 0.0) {
+    throw RuntimeError(o.profiles.file + ": profile set '" + o.profiles.name +
+                       "' declares no deadline for --deadline-ms (deadline_ms) to change; "
+                       "strict_deadline has one");
+  }
   if (announce && !o.in_one_process && o.mode == Mode::kLockstep &&
       !dds::summarizeProfileSet(o.profiles).reliable) {
     // Every lockstep read checks the step number, so a loss cannot go unnoticed.

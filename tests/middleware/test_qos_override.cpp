@@ -59,7 +59,7 @@ TEST(LatencyHistogram, AJsonRoundTripAndAMergeKeepEveryCount) {
 }
 
 TEST(QosOverride, TheSummaryOfASetShowsItsOverrides) {
-  ProfileSelection s{kProfiles, "shm_best_effort"};
+  ProfileSelection s{kProfiles, "strict_deadline"};
   loadProfileSet(s);
   s.overrides.reliability = "reliable";
   s.overrides.history_depth = 64;

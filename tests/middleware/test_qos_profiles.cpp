@@ -274,7 +274,9 @@ TEST(Profiles, SummariesMatchTheirIntent) {
   EXPECT_FALSE(summarizeProfileSet({kProfiles, "shm_best_effort"}).reliable);
   EXPECT_TRUE(summarizeProfileSet({kProfiles, "reliable"}).reliable);
   EXPECT_NEAR(summarizeProfileSet({kProfiles, "strict_deadline"}).deadline_s, 0.0015, 1e-12);
-  EXPECT_NEAR(summarizeProfileSet({kProfiles, "shm_best_effort"}).deadline_s, 0.005, 1e-12);
+  // The real-time sets carry none: its timer's re-arm per sample was a wake-up a period.
+  EXPECT_EQ(summarizeProfileSet({kProfiles, "shm_best_effort"}).deadline_s, 0.0);
+  EXPECT_EQ(summarizeProfileSet({kProfiles, "udp_loopback"}).deadline_s, 0.0);
 }
 
 std::string errorOf(const ProfileSelection& s) {

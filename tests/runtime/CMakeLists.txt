@@ -73,3 +73,5 @@ gtest_discover_tests(test_topology PROPERTIES LABELS runtime DISCOVERY_TIMEOUT 3
 # Discovery's wait counts the run's nodes, not listeners outside the run.
 coop_runtime_test(test_discovery_wait)
 gtest_discover_tests(test_discovery_wait PROPERTIES LABELS runtime DISCOVERY_TIMEOUT 30)
+coop_runtime_test(test_mode_checks)
+gtest_discover_tests(test_mode_checks PROPERTIES LABELS runtime DISCOVERY_TIMEOUT 30)
