@@ -156,9 +156,9 @@ class CooperativePlant {
   // The constraint-space mobility W and its factors, sized once.
   ContactMobility contacts_;
   // W and its factorization depend on the joint angles, the object's orientation and the
-  // grasps only: the configuration they were last built at, so that a state that moved only
-  // its velocities (a projection's last correction, then the first RK4 stage) reuses them.
-  std::vector<JointVector> mobility_q_;
+  // grasps only: a state that moved only its velocities (a projection's last correction, then
+  // the first RK4 stage) reuses them. The angles they were built at are each arm's
+  // evaluated_q; the orientation is this.
   Quat mobility_orientation_ = Quat::Identity();
   bool mobility_current_ = false;
   Eigen::VectorXd rhs_;

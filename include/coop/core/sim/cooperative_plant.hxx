@@ -47,7 +47,6 @@ CooperativePlant<Dof>::CooperativePlant(const Arm& arm, Config config)
   internal_force_.assign(n, Vec3::Zero());
   attached_.assign(n, 1);
   const auto rows = static_cast<Eigen::Index>(3 * n);
-  mobility_q_.assign(n, JointVector::Zero());
   rhs_.setZero(rows);
   multipliers_.setZero(rows);
   for (State* s : {&state_, &stage_}) {
@@ -95,12 +94,14 @@ template <int Dof>
 void CooperativePlant<Dof>::buildMobility(const State& s) noexcept {
   const std::size_t n = agents_.size();
   const Mat3 rotation = s.object_orientation.toRotationMatrix();
+  bool every_arm_at_its_angles = true;  // W depends on the angles, not on the velocities
   for (std::size_t i = 0; i < n; ++i) {
     AgentWork& w = agents_[i];
     const ArmState& a = s.arms[i];
     // A step starts where the last one sensed, and a projection's velocity correction keeps the
     // joint angles: the terms already evaluated there are the same, bit for bit.
     const bool same_angles = w.evaluated && a.q == w.evaluated_q;
+    every_arm_at_its_angles = every_arm_at_its_angles && same_angles;
     if (!same_angles || a.qdot != w.evaluated_qdot) {
       arm_.dynamics(a.q, a.qdot, w.arm);
       w.evaluated_qdot = a.qdot;
@@ -115,9 +116,8 @@ void CooperativePlant<Dof>::buildMobility(const State& s) noexcept {
     }
     w.offset_world = rotation * config_.agents[i].grasp.offset_object_m;
   }
-  if (mobility_current_ && s.object_orientation.coeffs() == mobility_orientation_.coeffs() &&
-      std::equal(s.arms.begin(), s.arms.end(), mobility_q_.begin(),
-                 [](const ArmState& a, const JointVector& q) { return a.q == q; })) {
+  if (mobility_current_ && every_arm_at_its_angles &&
+      s.object_orientation.coeffs() == mobility_orientation_.coeffs()) {
     return;  // the same configuration: the same W, bit for bit
   }
   // W_ik = delta_ik Jw_i M_i^-1 Jw_i^T + B_i M_o^-1 B_k^T with B_i = [I, S(d_i)].
@@ -126,9 +126,6 @@ void CooperativePlant<Dof>::buildMobility(const State& s) noexcept {
     contacts_.setArm(i, agents_[i].mobility, agents_[i].offset_world, attached_[i] != 0);
   }
   contacts_.factor(config_.object.mass_kg, inertia_world);
-  for (std::size_t i = 0; i < n; ++i) {
-    mobility_q_[i] = s.arms[i].q;
-  }
   mobility_orientation_ = s.object_orientation;
   mobility_current_ = true;
 }
