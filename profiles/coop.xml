@@ -6,8 +6,9 @@
   FASTRTPS_DEFAULT_PROFILES_FILE variable).
 
   Sets:
-    shm_best_effort  shared memory only, best effort, newest sample only, no deadline: lowest
-                     latency and fewest wake-ups. The default for real-time runs.
+    shm_best_effort  shared memory only (the transport, no data sharing), best effort, newest
+                     sample only, no deadline: lowest latency and fewest wake-ups. The default
+                     for real-time runs.
     reliable         shared memory only, reliable, a short history, no deadline: nothing is lost.
                      The default for lockstep runs, which must see every sample; there the step
                      timeout, not a deadline, notices a silent publisher.
@@ -77,7 +78,7 @@
       <reliability><kind>BEST_EFFORT</kind></reliability>
       <durability><kind>VOLATILE</kind></durability>
       <latencyBudget><duration><sec>0</sec><nanosec>2000000</nanosec></duration></latencyBudget>
-      <data_sharing><kind>AUTOMATIC</kind></data_sharing>
+      <data_sharing><kind>OFF</kind></data_sharing>
     </qos>
   </data_writer>
   <data_reader profile_name="shm_best_effort.reader">
@@ -88,7 +89,7 @@
       <reliability><kind>BEST_EFFORT</kind></reliability>
       <durability><kind>VOLATILE</kind></durability>
       <latencyBudget><duration><sec>0</sec><nanosec>2000000</nanosec></duration></latencyBudget>
-      <data_sharing><kind>AUTOMATIC</kind></data_sharing>
+      <data_sharing><kind>OFF</kind></data_sharing>
     </qos>
   </data_reader>
   <!-- The two links of the loop, state and command, have a latency budget of half a period.
@@ -97,7 +98,12 @@
        link's deadline cost the simulator 3 wake-ups and 50-90 us a period, and each agent one
        and 20-30 us (docs/benchmarks.md, Cost of a period); the simulator counts each agent's
        late commands itself, and an agent finds a silent simulator by its own step timeout.
-       strict_deadline is the set with deadlines. -->
+       strict_deadline is the set with deadlines.
+       No topic uses data sharing: it gives every reader a listener thread of its own, which
+       woke about twice for each sample, so the simulator woke 7.2 times a period for three
+       commands. The shared-memory transport's one receive thread takes every agent's command:
+       4.2-5.2 wake-ups a period, 0.81-0.96x the CPU, no sample lost where data sharing lost
+       25-85 a 15 s run (docs/benchmarks.md, Cost of a period). -->
   <data_writer profile_name="shm_best_effort.state.writer">
     <topic>
       <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
@@ -106,7 +112,7 @@
       <reliability><kind>BEST_EFFORT</kind></reliability>
       <durability><kind>VOLATILE</kind></durability>
       <latencyBudget><duration><sec>0</sec><nanosec>500000</nanosec></duration></latencyBudget>
-      <data_sharing><kind>AUTOMATIC</kind></data_sharing>
+      <data_sharing><kind>OFF</kind></data_sharing>
     </qos>
   </data_writer>
   <data_reader profile_name="shm_best_effort.state.reader">
@@ -117,7 +123,7 @@
       <reliability><kind>BEST_EFFORT</kind></reliability>
       <durability><kind>VOLATILE</kind></durability>
       <latencyBudget><duration><sec>0</sec><nanosec>500000</nanosec></duration></latencyBudget>
-      <data_sharing><kind>AUTOMATIC</kind></data_sharing>
+      <data_sharing><kind>OFF</kind></data_sharing>
     </qos>
   </data_reader>
   <data_writer profile_name="shm_best_effort.command.writer">
@@ -128,7 +134,7 @@
       <reliability><kind>BEST_EFFORT</kind></reliability>
       <durability><kind>VOLATILE</kind></durability>
       <latencyBudget><duration><sec>0</sec><nanosec>500000</nanosec></duration></latencyBudget>
-      <data_sharing><kind>AUTOMATIC</kind></data_sharing>
+      <data_sharing><kind>OFF</kind></data_sharing>
     </qos>
   </data_writer>
   <data_reader profile_name="shm_best_effort.command.reader">
@@ -139,7 +145,7 @@
       <reliability><kind>BEST_EFFORT</kind></reliability>
       <durability><kind>VOLATILE</kind></durability>
       <latencyBudget><duration><sec>0</sec><nanosec>500000</nanosec></duration></latencyBudget>
-      <data_sharing><kind>AUTOMATIC</kind></data_sharing>
+      <data_sharing><kind>OFF</kind></data_sharing>
     </qos>
   </data_reader>
 
@@ -246,7 +252,7 @@
       <!-- 1.5 control periods: a single late or lost sample is a missed deadline. -->
       <deadline><period><sec>0</sec><nanosec>1500000</nanosec></period></deadline>
       <latencyBudget><duration><sec>0</sec><nanosec>500000</nanosec></duration></latencyBudget>
-      <data_sharing><kind>AUTOMATIC</kind></data_sharing>
+      <data_sharing><kind>OFF</kind></data_sharing>
     </qos>
   </data_writer>
   <data_reader profile_name="strict_deadline.reader">
@@ -258,7 +264,7 @@
       <durability><kind>VOLATILE</kind></durability>
       <deadline><period><sec>0</sec><nanosec>1500000</nanosec></period></deadline>
       <latencyBudget><duration><sec>0</sec><nanosec>500000</nanosec></duration></latencyBudget>
-      <data_sharing><kind>AUTOMATIC</kind></data_sharing>
+      <data_sharing><kind>OFF</kind></data_sharing>
     </qos>
   </data_reader>
 

@@ -16,7 +16,9 @@ RMS error against its desired trajectory over the reference's), no node counting
 link, or a discovery server gone, must not reach the run), and every node with a SCHED_FIFO
 thread at the priority it asked for. With --timing-reported the first three (the timing
 targets) are printed and not judged: a run too short for them to mean much still shows that
-nothing was lost and that every node ran at its priority. Exit 0 when every target judged
+nothing was lost and that every node ran at its priority. A node counted lost only for a moment
+(each silence at most MOMENT_S, heard again by the end: a stall of the machine) is timing too,
+printed and judged only without --timing-reported. Exit 0 when every target judged
 holds, 1 when one is missed, 2 on unreadable input.
 """
 import glob
@@ -104,16 +106,43 @@ def when(loss):
                                     "back at %s" % back if back >= 0 else "not back")
 
 
-def losses(run, simulator):
-    """Each node another node counted lost during the run, in words, with its steps."""
-    lost = ["the simulator lost %s%s" % (p.get("node", "?"), when(p))
-            for p in simulator.get("peers_lost", [])]
+# A stop of this kind of VM lasts about 100 ms (docs/benchmarks.md, Soak): a node silent for
+# no longer than this, and heard again before the run's end, was stalled, not lost.
+MOMENT_S = 0.3
+
+
+def momentary(loss, period_s):
+    """True when each recorded silence of the loss ended within MOMENT_S and the node was heard
+    again by the run's end."""
+    if loss.get("lost_at_end", True) or loss.get("back_at_step", -1) < 0:
+        return False
+    silences = [(loss.get("lost_at_step", -1), loss["back_at_step"]),
+                (loss.get("last_lost_at_step", -1), loss.get("last_back_at_step", -1))]
+    return all(0 <= lost <= back and (back - lost) * period_s <= MOMENT_S
+               for lost, back in silences)
+
+
+def step_period_s(run, summary):
+    """The run's step period from its summary.json; exits 2 naming the key when unusable."""
+    try:
+        return float(summary["duration_s"]) / int(summary["steps"])
+    except (KeyError, TypeError, ValueError, ZeroDivisionError) as e:
+        print("realtime_targets: %s: no usable duration_s and steps (%s)" %
+              (os.path.join(run, "summary.json"), e), file=sys.stderr)
+        sys.exit(2)
+
+
+def losses(run, simulator, period_s):
+    """(each node another node counted lost during the run, those of them silent only for a
+    moment), in words, with their steps."""
+    found = [("the simulator lost %s%s" % (p.get("node", "?"), when(p)), momentary(p, period_s))
+             for p in simulator.get("peers_lost", [])]
     for path in sorted(glob.glob(os.path.join(run, "stats_agent_*.json"))):
         stats = load(path)
-        lost += ["agent %s lost agent %s%s" % (stats.get("agent", "?"), a.get("agent", "?"),
-                                               when(a))
-                 for a in stats.get("agents_lost", [])]
-    return lost
+        found += [("agent %s lost agent %s%s" % (stats.get("agent", "?"), a.get("agent", "?"),
+                                                 when(a)), momentary(a, period_s))
+                  for a in stats.get("agents_lost", [])]
+    return [text for text, _ in found], [text for text, moment in found if moment]
 
 
 def main(argv):
@@ -139,9 +168,13 @@ def main(argv):
         missed.append("safe torque %.3f %% > %g %%" % (safe, max_safe))
     if timing_judged and ratio > max_ratio:
         missed.append("object RMS %.3f of the reference's > %g" % (ratio, max_ratio))
-    lost = losses(run, simulator)
-    if lost:
-        missed.append("nodes lost: " + ", ".join(lost))
+    lost, moments = losses(run, simulator, step_period_s(run, summary))
+    # A moment's silence is a stall: timing, judged with the timing targets.
+    judged_lost = lost if timing_judged else [text for text in lost if text not in moments]
+    if judged_lost:
+        missed.append("nodes lost: " + ", ".join(judged_lost))
+    stalled = "" if timing_judged or not moments else (
+        "; silent for a moment (a stall, reported): " + ", ".join(moments))
     fifo = []
     if len(argv) == 4:
         seen = host_policies(argv[3])
@@ -157,7 +190,7 @@ def main(argv):
           "host: %s%s" %
           (1e3 * rms, 1e3 * rms_lockstep, ratio, in_period, safe, summary["steps_recorded"],
            summary["steps_expected"], len(lost), ", ".join(fifo) or "not checked",
-           ("" if timing_judged else " (timing reported, not judged)") +
+           ("" if timing_judged else " (timing reported, not judged)") + stalled +
            ("; MISSED: " + "; ".join(missed) if missed else "")))
     return 1 if missed else 0
 

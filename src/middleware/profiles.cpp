@@ -250,6 +250,23 @@ ProfileSummary summarizeProfileSet(const ProfileSelection& s) {
   return summary;
 }
 
+bool dataSharingOf(const ProfileSelection& s, const std::string& kind) {
+  if (!s.overrides.transport.empty()) {
+    return s.overrides.transport == transportName(Transport::kDataSharing);
+  }
+  fdds::DataWriterQos writer;
+  fdds::DataReaderQos reader;
+  const std::string refined = s.name + "." + kind;
+  if (!writerProfile(refined + ".writer", writer) && !writerProfile(s.name + ".writer", writer)) {
+    throw ProfileError(s.file + ": profile '" + s.name + ".writer' is not loaded");
+  }
+  if (!readerProfile(refined + ".reader", reader) && !readerProfile(s.name + ".reader", reader)) {
+    throw ProfileError(s.file + ": profile '" + s.name + ".reader' is not loaded");
+  }
+  return writer.data_sharing().kind() != fdds::DataSharingKind::OFF &&
+         reader.data_sharing().kind() != fdds::DataSharingKind::OFF;
+}
+
 const char* reliabilityName(Reliability r) noexcept {
   switch (r) {
     case Reliability::kReliable:

@@ -21,7 +21,8 @@ set_tests_properties(DockerCompose.ServicesRunAsSeparateHostsAndMatchTheInProces
                      PROPERTIES LABELS "docker;slow" RUN_SERIAL TRUE TIMEOUT 300)
 # Real time between the same hosts (docker-compose.realtime.yml, container_udp_best_effort):
 # 5 s through scripts/realtime_targets.py, judging that no node is lost and every node runs at
-# its priority, its timing reported: judged, a 5 s run missed it in the Debian 13 root once in
+# its priority, its timing reported (a node silent for a moment and heard again, a stall of the
+# VM, among it): judged, a 5 s run missed it in the Debian 13 root once in
 # three suites (docs/containers.md). The 35 s runs of docs/containers.md judge every target
 # (--seconds 35 --scenario FILE).
 add_test(NAME DockerCompose.RealTimeServicesRunAtTheirPrioritiesAndLoseNoNode

@@ -279,6 +279,19 @@ TEST(Profiles, SummariesMatchTheirIntent) {
   EXPECT_EQ(summarizeProfileSet({kProfiles, "udp_loopback"}).deadline_s, 0.0);
 }
 
+TEST(Profiles, TheRealTimeSetCrossesTheSharedMemoryTransportNotDataSharing) {
+  // Data sharing gives each reader a listener thread that woke about twice a sample; the
+  // transport's one receive thread takes every agent's command (docs/benchmarks.md).
+  const ProfileSelection real_time{kProfiles, "shm_best_effort"};
+  loadProfileSet(real_time);
+  for (const char* kind : {"state", "command", "status", "reference", "progress"}) {
+    EXPECT_FALSE(dataSharingOf(real_time, kind)) << kind;
+  }
+  ProfileSelection overridden = real_time;
+  overridden.overrides.transport = "data_sharing";
+  EXPECT_TRUE(dataSharingOf(overridden, "command"));
+}
+
 std::string errorOf(const ProfileSelection& s) {
   try {
     loadProfileSet(s);

@@ -40,7 +40,7 @@ class RealTimeTargets(unittest.TestCase):
     def summary(self, rms_m):
         write(os.path.join(self.run, "summary.json"),
               {"object": {"object_rms_vs_desired_m": rms_m}, "steps_recorded": 9990,
-               "steps_expected": STEPS, "recorder_scheduling": {"priority": 20}})
+               "steps_expected": STEPS, "steps": STEPS, "duration_s": STEPS / 1000.0, "recorder_scheduling": {"priority": 20}})
 
     def simulator(self, in_period, safe):
         write(os.path.join(self.run, "stats_simulator.json"),
@@ -112,6 +112,32 @@ class RealTimeTargets(unittest.TestCase):
         self.assertEqual(code, 1, out)
         self.assertIn("agent 1 lost agent 3 (silent at step 40, back at 55)", out)
         self.assertIn("agent 1 lost agent 2 (unmatched at step 70, not back)", out)
+
+    def test_a_moments_silence_is_timing_reported_and_judged_with_the_timing(self):
+        # Silent from step 40 to 55 and from 900 to 1000 at 1 kHz: a stall, heard again.
+        write(os.path.join(self.run, "stats_agent_1.json"),
+              {"priority": 70, "agent": 1, "agents_lost": [
+                  {"agent": 3, "sign": "silent", "lost_at_step": 40, "back_at_step": 55,
+                   "last_lost_at_step": 900, "last_back_at_step": 1000, "lost_at_end": False}]})
+        code, out = self.check("--timing-reported")
+        self.assertEqual(code, 0, out)
+        self.assertIn("silent for a moment (a stall, reported): agent 1 lost agent 3", out)
+        code, out = self.check()
+        self.assertEqual(code, 1, out)
+        self.assertIn("nodes lost: agent 1 lost agent 3", out)
+
+    def test_a_long_or_unended_silence_is_a_loss_also_with_timing_reported(self):
+        long_silence = {"agent": 3, "sign": "silent", "lost_at_step": 40, "back_at_step": 540,
+                        "last_lost_at_step": 40, "last_back_at_step": 540, "lost_at_end": False}
+        unended = {"agent": 2, "sign": "silent", "lost_at_step": 40, "back_at_step": 55,
+                   "last_lost_at_step": 900, "last_back_at_step": 55, "lost_at_end": True}
+        for loss in (long_silence, unended):
+            write(os.path.join(self.run, "stats_agent_1.json"),
+                  {"priority": 70, "agent": 1, "agents_lost": [loss]})
+            code, out = self.check("--timing-reported")
+            self.assertEqual(code, 1, out)
+            self.assertIn("nodes lost: agent 1 lost agent %d" % loss["agent"], out)
+            self.assertNotIn("a stall", out)
 
     def test_an_unreadable_run_folder_is_named(self):
         os.remove(os.path.join(self.run, "stats_simulator.json"))

@@ -138,5 +138,9 @@ struct ProfileSummary {
   int history_depth = 0;    // the shallowest KEEP_LAST depth, writers and readers
 };
 ProfileSummary summarizeProfileSet(const ProfileSelection& selection);
+/// Whether the set delivers topics of `kind` (the last part of a topic's name: state, command,
+/// ...) by data sharing: its writer and its reader profile for the kind (the set's own ones
+/// where it refines none) both ask for it, or a transport override of data_sharing.
+bool dataSharingOf(const ProfileSelection& selection, const std::string& kind);
 
 }  // namespace coop::dds
