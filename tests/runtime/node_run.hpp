@@ -154,10 +154,14 @@ struct LossRule {
   /// The longest a loss may take to be found after the node's last sample [ms]: the lease, the
   /// stale limit's grace (3 periods), a period for the judging loop and a period for Fast
   /// DDS's lease timer, and one stop of the kernel's real-time throttling (50 ms, which held up
-  /// the four-arm run's finding once in 10: docs/faults.md); or the step timeout (2 s) and two
-  /// periods.
+  /// the four-arm run's finding once in 10: docs/faults.md); or the step timeout (2 s), two
+  /// periods and the same stop (beside a disk-heavy job the agents found a killed simulator
+  /// 30 ms late, all three together, and the simulator the recorder 9 ms late: docs/benchmarks.md,
+  /// Soak).
   double boundMs(double step_timeout_s) const {
-    return lease ? 1e3 * lease_s + 5.0 + 50.0 : 1e3 * step_timeout_s + 2.0;
+    constexpr double kMachineStopMs = 50.0;
+    return lease ? 1e3 * lease_s + 5.0 + kMachineStopMs
+                 : 1e3 * step_timeout_s + 2.0 + kMachineStopMs;
   }
 };
 
